@@ -1,0 +1,16 @@
+"""convexdecomp: convex shape decomposition (Liu, Liu & Latecki, CVPR 2010) and beyond.
+
+Cut a shape into parts whose concavity is at most epsilon while the total length of the
+cuts is minimal, from many height functions, their Reeb graphs, the mutex pairs and
+candidate cuts they reveal, and an exact set-cover integer program.
+"""
+
+from .api import decompose, load_shape
+from .errors import ConvexDecompError, InputError, ParameterError
+from .result import Cut, Decomposition
+
+__all__ = [
+    "decompose", "load_shape", "Decomposition", "Cut",
+    "ConvexDecompError", "InputError", "ParameterError",
+]
+__version__ = "0.1.0"

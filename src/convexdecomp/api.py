@@ -1,0 +1,220 @@
+"""decompose(): the one entry point. Reads the input, runs the planar engine per
+connected component, and assembles the immutable :class:`Decomposition`."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+from .cover import METHODS
+from .directions import half_circle_directions
+from .errors import InputError, ParameterError
+from .io.readers import (
+    IMAGE_SUFFIXES,
+    VECTOR_SUFFIXES,
+    as_polygonal,
+    mask_to_polygons,
+    read_image_mask,
+    read_vector,
+)
+from .metrics import depth_concavity, shape_radius
+from .planar.cutting import chord_sides, part_index
+from .planar.engine import DEPTH_SPACING, decompose_polygon
+from .result import Cut, Decomposition
+
+__all__ = ["decompose", "load_shape"]
+
+ShapeLike = Polygon | MultiPolygon | np.ndarray | str | Path
+
+
+def load_shape(
+    source: ShapeLike, *, invert: bool = False, simplify: float | None = None
+) -> tuple[Polygon | MultiPolygon, dict]:
+    """Turn any supported input into a valid (Multi)Polygon, with a note of where it came from.
+
+    Parameters
+    ----------
+    source : shapely Polygon/MultiPolygon, (H, W) bool mask, (N, 2) ring, or path
+        Paths ending in an image suffix are read as binary images, ``.geojson``/``.json``
+        as GeoJSON and ``.wkt`` as WKT.
+    invert : bool
+        For images and masks: the shape is the zero pixels.
+    simplify : float, optional
+        Simplification tolerance; for images and masks in pixels (default 0.5), for
+        vector input in its units (default 0: exact).
+
+    Returns
+    -------
+    shape, metadata
+
+    Examples
+    --------
+    >>> shape, meta = load_shape(np.array([[0, 0], [2, 0], [2, 1], [0, 1]]))
+    >>> shape.area, meta["kind"]
+    (2.0, 'polygon')
+    """
+    meta: dict = {}
+    if isinstance(source, str | Path):
+        path = Path(source)
+        suffix = path.suffix.lower()
+        meta["source"] = path.name
+        if suffix in VECTOR_SUFFIXES:
+            meta["kind"] = "polygon"
+            return _simplified(read_vector(path), simplify or 0.0), meta
+        if suffix not in IMAGE_SUFFIXES:
+            raise InputError(
+                f"cannot tell the format of {str(path)!r} from its suffix {suffix!r}; use one "
+                f"of {', '.join(IMAGE_SUFFIXES + VECTOR_SUFFIXES)}"
+            )
+        source = read_image_mask(path, invert=invert)
+        invert = False
+    if isinstance(source, Polygon | MultiPolygon):
+        meta["kind"] = "polygon"
+        return _simplified(as_polygonal(source), simplify or 0.0), meta
+    array = np.asarray(source)
+    is_ring = array.ndim == 2 and array.shape[1] == 2 and array.dtype != bool
+    if is_ring and array.dtype.kind in "fiu":
+        meta["kind"] = "polygon"
+        return _simplified(as_polygonal(Polygon(array)), simplify or 0.0), meta
+    if array.ndim == 2 and array.dtype.kind in "biu":
+        mask = array.astype(bool)
+        meta["kind"] = "image"
+        meta["image_shape"] = list(mask.shape)
+        tolerance = 0.5 if simplify is None else simplify
+        return mask_to_polygons(~mask if invert else mask, simplify=tolerance), meta
+    raise InputError(
+        f"cannot use an input of type {type(source).__name__} with shape "
+        f"{getattr(array, 'shape', None)}; give a shapely Polygon, a 2D boolean mask, an "
+        "(N, 2) coordinate array or a file path"
+    )
+
+
+def _simplified(shape, tolerance: float):
+    if tolerance > 0:
+        shape = as_polygonal(shape.simplify(tolerance, preserve_topology=True))
+    return shape
+
+
+def decompose(
+    source: ShapeLike,
+    *,
+    epsilon: float | None = None,
+    epsilon_abs: float | None = None,
+    directions: int = 16,
+    method: str = "ilp",
+    time_limit: float = 10.0,
+    invert: bool = False,
+    simplify: float | None = None,
+) -> Decomposition:
+    """Cut a 2D shape into parts of concavity at most epsilon with minimal total cut length.
+
+    Parameters
+    ----------
+    source : shapely Polygon/MultiPolygon, bool mask, (N, 2) ring or file path
+        See :func:`load_shape`. Image coordinates are x = column, y = row.
+    epsilon : float, optional
+        Concavity bound as a fraction of R (default 0.06).
+    epsilon_abs : float, optional
+        Concavity bound in input units; give this or `epsilon`, not both.
+    directions : int
+        Number of height-function directions on the half circle (at least 2).
+    method : {"ilp", "lp-greedy"}
+        Exact set-cover MILP (default) or the paper's LP relaxation then greedy.
+    time_limit : float
+        Seconds allowed to each MILP block.
+    invert, simplify
+        See :func:`load_shape`.
+
+    Returns
+    -------
+    Decomposition
+
+    Examples
+    --------
+    >>> from shapely.geometry import Polygon
+    >>> u = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+    >>> result = decompose(u, epsilon=0.06)
+    >>> len(result.parts), round(result.total_cut_length, 6)
+    (3, 2.0)
+    """
+    if epsilon is not None and epsilon_abs is not None:
+        raise ParameterError("give epsilon (a fraction of R) or epsilon_abs, not both")
+    if epsilon_abs is None and epsilon is None:
+        epsilon = 0.06
+    for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ParameterError(f"{name} must be a positive number, got {value!r}")
+    if not isinstance(directions, int | np.integer) or directions < 2:
+        raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
+    if method not in METHODS:
+        raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
+    if not time_limit > 0:
+        raise ParameterError(f"time_limit must be positive, got {time_limit!r}")
+
+    shape, meta = load_shape(source, invert=invert, simplify=simplify)
+    start = time.perf_counter()
+    radius = shape_radius(shape)
+    eps_abs = float(epsilon_abs) if epsilon_abs is not None else float(epsilon) * radius
+    eps_rel = eps_abs / radius
+    dirs = half_circle_directions(int(directions))
+
+    parts, segments, lengths, cut_dirs, stats = [], [], [], [], []
+    for component in sorted(shapely.get_parts(shape), key=lambda p: -p.area):
+        piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
+                                  time_limit=time_limit)
+        parts += piece.parts
+        segments.append(piece.cut_segments)
+        lengths.append(piece.cut_lengths)
+        cut_dirs.append(piece.cut_directions)
+        stats.append(piece.stats)
+    segments = np.concatenate(segments)
+    lengths = np.concatenate(lengths)
+    cut_dirs = np.concatenate(cut_dirs)
+    spacing = DEPTH_SPACING * eps_abs
+    depth = np.array([depth_concavity(p, spacing)[0] for p in parts]) / radius
+    side_a, side_b = chord_sides(segments, 1e-6 * radius)
+    ia, ib = part_index(parts, side_a), part_index(parts, side_b)
+    edges = tuple(
+        (int(min(a, b)), int(max(a, b)), k)
+        for k, (a, b) in enumerate(zip(ia.tolist(), ib.tolist(), strict=True))
+    )
+    seconds = time.perf_counter() - start
+    cuts = tuple(
+        Cut(segment=_readonly(s), length=float(n), direction=_readonly(d))
+        for s, n, d in zip(segments, lengths, cut_dirs, strict=True)
+    )
+    depth.flags.writeable = False
+    return Decomposition(
+        shape=shape, parts=tuple(parts), cuts=cuts, epsilon=eps_rel, epsilon_abs=eps_abs,
+        R=radius, seconds=seconds, solver=MappingProxyType(_merge_stats(stats)),
+        part_depth=depth, graph_edges=edges, metadata=MappingProxyType(meta),
+    )
+
+
+def _readonly(array) -> np.ndarray:
+    array = np.array(array, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
+def _merge_stats(stats: list[dict]) -> dict:
+    """Add the components' statistics up (times per stage too); gap is the largest."""
+    merged: dict = {"components": len(stats)}
+    for s in stats:
+        for key, value in s.items():
+            if key == "seconds":
+                times = merged.setdefault("seconds", {})
+                for stage, t in value.items():
+                    times[stage] = times.get(stage, 0.0) + t
+            elif key == "gap":
+                merged["gap"] = max(merged.get("gap", 0.0), value)
+            elif key == "optimal":
+                merged["optimal"] = merged.get("optimal", True) and value
+            else:
+                merged[key] = merged.get(key, 0) + value
+    return merged

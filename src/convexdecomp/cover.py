@@ -1,0 +1,207 @@
+"""Minimum-cost set cover over candidate cuts (DESIGN.md section 1 step 5, section 3).
+
+Rows are requirements (a mutex pair to separate, or a path that some cut must cross);
+columns are candidate cuts; A[i, j] is True when cut j satisfies requirement i. We solve
+
+    min c.x  subject to  A x >= 1,  x in {0, 1}
+
+after removing what cannot matter: duplicate and dominated rows (a row that contains
+another row is implied by it), duplicate and dominated columns (a column whose rows are a
+subset of a no-more-expensive column's rows is never needed). The reduced matrix is split
+into independent blocks (connected components of the row-column graph) and each block is
+solved on its own: the LP relaxation first, and HiGHS branch-and-bound
+(:func:`scipy.optimize.milp`) only where the LP is fractional, always under a time limit.
+``method="lp-greedy"`` is the paper's rule instead: take cuts in decreasing LP value
+until every row is covered.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+__all__ = ["CoverSolution", "solve_cover", "METHODS"]
+
+METHODS = ("ilp", "lp-greedy")
+
+
+@dataclass
+class CoverSolution:
+    """Chosen columns and what it took to choose them."""
+
+    chosen: np.ndarray
+    cost: float
+    lower_bound: float
+    rows: int
+    cols: int
+    reduced_rows: int
+    reduced_cols: int
+    blocks: int
+    optimal: bool
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def gap(self) -> float:
+        """Relative optimality gap (cost - bound) / cost, 0 when proven optimal."""
+        if self.cost <= 0:
+            return 0.0
+        return max(0.0, (self.cost - self.lower_bound) / self.cost)
+
+
+def solve_cover(
+    matrix: np.ndarray,
+    cost: np.ndarray,
+    *,
+    method: str = "ilp",
+    time_limit: float = 10.0,
+) -> CoverSolution:
+    """Solve the set cover ``min cost.x, matrix @ x >= 1, x binary``.
+
+    Parameters
+    ----------
+    matrix : (R, C) bool
+        Row i is covered by every column j with ``matrix[i, j]``. Rows must be non-empty.
+    cost : (C,) float
+        Non-negative cost of each column.
+    method : {"ilp", "lp-greedy"}
+        Exact MILP (default) or the paper's LP relaxation then greedy rounding.
+    time_limit : float
+        Seconds allowed to each block's MILP; the gap is reported if it runs out.
+
+    Returns
+    -------
+    CoverSolution
+
+    Examples
+    --------
+    >>> a = np.array([[1, 1, 0], [0, 1, 1]], dtype=bool)
+    >>> solve_cover(a, np.array([1.0, 1.5, 1.0])).chosen.tolist()
+    [1]
+    """
+    matrix = np.asarray(matrix, dtype=bool)
+    cost = np.asarray(cost, dtype=float)
+    n_rows, n_cols = matrix.shape
+    if n_rows == 0:
+        return CoverSolution(np.empty(0, int), 0.0, 0.0, 0, n_cols, 0, 0, 0, True,
+                             {"milp_calls": 0})
+    if not matrix.any(axis=1).all():
+        raise ValueError("every row needs at least one column")
+    rows, cols = _reduce(matrix, cost)
+    sub = matrix[np.ix_(rows, cols)]
+    sub_cost = cost[cols]
+    n_blocks, row_block, col_block = _blocks(sub)
+    chosen, total, bound, optimal = [], 0.0, 0.0, True
+    milp_calls = 0
+    for b in range(n_blocks):
+        r = np.nonzero(row_block == b)[0]
+        c = np.nonzero(col_block == b)[0]
+        block = sub[np.ix_(r, c)]
+        pick, block_bound, block_optimal, used_milp = _solve_block(
+            block, sub_cost[c], method, time_limit
+        )
+        milp_calls += used_milp
+        chosen.extend(cols[c[pick]].tolist())
+        total += float(sub_cost[c[pick]].sum())
+        bound += block_bound
+        optimal &= block_optimal
+    return CoverSolution(
+        chosen=np.array(sorted(chosen), dtype=int), cost=total, lower_bound=bound,
+        rows=n_rows, cols=n_cols, reduced_rows=len(rows), reduced_cols=len(cols),
+        blocks=n_blocks, optimal=optimal, stats={"milp_calls": milp_calls},
+    )
+
+
+def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the rows and columns left after duplicate and dominance removal."""
+    rows = np.arange(matrix.shape[0])
+    cols = np.nonzero(matrix.any(axis=0))[0]
+    # Identical columns: keep the cheapest (lowest index on ties) of each pattern.
+    packed = np.packbits(matrix[:, cols], axis=0).T
+    order = np.lexsort((cols, cost[cols]))
+    _, first = np.unique(packed[order], axis=0, return_index=True)
+    cols = np.sort(cols[order[first]])
+    _, first = np.unique(np.packbits(matrix[:, cols], axis=1), axis=0, return_index=True)
+    rows = np.sort(first)
+    for _ in range(20):
+        sub = matrix[np.ix_(rows, cols)].astype(np.float32)
+        row_size = sub.sum(axis=1)
+        overlap = sub @ sub.T
+        contains = overlap >= row_size[None, :] - 0.5  # row i contains row j
+        np.fill_diagonal(contains, False)
+        keep_rows = ~contains.any(axis=1)
+        col_size = sub.sum(axis=0)
+        shared = sub.T @ sub
+        subset = shared >= col_size[:, None] - 0.5  # column j's rows within column k's
+        c = cost[cols]
+        cheaper = (c[None, :] < c[:, None]) | (
+            (c[None, :] == c[:, None]) & (np.arange(len(cols))[None, :] < np.arange(len(cols))[:, None])
+        )
+        dominated = subset & cheaper
+        np.fill_diagonal(dominated, False)
+        keep_cols = ~dominated.any(axis=1)
+        if keep_rows.all() and keep_cols.all():
+            break
+        rows, cols = rows[keep_rows], cols[keep_cols]
+    return rows, cols
+
+
+def _blocks(matrix: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+    """Connected components of the bipartite row-column graph."""
+    n_rows, n_cols = matrix.shape
+    r, c = np.nonzero(matrix)
+    graph = coo_matrix(
+        (np.ones(len(r)), (r, c + n_rows)), shape=(n_rows + n_cols, n_rows + n_cols)
+    )
+    n, label = connected_components(graph, directed=False)
+    return n, label[:n_rows], label[n_rows:]
+
+
+def _solve_block(block, cost, method, time_limit):
+    """Solve one block; returns (picked columns, lower bound, proven optimal, used MILP)."""
+    n_rows, n_cols = block.shape
+    if n_cols == 1:
+        return np.array([0]), float(cost[0]), True, False
+    a = csr_matrix(block.astype(float))
+    constraint = LinearConstraint(a, lb=np.ones(n_rows), ub=np.full(n_rows, np.inf))
+    bounds = Bounds(np.zeros(n_cols), np.ones(n_cols))
+    lp = milp(cost, constraints=constraint, bounds=bounds, integrality=np.zeros(n_cols))
+    if lp.x is None:
+        raise RuntimeError(f"LP relaxation failed: {lp.message}")
+    x = lp.x
+    lp_bound = float(lp.fun)
+    if np.all(np.minimum(x, 1 - x) < 1e-7):
+        return np.nonzero(x > 0.5)[0], lp_bound, True, False
+    if method == "lp-greedy":
+        return _greedy_round(block, cost, x), lp_bound, False, False
+    res = milp(
+        cost, constraints=constraint, bounds=bounds, integrality=np.ones(n_cols),
+        options={"time_limit": float(time_limit), "mip_rel_gap": 0.0},
+    )
+    if res.x is None:
+        return _greedy_round(block, cost, x), lp_bound, False, True
+    bound = float(getattr(res, "mip_dual_bound", lp_bound) or lp_bound)
+    return np.nonzero(res.x > 0.5)[0], max(bound, lp_bound), res.status == 0, True
+
+
+def _greedy_round(block, cost, x):
+    """The paper's rounding: take columns by decreasing LP value until all rows are covered,
+    then drop any taken column that is no longer needed (most expensive first)."""
+    order = np.lexsort((cost, -x))
+    covered = np.zeros(block.shape[0], dtype=bool)
+    taken = []
+    for j in order:
+        if covered.all():
+            break
+        if (block[:, j] & ~covered).any():
+            taken.append(j)
+            covered |= block[:, j]
+    taken = sorted(taken, key=lambda j: -cost[j])
+    for j in list(taken):
+        rest = [k for k in taken if k != j]
+        if rest and block[:, rest].any(axis=1).all():
+            taken = rest
+    return np.array(sorted(taken), dtype=int)

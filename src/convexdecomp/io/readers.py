@@ -1,0 +1,164 @@
+"""Readers: images, masks, GeoJSON, WKT -> one shapely (Multi)Polygon.
+
+Image coordinates: x = column, y = row, origin at the top-left corner of the image, pixel
+(r, c) covering [c, c+1] x [r, r+1]. Boundaries come from marching squares at level 0.5
+(sub-pixel, no staircase), holes kept, then simplified by a fraction of a pixel.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon, shape
+
+from ..errors import InputError
+
+__all__ = [
+    "IMAGE_SUFFIXES", "VECTOR_SUFFIXES", "read_image_mask", "mask_to_polygons",
+    "read_vector", "as_polygonal",
+]
+
+IMAGE_SUFFIXES = (".png", ".gif", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".pbm", ".pgm")
+VECTOR_SUFFIXES = (".geojson", ".json", ".wkt")
+
+
+def read_image_mask(path: str | Path, *, invert: bool = False) -> np.ndarray:
+    """Read a binary image as a boolean mask (foreground = non-zero, or zero with `invert`).
+
+    Examples
+    --------
+    >>> from importlib.resources import files
+    >>> mask = read_image_mask(files("convexdecomp") / "examples" / "camel-1.gif")
+    >>> mask.dtype, mask.ndim
+    (dtype('bool'), 2)
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as image:
+            gray = np.asarray(image.convert("L"))
+    except FileNotFoundError:
+        raise InputError(f"input file {str(path)!r} does not exist") from None
+    except (UnidentifiedImageError, OSError) as exc:
+        raise InputError(
+            f"cannot read {str(path)!r} as an image ({exc}); give a PNG, GIF, BMP or TIFF"
+        ) from None
+    mask = gray > 127 if gray.max() > 1 else gray > 0
+    return ~mask if invert else mask
+
+
+def mask_to_polygons(mask: np.ndarray, *, simplify: float = 0.5) -> MultiPolygon:
+    """Polygons (with holes) bounding the True pixels of a 2D mask, in pixel coordinates.
+
+    Parameters
+    ----------
+    mask : (H, W) bool
+    simplify : float
+        Douglas-Peucker tolerance in pixels (topology preserved); 0 keeps every vertex.
+
+    Examples
+    --------
+    >>> m = np.zeros((5, 5), bool); m[1:4, 1:4] = True
+    >>> poly = mask_to_polygons(m, simplify=0)
+    >>> round(poly.area, 2), poly.bounds
+    (8.5, (1.0, 1.0, 4.0, 4.0))
+    """
+    from skimage.measure import find_contours
+
+    mask = np.asarray(mask)
+    if mask.ndim != 2:
+        raise InputError(f"a mask must be 2-dimensional, got shape {mask.shape}")
+    mask = mask.astype(bool)
+    if not mask.any():
+        raise InputError("the image has no foreground pixels (use --invert if the shape is dark)")
+    padded = np.pad(mask, 1).astype(float)
+    rings = []
+    for contour in find_contours(padded, 0.5, positive_orientation="high"):
+        xy = contour[:, ::-1] - 0.5  # (row, col) of the padded grid -> pixel-corner x, y
+        if len(xy) >= 4:
+            rings.append(xy)
+    polygons = [Polygon(r) for r in rings]
+    # Orientation in (row, col) is CCW around foreground; (x, y) swaps it, so the
+    # foreground islands are the clockwise rings in x, y and holes the counter-clockwise.
+    outer = [p for p in polygons if p.is_valid and not p.exterior.is_ccw and p.area > 0]
+    holes = [p for p in polygons if p.is_valid and p.exterior.is_ccw and p.area > 0]
+    outer.sort(key=lambda p: p.area)
+    assigned: list[list] = [[] for _ in outer]
+    for hole in holes:
+        point = hole.representative_point()
+        for i, o in enumerate(outer):
+            if o.contains(point):
+                assigned[i].append(hole.exterior.coords)
+                break
+    result = [Polygon(o.exterior.coords, h) for o, h in zip(outer, assigned, strict=True)]
+    merged = shapely.make_valid(MultiPolygon(result)) if result else MultiPolygon()
+    if simplify > 0:
+        merged = merged.simplify(simplify, preserve_topology=True)
+    return as_polygonal(merged, source="the mask")
+
+
+def read_vector(path: str | Path) -> Polygon | MultiPolygon:
+    """Read a GeoJSON (geometry, Feature or FeatureCollection) or WKT file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise InputError(f"input file {str(path)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {str(path)!r}: {exc}") from None
+    if path.suffix.lower() == ".wkt":
+        try:
+            geometry = shapely.from_wkt(text.strip())
+        except shapely.errors.GEOSException as exc:
+            raise InputError(f"{str(path)!r} is not valid WKT: {exc}") from None
+        return as_polygonal(geometry, source=str(path))
+    try:
+        data = json.loads(text)
+        if data.get("type") == "FeatureCollection":
+            geometries = [shape(f["geometry"]) for f in data["features"] if f.get("geometry")]
+        elif data.get("type") == "Feature":
+            geometries = [shape(data["geometry"])]
+        else:
+            geometries = [shape(data)]
+    except (json.JSONDecodeError, AttributeError, KeyError, TypeError, ValueError) as exc:
+        raise InputError(
+            f"{str(path)!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
+        ) from None
+    pieces = [as_polygonal(g, source=str(path)) for g in geometries]
+    return as_polygonal(shapely.union_all(pieces), source=str(path))
+
+
+def as_polygonal(geometry, *, source: str = "the input") -> Polygon | MultiPolygon:
+    """Check or repair a geometry into a valid non-empty (Multi)Polygon.
+
+    Invalid polygons are repaired with :func:`shapely.make_valid`, keeping only their
+    polygonal pieces; anything else (points, lines, empty) raises :class:`InputError`.
+
+    Examples
+    --------
+    >>> bowtie = Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])
+    >>> as_polygonal(bowtie).geom_type, as_polygonal(bowtie).area
+    ('MultiPolygon', 2.0)
+    """
+    if geometry is None or geometry.is_empty:
+        raise InputError(f"{source} is empty: it has no polygon area")
+    if not geometry.is_valid:
+        geometry = shapely.make_valid(geometry)
+    polygons = [g for g in shapely.get_parts(geometry) if isinstance(g, Polygon | MultiPolygon)]
+    if geometry.geom_type == "GeometryCollection":
+        polygons = [g for g in shapely.get_parts(geometry)
+                    if g.geom_type in ("Polygon", "MultiPolygon")]
+    polygons = [p for g in polygons for p in shapely.get_parts(g) if p.area > 0]
+    if not polygons:
+        raise InputError(
+            f"{source} has no polygon area (got {geometry.geom_type}); give Polygon or "
+            "MultiPolygon geometry"
+        )
+    merged = shapely.union_all(polygons) if len(polygons) > 1 else polygons[0]
+    merged = shapely.normalize(merged) if not merged.is_valid else merged
+    if not merged.is_valid or merged.is_empty:
+        raise InputError(f"{source} is an invalid polygon that make_valid cannot repair")
+    return merged

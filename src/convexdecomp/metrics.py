@@ -1,0 +1,80 @@
+"""How results are judged (DESIGN.md section 5): R, depth concavity, hull excess.
+
+Depth concavity of a part P is the largest distance from a point of P's boundary to the
+boundary of its convex hull H(P). For a point inside a convex polygon that distance is the
+smallest distance to the hull's edge lines, a concave function along each boundary edge,
+so we sample every edge at a spacing ``s`` and the true value is at most the sampled one
+plus ``s / 2`` (distance is 1-Lipschitz): :func:`depth_concavity` returns both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+__all__ = ["shape_radius", "depth_concavity", "hull_excess"]
+
+
+def shape_radius(shape: Polygon | MultiPolygon) -> float:
+    """R: the largest distance from the area centroid to the outer boundary.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> round(shape_radius(box(-1, -1, 1, 1)), 6)
+    1.414214
+    """
+    centroid = np.asarray(shape.centroid.coords[0])
+    exteriors = shapely.get_exterior_ring(shapely.get_parts(shape))
+    coords = shapely.get_coordinates(exteriors)
+    return float(np.max(np.linalg.norm(coords - centroid, axis=1)))
+
+
+def depth_concavity(part: Polygon, spacing: float) -> tuple[float, np.ndarray, np.ndarray]:
+    """Depth concavity of `part`, the deepest boundary point, and its hull edge's normal.
+
+    Parameters
+    ----------
+    part : shapely.Polygon
+    spacing : float
+        Sampling step along the boundary; the result is exact to within spacing / 2.
+
+    Returns
+    -------
+    depth : float
+        Largest sampled distance from the part's boundary to its hull's boundary.
+    deepest : (2,) float
+        Where it is attained.
+    normal : (2,) float
+        Unit normal of the hull edge nearest to the deepest point.
+
+    Examples
+    --------
+    >>> from shapely.geometry import Polygon
+    >>> u = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+    >>> depth, point, normal = depth_concavity(u, 0.01)
+    >>> float(depth)  # the notch walls are 1 from the hull's sides and bottom
+    1.0
+    """
+    hull = part.convex_hull
+    if hull.geom_type != "Polygon":
+        return 0.0, np.asarray(part.representative_point().coords[0]), np.array([1.0, 0.0])
+    ring = np.asarray(hull.exterior.coords)
+    points = shapely.get_coordinates(shapely.segmentize(part.boundary, spacing))
+    a, b = ring[:-1], ring[1:]
+    edge = b - a
+    normal = np.column_stack([edge[:, 1], -edge[:, 0]])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    # Inside a convex polygon, the distance to its boundary is the smallest distance
+    # to its edge lines.
+    dist = np.abs(np.einsum("pkd,kd->pk", points[:, None, :] - a[None], normal))
+    nearest = dist.argmin(axis=1)
+    depth = dist[np.arange(len(points)), nearest]
+    k = int(np.argmax(depth))
+    return float(depth[k]), points[k], normal[nearest[k]]
+
+
+def hull_excess(part: Polygon) -> float:
+    """area(H(P)) / area(P) - 1."""
+    return float(part.convex_hull.area / part.area - 1.0) if part.area > 0 else 0.0

@@ -1,0 +1,139 @@
+"""Epsilon-mutex pairs from a Reeb structure (DESIGN.md section 1 step 3, section 2 step 3).
+
+Backend-independent: a Reeb structure here is any object with
+
+- ``node_lo``, ``node_hi`` : (N,) heights spanned by each node (a slab component);
+- ``adjacency`` : (M, 2) node pairs (lower, upper) and ``chord_height`` : (M,) the height
+  of the level they share;
+
+and a callable that returns one representative point for each node at a given height.
+
+Two nodes that both span height L are an epsilon-mutex pair when they are in different
+connected components of the structure clipped to the open band (L - eps, L + eps): every
+path between them then leaves the band, so their directional concavity exceeds eps.
+The levels L tested are the first ones where a pair can become mutex: just over eps above
+each split, just over eps below each merge, and, when the structure has cycles (holes),
+the middle of each split-merge span longer than 2 eps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+__all__ = ["critical_levels", "mutex_node_pairs", "MARGIN"]
+
+#: Levels are placed eps * (1 + MARGIN) from an event, so a pair found there has
+#: concavity strictly above eps, and parts at exactly eps are accepted.
+MARGIN = 1e-6
+
+
+def critical_levels(structure, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Heights at which to look for mutex pairs, and the window of cut heights for each.
+
+    A node with two or more neighbours above is a split at its top; with two or more
+    below, a merge at its bottom. The window of a level runs from its event to the level:
+    the cheapest cut separating the pairs found there lies in it (DESIGN.md section 3).
+
+    Returns
+    -------
+    levels : (L,) float
+    windows : (L, 2) float
+        Lowest and highest height of the cuts that matter for each level.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> y = SimpleNamespace(node_lo=np.array([0., 1, 1]), node_hi=np.array([1., 3, 3]),
+    ...                     adjacency=np.array([[0, 1], [0, 2]]))
+    >>> levels, windows = critical_levels(y, 0.5)
+    >>> levels.round(3), windows.round(3)
+    (array([1.5]), array([[1. , 1.5]]))
+    """
+    adjacency = structure.adjacency
+    n = len(structure.node_lo)
+    ups = np.bincount(adjacency[:, 0], minlength=n)
+    downs = np.bincount(adjacency[:, 1], minlength=n)
+    offset = eps * (1.0 + MARGIN)
+    split_h = structure.node_hi[ups >= 2]
+    merge_h = structure.node_lo[downs >= 2]
+    levels = [split_h + offset, merge_h - offset]
+    windows = [np.column_stack([split_h, split_h + offset]),
+               np.column_stack([merge_h - offset, merge_h])]
+    has_cycles = len(adjacency) >= n
+    if has_cycles and len(split_h) and len(merge_h):
+        span = merge_h[None, :] - split_h[:, None]
+        mids = 0.5 * (merge_h[None, :] + split_h[:, None])
+        s, m = np.nonzero(span > 2 * offset)
+        levels.append(mids[s, m])
+        windows.append(np.column_stack([split_h[s], merge_h[m]]))
+    levels = np.concatenate(levels)
+    windows = np.concatenate(windows)
+    lo, hi = structure.node_lo.min(), structure.node_hi.max()
+    inside = (levels > lo) & (levels < hi)
+    levels, windows = levels[inside], windows[inside]
+    order = np.lexsort((windows[:, 1], windows[:, 0], levels))
+    return levels[order], windows[order]
+
+
+def mutex_node_pairs(
+    structure,
+    eps: float,
+    representative: Callable[[np.ndarray, float], np.ndarray],
+    levels: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Representative point pairs that are epsilon-mutex for this height function.
+
+    Parameters
+    ----------
+    structure
+        A Reeb structure (see module docstring).
+    eps : float
+        Concavity bound, in the structure's height units.
+    representative : callable
+        ``representative(nodes, height)`` returns a (K, D) array of points, one inside
+        each node at that height.
+    levels : (levels, windows), optional
+        Heights to test and their cut windows; :func:`critical_levels` by default.
+
+    Returns
+    -------
+    points_a, points_b : (P, D) float
+        Pair p is (points_a[p], points_b[p]).
+    windows : (P, 2) float
+        Heights between which the cuts that matter for pair p lie.
+
+    Notes
+    -----
+    One connected-components pass per level over the nodes and adjacencies in its band,
+    O(L * (N + M)) in all.
+    """
+    levels, windows = critical_levels(structure, eps) if levels is None else levels
+    node_lo, node_hi = structure.node_lo, structure.node_hi
+    chord_h = structure.chord_height
+    adjacency = structure.adjacency
+    n = len(node_lo)
+    points_a, points_b, pair_windows = [], [], []
+    for level, window in zip(np.asarray(levels, dtype=float), windows, strict=True):
+        at_level = np.nonzero((node_lo < level) & (node_hi > level))[0]
+        if len(at_level) < 2:
+            continue
+        in_band = (chord_h > level - eps) & (chord_h < level + eps)
+        pairs = adjacency[in_band]
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+        _, label = connected_components(graph, directed=False)
+        label = label[at_level]
+        i, j = np.triu_indices(len(at_level), k=1)
+        apart = label[i] != label[j]
+        if not apart.any():
+            continue
+        points = representative(at_level, level)
+        points_a.append(points[i[apart]])
+        points_b.append(points[j[apart]])
+        pair_windows.append(np.repeat(window[None], int(apart.sum()), axis=0))
+    if not points_a:
+        return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
+    return np.concatenate(points_a), np.concatenate(points_b), np.concatenate(pair_windows)

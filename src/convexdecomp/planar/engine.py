@@ -1,0 +1,325 @@
+"""The decomposition loop for one connected polygon (DESIGN.md section 1, steps 1-6).
+
+1. Sweep the polygon in every direction; collect epsilon-mutex pairs (band test) and
+   candidate chords (every adjacency of every sweep).
+2. Rows: for each pair, the chords that alone separate it (side tests in each chord's own
+   sweep); for each recorded path, the chords that cross it.
+3. Solve the set cover.
+4. Split the polygon along the chosen chords and verify:
+   - a pair still inside one part (it needed more than one chord: holes) gets a *path
+     row*, a path between its points inside that part, which some chord must cross;
+   - a part whose depth concavity exceeds epsilon is swept again on its own, in every
+     direction plus the normal of its deepest pocket's hull edge (also added to the
+     directions of the whole polygon, with its chords); its mutex pairs become rows.
+   Repeat until nothing is added.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from ..cover import solve_cover
+from ..directions import direction_of_normal
+from ..metrics import depth_concavity
+from ..mutex import MARGIN, critical_levels, mutex_node_pairs
+from .cutting import (
+    TriangulatedRegion,
+    chord_sides,
+    part_index,
+    segments_cross,
+    split_polygon,
+)
+from .shape import PlanarShape
+from .sweep import Sweep
+
+__all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
+
+#: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
+DEPTH_SPACING = 0.02
+DEBUG = False
+
+
+@dataclass
+class PolygonDecomposition:
+    """Parts and cuts of one connected polygon, with the solver's record."""
+
+    parts: list[Polygon]
+    cut_segments: np.ndarray
+    cut_lengths: np.ndarray
+    cut_directions: np.ndarray
+    stats: dict = field(default_factory=dict)
+
+
+def shape_mutex_pairs(shape: PlanarShape, directions, eps: float):
+    """Epsilon-mutex point pairs of `shape` over all `directions`.
+
+    Returns
+    -------
+    points_a, points_b : (P, 2) float
+    windows : (P, 2) float
+        Height window (in its direction) of the cuts that matter for each pair.
+    direction_index : (P,) int
+        Index into `directions` of the height function that found each pair.
+    """
+    found = []
+    for k, d in enumerate(directions):
+        sweep = shape.sweep(d)
+        a, b, w = mutex_node_pairs(sweep, eps, _midpoints(sweep))
+        found.append((a, b, w, np.full(len(a), k)))
+    return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
+
+
+def _midpoints(sweep: Sweep):
+    def representative(nodes: np.ndarray, height: float) -> np.ndarray:
+        interval = sweep.node_interval(nodes, np.full(len(nodes), height))
+        return sweep.to_xy(np.full(len(nodes), height), interval.mean(axis=1))
+
+    return representative
+
+
+class _Candidates:
+    """Candidate chords of the whole polygon: per direction, the chords whose height lies
+    in a window where some mutex pair was found (DESIGN.md section 3, "Size"), plus any
+    chord activated because it crosses a path row."""
+
+    def __init__(self, shape: PlanarShape, eps: float, tolerance: float):
+        self.shape = shape
+        self.eps = eps
+        self.tolerance = tolerance
+        self.sweeps: list[Sweep] = []
+        self._active: list[np.ndarray] = []
+        self.refresh()
+
+    def add_direction(self, direction: np.ndarray) -> int:
+        """Index of `direction`, added unless one within 1e-6 rad is already there."""
+        for k, s in enumerate(self.sweeps):
+            if abs(float(np.cross(s.direction, direction))) < 1e-6:
+                return k
+        sweep = self.shape.sweep(direction)
+        self.sweeps.append(sweep)
+        self._active.append(np.zeros(len(sweep.chord_length), dtype=bool))
+        # Cuts near every split and merge of this direction, pairs or not: the best cut
+        # for a pair seen in one direction is often a chord of another (an L's corner).
+        k = len(self.sweeps) - 1
+        _, windows = critical_levels(sweep, self.eps)
+        self.activate_windows(np.full(len(windows), k), windows)
+        return k
+
+    def activate_windows(self, direction_index: np.ndarray, windows: np.ndarray) -> None:
+        """Make the chords of each direction whose height lies in a window candidates."""
+        if len(windows) == 0:
+            return
+        for k in np.unique(direction_index):
+            sweep = self.sweeps[k]
+            w = windows[direction_index == k]
+            w = np.unique(w, axis=0)
+            h = sweep.chord_height[:, None]
+            hit = (h >= w[None, :, 0] - self.tolerance) & (h <= w[None, :, 1] + self.tolerance)
+            self._active[k] |= hit.any(axis=1)
+            self._active[k] &= sweep.chord_length > 0
+
+    def activate_crossing(self, path: np.ndarray) -> bool:
+        """Make every chord crossing `path` a candidate; False if none does."""
+        found = False
+        for k, sweep in enumerate(self.sweeps):
+            hit = segments_cross([path], sweep.chord_segment)[0] & (sweep.chord_length > 0)
+            self._active[k] |= hit
+            found |= bool(hit.any())
+        return found
+
+    def refresh(self) -> None:
+        """Freeze the current candidate list as columns (their order is the column order)."""
+        self.columns = [np.nonzero(a)[0] for a in self._active]
+        self.segments = self._gather(lambda s: s.chord_segment, (0, 2, 2))
+        self.lengths = self._gather(lambda s: s.chord_length, (0,))
+        self.directions = self._gather(
+            lambda s: np.repeat(s.direction[None], len(s.chord_length), axis=0), (0, 2))
+
+    def _gather(self, field, empty_shape):
+        blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
+        return np.concatenate(blocks) if blocks else np.empty(empty_shape)
+
+    def separation(self, points_a: np.ndarray, points_b: np.ndarray) -> np.ndarray:
+        """(P, C) bool: candidate chord c alone separates pair p."""
+        blocks = [np.zeros((len(points_a), 0), dtype=bool)]
+        for s, c in zip(self.sweeps, self.columns, strict=True):
+            if len(c):
+                blocks.append(s.separates(s.locate(points_a), s.locate(points_b))[:, c])
+        return np.concatenate(blocks, axis=1)
+
+
+def decompose_polygon(
+    polygon: Polygon,
+    eps_abs: float,
+    directions: np.ndarray,
+    *,
+    scale: float,
+    method: str = "ilp",
+    time_limit: float = 10.0,
+    max_rounds: int = 25,
+) -> PolygonDecomposition:
+    """Decompose one connected polygon into parts of depth concavity at most `eps_abs`.
+
+    Parameters
+    ----------
+    polygon : shapely.Polygon
+        Valid, connected, holes allowed.
+    eps_abs : float
+        Concavity bound in the polygon's units.
+    directions : (t, 2) float
+        Unit directions of the height functions.
+    scale : float
+        R of the whole object (for tolerances).
+    method, time_limit
+        Passed to :func:`convexdecomp.cover.solve_cover`.
+    max_rounds : int
+        Most solve-verify rounds.
+
+    Notes
+    -----
+    Without holes every chord separates, so a pair's row is exact: the chords whose side
+    test puts its two points apart. With holes a pair may need several chords, so every
+    pair gets *path rows* instead (some chosen chord must cross this path between its
+    points), one per round in which it is still not separated: constraint generation.
+    """
+    clock = _Clock()
+    shape = PlanarShape(polygon)
+    holey = shape.holes > 0
+    candidates = _Candidates(shape, eps_abs, tolerance=1e-9 * scale)
+    for d in directions:
+        candidates.add_direction(d)
+    clock.lap("sweep")
+    pairs_a, pairs_b, windows, found_in = shape_mutex_pairs(
+        shape, [s.direction for s in candidates.sweeps], eps_abs)
+    candidates.activate_windows(found_in, windows)
+    clock.lap("pairs")
+    dropped = np.zeros(len(pairs_a), dtype=bool)
+    paths: list[np.ndarray] = []
+    path_pair: list[int] = []
+    spacing = DEPTH_SPACING * eps_abs
+    limit = eps_abs * (1 + MARGIN) + spacing / 2
+    stats = {"initial_pairs": len(pairs_a), "rounds": 0, "path_rows": 0,
+             "unresolved_pairs": 0, "milp_calls": 0, "deep_parts_left": 0}
+    parts = [shape.polygon]
+    chosen = np.empty(0, dtype=int)
+    solution = None
+    solved_pairs = 0
+    for round_index in range(max_rounds):
+        # 1. Pairs that the current cuts leave in one part get a path row there.
+        live = np.nonzero(~dropped)[0]
+        check = live if holey else live[live < solved_pairs]
+        in_a = part_index(parts, pairs_a[check])
+        in_b = part_index(parts, pairs_b[check])
+        together = check[(in_a == in_b) & (in_a >= 0)]
+        added = _add_paths(parts, in_a[(in_a == in_b) & (in_a >= 0)], together,
+                           pairs_a, pairs_b, paths, path_pair, dropped, candidates)
+        stats["unresolved_pairs"] = int(dropped.sum())
+        clock.lap("paths")
+        if round_index > 0 and not added and solved_pairs == len(pairs_a):
+            break
+        stats["rounds"] = round_index + 1
+
+        # 2. Rows, solve, split.
+        candidates.refresh()
+        segments, lengths = candidates.segments, candidates.lengths
+        rows = []
+        if not holey:
+            keep = ~dropped
+            rows.append(candidates.separation(pairs_a[keep], pairs_b[keep]))
+        if paths:
+            rows.append(segments_cross(paths, segments))
+        matrix = np.concatenate(rows) if rows else np.zeros((0, len(lengths)), dtype=bool)
+        matrix = matrix[matrix.any(axis=1)]
+        clock.lap("matrix")
+        solution = solve_cover(matrix, lengths, method=method, time_limit=time_limit)
+        stats["milp_calls"] += solution.stats["milp_calls"]
+        chosen = solution.chosen
+        solved_pairs = len(pairs_a)
+        clock.lap("solve")
+        parts = split_polygon(shape.polygon, segments[chosen], scale)
+        clock.lap("split")
+
+        # 3. Parts deeper than epsilon: their own mutex pairs become new pairs.
+        deep = 0
+        for part in parts:
+            depth, _, normal = depth_concavity(part, spacing)
+            if depth <= limit:
+                continue
+            deep += 1
+            if DEBUG:
+                print(f"  round {round_index} deep part area {part.area:.0f} depth/eps {depth/eps_abs:.3f}")
+            candidates.add_direction(direction_of_normal(normal))
+            part_dirs = [s.direction for s in candidates.sweeps]
+            a, b, w, k = shape_mutex_pairs(PlanarShape(part), part_dirs, eps_abs)
+            candidates.activate_windows(k, w)
+            if len(a):
+                pairs_a = np.concatenate([pairs_a, a])
+                pairs_b = np.concatenate([pairs_b, b])
+                dropped = np.concatenate([dropped, np.zeros(len(a), dtype=bool)])
+        stats["deep_parts_left"] = deep
+        clock.lap("verify")
+
+    segments = candidates.segments
+    chosen_segments = segments[chosen]
+    # Keep only chords that really separate two parts (a chord on a cycle may not).
+    side_a, side_b = chord_sides(chosen_segments, 1e-6 * scale)
+    ia, ib = part_index(parts, side_a), part_index(parts, side_b)
+    keep = chosen[(ia != ib) & (ia >= 0) & (ib >= 0)]
+    stats["path_rows"] = len(paths)
+    stats.update(
+        pairs=len(pairs_a), candidate_cuts=len(segments), directions=len(candidates.sweeps),
+        rows=solution.rows, rows_reduced=solution.reduced_rows,
+        cols_reduced=solution.reduced_cols, blocks=solution.blocks,
+        optimal=bool(solution.optimal), gap=float(solution.gap),
+        lower_bound=float(solution.lower_bound), seconds=clock.totals,
+    )
+    return PolygonDecomposition(
+        parts=parts,
+        cut_segments=segments[keep],
+        cut_lengths=candidates.lengths[keep],
+        cut_directions=candidates.directions[keep],
+        stats=stats,
+    )
+
+
+def _add_paths(parts, part_of, pair_ids, pairs_a, pairs_b, paths, path_pair, dropped,
+               candidates) -> bool:
+    """Append one path row per pair, inside the part that holds both of its points.
+
+    A path that no candidate chord crosses activates every chord that does; a pair with
+    no such chord at all cannot be separated and is dropped (reported as unresolved).
+    """
+    added = False
+    candidates.refresh()
+    for part in np.unique(part_of):
+        ids = pair_ids[part_of == part]
+        region = TriangulatedRegion(parts[part])
+        for k, path in zip(ids, region.paths(pairs_a[ids], pairs_b[ids]), strict=True):
+            crossed = path is not None and (
+                segments_cross([path], candidates.segments).any()
+                or candidates.activate_crossing(path)
+            )
+            if not crossed:
+                dropped[k] = True
+                continue
+            paths.append(path)
+            path_pair.append(int(k))
+            added = True
+    return added
+
+
+class _Clock:
+    """Accumulates wall time per named stage."""
+
+    def __init__(self):
+        self.totals: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.totals[name] = self.totals.get(name, 0.0) + now - self._last
+        self._last = now

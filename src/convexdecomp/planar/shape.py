@@ -1,0 +1,101 @@
+"""A connected polygon prepared for sweeping: oriented rings, edge list, cached sweeps.
+
+Coordinate convention (used everywhere in the planar backend): points are (x, y) in the
+input's own units; outer rings are counter-clockwise and holes clockwise after
+:func:`shapely.orient_polygons`, so the interior is on the left of every edge. Image
+inputs use x = column, y = row, with pixel (r, c) covering [c, c+1] x [r, r+1]; the
+rings' orientation is taken in that frame as it is.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from .sweep import Sweep, SweepError, build_sweep
+
+__all__ = ["PlanarShape"]
+
+
+class PlanarShape:
+    """One connected polygon (holes allowed) with its sweeps cached by direction.
+
+    Parameters
+    ----------
+    polygon : shapely.Polygon
+        A valid, non-empty polygon.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> shape = PlanarShape(box(0, 0, 2, 1))
+    >>> len(shape.vertices), shape.holes
+    (4, 0)
+    """
+
+    def __init__(self, polygon: Polygon):
+        # Vertices a hair apart (noding leaves some ~1e-14 apart) make slivers of slabs
+        # whose crossings cannot be ordered in floating point: merge them first.
+        size = max(polygon.bounds[2] - polygon.bounds[0], polygon.bounds[3] - polygon.bounds[1])
+        polygon = shapely.remove_repeated_points(polygon, 1e-9 * size)
+        polygon = shapely.orient_polygons(polygon)
+        rings = [polygon.exterior, *polygon.interiors]
+        coords = [np.asarray(ring.coords)[:-1] for ring in rings]
+        sizes = np.array([len(c) for c in coords])
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        local = [np.arange(n) for n in sizes]
+        self.polygon = polygon
+        self.vertices = np.concatenate(coords).astype(float)
+        self.edges = np.concatenate(
+            [np.column_stack([s + i, s + (i + 1) % n]) for s, i, n in zip(starts, local, sizes,
+                                                                         strict=True)]
+        )
+        self.ring_of_vertex = np.repeat(np.arange(len(rings)), sizes)
+        self.holes = len(rings) - 1
+        self._sweeps: dict[tuple[float, float], Sweep] = {}
+
+    def sweep(self, direction: np.ndarray) -> Sweep:
+        """The :class:`Sweep` for `direction`, built once and cached.
+
+        If floating-point ties make the sweep inconsistent (which needs two vertices at
+        equal height to many digits), the direction is turned by a few 1e-9 radians.
+        """
+        key = (float(direction[0]), float(direction[1]))
+        if key not in self._sweeps:
+            d = np.asarray(direction, dtype=float)
+            for attempt in range(5):
+                try:
+                    self._sweeps[key] = build_sweep(self.vertices, self.edges, d)
+                    break
+                except SweepError:
+                    if attempt == 4:
+                        raise
+                    angle = np.arctan2(d[1], d[0]) + 1e-9 * (attempt + 1)
+                    d = np.array([np.cos(angle), np.sin(angle)])
+        return self._sweeps[key]
+
+    def vertex_kinds(self, sweep: Sweep) -> tuple[np.ndarray, np.ndarray]:
+        """Split and merge vertices of the polygon for `sweep`'s height function.
+
+        A split vertex is a reflex local minimum of height (the level set splits above
+        it); a merge vertex is a reflex local maximum. Returns two boolean (V,) masks.
+        """
+        rank = sweep.vertex_rank
+        nxt = self.edges[:, 1]
+        prv = np.empty_like(nxt)
+        prv[nxt] = self.edges[:, 0]
+        v = self.vertices
+        turn = np.cross(v - v[prv], v[nxt] - v)
+        reflex = turn < 0
+        is_min = (rank[prv] > rank) & (rank[nxt] > rank)
+        is_max = (rank[prv] < rank) & (rank[nxt] < rank)
+        return is_min & reflex, is_max & reflex
+
+    def hole_height_ranges(self, sweep: Sweep) -> np.ndarray:
+        """(holes, 2) lowest and highest height of each hole ring."""
+        h = self.vertices @ sweep.direction
+        ring = self.ring_of_vertex
+        return np.array(
+            [[h[ring == r].min(), h[ring == r].max()] for r in range(1, self.holes + 1)]
+        ).reshape(-1, 2)

@@ -1,0 +1,178 @@
+"""The immutable result of a decomposition: parts, cuts, hulls, convex graph, metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from types import MappingProxyType
+from typing import Any
+
+import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon, mapping
+
+__all__ = ["Cut", "Decomposition"]
+
+
+def _frozen(array) -> np.ndarray:
+    array = np.array(array, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True)
+class Cut:
+    """One chosen cut: a chord of the shape.
+
+    Attributes
+    ----------
+    segment : (2, 2) float
+        End points, in input coordinates.
+    length : float
+    direction : (2,) float
+        Direction of the height function whose level line the chord lies on.
+    """
+
+    segment: np.ndarray
+    length: float
+    direction: np.ndarray
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """Parts of bounded concavity and the cuts that make them.
+
+    Attributes
+    ----------
+    shape : shapely.Polygon or MultiPolygon
+        The object that was decomposed (input coordinates, after repair/simplification).
+    parts : tuple of shapely.Polygon
+        The parts; together they cover `shape` and they do not overlap.
+    cuts : tuple of Cut
+    epsilon : float
+        Concavity bound as a fraction of R.
+    epsilon_abs : float
+        The same bound in input units.
+    R : float
+        Largest distance from the area centroid of `shape` to its outer boundary.
+    seconds : float
+        Decomposition time (not reading or writing).
+    solver : mapping
+        Statistics: pairs, candidate cuts, rows after reduction, rounds, gap, time per stage.
+    part_depth : (q,) float
+        Depth concavity of each part, in units of R (DESIGN.md section 5).
+    graph_edges : tuple of (int, int, int)
+        (part_a, part_b, cut_id) for each cut between two parts.
+    """
+
+    shape: Polygon | MultiPolygon
+    parts: tuple[Polygon, ...]
+    cuts: tuple[Cut, ...]
+    epsilon: float
+    epsilon_abs: float
+    R: float
+    seconds: float
+    solver: MappingProxyType
+    part_depth: np.ndarray
+    graph_edges: tuple[tuple[int, int, int], ...]
+    metadata: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+
+    @cached_property
+    def hulls(self) -> tuple[Polygon, ...]:
+        """Convex hull of each part."""
+        return tuple(p.convex_hull for p in self.parts)
+
+    @cached_property
+    def graph(self) -> nx.Graph:
+        """The convex graph: a node per part (with its area), an edge per shared cut."""
+        g = nx.MultiGraph()
+        for i, part in enumerate(self.parts):
+            g.add_node(i, area=part.area)
+        for a, b, cut in self.graph_edges:
+            g.add_edge(a, b, cut=cut, length=self.cuts[cut].length)
+        return nx.freeze(g)
+
+    @property
+    def total_cut_length(self) -> float:
+        """Sum of the cut lengths, in input units."""
+        return float(sum(c.length for c in self.cuts))
+
+    @property
+    def max_depth(self) -> float:
+        """Largest part depth concavity, in units of R."""
+        return float(self.part_depth.max()) if len(self.part_depth) else 0.0
+
+    @cached_property
+    def hull_excess(self) -> np.ndarray:
+        """area(H(P)) / area(P) - 1 for each part."""
+        return _frozen([h.area / p.area - 1 for p, h in zip(self.parts, self.hulls,
+                                                              strict=True)])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON contract (see README): plain Python types only."""
+        return {
+            "epsilon": self.epsilon,
+            "epsilon_abs": self.epsilon_abs,
+            "R": self.R,
+            "seconds": self.seconds,
+            "parts": [
+                {
+                    "id": i,
+                    "polygon": _geojson(part),
+                    "area": part.area,
+                    "hull_area": hull.area,
+                    "concavity": float(depth),
+                }
+                for i, (part, hull, depth) in enumerate(
+                    zip(self.parts, self.hulls, self.part_depth, strict=True))
+            ],
+            "cuts": [
+                {
+                    "id": i,
+                    "segment": np.asarray(c.segment).tolist(),
+                    "length": c.length,
+                    "direction": np.asarray(c.direction).tolist(),
+                }
+                for i, c in enumerate(self.cuts)
+            ],
+            "graph": {"edges": [list(e) for e in self.graph_edges]},
+            "solver": _plain(dict(self.solver)),
+            **({"metadata": _plain(dict(self.metadata))} if self.metadata else {}),
+        }
+
+    def to_geojson(self) -> dict[str, Any]:
+        """A FeatureCollection: one Feature per part and per cut."""
+        features = [
+            {"type": "Feature", "geometry": _geojson(p),
+             "properties": {"kind": "part", "id": i, "concavity": float(d)}}
+            for i, (p, d) in enumerate(zip(self.parts, self.part_depth, strict=True))
+        ]
+        features += [
+            {"type": "Feature",
+             "geometry": {"type": "LineString", "coordinates": np.asarray(c.segment).tolist()},
+             "properties": {"kind": "cut", "id": i, "length": c.length}}
+            for i, c in enumerate(self.cuts)
+        ]
+        return {"type": "FeatureCollection", "features": features}
+
+    def __repr__(self) -> str:
+        return (f"Decomposition(parts={len(self.parts)}, cuts={len(self.cuts)}, "
+                f"epsilon={self.epsilon:g}, max_depth={self.max_depth:.4f}, "
+                f"seconds={self.seconds:.3f})")
+
+
+def _geojson(polygon) -> dict:
+    return mapping(shapely.orient_polygons(polygon))
+
+
+def _plain(value):
+    if isinstance(value, dict | MappingProxyType):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
