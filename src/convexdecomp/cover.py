@@ -27,6 +27,8 @@ from scipy.sparse.csgraph import connected_components
 __all__ = ["CoverSolution", "solve_cover", "METHODS"]
 
 METHODS = ("ilp", "lp-greedy")
+#: Above this many columns, dominated columns are left to the MILP presolve.
+MAX_DOMINANCE_COLS = 1500
 
 
 @dataclass
@@ -99,6 +101,8 @@ def solve_cover(
     for b in range(n_blocks):
         r = np.nonzero(row_block == b)[0]
         c = np.nonzero(col_block == b)[0]
+        if len(r) == 0:  # a column that no remaining row needs
+            continue
         block = sub[np.ix_(r, c)]
         pick, block_bound, block_optimal, used_milp = _solve_block(
             block, sub_cost[c], method, time_limit
@@ -116,8 +120,11 @@ def solve_cover(
 
 
 def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Indices of the rows and columns left after duplicate and dominance removal."""
-    rows = np.arange(matrix.shape[0])
+    """Indices of the rows and columns left after duplicate and dominance removal.
+
+    Containment is read off sparse products (A A^T for rows, A^T A for columns): only
+    rows or columns that share an entry are ever compared.
+    """
     cols = np.nonzero(matrix.any(axis=0))[0]
     # Identical columns: keep the cheapest (lowest index on ties) of each pattern.
     packed = np.packbits(matrix[:, cols], axis=0).T
@@ -127,25 +134,31 @@ def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarra
     _, first = np.unique(np.packbits(matrix[:, cols], axis=1), axis=0, return_index=True)
     rows = np.sort(first)
     for _ in range(20):
-        sub = matrix[np.ix_(rows, cols)].astype(np.float32)
-        row_size = sub.sum(axis=1)
-        overlap = sub @ sub.T
-        contains = overlap >= row_size[None, :] - 0.5  # row i contains row j
-        np.fill_diagonal(contains, False)
-        keep_rows = ~contains.any(axis=1)
-        col_size = sub.sum(axis=0)
-        shared = sub.T @ sub
-        subset = shared >= col_size[:, None] - 0.5  # column j's rows within column k's
-        c = cost[cols]
-        cheaper = (c[None, :] < c[:, None]) | (
-            (c[None, :] == c[:, None]) & (np.arange(len(cols))[None, :] < np.arange(len(cols))[:, None])
-        )
-        dominated = subset & cheaper
-        np.fill_diagonal(dominated, False)
-        keep_cols = ~dominated.any(axis=1)
-        if keep_rows.all() and keep_cols.all():
+        sub = csr_matrix(matrix[np.ix_(rows, cols)].astype(np.int32))
+        row_size = np.asarray(sub.sum(axis=1)).ravel()
+        overlap = (sub @ sub.T).tocoo()
+        # Row i contains row j (so covering j covers i): drop i; of equal rows keep one.
+        i, j = overlap.row, overlap.col
+        contains = (overlap.data == row_size[j]) & (
+            (row_size[i] > row_size[j]) | ((row_size[i] == row_size[j]) & (i > j)))
+        drop_rows = np.zeros(len(rows), dtype=bool)
+        drop_rows[i[contains]] = True
+        if len(cols) > MAX_DOMINANCE_COLS:
+            # A^T A grows with the square of the columns; HiGHS' presolve removes
+            # dominated columns itself, so past this size we leave them to it.
+            rows = rows[~drop_rows]
             break
-        rows, cols = rows[keep_rows], cols[keep_cols]
+        col_size = np.asarray(sub.sum(axis=0)).ravel()
+        shared = (sub.T @ sub).tocoo()
+        j, k = shared.row, shared.col
+        c = cost[cols]
+        cheaper = (c[k] < c[j]) | ((c[k] == c[j]) & (k < j))
+        dominated = (shared.data == col_size[j]) & (j != k) & cheaper
+        drop_cols = np.zeros(len(cols), dtype=bool)
+        drop_cols[j[dominated]] = True
+        if not drop_rows.any() and not drop_cols.any():
+            break
+        rows, cols = rows[~drop_rows], cols[~drop_cols]
     return rows, cols
 
 

@@ -25,7 +25,7 @@ from shapely.geometry import Polygon
 from ..cover import solve_cover
 from ..directions import direction_of_normal
 from ..metrics import depth_concavity
-from ..mutex import MARGIN, critical_levels, mutex_node_pairs
+from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import (
     TriangulatedRegion,
     chord_sides,
@@ -41,6 +41,11 @@ __all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
 DEBUG = False
+#: Default most solve-verify rounds.
+MAX_ROUNDS = 8
+#: A part found deeper than epsilon is swept again with this smaller bound, so that the
+#: cuts its pairs call for leave a margin instead of landing just short again.
+VERIFY_FACTOR = 0.85
 
 
 @dataclass
@@ -86,9 +91,8 @@ class _Candidates:
     in a window where some mutex pair was found (DESIGN.md section 3, "Size"), plus any
     chord activated because it crosses a path row."""
 
-    def __init__(self, shape: PlanarShape, eps: float, tolerance: float):
+    def __init__(self, shape: PlanarShape, tolerance: float):
         self.shape = shape
-        self.eps = eps
         self.tolerance = tolerance
         self.sweeps: list[Sweep] = []
         self._active: list[np.ndarray] = []
@@ -102,25 +106,30 @@ class _Candidates:
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
         self._active.append(np.zeros(len(sweep.chord_length), dtype=bool))
-        # Cuts near every split and merge of this direction, pairs or not: the best cut
-        # for a pair seen in one direction is often a chord of another (an L's corner).
-        k = len(self.sweeps) - 1
-        _, windows = critical_levels(sweep, self.eps)
-        self.activate_windows(np.full(len(windows), k), windows)
-        return k
+        # The half-chords at every split and merge of this direction, pairs or not: the
+        # best cut for a pair seen in one direction is often a chord of another (the
+        # corner of an L is a split only for directions in which no pair shows up).
+        n = len(sweep.node_slab)
+        lower, upper = sweep.adjacency[:, 0], sweep.adjacency[:, 1]
+        split = np.bincount(lower, minlength=n) >= 2
+        merge = np.bincount(upper, minlength=n) >= 2
+        self._active[-1] |= (split[lower] | merge[upper]) & (sweep.chord_length > 0)
+        return len(self.sweeps) - 1
 
-    def activate_windows(self, direction_index: np.ndarray, windows: np.ndarray) -> None:
-        """Make the chords of each direction whose height lies in a window candidates."""
-        if len(windows) == 0:
-            return
+    def activate_pairs(self, direction_index, points_a, points_b, windows) -> None:
+        """Make candidates of the chords that separate a pair within its height window,
+        in the direction that found the pair (DESIGN.md section 3, "Size")."""
         for k in np.unique(direction_index):
             sweep = self.sweeps[k]
-            w = windows[direction_index == k]
-            w = np.unique(w, axis=0)
-            h = sweep.chord_height[:, None]
-            hit = (h >= w[None, :, 0] - self.tolerance) & (h <= w[None, :, 1] + self.tolerance)
-            self._active[k] |= hit.any(axis=1)
-            self._active[k] &= sweep.chord_length > 0
+            mine = direction_index == k
+            w = windows[mine]
+            h = sweep.chord_height[None, :]
+            in_window = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
+            sep = sweep.separates(sweep.locate(points_a[mine]), sweep.locate(points_b[mine]))
+            useful = (in_window & sep).any(axis=0)
+            if self.shape.holes:  # on a cycle a chord separates nothing alone: keep window
+                useful |= in_window.any(axis=0)
+            self._active[k] |= useful & (sweep.chord_length > 0)
 
     def activate_crossing(self, path: np.ndarray) -> bool:
         """Make every chord crossing `path` a candidate; False if none does."""
@@ -148,7 +157,7 @@ class _Candidates:
         blocks = [np.zeros((len(points_a), 0), dtype=bool)]
         for s, c in zip(self.sweeps, self.columns, strict=True):
             if len(c):
-                blocks.append(s.separates(s.locate(points_a), s.locate(points_b))[:, c])
+                blocks.append(s.separates(s.locate(points_a), s.locate(points_b), c))
         return np.concatenate(blocks, axis=1)
 
 
@@ -160,7 +169,7 @@ def decompose_polygon(
     scale: float,
     method: str = "ilp",
     time_limit: float = 10.0,
-    max_rounds: int = 25,
+    max_rounds: int | None = None,
 ) -> PolygonDecomposition:
     """Decompose one connected polygon into parts of depth concavity at most `eps_abs`.
 
@@ -189,13 +198,13 @@ def decompose_polygon(
     clock = _Clock()
     shape = PlanarShape(polygon)
     holey = shape.holes > 0
-    candidates = _Candidates(shape, eps_abs, tolerance=1e-9 * scale)
+    candidates = _Candidates(shape, tolerance=1e-9 * scale)
     for d in directions:
         candidates.add_direction(d)
     clock.lap("sweep")
     pairs_a, pairs_b, windows, found_in = shape_mutex_pairs(
         shape, [s.direction for s in candidates.sweeps], eps_abs)
-    candidates.activate_windows(found_in, windows)
+    candidates.activate_pairs(found_in, pairs_a, pairs_b, windows)
     clock.lap("pairs")
     dropped = np.zeros(len(pairs_a), dtype=bool)
     paths: list[np.ndarray] = []
@@ -208,7 +217,7 @@ def decompose_polygon(
     chosen = np.empty(0, dtype=int)
     solution = None
     solved_pairs = 0
-    for round_index in range(max_rounds):
+    for round_index in range(max_rounds or MAX_ROUNDS):
         # 1. Pairs that the current cuts leave in one part get a path row there.
         live = np.nonzero(~dropped)[0]
         check = live if holey else live[live < solved_pairs]
@@ -254,8 +263,9 @@ def decompose_polygon(
                 print(f"  round {round_index} deep part area {part.area:.0f} depth/eps {depth/eps_abs:.3f}")
             candidates.add_direction(direction_of_normal(normal))
             part_dirs = [s.direction for s in candidates.sweeps]
-            a, b, w, k = shape_mutex_pairs(PlanarShape(part), part_dirs, eps_abs)
-            candidates.activate_windows(k, w)
+            a, b, w, k = shape_mutex_pairs(PlanarShape(part), part_dirs,
+                                           VERIFY_FACTOR * eps_abs)
+            candidates.activate_pairs(k, a, b, w)
             if len(a):
                 pairs_a = np.concatenate([pairs_a, a])
                 pairs_b = np.concatenate([pairs_b, b])

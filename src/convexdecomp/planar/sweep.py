@@ -157,17 +157,24 @@ class Sweep:
         inside = valid & (left % 2 == 1)
         return np.where(inside, self.node_start[slab] + left // 2, -1)
 
-    def far_side(self, nodes: np.ndarray) -> np.ndarray:
-        """(Q, M) bool: node q lies on the far side of tree chord m (the subtree beyond it)."""
+    def far_side(self, nodes: np.ndarray, chords: np.ndarray) -> np.ndarray:
+        """(Q, K) bool: node q lies on the far side of tree chord k (the subtree beyond it)."""
         pos = self.preorder_pos[np.maximum(nodes, 0)][:, None]
-        lo = self.preorder_pos[self.chord_far_node]
-        hi = lo + self.subtree_size[self.chord_far_node]
+        far = self.chord_far_node[chords]
+        lo = self.preorder_pos[far]
+        hi = lo + self.subtree_size[far]
         return (pos >= lo) & (pos < hi)
 
-    def separates(self, nodes_a: np.ndarray, nodes_b: np.ndarray) -> np.ndarray:
-        """(P, M) bool: chord m alone puts node a and node b of pair p on different sides."""
-        sep = self.far_side(nodes_a) ^ self.far_side(nodes_b)
-        sep &= self.chord_is_bridge[None, :]
+    def separates(self, nodes_a: np.ndarray, nodes_b: np.ndarray,
+                  chords: np.ndarray | None = None) -> np.ndarray:
+        """(P, K) bool: chord k alone puts node a and node b of pair p on different sides.
+
+        `chords` selects the chords to test (all by default).
+        """
+        if chords is None:
+            chords = np.arange(len(self.chord_length))
+        sep = self.far_side(nodes_a, chords) ^ self.far_side(nodes_b, chords)
+        sep &= self.chord_is_bridge[chords][None, :]
         sep[(nodes_a < 0) | (nodes_b < 0)] = False
         return sep
 

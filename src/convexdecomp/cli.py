@@ -1,0 +1,87 @@
+"""Command line: ``convexdecomp decompose INPUT -o OUT [...]`` (thin over the API)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .api import decompose
+from .cover import METHODS
+from .errors import ConvexDecompError
+from .io.writers import OUTPUT_SUFFIXES, write_labels, write_output
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (also used to test the documented flags)."""
+    parser = argparse.ArgumentParser(
+        prog="convexdecomp",
+        description="Cut shapes into approximately convex parts with minimal total cut length "
+        "(Liu, Liu & Latecki, CVPR 2010).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    d = sub.add_parser("decompose", help="decompose one image or polygon file")
+    d.add_argument("input", help="binary image (PNG, GIF, BMP, TIFF) or GeoJSON / WKT file")
+    bound = d.add_mutually_exclusive_group()
+    bound.add_argument("--epsilon", type=float, default=None,
+                       help="concavity bound as a fraction of R (default 0.06)")
+    bound.add_argument("--epsilon-abs", type=float, default=None,
+                       help="concavity bound in input units (pixels for images)")
+    d.add_argument("--directions", type=int, default=16,
+                   help="number of height-function directions (default 16)")
+    d.add_argument("--method", choices=METHODS, default="ilp",
+                   help="exact set-cover MILP (default) or the paper's LP then greedy")
+    d.add_argument("--time-limit", type=float, default=10.0,
+                   help="seconds allowed to each MILP block (default 10)")
+    d.add_argument("--invert", action="store_true",
+                   help="images: the shape is the dark pixels")
+    d.add_argument("--simplify", type=float, default=None,
+                   help="boundary simplification tolerance (images: pixels, default 0.5)")
+    d.add_argument("-o", "--output", action="append", default=[], metavar="OUT",
+                   help=f"output file, format by suffix ({', '.join(OUTPUT_SUFFIXES)}); "
+                   "may be given several times")
+    d.add_argument("--labels", metavar="L.png", default=None,
+                   help="images: write a 16-bit label image (0 = background, 1..k = parts)")
+    d.add_argument("--force", action="store_true", help="overwrite existing output files")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 2 bad input or options)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    outputs = [Path(o) for o in args.output] + ([Path(args.labels)] if args.labels else [])
+    try:
+        for out in args.output:
+            if Path(out).suffix.lower() not in OUTPUT_SUFFIXES:
+                raise ConvexDecompError(
+                    f"output {out!r}: unknown suffix, must be one of {', '.join(OUTPUT_SUFFIXES)}")
+        existing = [str(o) for o in outputs if o.exists()]
+        if existing and not args.force:
+            raise ConvexDecompError(
+                f"output {', '.join(existing)} already exists; pass --force to overwrite")
+        if Path(args.input).resolve() in [o.resolve() for o in outputs]:
+            raise ConvexDecompError("an output has the same path as the input")
+        result = decompose(
+            args.input, epsilon=args.epsilon, epsilon_abs=args.epsilon_abs,
+            directions=args.directions, method=args.method, time_limit=args.time_limit,
+            invert=args.invert, simplify=args.simplify,
+        )
+        for out in args.output:
+            write_output(result, out)
+        if args.labels:
+            write_labels(result, args.labels)
+    except ConvexDecompError as exc:
+        print(f"convexdecomp: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{Path(args.input).name}: {len(result.parts)} parts, {len(result.cuts)} cuts, "
+          f"cut length {result.total_cut_length / result.R:.3f} R, "
+          f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
+          f"{result.seconds:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
