@@ -33,8 +33,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="number of height-function directions (default 16)")
     d.add_argument("--method", choices=METHODS, default="ilp",
                    help="exact set-cover MILP (default) or the paper's LP then greedy")
-    d.add_argument("--time-limit", type=float, default=10.0,
-                   help="seconds allowed to each MILP block (default 10)")
+    d.add_argument("--time-limit", type=float, default=2.0,
+                   help="seconds allowed to each MILP block (default 2)")
     d.add_argument("--invert", action="store_true",
                    help="images: the shape is the dark pixels")
     d.add_argument("--simplify", type=float, default=None,

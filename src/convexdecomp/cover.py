@@ -59,7 +59,7 @@ def solve_cover(
     cost: np.ndarray,
     *,
     method: str = "ilp",
-    time_limit: float = 10.0,
+    time_limit: float = 2.0,
 ) -> CoverSolution:
     """Solve the set cover ``min cost.x, matrix @ x >= 1, x binary``.
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import shapely
 from scipy.sparse import coo_matrix
-from scipy.spatial import cKDTree
 from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
 __all__ = ["split_polygon", "part_index", "TriangulatedRegion", "segments_cross", "chord_sides"]

@@ -40,7 +40,6 @@ __all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
 
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
-DEBUG = False
 #: Default most solve-verify rounds.
 MAX_ROUNDS = 8
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
@@ -101,7 +100,8 @@ class _Candidates:
     def add_direction(self, direction: np.ndarray) -> int:
         """Index of `direction`, added unless one within 1e-6 rad is already there."""
         for k, s in enumerate(self.sweeps):
-            if abs(float(np.cross(s.direction, direction))) < 1e-6:
+            d = s.direction
+            if abs(d[0] * direction[1] - d[1] * direction[0]) < 1e-6:
                 return k
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
@@ -168,7 +168,7 @@ def decompose_polygon(
     *,
     scale: float,
     method: str = "ilp",
-    time_limit: float = 10.0,
+    time_limit: float = 2.0,
     max_rounds: int | None = None,
 ) -> PolygonDecomposition:
     """Decompose one connected polygon into parts of depth concavity at most `eps_abs`.
@@ -259,8 +259,6 @@ def decompose_polygon(
             if depth <= limit:
                 continue
             deep += 1
-            if DEBUG:
-                print(f"  round {round_index} deep part area {part.area:.0f} depth/eps {depth/eps_abs:.3f}")
             candidates.add_direction(direction_of_normal(normal))
             part_dirs = [s.direction for s in candidates.sweeps]
             a, b, w, k = shape_mutex_pairs(PlanarShape(part), part_dirs,

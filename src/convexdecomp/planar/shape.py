@@ -86,7 +86,8 @@ class PlanarShape:
         prv = np.empty_like(nxt)
         prv[nxt] = self.edges[:, 0]
         v = self.vertices
-        turn = np.cross(v - v[prv], v[nxt] - v)
+        a, b = v - v[prv], v[nxt] - v
+        turn = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
         reflex = turn < 0
         is_min = (rank[prv] > rank) & (rank[nxt] > rank)
         is_max = (rank[prv] < rank) & (rank[nxt] < rank)

@@ -1,0 +1,131 @@
+"""MPEG-7 benchmark: convexdecomp against pymunk's convex_decomposition, in one run.
+
+Prints, per epsilon: shapes, failures, parts mean/median, max depth/R median and p90,
+share of parts with depth <= epsilon, total cut length / R, time per shape median/p95,
+and the same figures for pymunk (a greedy peer returning overlapping hulls) at the same
+tolerance (epsilon * R in pixels), with the time ratio.
+
+    python benchmarks/mpeg7.py [--data ../shared/data/mpeg7] [--eps 0.03 0.06 0.10]
+                               [--every 1] [--out results.jsonl]
+
+Depth of a part is measured the same way for both: the largest distance from its boundary
+to its convex hull's boundary (convexdecomp.metrics.depth_concavity), divided by R. For
+pymunk the "parts" are its hulls clipped to the shape.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from convexdecomp import decompose, load_shape
+from convexdecomp.metrics import depth_concavity, shape_radius
+
+
+def run_ours(path: Path, eps: float) -> dict:
+    start = time.perf_counter()
+    result = decompose(path, epsilon=eps, time_limit=2.0)
+    seconds = time.perf_counter() - start
+    return {
+        "parts": len(result.parts), "max_depth": result.max_depth,
+        "depth_ok": float(np.mean(result.part_depth <= eps * 1.0001)),
+        "n_ok": int(np.sum(result.part_depth <= eps * 1.0001)),
+        "cut_length": result.total_cut_length / result.R, "seconds": seconds,
+    }
+
+
+def run_pymunk(path: Path, eps: float) -> dict:
+    import pymunk.autogeometry as ag
+
+    shape, _ = load_shape(path)
+    radius = shape_radius(shape)
+    start = time.perf_counter()
+    hulls = []
+    for poly in shapely.get_parts(shape):
+        ring = list(map(tuple, np.asarray(poly.exterior.coords)))
+        hulls += ag.convex_decomposition(ring, eps * radius)
+    seconds = time.perf_counter() - start
+    depths = []
+    for hull in hulls:
+        piece = shapely.Polygon([(p.x, p.y) for p in hull]).buffer(0).intersection(shape)
+        for part in shapely.get_parts(piece):
+            if part.geom_type == "Polygon" and part.area > 1e-9:
+                depths.append(depth_concavity(part, 0.02 * eps * radius)[0] / radius)
+    depths = np.array(depths) if depths else np.zeros(1)
+    return {
+        "parts": len(hulls), "max_depth": float(depths.max()),
+        "depth_ok": float(np.mean(depths <= eps * 1.0001)),
+        "n_ok": int(np.sum(depths <= eps * 1.0001)), "n_pieces": len(depths),
+        "cut_length": float("nan"), "seconds": seconds,
+    }
+
+
+def summarise(rows: list[dict], key: str) -> dict:
+    ok = [r[key] for r in rows if r[key] is not None]
+    if not ok:
+        return {"shapes": len(rows), "failures": len(rows)}
+    parts = np.array([r["parts"] for r in ok])
+    depth = np.array([r["max_depth"] for r in ok])
+    seconds = np.array([r["seconds"] for r in ok])
+    n_ok = sum(r["n_ok"] for r in ok)
+    n_all = sum(r.get("n_pieces", r["parts"]) for r in ok)
+    return {
+        "shapes": len(rows), "failures": len(rows) - len(ok),
+        "parts_mean": parts.mean(), "parts_median": float(np.median(parts)),
+        "depth_median": float(np.median(depth)), "depth_p90": float(np.percentile(depth, 90)),
+        "share_ok": n_ok / max(n_all, 1),
+        "cut_length": float(np.nanmean([r["cut_length"] for r in ok])),
+        "t_median": float(np.median(seconds)), "t_p95": float(np.percentile(seconds, 95)),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", default="../shared/data/mpeg7")
+    parser.add_argument("--eps", type=float, nargs="+", default=[0.03, 0.06, 0.10])
+    parser.add_argument("--every", type=int, default=1, help="take every k-th shape")
+    parser.add_argument("--out", default=None, help="also append per-shape rows (JSONL)")
+    args = parser.parse_args()
+    files = sorted(Path(args.data).glob("*.gif"))[:: args.every]
+    header = (f"{'method':<14}{'eps':>5}{'shapes':>7}{'fail':>5}{'parts':>7}{'med':>5}"
+              f"{'depth50':>8}{'depth90':>8}{'ok%':>7}{'cut/R':>7}{'t50 ms':>8}{'t95 ms':>8}")
+    lines = [header]
+    for eps in args.eps:
+        rows = []
+        for path in files:
+            row = {"file": path.name, "eps": eps}
+            for key, fn in (("ours", run_ours), ("pymunk", run_pymunk)):
+                try:
+                    row[key] = fn(path, eps)
+                except Exception as exc:  # a failure is a result to count, not a stop
+                    row[key] = None
+                    row[key + "_error"] = repr(exc)
+            rows.append(row)
+            if args.out:
+                with open(args.out, "a") as f:
+                    f.write(json.dumps(row) + "\n")
+        stats = {k: summarise(rows, k) for k in ("ours", "pymunk")}
+        for key in ("ours", "pymunk"):
+            s = stats[key]
+            if "parts_mean" not in s:
+                lines.append(f"{key:<14}{eps:>5.2f}{s['shapes']:>7}{s['failures']:>5}")
+                continue
+            lines.append(
+                f"{key:<14}{eps:>5.2f}{s['shapes']:>7}{s['failures']:>5}{s['parts_mean']:>7.2f}"
+                f"{s['parts_median']:>5.0f}{s['depth_median']:>8.4f}{s['depth_p90']:>8.4f}"
+                f"{100 * s['share_ok']:>7.1f}{s['cut_length']:>7.2f}"
+                f"{1000 * s['t_median']:>8.1f}{1000 * s['t_p95']:>8.1f}")
+        if "t_median" in stats["ours"] and "t_median" in stats["pymunk"]:
+            ratio = stats["ours"]["t_median"] / max(stats["pymunk"]["t_median"], 1e-9)
+            lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x")
+        print("\n".join(lines[-3:]), flush=True)
+    print("\n" + "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,33 @@
+"""Shared test shapes and the decomposition validity check."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Polygon, box
+
+SHARED = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+
+U_SHAPE = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+L_SHAPE = Polygon([(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)])
+FRAME = box(0, 0, 4, 4).difference(box(1, 1, 3, 3))
+RECTANGLE = box(0, 0, 3, 1)
+
+
+def assert_decomposition_valid(result, *, depth_slack: float = 1.02):
+    """Parts cover the shape without overlapping; every part is within epsilon."""
+    parts = list(result.parts)
+    union = shapely.union_all(parts)
+    area = result.shape.area
+    assert abs(union.area - area) <= 1e-6 * area, "parts do not cover the shape"
+    assert abs(sum(p.area for p in parts) - area) <= 1e-6 * area, "parts overlap"
+    assert union.symmetric_difference(result.shape).area <= 1e-6 * area
+    assert np.all(result.part_depth <= result.epsilon * depth_slack), result.part_depth
+
+
+def shared_or_skip(*parts) -> Path:
+    path = SHARED.joinpath(*parts)
+    if not path.exists():
+        pytest.skip(f"shared data {path} not present")
+    return path

@@ -1,0 +1,47 @@
+import itertools
+
+import numpy as np
+import pytest
+
+from convexdecomp.cover import solve_cover
+
+
+def brute_force(matrix, cost):
+    n = matrix.shape[1]
+    best = np.inf
+    for k in range(n + 1):
+        for subset in itertools.combinations(range(n), k):
+            if matrix[:, list(subset)].any(axis=1).all():
+                best = min(best, cost[list(subset)].sum())
+    return best
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_ilp_matches_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(40):
+        rows, cols = rng.integers(1, 7), rng.integers(1, 9)
+        matrix = rng.random((rows, cols)) < 0.4
+        matrix[np.arange(rows), rng.integers(0, cols, rows)] = True
+        cost = rng.integers(1, 5, cols).astype(float)
+        solution = solve_cover(matrix, cost)
+        assert matrix[:, solution.chosen].any(axis=1).all()
+        assert solution.cost == pytest.approx(brute_force(matrix, cost))
+        assert solution.gap == pytest.approx(0.0, abs=1e-9)
+
+
+def test_lp_greedy_is_feasible_and_not_better_than_ilp():
+    rng = np.random.default_rng(7)
+    matrix = rng.random((30, 40)) < 0.15
+    matrix[np.arange(30), rng.integers(0, 40, 30)] = True
+    cost = rng.random(40) + 0.5
+    exact = solve_cover(matrix, cost)
+    greedy = solve_cover(matrix, cost, method="lp-greedy")
+    assert matrix[:, greedy.chosen].any(axis=1).all()
+    assert greedy.cost >= exact.cost - 1e-9
+    assert greedy.lower_bound <= exact.cost + 1e-9
+
+
+def test_empty_row_is_an_error():
+    with pytest.raises(ValueError, match="at least one column"):
+        solve_cover(np.array([[False, False]]), np.ones(2))

@@ -1,0 +1,64 @@
+"""Property tests: parts partition the object, parts stay within epsilon, determinism."""
+
+import numpy as np
+import pytest
+import shapely
+from conftest import assert_decomposition_valid
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Polygon
+
+from convexdecomp import decompose
+
+
+@st.composite
+def star_polygons(draw, with_hole=False):
+    """Star-shaped simple polygons around the origin (radii vary: notches and spikes)."""
+    n = draw(st.integers(5, 12))
+    radii = draw(st.lists(st.floats(0.35, 1.0), min_size=n, max_size=n))
+    angles = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    ring = np.column_stack([np.cos(angles), np.sin(angles)]) * np.array(radii)[:, None]
+    polygon = Polygon(ring * 10)
+    if with_hole:
+        size = draw(st.floats(0.5, 2.0))
+        polygon = polygon.difference(shapely.box(-size, -size, size, size))
+    return polygon
+
+
+SETTINGS = settings(max_examples=15, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(star_polygons())
+def test_partition_and_epsilon_without_holes(polygon):
+    result = decompose(polygon, epsilon=0.1)
+    assert_decomposition_valid(result)
+
+
+@SETTINGS
+@given(star_polygons(with_hole=True))
+def test_partition_with_a_hole(polygon):
+    result = decompose(polygon, epsilon=0.1)
+    assert_decomposition_valid(result, depth_slack=np.inf)
+    # With holes the verification loop may stop at its round cap with a part still too
+    # deep (a known limitation); it must then say so, never report success.
+    if result.max_depth > result.epsilon * 1.02:
+        assert result.solver["deep_parts_left"] > 0
+
+
+@settings(max_examples=5, deadline=None)
+@given(star_polygons())
+def test_deterministic(polygon):
+    a, b = decompose(polygon, epsilon=0.1), decompose(polygon, epsilon=0.1)
+    assert [p.wkt for p in a.parts] == [p.wkt for p in b.parts]
+    assert a.total_cut_length == b.total_cut_length
+
+
+@pytest.mark.xfail(strict=True, reason="known gap: a hole under 2 eps tall gives no mutex "
+                   "pair in any direction, so nothing asks for a cut through it")
+def test_small_hole_is_cut():
+    angles = np.linspace(0, 2 * np.pi, 5, endpoint=False)
+    pentagon = Polygon(np.column_stack([np.cos(angles), np.sin(angles)]) * 10)
+    result = decompose(pentagon.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), epsilon=0.1)
+    assert len(result.parts) >= 2
