@@ -72,3 +72,10 @@ def test_unknown_output_suffix(capsys):
 @pytest.mark.parametrize("bad", [["--directions", "1"]])
 def test_bad_directions(bad, tmp_path):
     assert main(["decompose", EXAMPLE, *bad, "-o", str(tmp_path / "a.json")]) == 2
+
+
+def test_bundled_example_names(tmp_path):
+    out = tmp_path / "b.svg"
+    assert main(["decompose", "example:fork-1.gif", "-o", str(out)]) == 0
+    assert out.read_text().startswith("<svg")
+    assert main(["decompose", "example:nothing.gif", "-o", str(out), "--force"]) == 2

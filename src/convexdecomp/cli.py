@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib.resources import files
 from pathlib import Path
 
 from .api import decompose
@@ -11,7 +12,10 @@ from .cover import METHODS
 from .errors import ConvexDecompError
 from .io.writers import OUTPUT_SUFFIXES, write_labels, write_output
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "EXAMPLES"]
+
+#: Example shapes shipped with the package (see the README for their credits).
+EXAMPLES = ("fork-1.gif", "camel-1.gif", "glyph_B.geojson")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -23,7 +27,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
     d = sub.add_parser("decompose", help="decompose one image or polygon file")
-    d.add_argument("input", help="binary image (PNG, GIF, BMP, TIFF) or GeoJSON / WKT file")
+    d.add_argument("input", help="binary image (PNG, GIF, BMP, TIFF) or GeoJSON / WKT file; "
+                   f"example:NAME for a bundled example ({', '.join(EXAMPLES)})")
     bound = d.add_mutually_exclusive_group()
     bound.add_argument("--epsilon", type=float, default=None,
                        help="concavity bound as a fraction of R (default 0.06)")
@@ -48,12 +53,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def resolve_input(name: str) -> str:
+    """A path, or ``example:NAME`` for one of the examples shipped with the package."""
+    if not name.startswith("example:"):
+        return name
+    example = name.removeprefix("example:")
+    if example not in EXAMPLES:
+        raise ConvexDecompError(
+            f"no bundled example {example!r}; choose one of {', '.join(EXAMPLES)}")
+    return str(files("convexdecomp") / "examples" / example)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or options)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     outputs = [Path(o) for o in args.output] + ([Path(args.labels)] if args.labels else [])
     try:
+        args.input = resolve_input(args.input)
         for out in args.output:
             if Path(out).suffix.lower() not in OUTPUT_SUFFIXES:
                 raise ConvexDecompError(
