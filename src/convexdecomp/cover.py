@@ -20,15 +20,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.optimize import Bounds, LinearConstraint, linprog, milp
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 __all__ = ["CoverSolution", "solve_cover", "METHODS"]
 
 METHODS = ("ilp", "lp-greedy")
-#: Above this many columns, dominated columns are left to the MILP presolve.
-MAX_DOMINANCE_COLS = 1500
+#: Above this many entries in A^T A, dominated columns are left to the MILP presolve.
+MAX_DOMINANCE_WORK = 3e7
 
 
 @dataclass
@@ -143,8 +143,8 @@ def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarra
             (row_size[i] > row_size[j]) | ((row_size[i] == row_size[j]) & (i > j)))
         drop_rows = np.zeros(len(rows), dtype=bool)
         drop_rows[i[contains]] = True
-        if len(cols) > MAX_DOMINANCE_COLS:
-            # A^T A grows with the square of the columns; HiGHS' presolve removes
+        if float(np.sum(row_size.astype(float) ** 2)) > MAX_DOMINANCE_WORK:
+            # A^T A has up to sum(row size^2) entries; HiGHS' presolve removes
             # dominated columns itself, so past this size we leave them to it.
             rows = rows[~drop_rows]
             break
@@ -174,30 +174,46 @@ def _blocks(matrix: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
 
 
 def _solve_block(block, cost, method, time_limit):
-    """Solve one block; returns (picked columns, lower bound, proven optimal, used MILP)."""
+    """Solve one block; returns (picked columns, lower bound, proven optimal, used MILP).
+
+    The LP relaxation comes first. If it is integral it is optimal. Otherwise its greedy
+    rounding gives an upper bound U, and *reduced-cost fixing* removes every column whose
+    reduced cost d_j exceeds U - z_LP: an integer solution using column j costs at least
+    z_LP + d_j > U, so the optimum never uses it. Only the rest goes to branch-and-bound.
+    """
     n_rows, n_cols = block.shape
     if n_cols == 1:
         return np.array([0]), float(cost[0]), True, False
     a = csr_matrix(block.astype(float))
-    constraint = LinearConstraint(a, lb=np.ones(n_rows), ub=np.full(n_rows, np.inf))
-    bounds = Bounds(np.zeros(n_cols), np.ones(n_cols))
-    lp = milp(cost, constraints=constraint, bounds=bounds, integrality=np.zeros(n_cols))
+    lp = linprog(cost, A_ub=-a, b_ub=-np.ones(n_rows), bounds=(0, 1), method="highs")
     if lp.x is None:
         raise RuntimeError(f"LP relaxation failed: {lp.message}")
-    x = lp.x
-    lp_bound = float(lp.fun)
+    x, lp_bound = lp.x, float(lp.fun)
     if np.all(np.minimum(x, 1 - x) < 1e-7):
         return np.nonzero(x > 0.5)[0], lp_bound, True, False
+    greedy = _greedy_round(block, cost, x)
     if method == "lp-greedy":
-        return _greedy_round(block, cost, x), lp_bound, False, False
+        return greedy, lp_bound, False, False
+    upper = float(cost[greedy].sum())
+    reduced_cost = np.asarray(lp.lower.marginals)
+    keep = reduced_cost <= upper - lp_bound + 1e-9 * max(1.0, abs(upper))
+    keep[greedy] = True
+    cols = np.nonzero(keep)[0]
+    sub = csr_matrix(block[:, cols].astype(float))
     res = milp(
-        cost, constraints=constraint, bounds=bounds, integrality=np.ones(n_cols),
+        cost[cols],
+        constraints=LinearConstraint(sub, lb=np.ones(n_rows), ub=np.full(n_rows, np.inf)),
+        bounds=Bounds(np.zeros(len(cols)), np.ones(len(cols))),
+        integrality=np.ones(len(cols)),
         options={"time_limit": float(time_limit), "mip_rel_gap": 0.0},
     )
     if res.x is None:
-        return _greedy_round(block, cost, x), lp_bound, False, True
-    bound = float(getattr(res, "mip_dual_bound", lp_bound) or lp_bound)
-    return np.nonzero(res.x > 0.5)[0], max(bound, lp_bound), res.status == 0, True
+        return greedy, lp_bound, False, True
+    picked = cols[np.nonzero(res.x > 0.5)[0]]
+    if cost[picked].sum() > upper:  # time ran out on a worse incumbent
+        return greedy, lp_bound, False, True
+    bound = float(getattr(res, "mip_dual_bound", None) or lp_bound)
+    return picked, max(bound, lp_bound), res.status == 0, True
 
 
 def _greedy_round(block, cost, x):
