@@ -47,8 +47,9 @@ def run_pymunk(path: Path, eps: float) -> dict:
     start = time.perf_counter()
     hulls = []
     for poly in shapely.get_parts(shape):
-        ring = list(map(tuple, np.asarray(poly.exterior.coords)))
-        hulls += ag.convex_decomposition(ring, eps * radius)
+        # pymunk takes the outer ring only (it has no holes), counter-clockwise.
+        ring = np.asarray(shapely.orient_polygons(poly, exterior_cw=False).exterior.coords)
+        hulls += ag.convex_decomposition(list(map(tuple, ring)), eps * radius)
     seconds = time.perf_counter() - start
     depths = []
     for hull in hulls:

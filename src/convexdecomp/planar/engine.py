@@ -117,19 +117,33 @@ class _Candidates:
         return len(self.sweeps) - 1
 
     def activate_pairs(self, direction_index, points_a, points_b, windows) -> None:
-        """Make candidates of the chords that separate a pair within its height window,
-        in the direction that found the pair (DESIGN.md section 3, "Size")."""
+        """Make candidates of the cheapest chords that separate each pair within its
+        height window, in the direction that found the pair: one on each of the pair's
+        two branches (DESIGN.md section 2: the cheapest chord of an arc in a window).
+
+        With holes a chord on a cycle separates nothing alone, so there every chord in
+        the window stays a candidate (path rows pick among them).
+        """
         for k in np.unique(direction_index):
             sweep = self.sweeps[k]
             mine = direction_index == k
             w = windows[mine]
             h = sweep.chord_height[None, :]
-            in_window = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
-            sep = sweep.separates(sweep.locate(points_a[mine]), sweep.locate(points_b[mine]))
-            useful = (in_window & sep).any(axis=0)
-            if self.shape.holes:  # on a cycle a chord separates nothing alone: keep window
-                useful |= in_window.any(axis=0)
-            self._active[k] |= useful & (sweep.chord_length > 0)
+            usable = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
+            usable &= (sweep.chord_length > 0)[None, :]
+            if self.shape.holes:
+                self._active[k] |= usable.any(axis=0)
+                continue
+            nodes_a = sweep.locate(points_a[mine])
+            nodes_b = sweep.locate(points_b[mine])
+            everything = np.arange(len(sweep.chord_length))
+            beyond_a = sweep.far_side(nodes_a, everything)
+            sep = sweep.separates(nodes_a, nodes_b) & usable
+            for branch in (beyond_a, ~beyond_a):
+                cost = np.where(sep & branch, sweep.chord_length[None, :], np.inf)
+                best = cost.argmin(axis=1)
+                found = np.isfinite(cost[np.arange(len(best)), best])
+                self._active[k][best[found]] = True
 
     def activate_crossing(self, path: np.ndarray) -> bool:
         """Make every chord crossing `path` a candidate; False if none does."""
@@ -217,7 +231,11 @@ def decompose_polygon(
     chosen = np.empty(0, dtype=int)
     solution = None
     solved_pairs = 0
-    for round_index in range(max_rounds or MAX_ROUNDS):
+    rounds = max_rounds or MAX_ROUNDS
+    # Constraint generation only needs a good feasible cover per round; the exact MILP
+    # is kept for when the rows have settled.
+    greedy_rounds = method == "ilp"
+    for round_index in range(rounds):
         # 1. Pairs that the current cuts leave in one part get a path row there.
         live = np.nonzero(~dropped)[0]
         check = live if holey else live[live < solved_pairs]
@@ -228,8 +246,13 @@ def decompose_polygon(
                            pairs_a, pairs_b, paths, path_pair, dropped, candidates)
         stats["unresolved_pairs"] = int(dropped.sum())
         clock.lap("paths")
-        if round_index > 0 and not added and solved_pairs == len(pairs_a):
+        settled = round_index > 0 and not added and solved_pairs == len(pairs_a)
+        if settled and not greedy_rounds:
             break
+        if settled or round_index == rounds - 1:
+            # Rows stopped changing under the cheap LP+greedy cover: solve exactly now
+            # (and verify that solution too).
+            greedy_rounds = False
         stats["rounds"] = round_index + 1
 
         # 2. Rows, solve, split.
@@ -244,7 +267,8 @@ def decompose_polygon(
         matrix = np.concatenate(rows) if rows else np.zeros((0, len(lengths)), dtype=bool)
         matrix = matrix[matrix.any(axis=1)]
         clock.lap("matrix")
-        solution = solve_cover(matrix, lengths, method=method, time_limit=time_limit)
+        round_method = "lp-greedy" if greedy_rounds else method
+        solution = solve_cover(matrix, lengths, method=round_method, time_limit=time_limit)
         stats["milp_calls"] += solution.stats["milp_calls"]
         chosen = solution.chosen
         solved_pairs = len(pairs_a)
