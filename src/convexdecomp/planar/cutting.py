@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+import shapely.prepared
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
@@ -88,6 +89,7 @@ class TriangulatedRegion:
 
     def __init__(self, polygon: Polygon):
         self.polygon = polygon
+        self._covered = shapely.prepared.prep(polygon)
         triangles = shapely.get_parts(shapely.constrained_delaunay_triangles(polygon))
         self.triangles = triangles
         corners = shapely.get_coordinates(shapely.get_exterior_ring(triangles))
@@ -144,27 +146,50 @@ class TriangulatedRegion:
                 continue
             chain.reverse()
             legs = [self._edge_mid[(a, b)] for a, b in zip(chain[:-1], chain[1:], strict=True)]
-            result[k] = np.array([starts[k], *legs, ends[k]], dtype=float)
+            result[k] = self._shortened(np.array([starts[k], *legs, ends[k]], dtype=float))
         return result
+
+    def _shortened(self, path: np.ndarray) -> np.ndarray:
+        """The path with fewer legs, if a simplified version still lies inside.
+
+        Fewer legs make every later crossing test cheaper; any path inside the polygon is
+        as good a row as any other.
+        """
+        if len(path) <= 3:
+            return path
+        line = shapely.LineString(path)
+        size = line.length
+        for fraction in (0.05, 0.01):
+            simple = line.simplify(fraction * size, preserve_topology=False)
+            if self._covered.covers(simple):
+                coords = np.asarray(simple.coords)
+                coords[0], coords[-1] = path[0], path[-1]
+                return coords
+        return path
 
 
 def segments_cross(paths: list[np.ndarray], segments: np.ndarray) -> np.ndarray:
     """(len(paths), K) bool: segment k properly crosses polyline i.
 
-    Proper crossing (each strictly on both sides of the other's line), tested for every
-    leg of every polyline against every segment at once.
+    Proper crossing (each strictly on both sides of the other's line), for all legs of all
+    polylines against all segments at once, in blocks of legs to bound memory.
     """
     out = np.zeros((len(paths), len(segments)), dtype=bool)
-    if len(segments) == 0:
+    if len(segments) == 0 or not paths:
         return out
+    legs_per_path = np.array([len(p) - 1 for p in paths])
+    starts = np.concatenate([p[:-1] for p in paths])
+    ends = np.concatenate([p[1:] for p in paths])
+    owner = np.repeat(np.arange(len(paths)), legs_per_path)
     a, b = segments[None, :, 0], segments[None, :, 1]
-    for i, path in enumerate(paths):
-        p, q = path[:-1, None], path[1:, None]
-        d1 = _orient(a, b, p)
-        d2 = _orient(a, b, q)
-        d3 = _orient(p, q, a)
-        d4 = _orient(p, q, b)
-        out[i] = ((d1 * d2 < 0) & (d3 * d4 < 0)).any(axis=0)
+    block = max(1, 2_000_000 // len(segments))
+    for lo in range(0, len(starts), block):
+        p, q = starts[lo : lo + block, None], ends[lo : lo + block, None]
+        hit = ((_orient(a, b, p) * _orient(a, b, q) < 0)
+               & (_orient(p, q, a) * _orient(p, q, b) < 0))
+        who = owner[lo : lo + block]  # legs of one path are contiguous
+        first = np.concatenate([[0], np.nonzero(np.diff(who))[0] + 1])
+        out[who[first]] |= np.logical_or.reduceat(hit, first, axis=0)
     return out
 
 

@@ -41,7 +41,7 @@ __all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
 #: Default most solve-verify rounds.
-MAX_ROUNDS = 8
+MAX_ROUNDS = 12
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
@@ -234,7 +234,7 @@ def decompose_polygon(
     rounds = max_rounds or MAX_ROUNDS
     # Constraint generation only needs a good feasible cover per round; the exact MILP
     # is kept for when the rows have settled.
-    greedy_rounds = method == "ilp"
+    greedy_rounds = method == "ilp" and not holey
     for round_index in range(rounds):
         # 1. Pairs that the current cuts leave in one part get a path row there.
         live = np.nonzero(~dropped)[0]
