@@ -1,7 +1,6 @@
 """Property tests: parts partition the object, parts stay within epsilon, determinism."""
 
 import numpy as np
-import pytest
 import shapely
 from conftest import assert_decomposition_valid
 from hypothesis import HealthCheck, given, settings
@@ -55,10 +54,11 @@ def test_deterministic(polygon):
     assert a.total_cut_length == b.total_cut_length
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: a hole under 2 eps tall gives no mutex "
-                   "pair in any direction, so nothing asks for a cut through it")
 def test_small_hole_is_cut():
+    # A hole under 2 eps across shows no mutex pair in any direction; the verification
+    # must still see the depth and ask for the two sides of the hole to be separated.
     angles = np.linspace(0, 2 * np.pi, 5, endpoint=False)
     pentagon = Polygon(np.column_stack([np.cos(angles), np.sin(angles)]) * 10)
     result = decompose(pentagon.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), epsilon=0.1)
     assert len(result.parts) >= 2
+    assert_decomposition_valid(result)

@@ -20,6 +20,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 from shapely.geometry import Polygon
 
 from ..cover import solve_cover
@@ -242,8 +243,10 @@ def decompose_polygon(
         in_a = part_index(parts, pairs_a[check])
         in_b = part_index(parts, pairs_b[check])
         together = check[(in_a == in_b) & (in_a >= 0)]
+        slits = shapely.union_all(shapely.linestrings(candidates.segments[chosen])).buffer(
+            1e-6 * scale) if len(chosen) else None
         added = _add_paths(parts, in_a[(in_a == in_b) & (in_a >= 0)], together,
-                           pairs_a, pairs_b, paths, path_pair, dropped, candidates)
+                           pairs_a, pairs_b, paths, path_pair, dropped, candidates, slits)
         stats["unresolved_pairs"] = int(dropped.sum())
         clock.lap("paths")
         settled = round_index > 0 and not added and solved_pairs == len(pairs_a)
@@ -285,8 +288,12 @@ def decompose_polygon(
             deep += 1
             candidates.add_direction(direction_of_normal(normal))
             part_dirs = [s.direction for s in candidates.sweeps]
-            a, b, w, k = shape_mutex_pairs(PlanarShape(part), part_dirs,
-                                           VERIFY_FACTOR * eps_abs)
+            part_shape = PlanarShape(part)
+            a, b, w, k = shape_mutex_pairs(part_shape, part_dirs, VERIFY_FACTOR * eps_abs)
+            if len(a) == 0 and part_shape.holes:
+                # A hole under 2 eps across shows no mutex pair, yet it is a concavity
+                # no single part can keep: ask for the two sides of it to be separated.
+                a, b, w, k = _hole_pairs(part_shape, part_dirs[0])
             candidates.activate_pairs(k, a, b, w)
             if len(a):
                 pairs_a = np.concatenate([pairs_a, a])
@@ -318,9 +325,36 @@ def decompose_polygon(
     )
 
 
+def _hole_pairs(shape: PlanarShape, direction: np.ndarray):
+    """One pair per hole: the two level-set intervals beside it at its mid-height."""
+    sweep = shape.sweep(direction)
+    found_a, found_b, windows = [], [], []
+    for hole, (lo, hi) in zip(shape.polygon.interiors, shape.hole_height_ranges(sweep),
+                              strict=True):
+        level = 0.5 * (lo + hi)
+        inside_hole = np.asarray(Polygon(hole).representative_point().coords[0])
+        u_hole = inside_hole @ sweep.perp
+        nodes = np.nonzero((sweep.node_lo < level) & (sweep.node_hi > level))[0]
+        interval = sweep.node_interval(nodes, np.full(len(nodes), level))
+        left = np.nonzero(interval[:, 1] <= u_hole)[0]
+        right = np.nonzero(interval[:, 0] >= u_hole)[0]
+        if len(left) == 0 or len(right) == 0:
+            continue
+        pick = [left[np.argmax(interval[left, 1])], right[np.argmin(interval[right, 0])]]
+        points = sweep.to_xy(np.full(2, level), interval[pick].mean(axis=1))
+        found_a.append(points[0])
+        found_b.append(points[1])
+        windows.append([lo, hi])
+    n = len(found_a)
+    return (np.array(found_a).reshape(n, 2), np.array(found_b).reshape(n, 2),
+            np.array(windows).reshape(n, 2), np.zeros(n, dtype=int))
+
+
 def _add_paths(parts, part_of, pair_ids, pairs_a, pairs_b, paths, path_pair, dropped,
-               candidates) -> bool:
-    """Append one path row per pair, inside the part that holds both of its points.
+               candidates, slits) -> bool:
+    """Append one path row per pair, inside the part that holds both of its points and
+    avoiding the chosen chords (a chosen chord on a cycle lies inside a part as a slit;
+    a path through it would only repeat a row the solution already meets).
 
     A path that no candidate chord crosses activates every chord that does; a pair with
     no such chord at all cannot be separated and is dropped (reported as unresolved).
@@ -329,7 +363,12 @@ def _add_paths(parts, part_of, pair_ids, pairs_a, pairs_b, paths, path_pair, dro
     candidates.refresh()
     for part in np.unique(part_of):
         ids = pair_ids[part_of == part]
-        region = TriangulatedRegion(parts[part])
+        region_shape = parts[part] if slits is None else parts[part].difference(slits)
+        pieces = [g for g in shapely.get_parts(region_shape) if g.geom_type == "Polygon"]
+        if not pieces:
+            continue
+        region = TriangulatedRegion(max(pieces, key=lambda g: g.area) if len(pieces) == 1
+                                    else shapely.MultiPolygon(pieces))
         for k, path in zip(ids, region.paths(pairs_a[ids], pairs_b[ids]), strict=True):
             crossed = path is not None and (
                 segments_cross([path], candidates.segments).any()
