@@ -31,7 +31,9 @@ def test_decompose_writes_every_format(tmp_path):
         assert key in data
     assert len(data["cuts"]) == 4 and len(data["parts"]) == 5
     part = data["parts"][0]
-    assert set(part) == {"id", "polygon", "area", "hull_area", "concavity"}
+    assert set(part) == {"id", "polygon", "area", "hull_area", "concavity",
+                         "directional_concavity"}
+    assert all(p["directional_concavity"] <= data["epsilon"] * 1.02 for p in data["parts"])
     assert part["polygon"]["type"] in ("Polygon", "MultiPolygon")
     assert all(len(e) == 3 for e in data["graph"]["edges"])
     svg = outs[2].read_text()

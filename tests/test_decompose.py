@@ -123,3 +123,11 @@ def test_multipolygon_components_are_decomposed_each():
     assert len(result.parts) == 5
     assert result.solver["components"] == 2
     assert_decomposition_valid(result)
+
+
+def test_directional_concavity_of_parts():
+    whole = decompose(U_SHAPE, epsilon=0.9)  # one part: the U itself
+    # The notch is 2 deep; two points on the arm tops dip to the notch bottom to meet.
+    assert whole.part_directional[0] * whole.R == pytest.approx(2.0, rel=1e-2)
+    cut = decompose(U_SHAPE)
+    assert np.all(cut.part_directional <= cut.epsilon * 1.001)

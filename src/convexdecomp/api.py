@@ -191,7 +191,7 @@ def decompose(
     depth.flags.writeable = False
     return Decomposition(
         shape=shape, parts=tuple(parts), cuts=cuts, epsilon=eps_rel, epsilon_abs=eps_abs,
-        R=radius, seconds=seconds, solver=MappingProxyType(_merge_stats(stats)),
+        R=radius, seconds=seconds, solver=MappingProxyType(_merge_stats(stats, int(directions))),
         part_depth=depth, graph_edges=edges, metadata=MappingProxyType(meta),
     )
 
@@ -225,9 +225,9 @@ def _readonly(array) -> np.ndarray:
     return array
 
 
-def _merge_stats(stats: list[dict]) -> dict:
+def _merge_stats(stats: list[dict], base_directions: int) -> dict:
     """Add the components' statistics up (times per stage too); gap is the largest."""
-    merged: dict = {"components": len(stats)}
+    merged: dict = {"components": len(stats), "base_directions": base_directions}
     for s in stats:
         for key, value in s.items():
             if key == "seconds":

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-__all__ = ["critical_levels", "mutex_node_pairs", "MARGIN"]
+__all__ = ["critical_levels", "mutex_node_pairs", "directional_concavity", "MARGIN"]
 
 #: Levels are placed eps * (1 + MARGIN) from an event, so a pair found there has
 #: concavity strictly above eps, and parts at exactly eps are accepted.
@@ -137,3 +137,46 @@ def mutex_node_pairs(
     if not points_a:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
     return np.concatenate(points_a), np.concatenate(points_b), np.concatenate(pair_windows)
+
+
+def directional_concavity(structure) -> float:
+    """Largest directional concavity of a shape for one height function.
+
+    For a split at height h_s, each branch above it reaches some top without coming back
+    below h_s; two points at the same height in the two highest branches must dip to h_s
+    to meet, so the split's concavity is the second-highest top minus h_s (merges the
+    same way downwards). Branches that meet again above the split (around a hole) are one
+    branch here, which makes this a lower bound for shapes with holes.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> u = SimpleNamespace(node_lo=np.array([0., 1, 1]), node_hi=np.array([1., 3, 2]),
+    ...                     adjacency=np.array([[0, 1], [0, 2]]))
+    >>> directional_concavity(u)
+    1.0
+    """
+    adjacency = structure.adjacency
+    lo, hi = structure.node_lo, structure.node_hi
+    n = len(lo)
+    worst = 0.0
+    for side, (ends, others, level, reach) in enumerate(
+        ((adjacency[:, 0], adjacency[:, 1], hi, hi), (adjacency[:, 1], adjacency[:, 0], lo, lo))
+    ):
+        counts = np.bincount(ends, minlength=n)
+        for event in np.nonzero(counts >= 2)[0]:
+            h = level[event]
+            keep = lo >= h if side == 0 else hi <= h
+            keep[event] = False
+            inner = keep[adjacency[:, 0]] & keep[adjacency[:, 1]]
+            pairs = adjacency[inner]
+            graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+            _, label = connected_components(graph, directed=False)
+            branches = np.unique(label[others[ends == event]])
+            if len(branches) < 2:
+                continue
+            extreme = [reach[keep & (label == b)].max() if side == 0
+                       else reach[keep & (label == b)].min() for b in branches]
+            extreme = sorted(extreme, reverse=(side == 0))
+            worst = max(worst, abs(extreme[1] - h))
+    return float(worst)

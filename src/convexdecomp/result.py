@@ -93,6 +93,25 @@ class Decomposition:
             g.add_edge(a, b, cut=cut, length=self.cuts[cut].length)
         return nx.freeze(g)
 
+    @cached_property
+    def part_directional(self) -> np.ndarray:
+        """The paper's directional concavity of each part, in units of R.
+
+        The largest, over the sampled directions (and those the verification added), of
+        the dip two same-height points of the part must take to meet inside it
+        (:func:`convexdecomp.mutex.directional_concavity`). Computed on first use.
+        """
+        from .directions import half_circle_directions
+        from .mutex import directional_concavity
+        from .planar.shape import PlanarShape
+
+        directions = half_circle_directions(int(self.solver.get("base_directions", 16)))
+        values = []
+        for part in self.parts:
+            shape = PlanarShape(part)
+            values.append(max(directional_concavity(shape.sweep(d)) for d in directions))
+        return _frozen(np.array(values) / self.R)
+
     @property
     def total_cut_length(self) -> float:
         """Sum of the cut lengths, in input units."""
@@ -123,9 +142,11 @@ class Decomposition:
                     "area": part.area,
                     "hull_area": hull.area,
                     "concavity": float(depth),
+                    "directional_concavity": float(directional),
                 }
-                for i, (part, hull, depth) in enumerate(
-                    zip(self.parts, self.hulls, self.part_depth, strict=True))
+                for i, (part, hull, depth, directional) in enumerate(
+                    zip(self.parts, self.hulls, self.part_depth, self.part_directional,
+                        strict=True))
             ],
             "cuts": [
                 {
