@@ -108,32 +108,41 @@ def mutex_node_pairs(
 
     Notes
     -----
-    One connected-components pass per level over the nodes and adjacencies in its band,
-    O(L * (N + M)) in all.
+    One connected-components pass over L copies of the structure, each keeping the
+    adjacencies inside its level's band: O(L * (N + M)).
     """
     levels, windows = critical_levels(structure, eps) if levels is None else levels
+    levels = np.asarray(levels, dtype=float)
     node_lo, node_hi = structure.node_lo, structure.node_hi
     chord_h = structure.chord_height
     adjacency = structure.adjacency
     n = len(node_lo)
     points_a, points_b, pair_windows = [], [], []
-    for level, window in zip(np.asarray(levels, dtype=float), windows, strict=True):
-        at_level = np.nonzero((node_lo < level) & (node_hi > level))[0]
-        if len(at_level) < 2:
-            continue
-        in_band = (chord_h > level - eps) & (chord_h < level + eps)
-        pairs = adjacency[in_band]
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-        _, label = connected_components(graph, directed=False)
-        label = label[at_level]
-        i, j = np.triu_indices(len(at_level), k=1)
-        apart = label[i] != label[j]
+    if len(levels) == 0:
+        return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
+    # One components pass for all levels: copy i of the graph keeps the adjacencies
+    # inside band i, so components of copy i are the band components at level i.
+    gap = chord_h[None, :] - levels[:, None]
+    in_band = (gap > -eps) & (gap < eps)
+    copy, edge = np.nonzero(in_band)
+    rows = copy * n + adjacency[edge, 0]
+    cols = copy * n + adjacency[edge, 1]
+    size = len(levels) * n
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(size, size))
+    _, label = connected_components(graph, directed=False)
+    label = label.reshape(len(levels), n)
+    crossing = (node_lo[None, :] < levels[:, None]) & (node_hi[None, :] > levels[:, None])
+    for i in np.nonzero(crossing.sum(axis=1) >= 2)[0]:
+        at_level = np.nonzero(crossing[i])[0]
+        lab = label[i, at_level]
+        a, b = np.triu_indices(len(at_level), k=1)
+        apart = lab[a] != lab[b]
         if not apart.any():
             continue
-        points = representative(at_level, level)
-        points_a.append(points[i[apart]])
-        points_b.append(points[j[apart]])
-        pair_windows.append(np.repeat(window[None], int(apart.sum()), axis=0))
+        points = representative(at_level, levels[i])
+        points_a.append(points[a[apart]])
+        points_b.append(points[b[apart]])
+        pair_windows.append(np.repeat(windows[i][None], int(apart.sum()), axis=0))
     if not points_a:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
     return np.concatenate(points_a), np.concatenate(points_b), np.concatenate(pair_windows)
