@@ -7,6 +7,7 @@ tolerance (epsilon * R in pixels), with the time ratio.
 
     python benchmarks/mpeg7.py [--data ../shared/data/mpeg7] [--eps 0.03 0.06 0.10]
                                [--every 1] [--out results.jsonl]
+    python benchmarks/mpeg7.py --summarise results.jsonl
 
 Depth of a part is measured the same way for both: the largest distance from its boundary
 to its convex hull's boundary (convexdecomp.metrics.depth_concavity), divided by R. For
@@ -80,7 +81,9 @@ def summarise(rows: list[dict], key: str) -> dict:
         "parts_mean": parts.mean(), "parts_median": float(np.median(parts)),
         "depth_median": float(np.median(depth)), "depth_p90": float(np.percentile(depth, 90)),
         "share_ok": n_ok / max(n_all, 1),
-        "cut_length": float(np.nanmean([r["cut_length"] for r in ok])),
+        "cut_length": float(np.mean(cuts)) if (cuts := [r["cut_length"] for r in ok
+                                                        if r["cut_length"] == r["cut_length"]])
+        else float("nan"),
         "t_median": float(np.median(seconds)), "t_p95": float(np.percentile(seconds, 95)),
     }
 
@@ -91,14 +94,19 @@ def main() -> None:
     parser.add_argument("--eps", type=float, nargs="+", default=[0.03, 0.06, 0.10])
     parser.add_argument("--every", type=int, default=1, help="take every k-th shape")
     parser.add_argument("--out", default=None, help="also append per-shape rows (JSONL)")
+    parser.add_argument("--summarise", nargs="+", default=None, metavar="ROWS.jsonl",
+                        help="print the table from rows saved by --out instead of running")
     args = parser.parse_args()
+    if args.summarise:
+        saved = [json.loads(line) for f in args.summarise for line in open(f)]
+        args.eps = sorted({r["eps"] for r in saved})
     files = sorted(Path(args.data).glob("*.gif"))[:: args.every]
     header = (f"{'method':<14}{'eps':>5}{'shapes':>7}{'fail':>5}{'parts':>7}{'med':>5}"
               f"{'depth50':>8}{'depth90':>8}{'ok%':>7}{'cut/R':>7}{'t50 ms':>8}{'t95 ms':>8}")
     lines = [header]
     for eps in args.eps:
-        rows = []
-        for path in files:
+        rows = [r for r in saved if r["eps"] == eps] if args.summarise else []
+        for path in [] if args.summarise else files:
             row = {"file": path.name, "eps": eps}
             for key, fn in (("ours", run_ours), ("pymunk", run_pymunk)):
                 try:
@@ -124,7 +132,8 @@ def main() -> None:
         if "t_median" in stats["ours"] and "t_median" in stats["pymunk"]:
             ratio = stats["ours"]["t_median"] / max(stats["pymunk"]["t_median"], 1e-9)
             lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x")
-        print("\n".join(lines[-3:]), flush=True)
+        if not args.summarise:
+            print("\n".join(lines[-3:]), flush=True)
     print("\n" + "\n".join(lines))
 
 

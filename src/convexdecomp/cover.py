@@ -27,8 +27,9 @@ from scipy.sparse.csgraph import connected_components
 __all__ = ["CoverSolution", "solve_cover", "METHODS"]
 
 METHODS = ("ilp", "lp-greedy")
-#: Above this many entries in A^T A, dominated columns are left to the MILP presolve.
-MAX_DOMINANCE_WORK = 3e7
+#: Above this many entries in A A^T (A^T A), dominated rows (columns) are left to the
+#: MILP presolve.
+MAX_DOMINANCE_WORK = 5e6
 
 
 @dataclass
@@ -136,6 +137,9 @@ def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarra
     for _ in range(20):
         sub = csr_matrix(matrix[np.ix_(rows, cols)].astype(np.int32))
         row_size = np.asarray(sub.sum(axis=1)).ravel()
+        col_size = np.asarray(sub.sum(axis=0)).ravel()
+        if float(np.sum(col_size.astype(float) ** 2)) > MAX_DOMINANCE_WORK:
+            break  # A A^T would be too large: HiGHS' presolve removes dominated rows too
         overlap = (sub @ sub.T).tocoo()
         # Row i contains row j (so covering j covers i): drop i; of equal rows keep one.
         i, j = overlap.row, overlap.col
@@ -148,7 +152,6 @@ def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarra
             # dominated columns itself, so past this size we leave them to it.
             rows = rows[~drop_rows]
             break
-        col_size = np.asarray(sub.sum(axis=0)).ravel()
         shared = (sub.T @ sub).tocoo()
         j, k = shared.row, shared.col
         c = cost[cols]
