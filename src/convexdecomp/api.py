@@ -25,7 +25,7 @@ from .io.readers import (
 from .metrics import depth_concavity, shape_radius
 from .planar.cutting import chord_sides, part_index
 from .planar.engine import DEPTH_SPACING, decompose_polygon
-from .result import Cut, Decomposition
+from .result import Cut, Decomposition, readonly
 
 __all__ = ["decompose", "load_shape"]
 
@@ -139,7 +139,7 @@ def decompose(
     >>> from shapely.geometry import Polygon
     >>> u = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
     >>> result = decompose(u, epsilon=0.06)
-    >>> len(result.parts), round(result.total_cut_length, 6)
+    >>> len(result.parts), round(result.total_cut_length, 4)  # directions are turned 1e-3 rad
     (3, 2.0)
     """
     if epsilon is not None and epsilon_abs is not None:
@@ -185,14 +185,13 @@ def decompose(
     )
     seconds = time.perf_counter() - start
     cuts = tuple(
-        Cut(segment=_readonly(s), length=float(n), direction=_readonly(d))
+        Cut(segment=readonly(s), length=float(n), direction=readonly(d))
         for s, n, d in zip(segments, lengths, cut_dirs, strict=True)
     )
-    depth.flags.writeable = False
     return Decomposition(
         shape=shape, parts=tuple(parts), cuts=cuts, epsilon=eps_rel, epsilon_abs=eps_abs,
         R=radius, seconds=seconds, solver=MappingProxyType(_merge_stats(stats, int(directions))),
-        part_depth=depth, graph_edges=edges, metadata=MappingProxyType(meta),
+        part_depth=readonly(depth), graph_edges=edges, metadata=MappingProxyType(meta),
     )
 
 
@@ -217,12 +216,6 @@ def _sweepable_components(shape, radius: float) -> list[Polygon]:
         else:
             out.append(component)
     return out
-
-
-def _readonly(array) -> np.ndarray:
-    array = np.array(array, dtype=float)
-    array.flags.writeable = False
-    return array
 
 
 def _merge_stats(stats: list[dict], base_directions: int) -> dict:

@@ -12,10 +12,13 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, mapping
 
-__all__ = ["Cut", "Decomposition"]
+from .metrics import hull_excess
+
+__all__ = ["Cut", "Decomposition", "readonly"]
 
 
-def _frozen(array) -> np.ndarray:
+def readonly(array) -> np.ndarray:
+    """A float copy of `array` that cannot be written to (results are immutable)."""
     array = np.array(array, dtype=float)
     array.flags.writeable = False
     return array
@@ -110,7 +113,7 @@ class Decomposition:
         for part in self.parts:
             shape = PlanarShape(part)
             values.append(max(directional_concavity(shape.sweep(d)) for d in directions))
-        return _frozen(np.array(values) / self.R)
+        return readonly(np.array(values) / self.R)
 
     @property
     def total_cut_length(self) -> float:
@@ -125,8 +128,7 @@ class Decomposition:
     @cached_property
     def hull_excess(self) -> np.ndarray:
         """area(H(P)) / area(P) - 1 for each part."""
-        return _frozen([h.area / p.area - 1 for p, h in zip(self.parts, self.hulls,
-                                                              strict=True)])
+        return readonly([hull_excess(p) for p in self.parts])
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract (see README): plain Python types only."""

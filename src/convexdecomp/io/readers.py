@@ -147,11 +147,9 @@ def as_polygonal(geometry, *, source: str = "the input") -> Polygon | MultiPolyg
         raise InputError(f"{source} is empty: it has no polygon area")
     if not geometry.is_valid:
         geometry = shapely.make_valid(geometry)
-    polygons = [g for g in shapely.get_parts(geometry) if isinstance(g, Polygon | MultiPolygon)]
-    if geometry.geom_type == "GeometryCollection":
-        polygons = [g for g in shapely.get_parts(geometry)
-                    if g.geom_type in ("Polygon", "MultiPolygon")]
-    polygons = [p for g in polygons for p in shapely.get_parts(g) if p.area > 0]
+    # make_valid may return a collection with lines and points beside the polygons.
+    polygons = [p for g in shapely.get_parts(geometry) for p in shapely.get_parts(g)
+                if p.geom_type == "Polygon" and p.area > 0]
     if not polygons:
         raise InputError(
             f"{source} has no polygon area (got {geometry.geom_type}); give Polygon or "

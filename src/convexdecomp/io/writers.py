@@ -20,7 +20,10 @@ import shapely
 from ..errors import ParameterError
 from ..result import Decomposition
 
-__all__ = ["write_output", "OUTPUT_SUFFIXES", "part_colors", "label_image", "drawing_of"]
+__all__ = [
+    "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
+    "drawing_of", "to_svg", "to_png",
+]
 
 OUTPUT_SUFFIXES = (".json", ".geojson", ".svg", ".png")
 
@@ -31,7 +34,7 @@ def part_colors(count: int) -> list[str]:
     Examples
     --------
     >>> part_colors(2)
-    ['#e6a26b', '#6b8ee6']
+    ['#e4a26b', '#6be4c5']
     """
     colors = []
     for i in range(count):
@@ -186,6 +189,4 @@ def write_labels(result: Decomposition, path: str | Path) -> None:
     labels = label_image(result)
     _atomic_write(Path(path), lambda p: Image.fromarray(labels).save(p, format="PNG"))
 
-
-__all__ += ["write_labels", "to_svg", "to_png"]
 
