@@ -8,7 +8,6 @@ from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
-import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from .cover import METHODS
@@ -25,6 +24,7 @@ from .io.readers import (
 from .metrics import depth_concavity, shape_radius
 from .planar.cutting import chord_sides, part_index
 from .planar.engine import DEPTH_SPACING, decompose_polygon
+from .planar.shape import sweepable_pieces
 from .result import Cut, Decomposition, readonly
 
 __all__ = ["decompose", "load_shape"]
@@ -164,7 +164,7 @@ def decompose(
     dirs = half_circle_directions(int(directions))
 
     parts, segments, lengths, cut_dirs, stats = [], [], [], [], []
-    for component in _sweepable_components(shape, radius):
+    for component in sweepable_pieces(shape, radius):
         piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
                                   time_limit=time_limit)
         parts += piece.parts
@@ -193,29 +193,6 @@ def decompose(
         R=radius, seconds=seconds, solver=MappingProxyType(_merge_stats(stats, int(directions))),
         part_depth=readonly(depth), graph_edges=edges, metadata=MappingProxyType(meta),
     )
-
-
-def _sweepable_components(shape, radius: float) -> list[Polygon]:
-    """The connected polygons of `shape`, largest first.
-
-    A hole that touches the outer ring (or another hole) at a single point is valid, but
-    the sweep cannot order the two coincident vertices; such a component is opened by
-    about 1e-7 R at the pinch (an erosion by 2e-7 R and dilation by 1e-7 R, which moves
-    the rest of the boundary inwards by 1e-7 R).
-    """
-    out = []
-    for component in sorted(shapely.get_parts(shape), key=lambda p: -p.area):
-        coords = shapely.get_coordinates(component)
-        rings = shapely.get_num_interior_rings(component) + 1
-        if rings > 1 and len(np.unique(coords, axis=0)) < len(coords) - rings:
-            # Erode by 2 delta, dilate by delta: the pinch opens by about delta.
-            opened = component.buffer(-2e-7 * radius, join_style="mitre").buffer(
-                1e-7 * radius, join_style="mitre")
-            out += sorted((p for p in shapely.get_parts(opened) if p.area > 0),
-                          key=lambda p: -p.area)
-        else:
-            out.append(component)
-    return out
 
 
 def _merge_stats(stats: list[dict], base_directions: int) -> dict:

@@ -34,8 +34,8 @@ from .cutting import (
     segments_cross,
     split_polygon,
 )
-from .shape import PlanarShape
-from .sweep import Sweep
+from .shape import PlanarShape, sweepable_pieces
+from .sweep import Sweep, SweepError
 
 __all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
 
@@ -288,17 +288,23 @@ def decompose_polygon(
             deep += 1
             candidates.add_direction(direction_of_normal(normal))
             part_dirs = [s.direction for s in candidates.sweeps]
-            part_shape = PlanarShape(part)
-            a, b, w, k = shape_mutex_pairs(part_shape, part_dirs, VERIFY_FACTOR * eps_abs)
-            if len(a) == 0 and part_shape.holes:
-                # A hole under 2 eps across shows no mutex pair, yet it is a concavity
-                # no single part can keep: ask for the two sides of it to be separated.
-                a, b, w, k = _hole_pairs(part_shape, part_dirs[0])
-            candidates.activate_pairs(k, a, b, w)
-            if len(a):
-                pairs_a = np.concatenate([pairs_a, a])
-                pairs_b = np.concatenate([pairs_b, b])
-                dropped = np.concatenate([dropped, np.zeros(len(a), dtype=bool)])
+            for piece in sweepable_pieces(part, scale):  # a part may touch itself
+                try:
+                    part_shape = PlanarShape(piece)
+                    a, b, w, k = shape_mutex_pairs(part_shape, part_dirs,
+                                                   VERIFY_FACTOR * eps_abs)
+                    if len(a) == 0 and part_shape.holes:
+                        # A hole under 2 eps across shows no mutex pair, yet it is a
+                        # concavity no part can keep: ask for its two sides to be apart.
+                        a, b, w, k = _hole_pairs(part_shape, part_dirs[0])
+                except SweepError:
+                    stats["unsweepable_parts"] = stats.get("unsweepable_parts", 0) + 1
+                    continue
+                candidates.activate_pairs(k, a, b, w)
+                if len(a):
+                    pairs_a = np.concatenate([pairs_a, a])
+                    pairs_b = np.concatenate([pairs_b, b])
+                    dropped = np.concatenate([dropped, np.zeros(len(a), dtype=bool)])
         stats["deep_parts_left"] = deep
         clock.lap("verify")
 

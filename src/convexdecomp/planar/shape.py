@@ -15,7 +15,7 @@ from shapely.geometry import Polygon
 
 from .sweep import Sweep, SweepError, build_sweep
 
-__all__ = ["PlanarShape"]
+__all__ = ["PlanarShape", "sweepable_pieces"]
 
 
 class PlanarShape:
@@ -100,3 +100,26 @@ class PlanarShape:
         return np.array(
             [[h[ring == r].min(), h[ring == r].max()] for r in range(1, self.holes + 1)]
         ).reshape(-1, 2)
+
+
+def sweepable_pieces(shape, radius: float) -> list[Polygon]:
+    """The connected polygons of `shape` (Polygon or MultiPolygon), largest first.
+
+    A hole that touches the outer ring (or another hole) at a single point is valid, but
+    the sweep cannot order the two coincident vertices; such a component is opened by
+    about 1e-7 R at the pinch (an erosion by 2e-7 R and dilation by 1e-7 R, which moves
+    the rest of the boundary inwards by 1e-7 R).
+    """
+    out = []
+    for component in sorted(shapely.get_parts(shape), key=lambda p: -p.area):
+        coords = shapely.get_coordinates(component)
+        rings = shapely.get_num_interior_rings(component) + 1
+        if rings > 1 and len(np.unique(coords, axis=0)) < len(coords) - rings:
+            # Erode by 2 delta, dilate by delta: the pinch opens by about delta.
+            opened = component.buffer(-2e-7 * radius, join_style="mitre").buffer(
+                1e-7 * radius, join_style="mitre")
+            out += sorted((p for p in shapely.get_parts(opened) if p.area > 0),
+                          key=lambda p: -p.area)
+        else:
+            out.append(component)
+    return out
