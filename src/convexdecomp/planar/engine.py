@@ -225,7 +225,9 @@ def decompose_polygon(
     paths: list[np.ndarray] = []
     path_pair: list[int] = []
     spacing = DEPTH_SPACING * eps_abs
-    limit = eps_abs * (1 + MARGIN) + spacing / 2
+    # Accept a part only if its sampled depth is within epsilon: the figure reported
+    # (part_depth) uses the same sampler, and the true depth is within spacing / 2 of it.
+    limit = eps_abs * (1 + MARGIN)
     stats = {"initial_pairs": len(pairs_a), "rounds": 0, "path_rows": 0,
              "unresolved_pairs": 0, "milp_calls": 0, "deep_parts_left": 0}
     parts = [shape.polygon]
