@@ -42,7 +42,7 @@ __all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
 #: Default most solve-verify rounds.
-MAX_ROUNDS = 12
+MAX_ROUNDS = 16
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
