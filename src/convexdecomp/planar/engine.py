@@ -231,7 +231,9 @@ def decompose_polygon(
     stats = {"initial_pairs": len(pairs_a), "rounds": 0, "path_rows": 0,
              "unresolved_pairs": 0, "milp_calls": 0, "deep_parts_left": 0}
     parts = [shape.polygon]
-    chosen = np.empty(0, dtype=int)
+    # The chosen chords, captured when solved (the candidate list grows afterwards).
+    chosen_segments, chosen_lengths = np.empty((0, 2, 2)), np.empty(0)
+    chosen_directions = np.empty((0, 2))
     solution = None
     solved_pairs = 0
     rounds = max_rounds or MAX_ROUNDS
@@ -245,8 +247,8 @@ def decompose_polygon(
         in_a = part_index(parts, pairs_a[check])
         in_b = part_index(parts, pairs_b[check])
         together = check[(in_a == in_b) & (in_a >= 0)]
-        slits = shapely.union_all(shapely.linestrings(candidates.segments[chosen])).buffer(
-            1e-6 * scale) if len(chosen) else None
+        slits = shapely.union_all(shapely.linestrings(chosen_segments)).buffer(
+            1e-6 * scale) if len(chosen_segments) else None
         added = _add_paths(parts, in_a[(in_a == in_b) & (in_a >= 0)], together,
                            pairs_a, pairs_b, paths, path_pair, dropped, candidates, slits)
         stats["unresolved_pairs"] = int(dropped.sum())
@@ -276,9 +278,11 @@ def decompose_polygon(
         solution = solve_cover(matrix, lengths, method=round_method, time_limit=time_limit)
         stats["milp_calls"] += solution.stats["milp_calls"]
         chosen = solution.chosen
+        chosen_segments, chosen_lengths = segments[chosen], lengths[chosen]
+        chosen_directions = candidates.directions[chosen]
         solved_pairs = len(pairs_a)
         clock.lap("solve")
-        parts = split_polygon(shape.polygon, segments[chosen], scale)
+        parts = split_polygon(shape.polygon, chosen_segments, scale)
         clock.lap("split")
 
         # 3. Parts deeper than epsilon: their own mutex pairs become new pairs.
@@ -310,15 +314,14 @@ def decompose_polygon(
         stats["deep_parts_left"] = deep
         clock.lap("verify")
 
-    segments = candidates.segments
-    chosen_segments = segments[chosen]
     # Keep only chords that really separate two parts (a chord on a cycle may not).
     side_a, side_b = chord_sides(chosen_segments, 1e-6 * scale)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
-    keep = chosen[(ia != ib) & (ia >= 0) & (ib >= 0)]
+    keep = (ia != ib) & (ia >= 0) & (ib >= 0)
     stats["path_rows"] = len(paths)
     stats.update(
-        pairs=len(pairs_a), candidate_cuts=len(segments), directions=len(candidates.sweeps),
+        pairs=len(pairs_a), candidate_cuts=len(candidates.lengths),
+        directions=len(candidates.sweeps),
         rows=solution.rows, rows_reduced=solution.reduced_rows,
         cols_reduced=solution.reduced_cols, blocks=solution.blocks,
         optimal=bool(solution.optimal), gap=float(solution.gap),
@@ -326,9 +329,9 @@ def decompose_polygon(
     )
     return PolygonDecomposition(
         parts=parts,
-        cut_segments=segments[keep],
-        cut_lengths=candidates.lengths[keep],
-        cut_directions=candidates.directions[keep],
+        cut_segments=chosen_segments[keep],
+        cut_lengths=chosen_lengths[keep],
+        cut_directions=chosen_directions[keep],
         stats=stats,
     )
 
