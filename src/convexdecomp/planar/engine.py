@@ -96,6 +96,7 @@ class _Candidates:
         self.tolerance = tolerance
         self.sweeps: list[Sweep] = []
         self._active: list[np.ndarray] = []
+        self._located: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.refresh()
 
     def add_direction(self, direction: np.ndarray) -> int:
@@ -167,12 +168,24 @@ class _Candidates:
         blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
-    def separation(self, points_a: np.ndarray, points_b: np.ndarray) -> np.ndarray:
-        """(P, C) bool: candidate chord c alone separates pair p."""
-        blocks = [np.zeros((len(points_a), 0), dtype=bool)]
-        for s, c in zip(self.sweeps, self.columns, strict=True):
-            if len(c):
-                blocks.append(s.separates(s.locate(points_a), s.locate(points_b), c))
+    def separation(self, points_a: np.ndarray, points_b: np.ndarray,
+                   rows: np.ndarray) -> np.ndarray:
+        """(len(rows), C) bool: candidate chord c alone separates pair rows[r].
+
+        The pair arrays only ever grow by appending, and a sweep never changes, so each
+        pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
+        """
+        blocks = [np.zeros((len(rows), 0), dtype=bool)]
+        for k, (s, c) in enumerate(zip(self.sweeps, self.columns, strict=True)):
+            if not len(c):
+                continue
+            known_a, known_b = self._located.get(k, (np.empty(0, int), np.empty(0, int)))
+            if len(known_a) < len(points_a):
+                tail = slice(len(known_a), len(points_a))
+                known_a = np.concatenate([known_a, s.locate(points_a[tail])])
+                known_b = np.concatenate([known_b, s.locate(points_b[tail])])
+                self._located[k] = (known_a, known_b)
+            blocks.append(s.separates(known_a[rows], known_b[rows], c))
         return np.concatenate(blocks, axis=1)
 
 
@@ -267,8 +280,7 @@ def decompose_polygon(
         segments, lengths = candidates.segments, candidates.lengths
         rows = []
         if not holey:
-            keep = ~dropped
-            rows.append(candidates.separation(pairs_a[keep], pairs_b[keep]))
+            rows.append(candidates.separation(pairs_a, pairs_b, np.nonzero(~dropped)[0]))
         if paths:
             rows.append(segments_cross(paths, segments))
         matrix = np.concatenate(rows) if rows else np.zeros((0, len(lengths)), dtype=bool)
