@@ -21,9 +21,8 @@ from .io.readers import (
     read_image_mask,
     read_vector,
 )
-from .metrics import depth_concavity, shape_radius
-from .planar.cutting import chord_sides, part_index
-from .planar.engine import DEPTH_SPACING, decompose_polygon
+from .metrics import shape_radius
+from .planar.engine import decompose_polygon
 from .planar.shape import sweepable_pieces
 from .result import Cut, Decomposition, readonly
 
@@ -163,11 +162,13 @@ def decompose(
     eps_rel = eps_abs / radius
     dirs = half_circle_directions(int(directions))
 
-    parts, segments, lengths, cut_dirs, stats = [], [], [], [], []
+    parts, depth, segments, lengths, cut_dirs, sides, stats = [], [], [], [], [], [], []
     for component in sweepable_pieces(shape, radius):
         piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
                                   time_limit=time_limit)
+        sides.append(piece.cut_sides + len(parts))  # part ids across all components
         parts += piece.parts
+        depth.append(piece.part_depths)
         segments.append(piece.cut_segments)
         lengths.append(piece.cut_lengths)
         cut_dirs.append(piece.cut_directions)
@@ -175,13 +176,10 @@ def decompose(
     segments = np.concatenate(segments)
     lengths = np.concatenate(lengths)
     cut_dirs = np.concatenate(cut_dirs)
-    spacing = DEPTH_SPACING * eps_abs
-    depth = np.array([depth_concavity(p, spacing)[0] for p in parts]) / radius
-    side_a, side_b = chord_sides(segments, 1e-6 * radius)
-    ia, ib = part_index(parts, side_a), part_index(parts, side_b)
+    depth = np.concatenate(depth) / radius
     edges = tuple(
         (int(min(a, b)), int(max(a, b)), k)
-        for k, (a, b) in enumerate(zip(ia.tolist(), ib.tolist(), strict=True))
+        for k, (a, b) in enumerate(np.concatenate(sides).tolist())
     )
     seconds = time.perf_counter() - start
     cuts = tuple(

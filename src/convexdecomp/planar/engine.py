@@ -53,9 +53,11 @@ class PolygonDecomposition:
     """Parts and cuts of one connected polygon, with the solver's record."""
 
     parts: list[Polygon]
+    part_depths: np.ndarray  # depth concavity of each part, input units
     cut_segments: np.ndarray
     cut_lengths: np.ndarray
     cut_directions: np.ndarray
+    cut_sides: np.ndarray  # (cuts, 2) the parts on either side of each cut
     stats: dict = field(default_factory=dict)
 
 
@@ -259,10 +261,10 @@ def decompose_polygon(
         check = live if holey else live[live < solved_pairs]
         in_a = part_index(parts, pairs_a[check])
         in_b = part_index(parts, pairs_b[check])
-        together = check[(in_a == in_b) & (in_a >= 0)]
+        same = (in_a == in_b) & (in_a >= 0)
         slits = shapely.union_all(shapely.linestrings(chosen_segments)).buffer(
             1e-6 * scale) if len(chosen_segments) else None
-        added = _add_paths(parts, in_a[(in_a == in_b) & (in_a >= 0)], together,
+        added = _add_paths(parts, in_a[same], check[same],
                            pairs_a, pairs_b, paths, path_pair, dropped, candidates, slits)
         stats["unresolved_pairs"] = int(dropped.sum())
         clock.lap("paths")
@@ -299,8 +301,10 @@ def decompose_polygon(
 
         # 3. Parts deeper than epsilon: their own mutex pairs become new pairs.
         deep = 0
+        part_depths = []  # of the parts as they stand: the loop ends on verified parts
         for part in parts:
             depth, _, normal = depth_concavity(part, spacing)
+            part_depths.append(depth)
             if depth <= limit:
                 continue
             deep += 1
@@ -341,9 +345,11 @@ def decompose_polygon(
     )
     return PolygonDecomposition(
         parts=parts,
+        part_depths=np.array(part_depths),
         cut_segments=chosen_segments[keep],
         cut_lengths=chosen_lengths[keep],
         cut_directions=chosen_directions[keep],
+        cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2),
         stats=stats,
     )
 
