@@ -6,11 +6,11 @@ candidate cuts they reveal, and an exact set-cover integer program.
 """
 
 from .api import decompose, load_shape
-from .errors import ConvexDecompError, InputError, ParameterError
+from .errors import ConvexDecompError, DecompositionTimeout, InputError, ParameterError
 from .result import Cut, Decomposition
 
 __all__ = [
     "decompose", "load_shape", "Decomposition", "Cut",
-    "ConvexDecompError", "InputError", "ParameterError",
+    "ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout",
 ]
 __version__ = "0.1.0"

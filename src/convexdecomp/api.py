@@ -12,7 +12,7 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from .cover import METHODS
 from .directions import half_circle_directions
-from .errors import InputError, ParameterError
+from .errors import DecompositionTimeout, InputError, ParameterError
 from .io.readers import (
     IMAGE_SUFFIXES,
     VECTOR_SUFFIXES,
@@ -26,7 +26,7 @@ from .planar.engine import decompose_polygon
 from .planar.shape import sweepable_pieces
 from .result import Cut, Decomposition, readonly
 
-__all__ = ["decompose", "load_shape"]
+__all__ = ["decompose", "load_shape", "check_options"]
 
 ShapeLike = Polygon | MultiPolygon | np.ndarray | str | Path
 
@@ -99,6 +99,37 @@ def _simplified(shape, tolerance: float):
     return shape
 
 
+def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
+                  directions: int = 16, method: str = "ilp", time_limit: float = 2.0,
+                  timeout: float | None = None) -> None:
+    """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
+
+    Lets a caller (the batch runner) refuse bad options before any work starts.
+
+    Examples
+    --------
+    >>> check_options(epsilon=0.1)
+    >>> check_options(epsilon=-1)
+    Traceback (most recent call last):
+    ...
+    convexdecomp.errors.ParameterError: epsilon must be a positive number, got -1
+    """
+    if epsilon is not None and epsilon_abs is not None:
+        raise ParameterError("give epsilon (a fraction of R) or epsilon_abs, not both")
+    for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ParameterError(f"{name} must be a positive number, got {value!r}")
+    if not isinstance(directions, int | np.integer) or directions < 2:
+        raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
+    if method not in METHODS:
+        raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
+    if not time_limit > 0:
+        raise ParameterError(f"time_limit must be positive, got {time_limit!r}")
+    if timeout is not None and not timeout > 0:
+        raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
+
+
+
 def decompose(
     source: ShapeLike,
     *,
@@ -109,6 +140,7 @@ def decompose(
     time_limit: float = 2.0,
     invert: bool = False,
     simplify: float | None = None,
+    timeout: float | None = None,
 ) -> Decomposition:
     """Cut a 2D shape into parts of concavity at most epsilon with minimal total cut length.
 
@@ -128,6 +160,11 @@ def decompose(
         Seconds allowed to each MILP block.
     invert, simplify
         See :func:`load_shape`.
+    timeout : float, optional
+        Seconds allowed to the whole decomposition. It is checked at the end of every
+        stage of the solve-verify loop, so the run may overrun by one stage (a MILP block
+        is capped by `time_limit`); then :class:`~convexdecomp.errors.DecompositionTimeout`
+        is raised.
 
     Returns
     -------
@@ -141,22 +178,13 @@ def decompose(
     >>> len(result.parts), round(result.total_cut_length, 4)  # directions are turned 1e-3 rad
     (3, 2.0)
     """
-    if epsilon is not None and epsilon_abs is not None:
-        raise ParameterError("give epsilon (a fraction of R) or epsilon_abs, not both")
+    check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
+                  method=method, time_limit=time_limit, timeout=timeout)
     if epsilon_abs is None and epsilon is None:
         epsilon = 0.06
-    for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs)):
-        if value is not None and not (np.isfinite(value) and value > 0):
-            raise ParameterError(f"{name} must be a positive number, got {value!r}")
-    if not isinstance(directions, int | np.integer) or directions < 2:
-        raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
-    if method not in METHODS:
-        raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
-    if not time_limit > 0:
-        raise ParameterError(f"time_limit must be positive, got {time_limit!r}")
-
     shape, meta = load_shape(source, invert=invert, simplify=simplify)
     start = time.perf_counter()
+    deadline = None if timeout is None else start + float(timeout)
     radius = shape_radius(shape)
     eps_abs = float(epsilon_abs) if epsilon_abs is not None else float(epsilon) * radius
     eps_rel = eps_abs / radius
@@ -164,8 +192,13 @@ def decompose(
 
     parts, depth, segments, lengths, cut_dirs, sides, stats = [], [], [], [], [], [], []
     for component in sweepable_pieces(shape, radius):
-        piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
-                                  time_limit=time_limit)
+        try:
+            piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
+                                      time_limit=time_limit, deadline=deadline)
+        except DecompositionTimeout as exc:
+            raise DecompositionTimeout(
+                f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "
+                "epsilon") from None
         sides.append(piece.cut_sides + len(parts))  # part ids across all components
         parts += piece.parts
         depth.append(piece.part_depths)

@@ -1,4 +1,5 @@
-"""Command line: ``convexdecomp decompose INPUT -o OUT [...]`` (thin over the API)."""
+"""Command line: ``convexdecomp decompose INPUT -o OUT`` and ``convexdecomp batch INPUTS
+--out DIR`` (thin over the API)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from importlib.resources import files
 from pathlib import Path
 
 from .api import decompose
+from .batch import FORMATS, run_batch
 from .cover import METHODS
 from .errors import ConvexDecompError
 from .io.writers import OUTPUT_SUFFIXES, write_labels, write_output
@@ -29,28 +31,60 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("decompose", help="decompose one image or polygon file")
     d.add_argument("input", help="binary image (PNG, GIF, BMP, TIFF) or GeoJSON / WKT file; "
                    f"example:NAME for a bundled example ({', '.join(EXAMPLES)})")
-    bound = d.add_mutually_exclusive_group()
-    bound.add_argument("--epsilon", type=float, default=None,
-                       help="concavity bound as a fraction of R (default 0.06)")
-    bound.add_argument("--epsilon-abs", type=float, default=None,
-                       help="concavity bound in input units (pixels for images)")
-    d.add_argument("--directions", type=int, default=16,
-                   help="number of height-function directions (default 16)")
-    d.add_argument("--method", choices=METHODS, default="ilp",
-                   help="exact set-cover MILP (default) or the paper's LP then greedy")
-    d.add_argument("--time-limit", type=float, default=2.0,
-                   help="seconds allowed to each MILP block (default 2)")
-    d.add_argument("--invert", action="store_true",
-                   help="images: the shape is the dark pixels")
-    d.add_argument("--simplify", type=float, default=None,
-                   help="boundary simplification tolerance (images: pixels, default 0.5)")
+    _add_shape_options(d)
     d.add_argument("-o", "--output", action="append", default=[], metavar="OUT",
                    help=f"output file, format by suffix ({', '.join(OUTPUT_SUFFIXES)}); "
                    "may be given several times")
     d.add_argument("--labels", metavar="L.png", default=None,
                    help="images: write a 16-bit label image (0 = background, 1..k = parts)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
+
+    b = sub.add_parser(
+        "batch", help="decompose many inputs; resumable, on a process pool or Dask",
+        description="Decompose every input into OUT, keeping each input's relative path. "
+        "OUT/manifest.jsonl records each input; running the same command again skips what "
+        "is done. Exit status 0: all done; 1: some input failed or timed out; 2: bad options.")
+    b.add_argument("inputs", nargs="+", metavar="INPUT",
+                   help="files, folders (searched recursively) or glob patterns")
+    b.add_argument("--out", required=True, help="output folder")
+    b.add_argument("-f", "--format", action="append", choices=FORMATS, default=None,
+                   help="output format per input, may be repeated (default json)")
+    _add_shape_options(b)
+    b.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: the number of cores)")
+    b.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run on Dask: 'local' for a LocalCluster, or a scheduler address "
+                   "such as tcp://host:8786 (needs convexdecomp[dask])")
+    b.add_argument("--timeout", type=float, default=None,
+                   help="seconds allowed per input; past it the input is recorded as timed out")
+    b.add_argument("--force", action="store_true",
+                   help="overwrite files in OUT that no earlier batch wrote")
     return parser
+
+
+def _add_shape_options(parser: argparse.ArgumentParser) -> None:
+    """The decomposition options shared by ``decompose`` and ``batch``."""
+    bound = parser.add_mutually_exclusive_group()
+    bound.add_argument("--epsilon", type=float, default=None,
+                       help="concavity bound as a fraction of R (default 0.06)")
+    bound.add_argument("--epsilon-abs", type=float, default=None,
+                       help="concavity bound in input units (pixels for images)")
+    parser.add_argument("--directions", type=int, default=16,
+                        help="number of height-function directions (default 16)")
+    parser.add_argument("--method", choices=METHODS, default="ilp",
+                        help="exact set-cover MILP (default) or the paper's LP then greedy")
+    parser.add_argument("--time-limit", type=float, default=2.0,
+                        help="seconds allowed to each MILP block (default 2)")
+    parser.add_argument("--invert", action="store_true",
+                        help="images: the shape is the dark pixels")
+    parser.add_argument("--simplify", type=float, default=None,
+                        help="boundary simplification tolerance (images: pixels, default 0.5)")
+
+
+def _shape_options(args: argparse.Namespace) -> dict:
+    return {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
+            "directions": args.directions, "method": args.method,
+            "time_limit": args.time_limit, "invert": args.invert, "simplify": args.simplify}
 
 
 def resolve_input(name: str) -> str:
@@ -68,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or options)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "batch":
+        return _batch(args)
     outputs = [Path(o) for o in args.output] + ([Path(args.labels)] if args.labels else [])
     try:
         args.input = resolve_input(args.input)
@@ -81,11 +117,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"output {', '.join(existing)} already exists; pass --force to overwrite")
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
-        result = decompose(
-            args.input, epsilon=args.epsilon, epsilon_abs=args.epsilon_abs,
-            directions=args.directions, method=args.method, time_limit=args.time_limit,
-            invert=args.invert, simplify=args.simplify,
-        )
+        result = decompose(args.input, **_shape_options(args))
         for out in args.output:
             write_output(result, out)
         if args.labels:
@@ -98,6 +130,29 @@ def main(argv: list[str] | None = None) -> int:
           f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
           f"{result.seconds:.2f} s")
     return 0
+
+
+def _batch(args: argparse.Namespace) -> int:
+    try:
+        summary = run_batch(
+            args.inputs, args.out, options=_shape_options(args),
+            formats=tuple(args.format or ["json"]), workers=args.workers,
+            scheduler=args.scheduler, timeout=args.timeout, force=args.force,
+        )
+    except ConvexDecompError as exc:
+        print(f"convexdecomp: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("convexdecomp: interrupted; finished inputs are kept, run the same command "
+              "again to resume", file=sys.stderr)
+        return 130
+    print(summary.table)
+    for path, error in summary.failures[:20]:
+        print(f"failed: {path}: {error}", file=sys.stderr)
+    if len(summary.failures) > 20:
+        print(f"... and {len(summary.failures) - 20} more; see {args.out}/manifest.jsonl",
+              file=sys.stderr)
+    return 0 if summary.ok else 1
 
 
 if __name__ == "__main__":

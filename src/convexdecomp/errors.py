@@ -5,7 +5,7 @@ caller can catch one class. Messages name the offending argument or file, the ba
 and what to do instead.
 """
 
-__all__ = ["ConvexDecompError", "InputError", "ParameterError"]
+__all__ = ["ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout"]
 
 
 class ConvexDecompError(Exception):
@@ -18,3 +18,7 @@ class InputError(ConvexDecompError, ValueError):
 
 class ParameterError(ConvexDecompError, ValueError):
     """An option has a value outside its allowed range or set of choices."""
+
+
+class DecompositionTimeout(ConvexDecompError, TimeoutError):
+    """The decomposition ran past the `timeout` it was given (checked between stages)."""

@@ -8,6 +8,7 @@ inputs keep y pointing down (as the image); polygon inputs are drawn with y up.
 from __future__ import annotations
 
 import colorsys
+import io
 import json
 import os
 import tempfile
@@ -22,7 +23,7 @@ from ..result import Decomposition
 
 __all__ = [
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
-    "drawing_of", "to_svg", "to_png",
+    "drawing_of", "to_svg", "to_png", "render", "atomic_write_bytes", "PARTIAL_MARK",
 ]
 
 OUTPUT_SUFFIXES = (".json", ".geojson", ".svg", ".png")
@@ -103,7 +104,7 @@ def to_svg(drawing: Drawing) -> str:
     return "\n".join(out)
 
 
-def to_png(drawing: Drawing, path: Path) -> None:
+def to_png(drawing: Drawing, path) -> None:
     """Rasterise the same drawing with Pillow (4x supersampled, then reduced)."""
     from PIL import Image, ImageDraw
 
@@ -122,7 +123,7 @@ def to_png(drawing: Drawing, path: Path) -> None:
     for segment, color, width in drawing.lines:
         mask_draw.line([tuple(p) for p in drawing.map(segment) * k], fill=color,
                        width=int(width * k))
-    image.resize((drawing.width, drawing.height), Image.LANCZOS).save(path)
+    image.resize((drawing.width, drawing.height), Image.LANCZOS).save(path, format="PNG")
 
 
 def label_image(result: Decomposition) -> np.ndarray:
@@ -146,47 +147,71 @@ def label_image(result: Decomposition) -> np.ndarray:
     return labels.reshape(shape)
 
 
-def _atomic_write(path: Path, write) -> None:
-    """Write to a temporary file beside `path`, then rename it into place."""
+#: Temporary files are named ``.NAME.partial-XXXX``: whatever a killed run leaves is
+#: recognisable (and removed by ``batch`` on its next start).
+PARTIAL_MARK = ".partial-"
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write `data` to a temporary file beside `path`, then rename it into place.
+
+    A reader never sees a half-written file at `path`: it holds the old content or the new.
+    """
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}{PARTIAL_MARK}")
     try:
-        write(Path(tmp))
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
 
 
+def render(result: Decomposition, fmt: str) -> bytes:
+    """The bytes of `result` in format `fmt` (an entry of OUTPUT_SUFFIXES, or "labels").
+
+    Examples
+    --------
+    >>> from convexdecomp import decompose
+    >>> render(decompose([[0, 0], [1, 0], [1, 1], [0, 1]]), ".svg")[:4]
+    b'<svg'
+    """
+    fmt = fmt.lower()
+    if fmt == ".json":
+        return json.dumps(result.to_dict()).encode()
+    if fmt == ".geojson":
+        return json.dumps(result.to_geojson()).encode()
+    if fmt == ".svg":
+        return to_svg(drawing_of(result)).encode()
+    if fmt == ".png":
+        buffer = io.BytesIO()
+        to_png(drawing_of(result), buffer)
+        return buffer.getvalue()
+    if fmt == "labels":
+        from PIL import Image
+
+        buffer = io.BytesIO()
+        Image.fromarray(label_image(result)).save(buffer, format="PNG")
+        return buffer.getvalue()
+    raise ParameterError(
+        f"format {fmt!r} is not known, must be one of {', '.join(OUTPUT_SUFFIXES)} or labels")
+
+
 def write_output(result: Decomposition, path: str | Path) -> None:
     """Write `result` in the format named by `path`'s suffix (see OUTPUT_SUFFIXES)."""
     path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix == ".json":
-        text = json.dumps(result.to_dict())
-        _atomic_write(path, lambda p: p.write_text(text))
-    elif suffix == ".geojson":
-        text = json.dumps(result.to_geojson())
-        _atomic_write(path, lambda p: p.write_text(text))
-    elif suffix == ".svg":
-        text = to_svg(drawing_of(result))
-        _atomic_write(path, lambda p: p.write_text(text))
-    elif suffix == ".png":
-        drawing = drawing_of(result)
-        _atomic_write(path, lambda p: to_png(drawing, p))
-    else:
+    if path.suffix.lower() not in OUTPUT_SUFFIXES:
         raise ParameterError(
-            f"output {str(path)!r}: suffix {suffix!r} is not a known format, must be one of "
-            f"{', '.join(OUTPUT_SUFFIXES)}"
+            f"output {str(path)!r}: suffix {path.suffix.lower()!r} is not a known format, "
+            f"must be one of {', '.join(OUTPUT_SUFFIXES)}"
         )
+    atomic_write_bytes(path, render(result, path.suffix))
 
 
 def write_labels(result: Decomposition, path: str | Path) -> None:
     """Write the 16-bit label image of an image input as PNG."""
-    from PIL import Image
-
-    labels = label_image(result)
-    _atomic_write(Path(path), lambda p: Image.fromarray(labels).save(p, format="PNG"))
-
-
+    atomic_write_bytes(path, render(result, "labels"))

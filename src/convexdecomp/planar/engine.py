@@ -25,6 +25,7 @@ from shapely.geometry import Polygon
 
 from ..cover import solve_cover
 from ..directions import direction_of_normal
+from ..errors import DecompositionTimeout
 from ..metrics import depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import (
@@ -200,6 +201,7 @@ def decompose_polygon(
     method: str = "ilp",
     time_limit: float = 2.0,
     max_rounds: int | None = None,
+    deadline: float | None = None,
 ) -> PolygonDecomposition:
     """Decompose one connected polygon into parts of depth concavity at most `eps_abs`.
 
@@ -217,6 +219,9 @@ def decompose_polygon(
         Passed to :func:`convexdecomp.cover.solve_cover`.
     max_rounds : int
         Most solve-verify rounds.
+    deadline : float, optional
+        A ``time.perf_counter()`` value; past it the run raises
+        :class:`~convexdecomp.errors.DecompositionTimeout` at the end of the current stage.
 
     Notes
     -----
@@ -225,7 +230,7 @@ def decompose_polygon(
     pair gets *path rows* instead (some chosen chord must cross this path between its
     points), one per round in which it is still not separated: constraint generation.
     """
-    clock = _Clock()
+    clock = _Clock(deadline)
     shape = PlanarShape(polygon)
     holey = shape.holes > 0
     candidates = _Candidates(shape, tolerance=1e-9 * scale)
@@ -303,6 +308,7 @@ def decompose_polygon(
         deep = 0
         part_depths = []  # of the parts as they stand: the loop ends on verified parts
         for part in parts:
+            clock.check("verify")
             depth, _, normal = depth_concavity(part, spacing)
             part_depths.append(depth)
             if depth <= limit:
@@ -413,13 +419,24 @@ def _add_paths(parts, part_of, pair_ids, pairs_a, pairs_b, paths, path_pair, dro
 
 
 class _Clock:
-    """Accumulates wall time per named stage."""
+    """Accumulates wall time per named stage, and stops the run past its deadline.
 
-    def __init__(self):
+    Every stage ends with a lap, so checking the deadline here bounds the overrun by the
+    longest single stage (a MILP block is itself capped by `time_limit`).
+    """
+
+    def __init__(self, deadline: float | None = None):
         self.totals: dict[str, float] = {}
+        self.deadline = deadline
         self._last = time.perf_counter()
 
     def lap(self, name: str) -> None:
         now = time.perf_counter()
         self.totals[name] = self.totals.get(name, 0.0) + now - self._last
         self._last = now
+        self.check(name)
+
+    def check(self, stage: str) -> None:
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise DecompositionTimeout(
+                f"stopped in the {stage!r} stage: the decomposition ran past its timeout")

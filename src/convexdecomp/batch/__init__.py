@@ -1,0 +1,266 @@
+"""Many inputs in one run: ``convexdecomp batch`` and :func:`run_batch`.
+
+The loop owns the output folder: workers (a process pool, or Dask) turn input bytes into
+output bytes (:mod:`.jobs`); this process writes each output atomically, appends the
+manifest line, and shows progress. A second run with the same inputs and parameters skips
+what is done, so a killed run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, TextIO
+
+from ..api import check_options, decompose
+from ..errors import ParameterError
+from ..io.writers import OUTPUT_SUFFIXES, PARTIAL_MARK, atomic_write_bytes
+from .executors import WorkerLost, open_executor
+from .inputs import BatchInput, collect_inputs, sha256_of
+from .jobs import run_job
+from .manifest import DONE, FAILED, TIMEOUT, Manifest
+from .progress import Progress
+
+__all__ = ["run_batch", "BatchSummary", "FORMATS", "output_name"]
+
+#: Formats ``batch`` can write per input ("labels" is the 16-bit label PNG of an image).
+FORMATS = tuple(s.lstrip(".") for s in OUTPUT_SUFFIXES) + ("labels",)
+MANIFEST = "manifest.jsonl"
+#: A job whose worker died is tried this many times before it is recorded as failed.
+ATTEMPTS = 2
+
+
+def output_name(key: str, fmt: str) -> str:
+    """Relative output path of input `key` in format `fmt` ("json", "svg", ..., "labels").
+
+    Examples
+    --------
+    >>> output_name("camel/camel-1", "svg"), output_name("camel/camel-1", "labels")
+    ('camel/camel-1.svg', 'camel/camel-1.labels.png')
+    """
+    return f"{key}.labels.png" if fmt == "labels" else f"{key}.{fmt}"
+
+
+@dataclass
+class BatchSummary:
+    """What a batch did; ``ok`` is False when any input failed or timed out."""
+
+    total: int
+    counts: dict[str, int]
+    skipped: int
+    failures: list[tuple[str, str]] = field(default_factory=list)  # (input, error)
+    table: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+
+def run_batch(
+    inputs: list[str],
+    out: str | Path,
+    *,
+    options: dict[str, Any] | None = None,
+    formats: tuple[str, ...] = ("json",),
+    workers: int | None = None,
+    scheduler: str | None = None,
+    timeout: float | None = None,
+    force: bool = False,
+    stream: TextIO | None = None,
+) -> BatchSummary:
+    """Decompose every input into `out`, skipping what an earlier run already finished.
+
+    Parameters
+    ----------
+    inputs : list of str
+        Files, folders (searched recursively for images and vector files) or glob patterns.
+    out : path
+        Output folder. Each input's outputs keep its relative path; ``manifest.jsonl``
+        records every input's status.
+    options : dict
+        Keyword arguments of :func:`convexdecomp.decompose` (epsilon, directions, ...).
+    formats : tuple of str
+        Among ``FORMATS``.
+    workers : int, optional
+        Worker processes (default: the number of cores); with ``scheduler="local"`` the
+        LocalCluster's workers.
+    scheduler : str, optional
+        ``"local"`` for a Dask LocalCluster, or a Dask scheduler address
+        (``tcp://host:8786``). Default: a local process pool.
+    timeout : float, optional
+        Seconds allowed to each input; past it the input is recorded as timed out.
+    force : bool
+        Overwrite output files the manifest does not know (files of the user's).
+    stream : text stream
+        Where progress goes (default stderr).
+
+    Returns
+    -------
+    BatchSummary
+
+    Examples
+    --------
+    >>> import io, tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> (folder / "in").mkdir()
+    >>> _ = (folder / "in" / "square.wkt").write_text("POLYGON ((0 0, 1 0, 1 1, 0 1, 0 0))")
+    >>> summary = run_batch([str(folder / "in")], folder / "out", workers=1,
+    ...                     stream=io.StringIO())
+    >>> summary.counts["done"], (folder / "out" / "square.json").is_file()
+    (1, True)
+    """
+    options = _full_options(options or {})
+    check_options(**{k: v for k, v in options.items()
+                     if k in ("epsilon", "epsilon_abs", "directions", "method", "time_limit")},
+                  timeout=timeout)
+    formats = tuple(dict.fromkeys(f.lower().lstrip(".") for f in formats))
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise ParameterError(f"format {', '.join(unknown) or '(none)'} is not known; choose "
+                             f"from {', '.join(FORMATS)}")
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {str(out)!r} is a file; give a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    _remove_partials(out)
+    items = [item for item in collect_inputs(inputs) if not _below(item.path, out)]
+    manifest = Manifest(out / MANIFEST)
+    params = {"options": options, "formats": list(formats)}
+
+    todo, skipped, conflicts = [], 0, []
+    for item in items:
+        try:
+            data = item.path.read_bytes()
+        except OSError as exc:
+            todo.append((item, None, f"cannot read the file: {exc.strerror or exc}"))
+            continue
+        sha = sha256_of(data)
+        if manifest.finished(item.key, sha, params, out) is not None:
+            skipped += 1
+            continue
+        for fmt in formats:
+            name = output_name(item.key, fmt)
+            if (out / name).exists() and not manifest.owns(name):
+                conflicts.append(name)
+        todo.append((item, data, sha))
+    if conflicts and not force:
+        raise ParameterError(
+            f"{len(conflicts)} output file(s) in {str(out)!r} exist but no earlier batch "
+            f"wrote them (e.g. {conflicts[0]}); pass --force to overwrite them")
+
+    progress = Progress(len(items), skipped, stream=stream)
+    failures: list[tuple[str, str]] = []
+    executor = open_executor(workers, scheduler)
+    try:
+        with manifest:
+            for item, record, attempts in _run(executor, todo, options, formats, timeout):
+                entry = _record(item, record, attempts, params, out)
+                manifest.append(entry)
+                if entry["status"] != DONE:
+                    failures.append((str(item.path), entry["error"]))
+                progress.finished(entry["status"], entry.get("parts"), entry["seconds"])
+    except BaseException:
+        executor.close(cancel=True)
+        progress.close()
+        raise
+    executor.close()
+    progress.close()
+    counts = {status: progress.counts[status] for status in (DONE, FAILED, TIMEOUT)}
+    return BatchSummary(len(items), counts, skipped, failures, progress.summary())
+
+
+def _full_options(options: dict[str, Any]) -> dict[str, Any]:
+    """`options` with every other option of decompose() at its default, so the same run
+    asked for in two ways (API or CLI, default given or not) has the same parameters."""
+    signature = inspect.signature(decompose)
+    full = {name: p.default for name, p in signature.parameters.items()
+            if p.kind is p.KEYWORD_ONLY and name != "timeout"}
+    unknown = sorted(set(options) - set(full))
+    if unknown:
+        raise ParameterError(f"unknown option {unknown[0]!r}; decompose() takes "
+                             f"{', '.join(sorted(full))}")
+    full.update(options)
+    return full
+
+
+def _run(executor, todo, options, formats, timeout):
+    """Yield (item, record, attempts) as jobs finish; at most a few jobs wait per slot."""
+    sha_of = {}
+    queue = []
+    for item, data, sha in todo:
+        if data is None:  # unreadable: nothing to send anywhere
+            yield item, {"status": FAILED, "error": sha, "outputs": {}, "seconds": 0.0}, 0
+            continue
+        sha_of[item.key] = sha
+        queue.append((item, data))
+    queue.reverse()  # pop() from the end keeps the sorted order
+    pending: dict[Any, tuple[BatchInput, bytes, int]] = {}
+    window = 2 * executor.slots + 2
+    fmts = tuple("labels" if f == "labels" else f".{f}" for f in formats)
+    while queue or pending:
+        while queue and len(pending) < window:
+            item, data = queue.pop()
+            future = executor.submit(run_job, item.path.name, data, options, fmts, timeout)
+            pending[future] = (item, data, 1)
+        for future in executor.wait_any(pending):
+            item, data, attempts = pending.pop(future)
+            try:
+                record = executor.outcome(future)
+            except WorkerLost as exc:
+                if attempts < ATTEMPTS:
+                    retry = executor.submit(run_job, item.path.name, data, options, fmts,
+                                            timeout)
+                    pending[retry] = (item, data, attempts + 1)
+                    continue
+                record = {"status": FAILED, "error": f"{exc}; tried {attempts} times",
+                          "outputs": {}, "seconds": 0.0}
+            record["sha256"] = sha_of[item.key]
+            yield item, record, attempts
+
+
+def _record(item: BatchInput, record: dict, attempts: int, params: dict, out: Path) -> dict:
+    """Write the outputs of one finished job, and return its manifest entry."""
+    from .. import __version__
+
+    written = []
+    for fmt, data in record.get("outputs", {}).items():
+        name = output_name(item.key, fmt.lstrip("."))
+        try:
+            atomic_write_bytes(out / name, data)
+        except OSError as exc:
+            record = {**record, "status": FAILED,
+                      "error": f"cannot write {name}: {exc.strerror or exc}"}
+            break
+        written.append(name)
+    return {
+        "key": item.key,
+        "input": str(item.path),
+        "sha256": record.get("sha256"),
+        "params": params,
+        "status": record["status"],
+        "error": record.get("error"),
+        "outputs": written if record["status"] == DONE else [],
+        "parts": record.get("parts"),
+        "seconds": round(float(record.get("seconds", 0.0)), 4),
+        "attempts": attempts,
+        "version": __version__,
+        "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
+
+
+def _remove_partials(out: Path) -> None:
+    """Delete temporary files a killed run left (``.NAME.partial-XXXX``, ours only)."""
+    for path in out.rglob(f".*{PARTIAL_MARK}*"):
+        if path.is_file():
+            path.unlink(missing_ok=True)
+
+
+def _below(path: Path, folder: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+        return True
+    except ValueError:
+        return False
+
