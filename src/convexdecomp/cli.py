@@ -1,5 +1,5 @@
-"""Command line: ``convexdecomp decompose INPUT -o OUT`` and ``convexdecomp batch INPUTS
---out DIR`` (thin over the API)."""
+"""Command line, thin over the API: ``convexdecomp decompose INPUT -o OUT``, ``batch
+INPUTS --out DIR``, ``figures --data DIR --out OUT`` and ``view INPUT``."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from .api import decompose
 from .batch import FORMATS, run_batch
 from .cover import METHODS
 from .errors import ConvexDecompError
-from .io.writers import OUTPUT_SUFFIXES, write_labels, write_output
+from .io.writers import LAYERS, OUTPUT_SUFFIXES, write_labels, write_output
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
 
@@ -37,7 +37,34 @@ def build_parser() -> argparse.ArgumentParser:
                    "may be given several times")
     d.add_argument("--labels", metavar="L.png", default=None,
                    help="images: write a 16-bit label image (0 = background, 1..k = parts)")
+    d.add_argument("--layers", default="parts,cuts",
+                   help="SVG/PNG: comma-separated layers among "
+                   f"{','.join(LAYERS)} (default parts,cuts)")
+    d.add_argument("--reeb-direction", type=float, default=90.0, metavar="DEGREES",
+                   help="direction of the height function for the reeb layer (default 90: "
+                   "the y axis, down the rows of an image)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
+
+    f = sub.add_parser("figures", help="regenerate the paper's figures and an HTML gallery",
+                       description="Figs. 7, 8, 10, 12 and a table from the MPEG-7 images, "
+                       "as SVG and PNG, and OUT/index.html showing them all.")
+    f.add_argument("--data", required=True, help="folder of MPEG-7 images")
+    f.add_argument("--polygons", default=None,
+                   help="folder of polygons with holes for fig. 8 (default DATA/../polygons)")
+    f.add_argument("--out", required=True, help="output folder")
+    f.add_argument("--gallery", type=int, default=None,
+                   help="fig. 12: number of classes (default all)")
+    f.add_argument("--timeout", type=float, default=120.0,
+                   help="seconds allowed per decomposition (default 120)")
+    f.add_argument("--force", action="store_true", help="overwrite an existing gallery")
+
+    v = sub.add_parser("view", help="an HTML page of one shape at several epsilon values")
+    v.add_argument("input", help="image or polygon file, or example:NAME")
+    v.add_argument("--epsilon", type=float, nargs="+", default=[0.03, 0.06, 0.10],
+                   help="epsilon values (fractions of R; default 0.03 0.06 0.10)")
+    v.add_argument("--out", default=None, help="output folder (default NAME-view)")
+    v.add_argument("--no-open", action="store_true", help="do not open a browser")
+    v.add_argument("--force", action="store_true", help="overwrite an existing page")
 
     b = sub.add_parser(
         "batch", help="decompose many inputs; resumable, on a process pool or Dask",
@@ -104,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "batch":
         return _batch(args)
+    if args.command in ("figures", "view"):
+        return _pictures(args)
     outputs = [Path(o) for o in args.output] + ([Path(args.labels)] if args.labels else [])
     try:
         args.input = resolve_input(args.input)
@@ -111,6 +140,10 @@ def main(argv: list[str] | None = None) -> int:
             if Path(out).suffix.lower() not in OUTPUT_SUFFIXES:
                 raise ConvexDecompError(
                     f"output {out!r}: unknown suffix, must be one of {', '.join(OUTPUT_SUFFIXES)}")
+        unknown = [n for n in args.layers.split(",") if n.strip() and n.strip() not in LAYERS]
+        if unknown:
+            raise ConvexDecompError(f"--layers: {unknown[0]!r} is not a layer; choose from "
+                                    f"{','.join(LAYERS)}")
         existing = [str(o) for o in outputs if o.exists()]
         if existing and not args.force:
             raise ConvexDecompError(
@@ -118,8 +151,9 @@ def main(argv: list[str] | None = None) -> int:
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
         result = decompose(args.input, **_shape_options(args))
+        layers = tuple(name.strip() for name in args.layers.split(",") if name.strip())
         for out in args.output:
-            write_output(result, out)
+            write_output(result, out, layers=layers, reeb_direction=args.reeb_direction)
         if args.labels:
             write_labels(result, args.labels)
     except ConvexDecompError as exc:
@@ -130,6 +164,47 @@ def main(argv: list[str] | None = None) -> int:
           f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
           f"{result.seconds:.2f} s")
     return 0
+
+
+def _pictures(args: argparse.Namespace) -> int:
+    from .figures import make_figures, make_view
+
+    try:
+        if args.command == "figures":
+            out = Path(args.out)
+        else:
+            args.input = resolve_input(args.input)
+            out = Path(args.out or f"{Path(args.input).stem}-view")
+        if (out / "index.html").exists() and not args.force:
+            raise ConvexDecompError(f"{out / 'index.html'} already exists; pass --force to "
+                                    "overwrite it, or choose another --out")
+        if args.command == "figures":
+            figures = make_figures(args.data, out, polygons=args.polygons,
+                                   gallery=args.gallery, timeout=args.timeout,
+                                   log=lambda line: print(line, file=sys.stderr, flush=True))
+            drawn = sum(len(f.panels) for f in figures)
+            print(f"{drawn} panels in {len(figures)} figures; open {out / 'index.html'}")
+            return 0
+        page = make_view(args.input, out, epsilons=tuple(args.epsilon))
+    except ConvexDecompError as exc:
+        print(f"convexdecomp: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {page}")
+    if not args.no_open:
+        _open_in_browser(page)
+    return 0
+
+
+def _open_in_browser(page: Path) -> None:
+    """Open the page where a desktop is there to show it; otherwise just say where it is."""
+    import os
+    import webbrowser
+
+    has_screen = sys.platform in ("darwin", "win32") or os.environ.get(
+        "DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    if has_screen and webbrowser.open(page.resolve().as_uri()):
+        return
+    print("no browser to open here; open the file above in one", file=sys.stderr)
 
 
 def _batch(args: argparse.Namespace) -> int:

@@ -10,7 +10,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon, mapping
+from shapely.geometry import MultiLineString, MultiPolygon, Polygon, mapping
 
 from .metrics import hull_excess
 
@@ -114,6 +114,80 @@ class Decomposition:
             shape = PlanarShape(part)
             values.append(max(directional_concavity(shape.sweep(d)) for d in directions))
         return readonly(np.array(values) / self.R)
+
+    @cached_property
+    def part_anchors(self) -> np.ndarray:
+        """(q, 2) a point per part for the convex graph: its centroid, or, when the
+        centroid falls outside the part (a C-shaped part), a point inside it."""
+        points = []
+        for part in self.parts:
+            point = part.centroid
+            if not part.contains(point):
+                point = part.point_on_surface()
+            points.append((point.x, point.y))
+        return readonly(np.array(points).reshape(-1, 2))
+
+    @cached_property
+    def skeleton(self) -> MultiLineString:
+        """The approximate skeleton from the convex graph (paper section 5): for every cut,
+        the polyline from one part's anchor through the cut's midpoint to the other's."""
+        lines = []
+        for a, b, cut in self.graph_edges:
+            middle = np.asarray(self.cuts[cut].segment).mean(axis=0)
+            lines.append([self.part_anchors[a], middle, self.part_anchors[b]])
+        return MultiLineString(lines)
+
+    def reeb_graphs(self, direction=None, prune: float | None = None) -> list:
+        """The Reeb graph of each connected component of the shape for one direction.
+
+        Parameters
+        ----------
+        direction : float (degrees) or (2,) vector, optional
+            Direction of the height function; default 90 degrees (the y axis; for an
+            image that is down the rows, the paper's "vertical").
+        prune : float, optional
+            Leaf arcs spanning less height than this are dropped (default: epsilon_abs,
+            which removes the bumps of a traced pixel boundary).
+
+        Returns
+        -------
+        list of :class:`convexdecomp.planar.reeb.ReebGraph`
+        """
+        from .planar.reeb import reeb_graph
+        from .planar.shape import sweepable_pieces
+
+        if direction is None:
+            direction = 90.0
+        if np.ndim(direction) == 0:
+            angle = np.radians(float(direction))
+            direction = np.array([np.cos(angle), np.sin(angle)])
+        direction = np.asarray(direction, dtype=float)
+        direction = direction / np.linalg.norm(direction)
+        prune = self.epsilon_abs if prune is None else float(prune)
+        return [reeb_graph(piece, direction, prune)
+                for piece in sweepable_pieces(self.shape, self.R)]
+
+    def to_svg(self, *, layers=("parts", "cuts"), reeb_direction=None, size: int = 480) -> str:
+        """An SVG picture; `layers` among parts, cuts, hulls, graph, skeleton, reeb.
+
+        Examples
+        --------
+        >>> from convexdecomp import decompose
+        >>> svg = decompose([[0, 0], [2, 0], [2, 1], [0, 1]]).to_svg(layers=("parts", "hulls"))
+        >>> svg.count('class="part"'), svg.count('class="hull"')
+        (1, 1)
+        """
+        from .io.writers import drawing_of, to_svg
+
+        return to_svg(drawing_of(self, layers=layers, reeb_direction=reeb_direction,
+                                 size=size))
+
+    def to_png(self, path, *, layers=("parts", "cuts"), reeb_direction=None,
+               size: int = 480) -> None:
+        """Write the same picture as :meth:`to_svg` as PNG (a path or a binary file)."""
+        from .io.writers import drawing_of, to_png
+
+        to_png(drawing_of(self, layers=layers, reeb_direction=reeb_direction, size=size), path)
 
     @property
     def total_cut_length(self) -> float:

@@ -23,7 +23,8 @@ from ..result import Decomposition
 
 __all__ = [
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
-    "drawing_of", "to_svg", "to_png", "render", "atomic_write_bytes", "PARTIAL_MARK",
+    "drawing_of", "to_svg", "to_png", "to_image", "render", "atomic_write_bytes",
+    "PARTIAL_MARK", "LAYERS", "DEFAULT_LAYERS", "Drawing",
 ]
 
 OUTPUT_SUFFIXES = (".json", ".geojson", ".svg", ".png")
@@ -44,27 +45,97 @@ def part_colors(count: int) -> list[str]:
     return colors
 
 
+#: Layers a picture can show, in drawing order; parts and cuts by default.
+LAYERS = ("parts", "hulls", "reeb", "skeleton", "graph", "cuts")
+DEFAULT_LAYERS = ("parts", "cuts")
+
+
+@dataclass
+class Poly:
+    """A filled and/or stroked polygon (first ring outer, the rest holes)."""
+
+    rings: list[np.ndarray]
+    fill: str | None
+    stroke: str | None
+    width: float
+    cls: str
+    dashed: bool = False
+
+
+@dataclass
+class Line:
+    """A stroked polyline, (k, 2) points."""
+
+    points: np.ndarray
+    stroke: str
+    width: float
+    cls: str
+    dashed: bool = False
+
+
+@dataclass
+class Dot:
+    """A filled circle of `radius` canvas pixels."""
+
+    center: np.ndarray
+    radius: float
+    fill: str
+    cls: str
+
+
 @dataclass
 class Drawing:
-    """Filled rings (with holes) and stroked segments, ready for SVG or raster output."""
+    """Layers of polygons, polylines and dots in input coordinates, and the one transform
+    to the canvas, so that SVG and PNG show the same thing."""
 
     width: int
     height: int
     transform: tuple[float, float, float, float]  # scale, x0, y0, flip (1 or -1)
-    polygons: list[tuple[list[np.ndarray], str, str]]  # rings, fill, stroke
-    lines: list[tuple[np.ndarray, str, float]]  # (2, 2) segment, colour, width
+    layers: list[tuple[str, list]]
 
     def map(self, xy: np.ndarray) -> np.ndarray:
         scale, x0, y0, flip = self.transform
-        out = np.empty_like(np.asarray(xy, dtype=float))
+        xy = np.asarray(xy, dtype=float)
+        out = np.empty_like(xy)
         out[..., 0] = (xy[..., 0] - x0) * scale
         out[..., 1] = (xy[..., 1] - y0) * scale if flip > 0 else self.height - (
             xy[..., 1] - y0) * scale
         return out
 
+    def items(self, cls: str) -> list:
+        """Every primitive of class `cls` (for tests and figures)."""
+        return [item for _, items in self.layers for item in items if item.cls == cls]
 
-def drawing_of(result: Decomposition, *, size: int = 480, margin: int = 10) -> Drawing:
-    """The picture of a decomposition: parts in distinct colours, cuts in red."""
+
+def drawing_of(result: Decomposition, *, layers=DEFAULT_LAYERS, reeb_direction=None,
+               size: int = 480, margin: int = 10) -> Drawing:
+    """The picture of a decomposition, with the chosen `layers` (see LAYERS).
+
+    Parameters
+    ----------
+    result : Decomposition
+    layers : sequence of str
+        Among ``LAYERS``: parts in distinct colours, cuts in red, each part's convex hull
+        (dashed), the convex graph (nodes at part anchors, edges through cut midpoints),
+        the skeleton, and the Reeb graph of `reeb_direction`.
+    reeb_direction : (2,) float or angle in degrees, optional
+        Height-function direction for the "reeb" layer (default: 90 degrees, the y axis,
+        which is down the rows of an image).
+    size : int
+        Longest side of the canvas, in pixels.
+
+    Examples
+    --------
+    >>> from convexdecomp import decompose
+    >>> u = decompose([[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]])
+    >>> drawing = drawing_of(u, layers=("parts", "cuts", "graph"))
+    >>> len(drawing.items("part")), len(drawing.items("cut")), len(drawing.items("graph-node"))
+    (3, 2, 3)
+    """
+    unknown = [name for name in layers if name not in LAYERS]
+    if unknown:
+        raise ParameterError(f"layer {unknown[0]!r} is not known, must be among "
+                             f"{', '.join(LAYERS)}")
     minx, miny, maxx, maxy = result.shape.bounds
     span = max(maxx - minx, maxy - miny, 1e-12)
     scale = (size - 2 * margin) / span
@@ -72,58 +143,106 @@ def drawing_of(result: Decomposition, *, size: int = 480, margin: int = 10) -> D
     height = int(np.ceil((maxy - miny) * scale)) + 2 * margin
     flip = 1.0 if result.metadata.get("kind") == "image" else -1.0
     x0, y0 = minx - margin / scale, miny - margin / scale
-    polygons = []
-    for part, color in zip(result.parts, part_colors(len(result.parts)), strict=True):
-        rings = [np.asarray(part.exterior.coords)] + [np.asarray(r.coords)
-                                                        for r in part.interiors]
-        polygons.append((rings, color, "#333333"))
-    lines = [(np.asarray(c.segment), "#e00000", 2.0) for c in result.cuts]
-    return Drawing(width, height, (scale, x0, y0, flip), polygons, lines)
+    build = {
+        "parts": lambda: [
+            Poly(_rings(part), color, "#333333", 0.8, "part")
+            for part, color in zip(result.parts, part_colors(len(result.parts)), strict=True)],
+        "hulls": lambda: [Poly(_rings(hull), None, "#1f3fbf", 1.2, "hull", dashed=True)
+                          for hull in result.hulls],
+        "reeb": lambda: _reeb_items(result, reeb_direction),
+        "skeleton": lambda: [Line(np.asarray(line.coords), "#0a7d32", 2.5, "skeleton")
+                             for line in result.skeleton.geoms],
+        "graph": lambda: [Line(np.asarray(line.coords), "#111111", 1.2, "graph-edge")
+                          for line in result.skeleton.geoms]
+        + [Dot(point, 4.0, "#111111", "graph-node") for point in result.part_anchors],
+        "cuts": lambda: [Line(np.asarray(c.segment), "#e00000", 2.0, "cut")
+                         for c in result.cuts],
+    }
+    chosen = [(name, build[name]()) for name in LAYERS if name in layers]
+    return Drawing(width, height, (scale, x0, y0, flip), chosen)
+
+
+def _rings(polygon) -> list[np.ndarray]:
+    return [np.asarray(polygon.exterior.coords)] + [np.asarray(r.coords)
+                                                    for r in polygon.interiors]
+
+
+def _reeb_items(result: Decomposition, direction) -> list:
+    graphs = result.reeb_graphs(direction)
+    arcs = [Line(arc, "#7b2cbf", 1.6, "reeb-arc") for g in graphs for arc in g.arcs]
+    nodes = [Dot(p, 3.0, "#7b2cbf", "reeb-node") for g in graphs for p in g.critical_points]
+    return arcs + nodes
 
 
 def to_svg(drawing: Drawing) -> str:
-    """SVG text of a drawing (parts as evenodd paths, cuts as lines)."""
+    """SVG text of a drawing: one ``<g>`` per layer, elements classed by kind."""
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{drawing.width}" '
            f'height="{drawing.height}" viewBox="0 0 {drawing.width} {drawing.height}">',
-           f'<rect width="{drawing.width}" height="{drawing.height}" fill="white"/>',
-           '<g id="parts">']
-    for i, (rings, fill, stroke) in enumerate(drawing.polygons):
-        d = " ".join(
-            "M " + " L ".join(f"{x:.2f},{y:.2f}" for x, y in drawing.map(r)) + " Z"
-            for r in rings
-        )
-        out.append(f'<path class="part" data-id="{i}" d="{d}" fill="{fill}" '
-                   f'fill-rule="evenodd" stroke="{stroke}" stroke-width="0.8"/>')
-    out.append('</g><g id="cuts">')
-    for i, (segment, color, width) in enumerate(drawing.lines):
-        (x1, y1), (x2, y2) = drawing.map(segment)
-        out.append(f'<line class="cut" data-id="{i}" x1="{x1:.2f}" y1="{y1:.2f}" '
-                   f'x2="{x2:.2f}" y2="{y2:.2f}" stroke="{color}" stroke-width="{width}" '
-                   'stroke-linecap="round"/>')
-    out.append("</g></svg>")
+           f'<rect width="{drawing.width}" height="{drawing.height}" fill="white"/>']
+    for name, items in drawing.layers:
+        out.append(f'<g id="{name}">')
+        counters: dict[str, int] = {}
+        for item in items:
+            index = counters[item.cls] = counters.get(item.cls, -1) + 1
+            out.append(_svg_element(drawing, item, index))
+        out.append("</g>")
+    out.append("</svg>")
     return "\n".join(out)
 
 
-def to_png(drawing: Drawing, path) -> None:
-    """Rasterise the same drawing with Pillow (4x supersampled, then reduced)."""
+def _svg_element(drawing: Drawing, item, index: int) -> str:
+    head = f'class="{item.cls}" data-id="{index}"'
+    if isinstance(item, Dot):
+        x, y = drawing.map(item.center)
+        return f'<circle {head} cx="{x:.2f}" cy="{y:.2f}" r="{item.radius}" fill="{item.fill}"/>'
+    dash = ' stroke-dasharray="5,3"' if item.dashed else ""
+    if isinstance(item, Poly):
+        d = " ".join("M " + " L ".join(f"{x:.2f},{y:.2f}" for x, y in drawing.map(r)) + " Z"
+                     for r in item.rings)
+        return (f'<path {head} d="{d}" fill="{item.fill or "none"}" fill-rule="evenodd" '
+                f'stroke="{item.stroke or "none"}" stroke-width="{item.width}"{dash}/>')
+    points = " ".join(f"{x:.2f},{y:.2f}" for x, y in drawing.map(item.points))
+    return (f'<polyline {head} points="{points}" fill="none" stroke="{item.stroke}" '
+            f'stroke-width="{item.width}" stroke-linecap="round" stroke-linejoin="round"{dash}/>')
+
+
+def to_image(drawing: Drawing):
+    """Rasterise the drawing with Pillow (4x supersampled, then reduced): a PIL Image.
+
+    Dashed strokes are drawn solid (Pillow has no dash pattern).
+    """
     from PIL import Image, ImageDraw
 
     k = 4
     image = Image.new("RGB", (drawing.width * k, drawing.height * k), "white")
-    mask_draw = ImageDraw.Draw(image)
-    for rings, fill, stroke in drawing.polygons:
-        layer = Image.new("L", image.size, 0)
-        draw = ImageDraw.Draw(layer)
-        draw.polygon([tuple(p) for p in drawing.map(rings[0]) * k], fill=255)
-        for hole in rings[1:]:
-            draw.polygon([tuple(p) for p in drawing.map(hole) * k], fill=0)
-        image.paste(fill, mask=layer)
-        for ring in rings:
-            mask_draw.line([tuple(p) for p in drawing.map(ring) * k], fill=stroke, width=k)
-    for segment, color, width in drawing.lines:
-        mask_draw.line([tuple(p) for p in drawing.map(segment) * k], fill=color,
-                       width=int(width * k))
-    image.resize((drawing.width, drawing.height), Image.LANCZOS).save(path, format="PNG")
+    draw = ImageDraw.Draw(image)
+    for _, items in drawing.layers:
+        for item in items:
+            if isinstance(item, Dot):
+                x, y = drawing.map(item.center) * k
+                r = item.radius * k
+                draw.ellipse([x - r, y - r, x + r, y + r], fill=item.fill)
+            elif isinstance(item, Poly):
+                if item.fill:
+                    layer = Image.new("L", image.size, 0)
+                    mask = ImageDraw.Draw(layer)
+                    mask.polygon([tuple(p) for p in drawing.map(item.rings[0]) * k], fill=255)
+                    for hole in item.rings[1:]:
+                        mask.polygon([tuple(p) for p in drawing.map(hole) * k], fill=0)
+                    image.paste(item.fill, mask=layer)
+                if item.stroke:
+                    for ring in item.rings:
+                        draw.line([tuple(p) for p in drawing.map(ring) * k], fill=item.stroke,
+                                  width=max(1, int(item.width * k)))
+            else:
+                draw.line([tuple(p) for p in drawing.map(item.points) * k], fill=item.stroke,
+                          width=max(1, int(item.width * k)), joint="curve")
+    return image.resize((drawing.width, drawing.height), Image.LANCZOS)
+
+
+def to_png(drawing: Drawing, path) -> None:
+    """Write the drawing as PNG to a path or binary file object."""
+    to_image(drawing).save(path, format="PNG")
 
 
 def label_image(result: Decomposition) -> np.ndarray:
@@ -171,8 +290,10 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
-def render(result: Decomposition, fmt: str) -> bytes:
+def render(result: Decomposition, fmt: str, **drawing) -> bytes:
     """The bytes of `result` in format `fmt` (an entry of OUTPUT_SUFFIXES, or "labels").
+
+    `drawing` options (layers, reeb_direction, size) go to :func:`drawing_of` for SVG/PNG.
 
     Examples
     --------
@@ -186,10 +307,10 @@ def render(result: Decomposition, fmt: str) -> bytes:
     if fmt == ".geojson":
         return json.dumps(result.to_geojson()).encode()
     if fmt == ".svg":
-        return to_svg(drawing_of(result)).encode()
+        return to_svg(drawing_of(result, **drawing)).encode()
     if fmt == ".png":
         buffer = io.BytesIO()
-        to_png(drawing_of(result), buffer)
+        to_png(drawing_of(result, **drawing), buffer)
         return buffer.getvalue()
     if fmt == "labels":
         from PIL import Image
@@ -201,15 +322,18 @@ def render(result: Decomposition, fmt: str) -> bytes:
         f"format {fmt!r} is not known, must be one of {', '.join(OUTPUT_SUFFIXES)} or labels")
 
 
-def write_output(result: Decomposition, path: str | Path) -> None:
-    """Write `result` in the format named by `path`'s suffix (see OUTPUT_SUFFIXES)."""
+def write_output(result: Decomposition, path: str | Path, **drawing) -> None:
+    """Write `result` in the format named by `path`'s suffix (see OUTPUT_SUFFIXES).
+
+    `drawing` options (layers, reeb_direction, size) apply to SVG and PNG.
+    """
     path = Path(path)
     if path.suffix.lower() not in OUTPUT_SUFFIXES:
         raise ParameterError(
             f"output {str(path)!r}: suffix {path.suffix.lower()!r} is not a known format, "
             f"must be one of {', '.join(OUTPUT_SUFFIXES)}"
         )
-    atomic_write_bytes(path, render(result, path.suffix))
+    atomic_write_bytes(path, render(result, path.suffix, **drawing))
 
 
 def write_labels(result: Decomposition, path: str | Path) -> None:

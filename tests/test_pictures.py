@@ -1,0 +1,180 @@
+"""Pictures: SVG layers match the result; figures and view pages; the gallery in a browser."""
+
+import json
+import os
+import shutil
+import xml.etree.ElementTree as ET
+from importlib.resources import files
+
+import numpy as np
+import pytest
+from conftest import FRAME, L_SHAPE, U_SHAPE
+
+from convexdecomp import decompose
+from convexdecomp.cli import main
+from convexdecomp.io.writers import drawing_of
+from convexdecomp.planar.reeb import reeb_graph
+
+EXAMPLES = files("convexdecomp") / "examples"
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def elements(svg_text, cls):
+    root = ET.fromstring(svg_text)  # well-formed, or this raises
+    return [e for e in root.iter() if e.get("class") == cls]
+
+
+def points_of(element):
+    return np.array([[float(v) for v in p.split(",")] for p in element.get("points").split()])
+
+
+@pytest.fixture(scope="module")
+def fork():
+    return decompose(str(EXAMPLES / "fork-1.gif"))
+
+
+def test_svg_layers_match_the_result(fork):
+    layers = ("parts", "cuts", "hulls", "graph", "skeleton", "reeb")
+    svg = fork.to_svg(layers=layers)
+    drawing = drawing_of(fork, layers=layers)
+    assert len(elements(svg, "part")) == len(fork.parts) == 5
+    assert len(elements(svg, "hull")) == len(fork.hulls)
+    cuts = elements(svg, "cut")
+    assert len(cuts) == len(fork.cuts) == 4  # the paper's fig. 10 shows four cuts
+    for element, cut in zip(cuts, fork.cuts, strict=True):
+        np.testing.assert_allclose(points_of(element), drawing.map(np.asarray(cut.segment)),
+                                   atol=0.01)
+    nodes = elements(svg, "graph-node")
+    assert len(nodes) == fork.graph.number_of_nodes() == len(fork.parts)
+    for element, anchor in zip(nodes, fork.part_anchors, strict=True):
+        np.testing.assert_allclose([float(element.get("cx")), float(element.get("cy"))],
+                                   drawing.map(anchor), atol=0.01)
+    edges = elements(svg, "graph-edge")
+    assert len(edges) == fork.graph.number_of_edges() == len(elements(svg, "skeleton"))
+    for element, (a, b, cut) in zip(edges, fork.graph_edges, strict=True):
+        line = points_of(element)  # part anchor -> cut midpoint -> part anchor
+        np.testing.assert_allclose(line[1], drawing.map(np.mean(fork.cuts[cut].segment, 0)),
+                                   atol=0.01)
+        np.testing.assert_allclose(line[[0, 2]], drawing.map(fork.part_anchors[[a, b]]),
+                                   atol=0.01)
+    assert len(elements(svg, "reeb-arc")) == sum(len(g.arcs) for g in fork.reeb_graphs(90))
+    assert [g.get("id") for g in ET.fromstring(svg).iter(f"{SVG}g")] == [
+        "parts", "hulls", "reeb", "skeleton", "graph", "cuts"]
+
+
+def test_skeleton_and_anchors_lie_in_the_shape(fork):
+    assert len(fork.skeleton.geoms) == len(fork.cuts)
+    for anchor, part in zip(fork.part_anchors, fork.parts, strict=True):
+        assert part.buffer(1e-9).contains(type(part.centroid)(anchor))
+    # each skeleton polyline joins the two parts its cut separates
+    for line, (a, b, _) in zip(fork.skeleton.geoms, fork.graph_edges, strict=True):
+        assert fork.parts[a].distance(type(fork.parts[0].centroid)(line.coords[0])) < 1e-9
+        assert fork.parts[b].distance(type(fork.parts[0].centroid)(line.coords[-1])) < 1e-9
+
+
+@pytest.mark.parametrize("shape, direction, arcs, nodes", [
+    (U_SHAPE, (0.0, 1.0), 3, 4),   # a Y: the base splits into two arms
+    (U_SHAPE, (1.0, 0.0), 1, 2),   # sideways every level set is one interval
+    (L_SHAPE, (0.0, 1.0), 1, 2),
+    (FRAME, (0.0, 1.0), 4, 4),     # a cycle round the hole: split and merge
+])
+def test_reeb_graph_topology(shape, direction, arcs, nodes):
+    turned = np.array([direction[0] - 1e-3 * direction[1], direction[1] + 1e-3 * direction[0]])
+    graph = reeb_graph(shape, turned / np.linalg.norm(turned), prune=0.05)
+    assert (len(graph.arcs), len(graph.critical_points)) == (arcs, nodes)
+    for arc in graph.arcs:  # arcs climb monotonically
+        heights = arc @ graph.direction
+        assert np.all(np.diff(heights) >= -1e-9)
+
+
+def test_cli_layers_and_bad_layer(tmp_path, capsys):
+    out = tmp_path / "fork.svg"
+    assert main(["decompose", "example:fork-1.gif", "-o", str(out),
+                 "--layers", "parts,cuts,graph,reeb"]) == 0
+    root = ET.fromstring(out.read_text())
+    assert [g.get("id") for g in root.iter(f"{SVG}g")] == ["parts", "reeb", "graph", "cuts"]
+    assert main(["decompose", "example:fork-1.gif", "-o", str(tmp_path / "x.svg"),
+                 "--layers", "parts,skelton"]) == 2
+    assert "skelton" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def gallery(tmp_path_factory):
+    """The figures command on a small data folder: the bundled camel and fork."""
+    root = tmp_path_factory.mktemp("figures")
+    data, polygons = root / "mpeg7", root / "polygons"
+    data.mkdir()
+    polygons.mkdir()
+    for name in ("camel-1.gif", "fork-1.gif"):
+        shutil.copy(EXAMPLES / name, data / name)
+    shutil.copy(EXAMPLES / "glyph_B.geojson", polygons / "dejavusans_glyphs.geojson")
+    out = root / "out"
+    assert main(["figures", "--data", str(data), "--out", str(out), "--gallery", "2"]) == 0
+    return out
+
+
+def test_figures_command_writes_every_figure(gallery):
+    for name in ("fig7", "fig8", "fig10", "fig12"):
+        assert (gallery / f"{name}.png").stat().st_size > 1000
+        ET.fromstring((gallery / f"{name}.svg").read_text())
+    page = (gallery / "index.html").read_text()
+    assert "beetle-1 is not in the data folder" in page  # said, not silently dropped
+    fig7 = elements((gallery / "fig7.svg").read_text(), "part")
+
+    table = json.loads((gallery / "table.json").read_text())
+    camel = [row for row in table if row["shape"] == "camel-1"]
+    assert [round(r["epsilon"], 2) for r in camel] == [0.03, 0.06, 0.1, 0.14]
+    parts = [r["parts"] for r in camel]
+    assert parts == sorted(parts, reverse=True), "parts must not grow with epsilon"
+    assert len(fig7) == sum(parts)  # fig. 7 draws the camel at the same four epsilons
+    assert main(["figures", "--data", str(gallery), "--out", str(gallery)]) == 2  # no --force
+
+
+def test_view_writes_a_page(tmp_path):
+    out = tmp_path / "view"
+    assert main(["view", "example:fork-1.gif", "--epsilon", "0.06", "0.1", "--out", str(out),
+                 "--no-open"]) == 0
+    svg = (out / "view.svg").read_text()
+    assert len(elements(svg, "graph-node")) == 5 + 4  # fork: 5 parts at 0.06, 4 at 0.10
+    assert "view.png" in (out / "index.html").read_text()
+
+
+def browser():
+    """Debian's chromium; CI installs it, elsewhere the browser test is skipped."""
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        if os.environ.get("CONVEXDECOMP_REQUIRE_BROWSER"):
+            pytest.fail("chromium is required here but not installed")
+        pytest.skip("no chromium installed")
+    return path
+
+
+def test_gallery_renders_in_a_real_browser(gallery, tmp_path):
+    executable = browser()
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from PIL import Image
+
+    problems = []
+    with sync_api.sync_playwright() as playwright:
+        chrome = playwright.chromium.launch(executable_path=executable,
+                                            args=["--no-sandbox", "--disable-gpu"])
+        page = chrome.new_page(viewport={"width": 1400, "height": 900})
+        page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: problems.append(str(e)))
+        page.goto((gallery / "index.html").as_uri())
+        page.wait_for_load_state("load")
+        images = page.eval_on_selector_all(
+            "img", "els => els.map(e => [e.complete, e.naturalWidth, e.getAttribute('src')])")
+        shot = tmp_path / "page.png"
+        page.screenshot(path=str(shot), full_page=True)
+        boxes = [page.locator("img").nth(k).bounding_box() for k in range(len(images))]
+        chrome.close()
+    assert not problems, problems
+    assert sorted(src for _, _, src in images) == ["fig10.png", "fig12.png", "fig7.png",
+                                                    "fig8.png"]
+    assert all(complete and width > 0 for complete, width, _ in images), images
+    picture = np.asarray(Image.open(shot).convert("L"))
+    for box in boxes:  # every image shows something: not all white in the screenshot
+        x, y, w, h = (int(round(box[k])) for k in ("x", "y", "width", "height"))
+        crop = picture[y : y + h, x : x + w]
+        assert crop.size and (crop < 200).mean() > 0.02, box
