@@ -180,6 +180,14 @@ class _Runs:
                 self.log(self._cache[key])
         return self._cache[key]
 
+    def for_figure(self, figure: Figure, name: str, source, epsilon: float):
+        """The result, or None with the reason noted on `figure` (shown on the page)."""
+        result = self.get(name, source, epsilon)
+        if isinstance(result, str):
+            figure.notes.append(result)
+            return None
+        return result
+
 
 def _numbers(name: str, result: Decomposition) -> dict:
     return {"shape": name, "epsilon": result.epsilon, "parts": len(result.parts),
@@ -249,9 +257,8 @@ def _fig7(images, runs) -> Figure:
             figure.notes.append(f"{name} is not in the data folder")
             continue
         for eps in epsilons:
-            result = runs.get(name, images[name], eps)
-            if isinstance(result, str):
-                figure.notes.append(result)
+            result = runs.for_figure(figure, name, images[name], eps)
+            if result is None:
                 continue
             figure.panels.append(_panel(result, ("parts", "cuts"),
                                         [f"{name}, eps = {eps:g} R", f"{len(result.parts)} parts"]))
@@ -275,9 +282,8 @@ def _fig8(folder: Path, runs) -> Figure:
             if wanted is not None and label not in wanted:
                 continue
             shape = read_vector_feature(feature)
-            result = runs.get(f"{filename}:{label}", shape, 0.06)
-            if isinstance(result, str):
-                figure.notes.append(result)
+            result = runs.for_figure(figure, f"{filename}:{label}", shape, 0.06)
+            if result is None:
                 continue
             holes = sum(len(p.interiors) for p in getattr(result.shape, "geoms",
                                                             [result.shape]))
@@ -307,9 +313,8 @@ def _fig10(images, runs) -> Figure:
         if name not in images:
             figure.notes.append(f"{name} is not in the data folder")
             continue
-        result = runs.get(name, images[name], 0.06)
-        if isinstance(result, str):
-            figure.notes.append(result)
+        result = runs.for_figure(figure, name, images[name], 0.06)
+        if result is None:
             continue
         arcs = sum(len(g.arcs) for g in result.reeb_graphs(90.0))
         figure.panels += [
@@ -329,9 +334,8 @@ def _fig12(images, runs, gallery: int | None) -> Figure:
                     "The first image of each MPEG-7 class at epsilon = 0.06 R.", [], 8)
     firsts = [name for name in images if name.endswith("-1")]
     for name in firsts[:gallery]:
-        result = runs.get(name, images[name], 0.06)
-        if isinstance(result, str):
-            figure.notes.append(result)
+        result = runs.for_figure(figure, name, images[name], 0.06)
+        if result is None:
             continue
         figure.panels.append(Panel(drawing_of(result, size=150), [name, f"{len(result.parts)}"
                                                                   " parts"]))
@@ -348,9 +352,8 @@ def _table(images, runs) -> Figure:
         if name not in images:
             continue
         for eps in TABLE_EPSILONS:
-            result = runs.get(name, images[name], eps)
-            if isinstance(result, str):
-                figure.notes.append(result)
+            result = runs.for_figure(figure, name, images[name], eps)
+            if result is None:
                 continue
             figure.numbers.append(_numbers(name, result))
     return figure
