@@ -10,6 +10,7 @@ from types import MappingProxyType
 import numpy as np
 from shapely.geometry import MultiPolygon, Polygon
 
+from .costs import check_cost
 from .cover import METHODS
 from .directions import half_circle_directions
 from .errors import DecompositionTimeout, InputError, ParameterError
@@ -101,7 +102,7 @@ def _simplified(shape, tolerance: float):
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
                   directions: int = 16, method: str = "ilp", time_limit: float = 2.0,
-                  timeout: float | None = None) -> None:
+                  timeout: float | None = None, cost: str = "length") -> None:
     """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
 
     Lets a caller (the batch runner) refuse bad options before any work starts.
@@ -127,6 +128,7 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
         raise ParameterError(f"time_limit must be positive, got {time_limit!r}")
     if timeout is not None and not timeout > 0:
         raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    check_cost(cost)
 
 
 
@@ -141,6 +143,7 @@ def decompose(
     invert: bool = False,
     simplify: float | None = None,
     timeout: float | None = None,
+    cost: str = "length",
 ) -> Decomposition:
     """Cut a 2D shape into parts of concavity at most epsilon with minimal total cut length.
 
@@ -160,6 +163,10 @@ def decompose(
         Seconds allowed to each MILP block.
     invert, simplify
         See :func:`load_shape`.
+    cost : {"length", "minima"}
+        What a cut costs: its length (the paper), or its length discounted where its ends
+        sit in concave boundary (minima rule with the short-cut rule; see
+        :mod:`convexdecomp.costs`). The epsilon guarantee is the same for both.
     timeout : float, optional
         Seconds allowed to the whole decomposition. It is checked at the end of every
         stage of the solve-verify loop, so the run may overrun by one stage (a MILP block
@@ -179,7 +186,7 @@ def decompose(
     (3, 2.0)
     """
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
-                  method=method, time_limit=time_limit, timeout=timeout)
+                  method=method, time_limit=time_limit, timeout=timeout, cost=cost)
     if epsilon_abs is None and epsilon is None:
         epsilon = 0.06
     shape, meta = load_shape(source, invert=invert, simplify=simplify)
@@ -194,7 +201,7 @@ def decompose(
     for component in sweepable_pieces(shape, radius):
         try:
             piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
-                                      time_limit=time_limit, deadline=deadline)
+                                      time_limit=time_limit, deadline=deadline, cost=cost)
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(
                 f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "

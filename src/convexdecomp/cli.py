@@ -10,6 +10,7 @@ from pathlib import Path
 
 from .api import decompose
 from .batch import FORMATS, run_batch
+from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
 from .io.writers import LAYERS, OUTPUT_SUFFIXES, write_labels, write_output
@@ -100,6 +101,9 @@ def _add_shape_options(parser: argparse.ArgumentParser) -> None:
                         help="number of height-function directions (default 16)")
     parser.add_argument("--method", choices=METHODS, default="ilp",
                         help="exact set-cover MILP (default) or the paper's LP then greedy")
+    parser.add_argument("--cost", choices=COSTS, default="length",
+                        help="what a cut costs: its length (the paper, default) or 'minima': "
+                        "length discounted at concave boundary (minima + short-cut rules)")
     parser.add_argument("--time-limit", type=float, default=2.0,
                         help="seconds allowed to each MILP block (default 2)")
     parser.add_argument("--invert", action="store_true",
@@ -111,7 +115,8 @@ def _add_shape_options(parser: argparse.ArgumentParser) -> None:
 def _shape_options(args: argparse.Namespace) -> dict:
     return {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
             "directions": args.directions, "method": args.method,
-            "time_limit": args.time_limit, "invert": args.invert, "simplify": args.simplify}
+            "time_limit": args.time_limit, "invert": args.invert, "simplify": args.simplify,
+            "cost": args.cost}
 
 
 def resolve_input(name: str) -> str:

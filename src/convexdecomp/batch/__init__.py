@@ -113,7 +113,8 @@ def run_batch(
     """
     options = _full_options(options or {})
     check_options(**{k: v for k, v in options.items()
-                     if k in ("epsilon", "epsilon_abs", "directions", "method", "time_limit")},
+                     if k in ("epsilon", "epsilon_abs", "directions", "method", "time_limit",
+                             "cost")},
                   timeout=timeout)
     formats = tuple(dict.fromkeys(f.lower().lstrip(".") for f in formats))
     unknown = [f for f in formats if f not in FORMATS]

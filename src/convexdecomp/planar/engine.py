@@ -23,6 +23,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from ..costs import cut_cost
 from ..cover import solve_cover
 from ..directions import direction_of_normal
 from ..errors import DecompositionTimeout
@@ -94,10 +95,13 @@ class _Candidates:
     in a window where some mutex pair was found (DESIGN.md section 3, "Size"), plus any
     chord activated because it crosses a path row."""
 
-    def __init__(self, shape: PlanarShape, tolerance: float):
+    def __init__(self, shape: PlanarShape, tolerance: float, cost=None):
         self.shape = shape
         self.tolerance = tolerance
+        # cost(segments, lengths) -> what each chord costs the cover (default: its length)
+        self.cost = cost or (lambda segments, lengths: lengths)
         self.sweeps: list[Sweep] = []
+        self._chord_cost: list[np.ndarray] = []
         self._active: list[np.ndarray] = []
         self._located: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.refresh()
@@ -110,6 +114,8 @@ class _Candidates:
                 return k
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
+        self._chord_cost.append(np.asarray(self.cost(sweep.chord_segment, sweep.chord_length),
+                                           dtype=float))
         self._active.append(np.zeros(len(sweep.chord_length), dtype=bool))
         # The half-chords at every split and merge of this direction, pairs or not: the
         # best cut for a pair seen in one direction is often a chord of another (the
@@ -145,7 +151,7 @@ class _Candidates:
             beyond_a = sweep.far_side(nodes_a, everything)
             sep = sweep.separates(nodes_a, nodes_b) & usable
             for branch in (beyond_a, ~beyond_a):
-                cost = np.where(sep & branch, sweep.chord_length[None, :], np.inf)
+                cost = np.where(sep & branch, self._chord_cost[k][None, :], np.inf)
                 best = cost.argmin(axis=1)
                 found = np.isfinite(cost[np.arange(len(best)), best])
                 self._active[k][best[found]] = True
@@ -164,6 +170,8 @@ class _Candidates:
         self.columns = [np.nonzero(a)[0] for a in self._active]
         self.segments = self._gather(lambda s: s.chord_segment, (0, 2, 2))
         self.lengths = self._gather(lambda s: s.chord_length, (0,))
+        blocks = [w[c] for w, c in zip(self._chord_cost, self.columns, strict=True)]
+        self.costs = np.concatenate(blocks) if blocks else np.empty(0)
         self.directions = self._gather(
             lambda s: np.repeat(s.direction[None], len(s.chord_length), axis=0), (0, 2))
 
@@ -202,6 +210,7 @@ def decompose_polygon(
     time_limit: float = 2.0,
     max_rounds: int | None = None,
     deadline: float | None = None,
+    cost: str = "length",
 ) -> PolygonDecomposition:
     """Decompose one connected polygon into parts of depth concavity at most `eps_abs`.
 
@@ -219,6 +228,9 @@ def decompose_polygon(
         Passed to :func:`convexdecomp.cover.solve_cover`.
     max_rounds : int
         Most solve-verify rounds.
+    cost : {"length", "minima"}
+        What a cut costs the cover (:mod:`convexdecomp.costs`); rows and verification
+        do not depend on it.
     deadline : float, optional
         A ``time.perf_counter()`` value; past it the run raises
         :class:`~convexdecomp.errors.DecompositionTimeout` at the end of the current stage.
@@ -233,7 +245,8 @@ def decompose_polygon(
     clock = _Clock(deadline)
     shape = PlanarShape(polygon)
     holey = shape.holes > 0
-    candidates = _Candidates(shape, tolerance=1e-9 * scale)
+    candidates = _Candidates(shape, tolerance=1e-9 * scale,
+                             cost=cut_cost(cost, shape.vertices, shape.edges, eps_abs))
     for d in directions:
         candidates.add_direction(d)
     clock.lap("sweep")
@@ -294,7 +307,8 @@ def decompose_polygon(
         matrix = matrix[matrix.any(axis=1)]
         clock.lap("matrix")
         round_method = "lp-greedy" if greedy_rounds else method
-        solution = solve_cover(matrix, lengths, method=round_method, time_limit=time_limit)
+        solution = solve_cover(matrix, candidates.costs, method=round_method,
+                               time_limit=time_limit)
         stats["milp_calls"] += solution.stats["milp_calls"]
         chosen = solution.chosen
         chosen_segments, chosen_lengths = segments[chosen], lengths[chosen]

@@ -1,0 +1,118 @@
+"""Costs of candidate cuts: the objective the set cover minimises.
+
+Only the objective changes with the cost; the rows (which pairs each cut separates), the
+epsilon guarantee and the verification loop are the same for every cost.
+
+- ``"length"`` (the paper, default): a cut costs its length.
+- ``"minima"``: the *minima rule* (Hoffman & Richards 1984: people divide shapes at
+  negative curvature minima of the boundary) combined with the *short-cut rule* (Singh,
+  Seyranian & Hoffman 1999: of the cuts that would do, the shorter). A cut costs its length
+  times ``1 - MINIMA_STRENGTH * (k(p) + k(q)) / 2``, where k of an end point is how concave
+  the boundary is around it: the net turning of the boundary within epsilon of it along
+  the boundary, clockwise counted positive, as a fraction of a right angle, clipped to
+  [0, 1]. A cut between two deep concave corners thus costs (1 - MINIMA_STRENGTH) of its
+  length; a cut ending on flat or convex boundary costs its full length. Net turning over
+  a stretch of boundary cancels the zigzag of a traced pixel outline.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .errors import ParameterError
+
+__all__ = ["COSTS", "MINIMA_STRENGTH", "cut_cost", "boundary_concavity"]
+
+COSTS = ("length", "minima")
+#: How much cheaper a cut between two fully concave ends is (0: plain length).
+MINIMA_STRENGTH = 0.6
+
+
+def check_cost(cost: str) -> str:
+    if cost not in COSTS:
+        raise ParameterError(f"cost {cost!r} is not known, must be one of {', '.join(COSTS)}")
+    return cost
+
+
+def boundary_concavity(vertices: np.ndarray, edges: np.ndarray, radius: float) -> np.ndarray:
+    """Concavity k in [0, 1] of the boundary around each vertex (see the module notes).
+
+    Parameters
+    ----------
+    vertices : (V, 2) float
+        Ring vertices, rings oriented with the interior on the left (outer CCW, holes CW).
+    edges : (V, 2) int
+        Edge i runs from ``edges[i, 0]`` to ``edges[i, 1]``; every vertex starts one edge.
+    radius : float
+        Half-width, along the boundary, of the stretch whose turning is summed.
+
+    Examples
+    --------
+    >>> square_notch = np.array([[0, 0], [3, 0], [3, 1], [2, 1], [2, 3], [0, 3]], float)
+    >>> edges = np.column_stack([np.arange(6), (np.arange(6) + 1) % 6])
+    >>> boundary_concavity(square_notch, edges, 0.1).round(2).tolist()  # (2, 1) is reflex
+    [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+    """
+    nxt = edges[:, 1]
+    prv = np.empty_like(nxt)
+    prv[nxt] = edges[:, 0]
+    incoming = vertices - vertices[prv]
+    outgoing = vertices[nxt] - vertices
+    turn = np.arctan2(incoming[:, 0] * outgoing[:, 1] - incoming[:, 1] * outgoing[:, 0],
+                      (incoming * outgoing).sum(axis=1))  # > 0 convex, < 0 reflex
+    step = np.linalg.norm(outgoing, axis=1)
+    concavity = np.zeros(len(vertices))
+    # Rings are the cycles of `nxt`; walk each once to get its order and arc length.
+    seen = np.zeros(len(vertices), dtype=bool)
+    for start in range(len(vertices)):
+        if seen[start]:
+            continue
+        order = [start]
+        while nxt[order[-1]] != start:
+            order.append(nxt[order[-1]])
+        order = np.array(order)
+        seen[order] = True
+        s = np.concatenate([[0.0], np.cumsum(step[order])])  # arc length at each vertex
+        length, s = s[-1], s[:-1]
+        # Three copies of the ring so that every window is one contiguous run.
+        s3 = np.concatenate([s - length, s, s + length])
+        cumulative = np.concatenate([[0.0], np.cumsum(np.tile(turn[order], 3))])
+        lo = np.searchsorted(s3, s - radius, side="left")
+        hi = np.searchsorted(s3, s + radius, side="right")
+        net = cumulative[hi] - cumulative[lo]
+        concavity[order] = np.clip(-net / (np.pi / 2), 0.0, 1.0)
+    return concavity
+
+
+def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
+             eps_abs: float) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """A function (segments (M, 2, 2), lengths (M,)) -> cost (M,) for one polygon.
+
+    Examples
+    --------
+    >>> square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    >>> edges = np.column_stack([np.arange(4), (np.arange(4) + 1) % 4])
+    >>> f = cut_cost("length", square, edges, 0.1)
+    >>> f(np.zeros((1, 2, 2)), np.array([2.0])).tolist()
+    [2.0]
+    """
+    check_cost(cost)
+    if cost == "length":
+        return lambda segments, lengths: np.asarray(lengths, dtype=float)
+    concavity = boundary_concavity(vertices, edges, eps_abs)
+    tree = cKDTree(vertices)
+
+    def minima(segments: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        if len(lengths) == 0:
+            return np.asarray(lengths, dtype=float)
+        distance, nearest = tree.query(np.asarray(segments).reshape(-1, 2))
+        # An end in the middle of a long edge is on straight boundary, whatever the
+        # edge's corners are.
+        ends = np.where(distance <= eps_abs, concavity[nearest], 0.0)
+        ends = ends.reshape(-1, 2).mean(axis=1)
+        return np.asarray(lengths, dtype=float) * (1.0 - MINIMA_STRENGTH * ends)
+
+    return minima
