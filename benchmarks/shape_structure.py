@@ -72,12 +72,19 @@ def annotations_rows(text: str) -> list:
         return rows
 
 
-def prepare(data: Path, name: str, teams: dict) -> dict | None:
+def read_contour(data: Path, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Contour points (without the trailing copies of point 0) and triangles of a shape."""
     shape = json.loads((data / "JSON" / "Shapes" / f"{name}.json").read_text())
     points = np.array([[p["x"], p["y"]] for p in shape["points"]], dtype=float)
     while len(points) > 1 and np.allclose(points[-1], points[0]):
         points = points[:-1]
     triangles = np.array([[t["p1"], t["p2"], t["p3"]] for t in shape["triangles"]])
+    return points, triangles
+
+
+def prepare(data: Path, name: str, teams: dict) -> dict | None:
+    """Contour, triangles and the valid annotations of one shape (None if it has none)."""
+    points, triangles = read_contour(data, name)
     path = data / "JSON" / "Annotations" / f"{name}.json"
     if not path.exists():
         return None
@@ -317,11 +324,7 @@ def majority_figure(data: Path, names: list[str], out: Path, eps: float, cost: s
 
     panels = []
     for name in names:
-        shape = json.loads((data / "JSON" / "Shapes" / f"{name}.json").read_text())
-        points = np.array([[p["x"], p["y"]] for p in shape["points"]], dtype=float)
-        while len(points) > 1 and np.allclose(points[-1], points[0]):
-            points = points[:-1]
-        triangles = np.array([[t["p1"], t["p2"], t["p3"]] for t in shape["triangles"]])
+        points, triangles = read_contour(data, name)
         labels = np.array(json.loads(
             (data / "JSON" / "Majority" / f"{name}.json").read_text())["majority"])
         human = coarse_parts(triangles, labels, points)
