@@ -16,6 +16,7 @@ from conftest import FRAME, L_SHAPE, U_SHAPE
 
 from convexdecomp.batch import run_batch
 from convexdecomp.batch.inputs import collect_inputs
+from convexdecomp.batch.jobs import run_job
 from convexdecomp.batch.manifest import Manifest
 from convexdecomp.cli import main
 from convexdecomp.errors import InputError, ParameterError
@@ -206,3 +207,29 @@ def test_dask_local_cluster_gives_the_same_outputs_as_the_pool(tmp_path):
     errors = {e["key"]: e["error"] for e in manifest_lines(tmp_path / "dask")}
     assert errors["corrupt"] == {e["key"]: e["error"]
                                  for e in manifest_lines(tmp_path / "pool")}["corrupt"]
+
+
+def dying_job(name, data, options, formats, timeout):
+    """A job whose worker process dies on one input (as if killed or out of memory)."""
+    if name == "die.wkt":
+        os._exit(1)
+    return run_job(name, data, options, formats, timeout)
+
+
+def test_a_dead_worker_costs_only_its_own_input(tmp_path):
+    from convexdecomp.batch import _run
+    from convexdecomp.batch.executors import ProcessPool
+
+    inputs = write_inputs(tmp_path / "in", bad=False)
+    (inputs / "die.wkt").write_text(U_SHAPE.wkt)
+    todo = [(item, item.path.read_bytes(), "sha") for item in collect_inputs([str(inputs)])]
+    pool = ProcessPool(2)
+    try:
+        finished = {item.key: (record, attempts) for item, record, attempts in _run(
+            pool, todo, {}, ("json",), None, job=dying_job)}
+    finally:
+        pool.close()
+    assert sorted(finished) == ["die", "l", "sub/frame", "u"]
+    record, attempts = finished["die"]
+    assert record["status"] == "failed" and "died" in record["error"] and attempts == 2
+    assert all(finished[k][0]["status"] == "done" for k in ("l", "sub/frame", "u"))

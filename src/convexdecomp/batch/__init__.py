@@ -186,8 +186,11 @@ def _full_options(options: dict[str, Any]) -> dict[str, Any]:
     return full
 
 
-def _run(executor, todo, options, formats, timeout):
-    """Yield (item, record, attempts) as jobs finish; at most a few jobs wait per slot."""
+def _run(executor, todo, options, formats, timeout, job=run_job):
+    """Yield (item, record, attempts) as jobs finish; at most a few jobs wait per slot.
+
+    A job whose worker died is submitted again, up to ATTEMPTS times in all.
+    """
     sha_of = {}
     queue = []
     for item, data, sha in todo:
@@ -203,7 +206,7 @@ def _run(executor, todo, options, formats, timeout):
     while queue or pending:
         while queue and len(pending) < window:
             item, data = queue.pop()
-            future = executor.submit(run_job, item.path.name, data, options, fmts, timeout)
+            future = executor.submit(job, item.path.name, data, options, fmts, timeout)
             pending[future] = (item, data, 1)
         for future in executor.wait_any(pending):
             item, data, attempts = pending.pop(future)
@@ -211,8 +214,7 @@ def _run(executor, todo, options, formats, timeout):
                 record = executor.outcome(future)
             except WorkerLost as exc:
                 if attempts < ATTEMPTS:
-                    retry = executor.submit(run_job, item.path.name, data, options, fmts,
-                                            timeout)
+                    retry = executor.submit(job, item.path.name, data, options, fmts, timeout)
                     pending[retry] = (item, data, attempts + 1)
                     continue
                 record = {"status": FAILED, "error": f"{exc}; tried {attempts} times",

@@ -36,7 +36,9 @@ class ProcessPool:
     def submit(self, fn, *args):
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(max_workers=self.workers)
-        return self._pool.submit(fn, *args)
+        future = self._pool.submit(fn, *args)
+        future.pool = self._pool  # so that only the pool that broke is replaced
+        return future
 
     def wait_any(self, pending):
         return cf.wait(pending, return_when=cf.FIRST_COMPLETED).done
@@ -46,7 +48,7 @@ class ProcessPool:
             return future.result()
         except BrokenProcessPool as exc:
             # Every job of a broken pool fails; a fresh pool runs the retries.
-            if self._pool is not None:
+            if self._pool is not None and getattr(future, "pool", None) is self._pool:
                 self._pool.shutdown(wait=False, cancel_futures=True)
                 self._pool = None
             raise WorkerLost("a worker process died (killed, or out of memory)") from exc
