@@ -9,6 +9,7 @@ what is done, so a killed run resumes where it stopped.
 from __future__ import annotations
 
 import inspect
+from collections import deque
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -28,8 +29,6 @@ __all__ = ["run_batch", "BatchSummary", "FORMATS", "output_name"]
 #: Formats ``batch`` can write per input ("labels" is the 16-bit label PNG of an image).
 FORMATS = tuple(s.lstrip(".") for s in OUTPUT_SUFFIXES) + ("labels",)
 MANIFEST = "manifest.jsonl"
-#: A job whose worker died is tried this many times before it is recorded as failed.
-ATTEMPTS = 2
 
 
 def output_name(key: str, fmt: str) -> str:
@@ -189,7 +188,9 @@ def _full_options(options: dict[str, Any]) -> dict[str, Any]:
 def _run(executor, todo, options, formats, timeout, job=run_job):
     """Yield (item, record, attempts) as jobs finish; at most a few jobs wait per slot.
 
-    A job whose worker died is submitted again, up to ATTEMPTS times in all.
+    When a worker dies, every job running beside it is lost too, and which one killed it
+    is unknown. So the lost jobs are run again one at a time, alone: one that dies alone
+    is the culprit and is recorded as failed; the others finish normally.
     """
     sha_of = {}
     queue = []
@@ -200,24 +201,33 @@ def _run(executor, todo, options, formats, timeout, job=run_job):
         sha_of[item.key] = sha
         queue.append((item, data))
     queue.reverse()  # pop() from the end keeps the sorted order
-    pending: dict[Any, tuple[BatchInput, bytes, int]] = {}
+    suspects: deque[tuple[BatchInput, bytes, int]] = deque()
+    pending: dict[Any, tuple[BatchInput, bytes, int, bool]] = {}
     window = 2 * executor.slots + 2
     fmts = tuple("labels" if f == "labels" else f".{f}" for f in formats)
-    while queue or pending:
-        while queue and len(pending) < window:
-            item, data = queue.pop()
-            future = executor.submit(job, item.path.name, data, options, fmts, timeout)
-            pending[future] = (item, data, 1)
+
+    def submit(item, data, attempts, alone):
+        future = executor.submit(job, item.path.name, data, options, fmts, timeout)
+        pending[future] = (item, data, attempts, alone)
+
+    while queue or pending or suspects:
+        if suspects:
+            if not pending:
+                item, data, attempts = suspects.popleft()
+                submit(item, data, attempts + 1, True)
+        else:
+            while queue and len(pending) < window:
+                item, data = queue.pop()
+                submit(item, data, 1, False)
         for future in executor.wait_any(pending):
-            item, data, attempts = pending.pop(future)
+            item, data, attempts, alone = pending.pop(future)
             try:
                 record = executor.outcome(future)
             except WorkerLost as exc:
-                if attempts < ATTEMPTS:
-                    retry = executor.submit(job, item.path.name, data, options, fmts, timeout)
-                    pending[retry] = (item, data, attempts + 1)
+                if not alone:
+                    suspects.append((item, data, attempts))
                     continue
-                record = {"status": FAILED, "error": f"{exc}; tried {attempts} times",
+                record = {"status": FAILED, "error": f"{exc}, also when run alone",
                           "outputs": {}, "seconds": 0.0}
             record["sha256"] = sha_of[item.key]
             yield item, record, attempts
