@@ -233,3 +233,11 @@ def test_a_dead_worker_costs_only_its_own_input(tmp_path):
     record, attempts = finished["die"]
     assert record["status"] == "failed" and "died" in record["error"] and attempts == 2
     assert all(finished[k][0]["status"] == "done" for k in ("l", "sub/frame", "u"))
+
+
+def test_out_may_be_the_input_folder(tmp_path):
+    inputs = write_inputs(tmp_path / "in", bad=False)
+    first = run_batch([str(inputs)], inputs, workers=1, stream=io.StringIO())
+    assert first.counts["done"] == 3 and (inputs / "u.json").is_file()
+    again = run_batch([str(inputs)], inputs, workers=1, stream=io.StringIO())
+    assert again.total == 3 and again.skipped == 3  # its own outputs are not new inputs

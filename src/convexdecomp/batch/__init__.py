@@ -125,8 +125,8 @@ def run_batch(
         raise ParameterError(f"--out {str(out)!r} is a file; give a folder")
     out.mkdir(parents=True, exist_ok=True)
     _remove_partials(out)
-    items = [item for item in collect_inputs(inputs) if not _below(item.path, out)]
     manifest = Manifest(out / MANIFEST)
+    items = collect_inputs(inputs, exclude=lambda path: _is_output(path, out, manifest))
     params = {"options": options, "formats": list(formats)}
 
     todo, skipped, conflicts = [], 0, []
@@ -270,10 +270,11 @@ def _remove_partials(out: Path) -> None:
             path.unlink(missing_ok=True)
 
 
-def _below(path: Path, folder: Path) -> bool:
+def _is_output(path: Path, out: Path, manifest: Manifest) -> bool:
+    """Whether `path` is the manifest or an output an earlier batch wrote into `out`
+    (so that `--out` may be, or lie inside, an input folder)."""
     try:
-        path.resolve().relative_to(folder.resolve())
-        return True
+        relative = path.resolve().relative_to(out.resolve()).as_posix()
     except ValueError:
         return False
-
+    return relative == MANIFEST or manifest.owns(relative)

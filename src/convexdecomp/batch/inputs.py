@@ -25,11 +25,12 @@ class BatchInput:
     key: str  # posix relative path without suffix, e.g. "camel/camel-1"
 
 
-def collect_inputs(specs: list[str]) -> list[BatchInput]:
+def collect_inputs(specs: list[str], exclude=None) -> list[BatchInput]:
     """Expand files, folders (recursed) and glob patterns into a sorted list of inputs.
 
     A folder's files keep their path relative to that folder; a file or a glob match keeps
     its path relative to the working directory when it lies below it, else its name.
+    Paths for which ``exclude(path)`` is true are left out (a batch's own outputs).
 
     Examples
     --------
@@ -60,7 +61,8 @@ def collect_inputs(specs: list[str]) -> list[BatchInput]:
                                  "matches it as a pattern")
             items = [BatchInput(m, _relative_key(m)) for m in matches]
         for item in items:
-            found.setdefault(item.path.resolve(), item)
+            if exclude is None or not exclude(item.path):
+                found.setdefault(item.path.resolve(), item)
     inputs = sorted(found.values(), key=lambda item: item.key)
     clashes: dict[str, list[str]] = {}
     for item in inputs:
