@@ -288,7 +288,8 @@ def _fig8(folder: Path, runs) -> Figure:
             holes = sum(len(p.interiors) for p in getattr(result.shape, "geoms",
                                                             [result.shape]))
             figure.panels.append(_panel(result, ("parts", "cuts"),
-                                        [f"{label} ({holes} holes)", f"{len(result.parts)} parts"]))
+                                        [f"{label} ({holes} hole{'s' * (holes != 1)})",
+                                         f"{len(result.parts)} parts"]))
             figure.numbers.append(_numbers(str(label), result))
     return figure
 
