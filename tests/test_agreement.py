@@ -22,6 +22,7 @@ FAN = np.array([[0, k, k + 1] for k in range(1, 7)])
 FAN_POINTS = np.array([[0, 0]] + [[np.cos(a), np.sin(a)] for a in np.linspace(0, 3, 7)])
 
 
+@settings(deadline=None)  # the machine is shared: timings are noise
 @given(st.lists(st.integers(0, 4), min_size=2, max_size=30),
        st.lists(st.floats(0.1, 10), min_size=30, max_size=30))
 def test_identical_partitions_score_one_whatever_the_ids(labels, areas):

@@ -241,3 +241,27 @@ def test_out_may_be_the_input_folder(tmp_path):
     assert first.counts["done"] == 3 and (inputs / "u.json").is_file()
     again = run_batch([str(inputs)], inputs, workers=1, stream=io.StringIO())
     assert again.total == 3 and again.skipped == 3  # its own outputs are not new inputs
+
+
+def test_progress_is_a_live_bar_on_a_terminal_and_lines_elsewhere():
+    from convexdecomp.batch.progress import Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    terminal = Terminal()
+    bar = Progress(total=3, stream=terminal)
+    for _ in range(3):
+        bar.finished("done", parts=2, seconds=0.1)
+    bar.close()
+    assert "\r" in terminal.getvalue() and "3/3" in terminal.getvalue()
+    log = io.StringIO()
+    lines = Progress(total=3, stream=log, interval=3600)
+    for status in ("done", "failed", "done"):
+        lines.finished(status, parts=None, seconds=0.1)
+    assert "\r" not in log.getvalue()
+    assert log.getvalue().count("\n") == 1  # only the final line: the interval is an hour
+    assert "3/3 (100 %), 1 failed" in log.getvalue()
+    summary = lines.summary()
+    assert "failed" in summary and "done" in summary
