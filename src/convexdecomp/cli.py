@@ -4,6 +4,7 @@ INPUTS --out DIR``, ``figures --data DIR --out OUT`` and ``view INPUT``."""
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from importlib.resources import files
 from pathlib import Path
@@ -13,7 +14,7 @@ from .batch import FORMATS, run_batch
 from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
-from .io.writers import LAYERS, OUTPUT_SUFFIXES, write_labels, write_output
+from .io.writers import LAYERS, OUTPUT_SUFFIXES, atomic_write_bytes, write_labels, write_output
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
 
@@ -44,6 +45,11 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--reeb-direction", type=float, default=90.0, metavar="DEGREES",
                    help="direction of the height function for the reeb layer (default 90: "
                    "the y axis, down the rows of an image)")
+    d.add_argument("--pieces", metavar="P.json", default=None,
+                   help="write convex pieces for a 2D physics engine (CCW, y up), each with "
+                   "at most --max-vertices corners, covering the shape")
+    d.add_argument("--max-vertices", type=int, default=8,
+                   help="most corners of a --pieces polygon (default 8, Box2D's limit)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
 
     f = sub.add_parser("figures", help="regenerate the paper's figures and an HTML gallery",
@@ -138,7 +144,8 @@ def main(argv: list[str] | None = None) -> int:
         return _batch(args)
     if args.command in ("figures", "view"):
         return _pictures(args)
-    outputs = [Path(o) for o in args.output] + ([Path(args.labels)] if args.labels else [])
+    outputs = [Path(o) for o in args.output] + [Path(p) for p in (args.labels, args.pieces)
+                                                if p]
     try:
         args.input = resolve_input(args.input)
         for out in args.output:
@@ -149,6 +156,8 @@ def main(argv: list[str] | None = None) -> int:
         if unknown:
             raise ConvexDecompError(f"--layers: {unknown[0]!r} is not a layer; choose from "
                                     f"{','.join(LAYERS)}")
+        if args.pieces and args.max_vertices < 3:
+            raise ConvexDecompError(f"--max-vertices must be at least 3, got {args.max_vertices}")
         existing = [str(o) for o in outputs if o.exists()]
         if existing and not args.force:
             raise ConvexDecompError(
@@ -161,6 +170,11 @@ def main(argv: list[str] | None = None) -> int:
             write_output(result, out, layers=layers, reeb_direction=args.reeb_direction)
         if args.labels:
             write_labels(result, args.labels)
+        if args.pieces:
+            from .physics import convex_pieces, pieces_document
+
+            document = pieces_document(result, convex_pieces(result, args.max_vertices))
+            atomic_write_bytes(args.pieces, json.dumps(document).encode())
     except ConvexDecompError as exc:
         print(f"convexdecomp: error: {exc}", file=sys.stderr)
         return 2
