@@ -1,0 +1,165 @@
+"""Cells with coordinates and adjacency, and the slab (Reeb) structure of a direction.
+
+A :class:`CellGraph` is N cells (centres in R^n), a cell size h and adjacency edges: the
+face neighbours of a boolean grid of any dimension, or a symmetric k-nearest-neighbour graph
+of a point set. For a direction d, cells are put into slabs of thickness s >= h * ||d||_1
+(thinner slabs break into fragments for diagonal d: DESIGN.md section 3); a *node* is a
+connected component of one slab, two nodes of adjacent slabs joined by some edge are
+adjacent, and the edges between them are the cut that separates them, of cost
+(#edges) * h^(n-1) / ||d||_1. Everything is one connected-components pass over the edges
+that stay inside a slab: no loop over slabs or cells, for any dimension.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+
+__all__ = ["CellGraph", "SlabStructure", "slab_structure"]
+
+
+@dataclass(frozen=True)
+class CellGraph:
+    """Cells (centres `points`, size `cell_size`) and their adjacency `edges` (E, 2)."""
+
+    points: np.ndarray
+    edges: np.ndarray
+    cell_size: float
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    @classmethod
+    def from_mask(cls, mask: np.ndarray, cell_size: float = 1.0,
+                  origin: np.ndarray | None = None) -> CellGraph:
+        """The True cells of a boolean array of any dimension >= 2, face-adjacent.
+
+        Cell i of index (i_0, ..., i_{n-1}) has centre origin + (index + 0.5) * cell_size.
+
+        Examples
+        --------
+        >>> graph = CellGraph.from_mask(np.ones((2, 3, 4), bool))
+        >>> len(graph.points), len(graph.edges)  # 24 cells, 1*3*4 + 2*2*4 + 2*3*3 faces
+        (24, 46)
+        """
+        mask = np.asarray(mask)
+        if mask.ndim < 2 or mask.dtype != bool:
+            raise InputError(f"a cell grid must be a boolean array of 2 or more dimensions, "
+                             f"got {mask.dtype} of shape {mask.shape}")
+        if not mask.any():
+            raise InputError("the grid has no True cells: there is no shape to decompose")
+        index = np.full(mask.shape, -1, dtype=np.int64)
+        cells = np.argwhere(mask)
+        index[tuple(cells.T)] = np.arange(len(cells))
+        edges = []
+        for axis in range(mask.ndim):  # pairs of True cells one step apart along axis
+            lo = [slice(None)] * mask.ndim
+            hi = [slice(None)] * mask.ndim
+            lo[axis], hi[axis] = slice(0, -1), slice(1, None)
+            both = mask[tuple(lo)] & mask[tuple(hi)]
+            edges.append(np.column_stack([index[tuple(lo)][both], index[tuple(hi)][both]]))
+        origin = np.zeros(mask.ndim) if origin is None else np.asarray(origin, dtype=float)
+        points = origin + (cells + 0.5) * float(cell_size)
+        return cls(points, np.concatenate(edges).astype(np.int64), float(cell_size))
+
+    @classmethod
+    def from_points(cls, points: np.ndarray, k: int = 8) -> CellGraph:
+        """A point set as cells: symmetric k-nearest-neighbour edges; the cell size is the
+        median distance to the nearest neighbour.
+
+        Examples
+        --------
+        >>> grid = np.argwhere(np.ones((4, 4), bool)).astype(float)
+        >>> graph = CellGraph.from_points(grid, k=4)
+        >>> graph.cell_size, graph.dim
+        (1.0, 2)
+        """
+        points = np.asarray(points, dtype=float)
+        if points.ndim != 2 or len(points) < 2 or points.shape[1] < 2:
+            raise InputError(f"a point set must be an (N, n) array with N >= 2 and n >= 2, "
+                             f"got shape {points.shape}")
+        if not np.isfinite(points).all():
+            raise InputError("the point set has NaN or infinite coordinates; drop them first")
+        k = min(k, len(points) - 1)
+        dist, near = cKDTree(points).query(points, k=k + 1)
+        rows = np.repeat(np.arange(len(points)), k)
+        edges = np.sort(np.column_stack([rows, near[:, 1:].ravel()]), axis=1)
+        edges = np.unique(edges[edges[:, 0] != edges[:, 1]], axis=0)
+        return cls(points, edges, float(np.median(dist[:, 1])))
+
+
+@dataclass(frozen=True)
+class SlabStructure:
+    """Slab components of one direction (Reeb nodes) and the cuts between them.
+
+    Attributes
+    ----------
+    direction : (n,) float
+    thickness : float
+    cell_node : (N,) int
+        Node of each cell.
+    node_slab : (K,) int
+        Slab index of each node (height = (slab + 0.5) * thickness + offset).
+    adjacency : (M, 2) int
+        Adjacent nodes (lower slab, upper slab).
+    cut_edges : (M,) int
+        Number of graph edges between the two nodes of each adjacency.
+    cut_cost : (M,) float
+        Cost of cutting each adjacency: cut_edges * h^(n-1) / ||d||_1.
+    """
+
+    direction: np.ndarray
+    thickness: float
+    cell_node: np.ndarray
+    node_slab: np.ndarray
+    adjacency: np.ndarray
+    cut_edges: np.ndarray
+    cut_cost: np.ndarray
+
+
+def slab_structure(graph: CellGraph, direction, thickness: float | None = None
+                   ) -> SlabStructure:
+    """The slab / Reeb structure of `graph` for the height along `direction`.
+
+    Examples
+    --------
+    >>> u = np.zeros((3, 3), bool); u[0, :] = True; u[:, 0] = True; u[:, 2] = True
+    >>> s = slab_structure(CellGraph.from_mask(u), (1.0, 0.0))  # height = the row
+    >>> s.node_slab.tolist(), s.adjacency.tolist()  # row 0 one node, rows 1, 2 two each
+    ([0, 1, 1, 2, 2], [[0, 1], [0, 2], [1, 3], [2, 4]])
+    """
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    if thickness is None:
+        thickness = graph.cell_size * np.abs(d).sum()  # DESIGN.md section 3: s >= h||d||_1
+    height = graph.points @ d
+    slab = np.floor((height - height.min()) / thickness).astype(np.int64)
+    a, b = graph.edges[:, 0], graph.edges[:, 1]
+    inside = slab[a] == slab[b]
+    n = len(slab)
+    within = coo_matrix((np.ones(inside.sum()), (a[inside], b[inside])), shape=(n, n))
+    _, component = connected_components(within, directed=False)
+    # Number nodes by (slab, first cell) so that the numbering is deterministic.
+    first_cell = np.full(component.max() + 1, n)
+    np.minimum.at(first_cell, component, np.arange(n))
+    comp_slab = slab[first_cell]
+    order = np.lexsort((first_cell, comp_slab))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    cell_node = rank[component]
+    node_slab = comp_slab[order]
+    across = ~inside
+    na, nb = cell_node[a[across]], cell_node[b[across]]
+    low = np.where(node_slab[na] <= node_slab[nb], na, nb)
+    high = np.where(node_slab[na] <= node_slab[nb], nb, na)
+    pairs, counts = np.unique(np.column_stack([low, high]), axis=0, return_counts=True)
+    cost = counts * graph.cell_size ** (graph.dim - 1) / np.abs(d).sum()
+    return SlabStructure(d, float(thickness), cell_node, node_slab, pairs.reshape(-1, 2),
+                         counts, cost)

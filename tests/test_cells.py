@@ -1,0 +1,79 @@
+"""Cell-graph backend groundwork: grids of any dimension, point sets, slab structure."""
+
+import numpy as np
+import pytest
+
+from convexdecomp.cells.graph import CellGraph, slab_structure
+from convexdecomp.directions import half_sphere_directions
+from convexdecomp.errors import InputError
+
+
+def u_block():
+    """A U: a 6x2x2 base (x, y, z) and two 2x2x4 arms rising in z at x = 0..1 and 4..5."""
+    solid = np.zeros((6, 2, 6), bool)
+    solid[:, :, :2] = True
+    solid[:2, :, 2:] = True
+    solid[4:, :, 2:] = True
+    return solid
+
+
+def nodes_per_slab(structure):
+    return np.bincount(structure.node_slab).tolist()
+
+
+def test_u_block_splits_into_two_arms_with_their_cross_section_as_cut():
+    s = slab_structure(CellGraph.from_mask(u_block()), (0.0, 0.0, 1.0))
+    assert nodes_per_slab(s) == [1, 1, 2, 2, 2, 2]
+    base_to_arms = s.node_slab[s.adjacency[:, 0]] == 1
+    assert base_to_arms.sum() == 2
+    assert s.cut_edges[base_to_arms].tolist() == [4, 4]  # each arm is 2x2 cells across
+    assert np.allclose(s.cut_cost[base_to_arms], 4.0)  # area in cell units
+    assert len(s.adjacency) == len(s.node_slab) - 1  # a tree
+
+
+def test_a_solid_torus_has_one_cycle_in_its_reeb_graph():
+    x, y = np.mgrid[-6:6, -6:6] + 0.5
+    ring = (np.hypot(x, y) < 5.5) & (np.hypot(x, y) > 2.5)
+    torus = np.repeat(ring[:, :, None], 3, axis=2)
+    s = slab_structure(CellGraph.from_mask(torus), (1.0, 0.0, 0.0))
+    cycles = len(s.adjacency) - len(s.node_slab) + 1  # graph is connected
+    assert cycles == 1
+
+
+def test_4d_l_shape_is_a_path_along_an_axis_and_splits_diagonally():
+    solid = np.zeros((6, 6, 2, 2), bool)
+    solid[:2, :, :, :] = True
+    solid[:, :2, :, :] = True
+    graph = CellGraph.from_mask(solid)
+    along = slab_structure(graph, (0.0, 1.0, 0.0, 0.0))
+    assert nodes_per_slab(along) == [1] * 6
+    diagonal = slab_structure(graph, (1.0, 1.0, 0.0, 0.0))
+    assert max(nodes_per_slab(diagonal)) == 2  # the two arms part
+    assert len(diagonal.adjacency) == len(diagonal.node_slab) - 1
+
+
+def test_points_sampled_from_the_u_block_show_the_same_split():
+    rng = np.random.default_rng(3)
+    cells = np.argwhere(u_block()).astype(float)
+    points = cells[rng.integers(len(cells), size=4000)] + rng.uniform(0, 1, (4000, 3))
+    graph = CellGraph.from_points(points, k=10)
+    s = slab_structure(graph, (0.0, 0.0, 1.0), thickness=1.0)
+    assert nodes_per_slab(s)[:2] == [1, 1] and set(nodes_per_slab(s)[2:]) == {2}
+
+
+def test_bad_cell_inputs_say_what_is_wrong():
+    with pytest.raises(InputError, match="boolean"):
+        CellGraph.from_mask(np.ones((3, 3), int))
+    with pytest.raises(InputError, match="no True cells"):
+        CellGraph.from_mask(np.zeros((3, 3, 3), bool))
+    with pytest.raises(InputError, match="NaN"):
+        CellGraph.from_points(np.array([[0, 0, 0], [1, np.nan, 0], [2, 0, 0]]))
+
+
+@pytest.mark.parametrize("dim, count, min_degrees", [(3, 33, 20.0), (4, 20, 40.0)])
+def test_half_sphere_directions_are_spread_and_fixed(dim, count, min_degrees):
+    d = half_sphere_directions(dim, count)
+    cosines = np.abs(d @ d.T)
+    np.fill_diagonal(cosines, 0)
+    assert np.degrees(np.arccos(cosines.max())) >= min_degrees  # no two (or antipodes) close
+    assert np.array_equal(d, half_sphere_directions(dim, count))
