@@ -217,12 +217,12 @@ def dying_job(name, data, options, formats, timeout):
 
 
 def test_a_dead_worker_costs_only_its_own_input(tmp_path):
-    from convexdecomp.batch import _run
+    from convexdecomp.batch import _Job, _run
     from convexdecomp.batch.executors import ProcessPool
 
     inputs = write_inputs(tmp_path / "in", bad=False)
     (inputs / "die.wkt").write_text(U_SHAPE.wkt)
-    todo = [(item, item.path.read_bytes(), "sha") for item in collect_inputs([str(inputs)])]
+    todo = [_Job(item, item.path.read_bytes(), "sha") for item in collect_inputs([str(inputs)])]
     pool = ProcessPool(2)
     try:
         finished = {item.key: (record, attempts) for item, record, attempts in _run(

@@ -111,10 +111,8 @@ def run_batch(
     (1, True)
     """
     options = _full_options(options or {})
-    check_options(**{k: v for k, v in options.items()
-                     if k in ("epsilon", "epsilon_abs", "directions", "method", "time_limit",
-                             "cost")},
-                  timeout=timeout)
+    checked = inspect.signature(check_options).parameters
+    check_options(**{k: v for k, v in options.items() if k in checked}, timeout=timeout)
     formats = tuple(dict.fromkeys(f.lower().lstrip(".") for f in formats))
     unknown = [f for f in formats if f not in FORMATS]
     if unknown or not formats:
@@ -134,7 +132,7 @@ def run_batch(
         try:
             data = item.path.read_bytes()
         except OSError as exc:
-            todo.append((item, None, f"cannot read the file: {exc.strerror or exc}"))
+            todo.append(_Job(item, error=f"cannot read the file: {exc.strerror or exc}"))
             continue
         sha = sha256_of(data)
         if manifest.finished(item.key, sha, params, out) is not None:
@@ -144,7 +142,7 @@ def run_batch(
             name = output_name(item.key, fmt)
             if (out / name).exists() and not manifest.owns(name):
                 conflicts.append(name)
-        todo.append((item, data, sha))
+        todo.append(_Job(item, data, sha))
     if conflicts and not force:
         raise ParameterError(
             f"{len(conflicts)} output file(s) in {str(out)!r} exist but no earlier batch "
@@ -185,52 +183,60 @@ def _full_options(options: dict[str, Any]) -> dict[str, Any]:
     return full
 
 
-def _run(executor, todo, options, formats, timeout, job=run_job):
+@dataclass
+class _Job:
+    """One input to run: its bytes and their hash, or why it could not be read."""
+
+    item: BatchInput
+    data: bytes | None = None
+    sha256: str | None = None
+    error: str | None = None
+
+
+def _run(executor, todo: list[_Job], options, formats, timeout, job=run_job):
     """Yield (item, record, attempts) as jobs finish; at most a few jobs wait per slot.
 
     When a worker dies, every job running beside it is lost too, and which one killed it
     is unknown. So the lost jobs are run again one at a time, alone: one that dies alone
     is the culprit and is recorded as failed; the others finish normally.
     """
-    sha_of = {}
     queue = []
-    for item, data, sha in todo:
-        if data is None:  # unreadable: nothing to send anywhere
-            yield item, {"status": FAILED, "error": sha, "outputs": {}, "seconds": 0.0}, 0
-            continue
-        sha_of[item.key] = sha
-        queue.append((item, data))
+    for work in todo:
+        if work.error is not None:  # unreadable: nothing to send anywhere
+            yield work.item, {"status": FAILED, "error": work.error, "outputs": {},
+                              "seconds": 0.0}, 0
+        else:
+            queue.append(work)
     queue.reverse()  # pop() from the end keeps the sorted order
-    suspects: deque[tuple[BatchInput, bytes, int]] = deque()
-    pending: dict[Any, tuple[BatchInput, bytes, int, bool]] = {}
+    suspects: deque[tuple[_Job, int]] = deque()
+    pending: dict[Any, tuple[_Job, int, bool]] = {}
     window = 2 * executor.slots + 2
-    fmts = tuple("labels" if f == "labels" else f".{f}" for f in formats)
 
-    def submit(item, data, attempts, alone):
-        future = executor.submit(job, item.path.name, data, options, fmts, timeout)
-        pending[future] = (item, data, attempts, alone)
+    def submit(work: _Job, attempts: int, alone: bool) -> None:
+        future = executor.submit(job, work.item.path.name, work.data, options, formats,
+                                 timeout)
+        pending[future] = (work, attempts, alone)
 
     while queue or pending or suspects:
         if suspects:
             if not pending:
-                item, data, attempts = suspects.popleft()
-                submit(item, data, attempts + 1, True)
+                work, attempts = suspects.popleft()
+                submit(work, attempts + 1, True)
         else:
             while queue and len(pending) < window:
-                item, data = queue.pop()
-                submit(item, data, 1, False)
+                submit(queue.pop(), 1, False)
         for future in executor.wait_any(pending):
-            item, data, attempts, alone = pending.pop(future)
+            work, attempts, alone = pending.pop(future)
             try:
                 record = executor.outcome(future)
             except WorkerLost as exc:
                 if not alone:
-                    suspects.append((item, data, attempts))
+                    suspects.append((work, attempts))
                     continue
                 record = {"status": FAILED, "error": f"{exc}, also when run alone",
                           "outputs": {}, "seconds": 0.0}
-            record["sha256"] = sha_of[item.key]
-            yield item, record, attempts
+            record["sha256"] = work.sha256
+            yield work.item, record, attempts
 
 
 def _record(item: BatchInput, record: dict, attempts: int, params: dict, out: Path) -> dict:
@@ -239,7 +245,7 @@ def _record(item: BatchInput, record: dict, attempts: int, params: dict, out: Pa
 
     written = []
     for fmt, data in record.get("outputs", {}).items():
-        name = output_name(item.key, fmt.lstrip("."))
+        name = output_name(item.key, fmt)
         try:
             atomic_write_bytes(out / name, data)
         except OSError as exc:

@@ -33,7 +33,7 @@ def run_job(name: str, data: bytes, options: dict[str, Any], formats: tuple[str,
     options : dict
         Keyword arguments of :func:`convexdecomp.decompose`.
     formats : tuple of str
-        Output formats, e.g. ``(".json", ".svg")``.
+        Output formats, names as ``batch -f`` takes them, e.g. ``("json", "svg", "labels")``.
     timeout : float, optional
         Seconds allowed to the decomposition.
 
@@ -41,14 +41,14 @@ def run_job(name: str, data: bytes, options: dict[str, Any], formats: tuple[str,
     -------
     dict
         ``status`` (done, failed or timeout), ``error`` (one line or None), ``outputs``
-        (format -> bytes), ``parts``, ``seconds``.
+        (format name -> bytes), ``parts``, ``seconds``.
 
     Examples
     --------
-    >>> out = run_job("square.wkt", b"POLYGON ((0 0, 1 0, 1 1, 0 1, 0 0))", {}, (".json",))
+    >>> out = run_job("square.wkt", b"POLYGON ((0 0, 1 0, 1 1, 0 1, 0 0))", {}, ("json",))
     >>> out["status"], out["parts"], sorted(out["outputs"])
-    ('done', 1, ['.json'])
-    >>> run_job("empty.png", b"", {}, (".json",))["status"]
+    ('done', 1, ['json'])
+    >>> run_job("empty.png", b"", {}, ("json",))["status"]
     'failed'
     """
     from ..api import decompose
@@ -65,7 +65,9 @@ def run_job(name: str, data: bytes, options: dict[str, Any], formats: tuple[str,
     try:
         path.write_bytes(data)
         result = decompose(path, timeout=timeout, **options)
-        record["outputs"] = {fmt: render(result, fmt) for fmt in formats}
+        # render() names formats by suffix (".json"), and the label image "labels"
+        record["outputs"] = {fmt: render(result, fmt if fmt == "labels" else f".{fmt}")
+                             for fmt in formats}
         record["parts"] = len(result.parts)
     except DecompositionTimeout as exc:
         record.update(status=TIMEOUT, error=message(exc))
