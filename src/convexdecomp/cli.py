@@ -14,7 +14,15 @@ from .batch import FORMATS, run_batch
 from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
-from .io.writers import LAYERS, OUTPUT_SUFFIXES, atomic_write_bytes, write_labels, write_output
+from .io.writers import (
+    LAYERS,
+    OUTPUT_SUFFIXES,
+    atomic_write_bytes,
+    check_layers,
+    write_labels,
+    write_output,
+)
+from .physics import check_max_vertices, convex_pieces, pieces_document
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
 
@@ -125,6 +133,12 @@ def _shape_options(args: argparse.Namespace) -> dict:
             "cost": args.cost}
 
 
+def _error(exc: ConvexDecompError) -> int:
+    """Report a user-facing error in one line; exit status 2."""
+    print(f"convexdecomp: error: {exc}", file=sys.stderr)
+    return 2
+
+
 def resolve_input(name: str) -> str:
     """A path, or ``example:NAME`` for one of the examples shipped with the package."""
     if not name.startswith("example:"):
@@ -152,12 +166,9 @@ def main(argv: list[str] | None = None) -> int:
             if Path(out).suffix.lower() not in OUTPUT_SUFFIXES:
                 raise ConvexDecompError(
                     f"output {out!r}: unknown suffix, must be one of {', '.join(OUTPUT_SUFFIXES)}")
-        unknown = [n for n in args.layers.split(",") if n.strip() and n.strip() not in LAYERS]
-        if unknown:
-            raise ConvexDecompError(f"--layers: {unknown[0]!r} is not a layer; choose from "
-                                    f"{','.join(LAYERS)}")
-        if args.pieces and args.max_vertices < 3:
-            raise ConvexDecompError(f"--max-vertices must be at least 3, got {args.max_vertices}")
+        layers = check_layers([n.strip() for n in args.layers.split(",") if n.strip()])
+        if args.pieces:
+            check_max_vertices(args.max_vertices)
         existing = [str(o) for o in outputs if o.exists()]
         if existing and not args.force:
             raise ConvexDecompError(
@@ -165,19 +176,15 @@ def main(argv: list[str] | None = None) -> int:
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
         result = decompose(args.input, **_shape_options(args))
-        layers = tuple(name.strip() for name in args.layers.split(",") if name.strip())
         for out in args.output:
             write_output(result, out, layers=layers, reeb_direction=args.reeb_direction)
         if args.labels:
             write_labels(result, args.labels)
         if args.pieces:
-            from .physics import convex_pieces, pieces_document
-
             document = pieces_document(result, convex_pieces(result, args.max_vertices))
             atomic_write_bytes(args.pieces, json.dumps(document).encode())
     except ConvexDecompError as exc:
-        print(f"convexdecomp: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(exc)
     print(f"{Path(args.input).name}: {len(result.parts)} parts, {len(result.cuts)} cuts, "
           f"cut length {result.total_cut_length / result.R:.3f} R, "
           f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
@@ -206,8 +213,7 @@ def _pictures(args: argparse.Namespace) -> int:
             return 0
         page = make_view(args.input, out, epsilons=tuple(args.epsilon))
     except ConvexDecompError as exc:
-        print(f"convexdecomp: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(exc)
     print(f"wrote {page}")
     if not args.no_open:
         _open_in_browser(page)
@@ -234,8 +240,7 @@ def _batch(args: argparse.Namespace) -> int:
             scheduler=args.scheduler, timeout=args.timeout, force=args.force,
         )
     except ConvexDecompError as exc:
-        print(f"convexdecomp: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(exc)
     except KeyboardInterrupt:
         print("convexdecomp: interrupted; finished inputs are kept, run the same command "
               "again to resume", file=sys.stderr)

@@ -14,7 +14,8 @@ import numpy as np
 from .errors import ParameterError
 from .result import Decomposition
 
-__all__ = ["convex_pieces", "pieces_document", "simplify_convex_outward", "split_convex"]
+__all__ = ["check_max_vertices", "convex_pieces", "pieces_document",
+           "simplify_convex_outward", "split_convex"]
 
 
 def simplify_convex_outward(ring: np.ndarray, tolerance: float) -> np.ndarray:
@@ -74,6 +75,12 @@ def split_convex(ring: np.ndarray, max_vertices: int) -> list[np.ndarray]:
     return pieces
 
 
+def check_max_vertices(max_vertices) -> None:
+    """ParameterError unless `max_vertices` is an integer >= 3 (a polygon's least)."""
+    if not isinstance(max_vertices, int | np.integer) or max_vertices < 3:
+        raise ParameterError(f"max_vertices must be an integer >= 3, got {max_vertices!r}")
+
+
 def convex_pieces(result: Decomposition, max_vertices: int = 8,
                   tolerance: float | None = None) -> list[np.ndarray]:
     """Convex pieces (CCW (k, 2) vertex arrays) that together cover the shape.
@@ -93,8 +100,7 @@ def convex_pieces(result: Decomposition, max_vertices: int = 8,
     >>> [len(p) for p in convex_pieces(u, 8)]
     [4, 4, 4]
     """
-    if not isinstance(max_vertices, int | np.integer) or max_vertices < 3:
-        raise ParameterError(f"max_vertices must be an integer >= 3, got {max_vertices!r}")
+    check_max_vertices(max_vertices)
     tolerance = 0.002 * result.R if tolerance is None else float(tolerance)
     pieces = []
     for hull in result.hulls:

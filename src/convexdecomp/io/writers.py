@@ -24,7 +24,7 @@ from ..result import Decomposition
 __all__ = [
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
     "drawing_of", "to_svg", "to_png", "to_image", "render", "atomic_write_bytes",
-    "PARTIAL_MARK", "LAYERS", "DEFAULT_LAYERS", "Drawing",
+    "PARTIAL_MARK", "LAYERS", "DEFAULT_LAYERS", "Drawing", "check_layers",
 ]
 
 OUTPUT_SUFFIXES = (".json", ".geojson", ".svg", ".png")
@@ -107,6 +107,21 @@ class Drawing:
         return [item for _, items in self.layers for item in items if item.cls == cls]
 
 
+def check_layers(layers) -> tuple[str, ...]:
+    """`layers` as a tuple, or ParameterError naming the first one not in LAYERS.
+
+    Examples
+    --------
+    >>> check_layers(["parts", "graph"])
+    ('parts', 'graph')
+    """
+    unknown = [name for name in layers if name not in LAYERS]
+    if unknown:
+        raise ParameterError(f"layer {unknown[0]!r} is not known, must be among "
+                             f"{', '.join(LAYERS)}")
+    return tuple(layers)
+
+
 def drawing_of(result: Decomposition, *, layers=DEFAULT_LAYERS, reeb_direction=None,
                size: int = 480, margin: int = 10) -> Drawing:
     """The picture of a decomposition, with the chosen `layers` (see LAYERS).
@@ -132,10 +147,7 @@ def drawing_of(result: Decomposition, *, layers=DEFAULT_LAYERS, reeb_direction=N
     >>> len(drawing.items("part")), len(drawing.items("cut")), len(drawing.items("graph-node"))
     (3, 2, 3)
     """
-    unknown = [name for name in layers if name not in LAYERS]
-    if unknown:
-        raise ParameterError(f"layer {unknown[0]!r} is not known, must be among "
-                             f"{', '.join(LAYERS)}")
+    check_layers(layers)
     minx, miny, maxx, maxy = result.shape.bounds
     span = max(maxx - minx, maxy - miny, 1e-12)
     scale = (size - 2 * margin) / span
