@@ -35,15 +35,18 @@ class Manifest:
         self.path = Path(path)
         self.entries: dict[str, dict[str, Any]] = {}
         self.unreadable_lines = 0
-        if self.path.exists():
-            for line in self.path.read_text(encoding="utf-8", errors="replace").splitlines():
-                if not line.strip():
-                    continue
-                try:
-                    entry = json.loads(line)
-                    self.entries[entry["key"]] = entry
-                except (json.JSONDecodeError, KeyError, TypeError):
-                    self.unreadable_lines += 1  # cut short by a kill
+        text = self.path.read_text(encoding="utf-8", errors="replace") if (
+            self.path.exists()) else ""
+        # A kill mid-line leaves no final newline: the next append must start a fresh line.
+        self._needs_newline = bool(text) and not text.endswith("\n")
+        for line in text.splitlines():
+            if not line.strip():
+                continue
+            try:
+                entry = json.loads(line)
+                self.entries[entry["key"]] = entry
+            except (json.JSONDecodeError, KeyError, TypeError):
+                self.unreadable_lines += 1  # cut short by a kill
         self._owned = {out for e in self.entries.values() for out in e.get("outputs", [])}
         self._handle = None
 
@@ -69,11 +72,10 @@ class Manifest:
         """Append one entry and push it to disk before returning."""
         if self._handle is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            needs_newline = self.path.exists() and self.path.stat().st_size > 0 and (
-                self.path.read_bytes()[-1:] != b"\n")
             self._handle = open(self.path, "a", encoding="utf-8")  # noqa: SIM115
-            if needs_newline:
+            if self._needs_newline:
                 self._handle.write("\n")
+                self._needs_newline = False
         self._handle.write(json.dumps(entry, sort_keys=True) + "\n")
         self._handle.flush()
         os.fsync(self._handle.fileno())
