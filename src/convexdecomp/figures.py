@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .api import decompose
 from .errors import ConvexDecompError, InputError
-from .io.readers import read_vector
+from .io.readers import geojson_polygonal
 from .io.writers import Drawing, atomic_write_bytes, drawing_of, to_image, to_svg
 from .result import Decomposition
 
@@ -281,7 +281,7 @@ def _fig8(folder: Path, runs) -> Figure:
             label = feature["properties"].get(key) if key else Path(filename).stem
             if wanted is not None and label not in wanted:
                 continue
-            shape = read_vector_feature(feature)
+            shape = geojson_polygonal(feature, source=f"{filename}:{label}")
             result = runs.for_figure(figure, f"{filename}:{label}", shape, 0.06)
             if result is None:
                 continue
@@ -292,16 +292,6 @@ def _fig8(folder: Path, runs) -> Figure:
                                          f"{len(result.parts)} parts"]))
             figure.numbers.append(_numbers(str(label), result))
     return figure
-
-
-def read_vector_feature(feature: dict):
-    """A valid (Multi)Polygon from one GeoJSON feature (repaired as decompose would)."""
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "feature.geojson"
-        path.write_text(json.dumps(feature))
-        return read_vector(path)
 
 
 def _fig10(images, runs) -> Figure:

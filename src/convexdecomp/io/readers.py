@@ -18,7 +18,7 @@ from ..errors import InputError
 
 __all__ = [
     "IMAGE_SUFFIXES", "VECTOR_SUFFIXES", "read_image_mask", "mask_to_polygons",
-    "read_vector", "as_polygonal",
+    "read_vector", "geojson_polygonal", "as_polygonal",
 ]
 
 IMAGE_SUFFIXES = (".png", ".gif", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".pbm", ".pgm")
@@ -117,18 +117,35 @@ def read_vector(path: str | Path) -> Polygon | MultiPolygon:
         return as_polygonal(geometry, source=str(path))
     try:
         data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(
+            f"{str(path)!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
+        ) from None
+    return geojson_polygonal(data, source=str(path))
+
+
+def geojson_polygonal(data: dict, *, source: str = "the input") -> Polygon | MultiPolygon:
+    """The (repaired) region of a parsed GeoJSON geometry, Feature or FeatureCollection.
+
+    Examples
+    --------
+    >>> square = {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1]]]}
+    >>> geojson_polygonal({"type": "Feature", "geometry": square}).area
+    1.0
+    """
+    try:
         if data.get("type") == "FeatureCollection":
             geometries = [shape(f["geometry"]) for f in data["features"] if f.get("geometry")]
         elif data.get("type") == "Feature":
             geometries = [shape(data["geometry"])]
         else:
             geometries = [shape(data)]
-    except (json.JSONDecodeError, AttributeError, KeyError, TypeError, ValueError) as exc:
+    except (AttributeError, KeyError, TypeError, ValueError) as exc:
         raise InputError(
-            f"{str(path)!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
+            f"{source!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
         ) from None
-    pieces = [as_polygonal(g, source=str(path)) for g in geometries]
-    return as_polygonal(shapely.union_all(pieces), source=str(path))
+    pieces = [as_polygonal(g, source=source) for g in geometries]
+    return as_polygonal(shapely.union_all(pieces), source=source)
 
 
 def as_polygonal(geometry, *, source: str = "the input") -> Polygon | MultiPolygon:
