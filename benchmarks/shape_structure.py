@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 import shapely
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Polygon
 
 from convexdecomp import ConvexDecompError, decompose
 from convexdecomp.agreement import (
@@ -139,7 +139,9 @@ def assign_triangles(parts: list, centroids: np.ndarray) -> np.ndarray:
 
 
 def ends_on_contour(ring, xy: np.ndarray) -> np.ndarray:
-    return np.array([ring.project(Point(p)) for p in xy]) if len(xy) else np.empty(0)
+    """Arc length along `ring` of each point (its projection), all at once."""
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    return shapely.line_locate_point(ring, shapely.points(xy)) if len(xy) else np.empty(0)
 
 
 def run_ours(polygon, ring, centroids, eps, cost):
@@ -166,10 +168,9 @@ def run_pymunk(polygon, ring, centroids, eps):
     tol = 1e-6 * ring.length
     ends = []
     for hull in hulls:  # a hull edge off the contour is a cut; its ends are cut ends
-        for a, b in zip(hull[:-1], hull[1:], strict=True):
-            middle = Point((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
-            if boundary.distance(middle) > tol:
-                ends += [a, b]
+        hull = np.asarray(hull, dtype=float)
+        off = shapely.distance(boundary, shapely.points((hull[:-1] + hull[1:]) / 2)) > tol
+        ends += [e for a, b in zip(hull[:-1][off], hull[1:][off], strict=True) for e in (a, b)]
     positions = np.unique(np.round(ends_on_contour(ring, np.array(ends).reshape(-1, 2)), 9))
     return labels, positions, len(polys), seconds
 
