@@ -88,11 +88,7 @@ def compose(panels: list[Panel], columns: int) -> tuple[str, object]:
     for k, panel in enumerate(panels):
         x = (k % columns) * cell_w + (cell_w - panel.drawing.width) // 2
         y = (k // columns) * cell_h
-        inner = to_svg(panel.drawing).split("\n", 1)[1]  # drop the outer <svg ...> line
-        svg.append(f'<svg x="{x}" y="{y}" width="{panel.drawing.width}" '
-                   f'height="{panel.drawing.height}" viewBox="0 0 {panel.drawing.width} '
-                   f'{panel.drawing.height}">')
-        svg.append(inner)
+        svg.append(to_svg(panel.drawing, position=(x, y)))
         image.paste(to_image(panel.drawing), (x, y))
         centre = (k % columns) * cell_w + cell_w / 2
         for line_no, line in enumerate(panel.caption[:2]):

@@ -186,9 +186,14 @@ def _reeb_items(result: Decomposition, direction) -> list:
     return arcs + nodes
 
 
-def to_svg(drawing: Drawing) -> str:
-    """SVG text of a drawing: one ``<g>`` per layer, elements classed by kind."""
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{drawing.width}" '
+def to_svg(drawing: Drawing, position: tuple[int, int] | None = None) -> str:
+    """SVG text of a drawing: one ``<g>`` per layer, elements classed by kind.
+
+    With `position` (x, y) the ``<svg>`` element is placed there, to be nested in a
+    larger picture (:func:`convexdecomp.figures.compose`).
+    """
+    at = f'x="{position[0]}" y="{position[1]}" ' if position is not None else ""
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" {at}width="{drawing.width}" '
            f'height="{drawing.height}" viewBox="0 0 {drawing.width} {drawing.height}">',
            f'<rect width="{drawing.width}" height="{drawing.height}" fill="white"/>']
     for name, items in drawing.layers:
