@@ -58,9 +58,6 @@ class ProcessPool:
             self._pool.shutdown(wait=not cancel, cancel_futures=cancel)
             self._pool = None
 
-    def describe(self) -> str:
-        return f"process pool, {self.workers} workers"
-
 
 class DaskCluster:
     """Jobs on Dask distributed: a scheduler address, or ``"local"`` for a LocalCluster.
@@ -89,7 +86,6 @@ class DaskCluster:
                 raise ParameterError(f"--scheduler {address}: cannot reach a Dask scheduler "
                                      f"there ({exc}); check the address and that it runs"
                                      ) from None
-        self.address = address
 
     @property
     def slots(self) -> int:
@@ -116,10 +112,6 @@ class DaskCluster:
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()
-
-    def describe(self) -> str:
-        where = "LocalCluster" if self._cluster is not None else f"scheduler {self.address}"
-        return f"Dask {where}, {self.slots} worker threads"
 
 
 def open_executor(workers: int | None, scheduler: str | None):
