@@ -22,7 +22,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 __all__ = ["rand_index", "endpoint_scores", "triangle_adjacency", "parts_from_labels",
-           "coarse_parts", "cut_vertices", "contour_positions"]
+           "coarse_parts", "cut_vertices"]
 
 
 def rand_index(parts_a: np.ndarray, parts_b: np.ndarray, weights: np.ndarray) -> float:
@@ -167,15 +167,3 @@ def cut_vertices(triangles: np.ndarray, parts: np.ndarray) -> np.ndarray:
     adjacency = triangle_adjacency(triangles)
     cut = parts[adjacency[:, 0]] != parts[adjacency[:, 1]]
     return np.unique(adjacency[cut, 2:])
-
-
-def contour_positions(points: np.ndarray) -> tuple[np.ndarray, float]:
-    """Arc length of each contour vertex from vertex 0, and the perimeter.
-
-    Examples
-    --------
-    >>> contour_positions(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))
-    (array([0., 1., 2., 3.]), 4.0)
-    """
-    steps = np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1)
-    return np.concatenate([[0.0], np.cumsum(steps)[:-1]]), float(steps.sum())
