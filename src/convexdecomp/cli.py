@@ -23,6 +23,8 @@ from .io.writers import (
     write_output,
 )
 from .physics import check_max_vertices, convex_pieces, pieces_document
+from .solid.api import is_solid_input
+from .solid.exports import SOLID_OUTPUTS
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
 
@@ -40,11 +42,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     d = sub.add_parser("decompose", help="decompose one image or polygon file")
     d.add_argument("input", help="binary image (PNG, GIF, BMP, TIFF) or GeoJSON / WKT file; "
-                   f"example:NAME for a bundled example ({', '.join(EXAMPLES)})")
-    _add_shape_options(d)
+                   "a 3D mesh (OBJ, STL, PLY, OFF, GLB, GLTF), a boolean grid or point set "
+                   f"(.npy, .xyz); example:NAME for a bundled example ({', '.join(EXAMPLES)})")
+    _add_shape_options(d, solid=True)
     d.add_argument("-o", "--output", action="append", default=[], metavar="OUT",
-                   help=f"output file, format by suffix ({', '.join(OUTPUT_SUFFIXES)}); "
-                   "may be given several times")
+                   help=f"output file, format by suffix (2D: {', '.join(OUTPUT_SUFFIXES)}; "
+                   f"3D: {', '.join(SOLID_OUTPUTS)}); may be given several times")
     d.add_argument("--labels", metavar="L.png", default=None,
                    help="images: write a 16-bit label image (0 = background, 1..k = parts)")
     d.add_argument("--layers", default="parts,cuts",
@@ -104,15 +107,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _add_shape_options(parser: argparse.ArgumentParser) -> None:
+def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> None:
     """The decomposition options shared by ``decompose`` and ``batch``."""
     bound = parser.add_mutually_exclusive_group()
     bound.add_argument("--epsilon", type=float, default=None,
                        help="concavity bound as a fraction of R (default 0.06)")
     bound.add_argument("--epsilon-abs", type=float, default=None,
                        help="concavity bound in input units (pixels for images)")
-    parser.add_argument("--directions", type=int, default=16,
-                        help="number of height-function directions (default 16)")
+    if solid:
+        bound.add_argument("--epsilon-coacd", type=float, default=None,
+                           help="3D: concavity bound in CoACD's units (the mesh's longest "
+                           "side is 2; CoACD's default threshold is 0.05)")
+        parser.add_argument("--resolution", type=int, default=None,
+                            help="3D meshes: cells along the longest side (default: cell "
+                            "size epsilon / 3, at most 120 cells)")
+        parser.add_argument("--cell-size", type=float, default=1.0,
+                            help="boolean grids (.npy): side of one cell (default 1)")
+        parser.add_argument("--max-hulls", type=int, default=None,
+                            help="3D: join the least concave touching parts until at most "
+                            "this many hulls remain")
+        parser.add_argument("--max-hull-vertices", type=int, default=None,
+                            help="3D: simplify each hull to at most this many vertices, "
+                            "conservatively (it still contains its part)")
+    parser.add_argument("--directions", type=int, default=None,
+                        help="number of height-function directions (default 16 in 2D, "
+                        "33 in 3D)")
     parser.add_argument("--method", choices=METHODS, default="ilp",
                         help="exact set-cover MILP (default) or the paper's LP then greedy")
     parser.add_argument("--cost", choices=COSTS, default="length",
@@ -127,10 +146,12 @@ def _add_shape_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _shape_options(args: argparse.Namespace) -> dict:
-    return {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
-            "directions": args.directions, "method": args.method,
-            "time_limit": args.time_limit, "invert": args.invert, "simplify": args.simplify,
-            "cost": args.cost}
+    options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
+               "method": args.method, "time_limit": args.time_limit, "invert": args.invert,
+               "simplify": args.simplify, "cost": args.cost}
+    if args.directions is not None:
+        options["directions"] = args.directions
+    return options
 
 
 def _error(exc: ConvexDecompError) -> int:
@@ -162,6 +183,8 @@ def main(argv: list[str] | None = None) -> int:
                                                 if p]
     try:
         args.input = resolve_input(args.input)
+        if is_solid_input(args.input):
+            return _decompose_solid(args)
         for out in args.output:
             if Path(out).suffix.lower() not in OUTPUT_SUFFIXES:
                 raise ConvexDecompError(
@@ -189,6 +212,48 @@ def main(argv: list[str] | None = None) -> int:
           f"cut length {result.total_cut_length / result.R:.3f} R, "
           f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
           f"{result.seconds:.2f} s")
+    return 0
+
+
+def _decompose_solid(args: argparse.Namespace) -> int:
+    """``decompose`` for a mesh, a grid or a point set."""
+    from .solid import decompose_solid
+    from .solid.exports import check_output_path, simplify_hull, write_solid_output
+    from .solid.voxels import load_mesh
+
+    for flag, given in (("--labels", args.labels), ("--pieces", args.pieces),
+                        ("--invert", args.invert), ("--simplify", args.simplify)):
+        if given:
+            raise ConvexDecompError(f"{flag} is for 2D inputs; {args.input!r} is 3D")
+    kinds = [check_output_path(o) for o in args.output]
+    files = [Path(o) for o, k in zip(args.output, kinds, strict=True) if k != "folder"]
+    existing = [str(o) for o in files if o.exists()]
+    if existing and not args.force:
+        raise ConvexDecompError(
+            f"output {', '.join(existing)} already exists; pass --force to overwrite")
+    if args.max_hull_vertices is not None and args.max_hull_vertices < 8:
+        raise ConvexDecompError(f"--max-hull-vertices must be at least 8, got "
+                                f"{args.max_hull_vertices}")
+    options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
+               "epsilon_coacd": args.epsilon_coacd, "resolution": args.resolution,
+               "cell_size": args.cell_size, "method": args.method,
+               "time_limit": args.time_limit, "max_hulls": args.max_hulls}
+    if args.directions is not None:
+        options["directions"] = args.directions
+    result = decompose_solid(args.input, **options)
+    if args.max_hull_vertices is not None:
+        result = result.with_hulls([simplify_hull(h, args.max_hull_vertices)
+                                    for h in result.hulls])
+    visual = (load_mesh(args.input) if result.metadata["kind"] == "mesh"
+              and any(k in (".urdf", ".xml") for k in kinds) else None)
+    written: set[Path] = set()
+    for out in args.output:
+        written.update(write_solid_output(result, out, visual=visual, force=args.force,
+                                          written=written))
+    vertices = max((len(h.vertices) for h in result.hulls), default=0)
+    print(f"{Path(args.input).name}: {result.n_parts} hulls (at most {vertices} vertices "
+          f"each), {len(result.cuts)} cuts, max concavity {result.max_concavity:.4f} R "
+          f"(epsilon {result.epsilon:.4f}), {result.seconds:.2f} s")
     return 0
 
 

@@ -22,9 +22,10 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import connected_components, depth_first_order
 
-__all__ = ["critical_levels", "mutex_node_pairs", "directional_concavity", "MARGIN"]
+__all__ = ["critical_levels", "mutex_node_pairs", "directional_concavity", "tree_sides",
+           "MARGIN"]
 
 #: Levels are placed eps * (1 + MARGIN) from an event, so a pair found there has
 #: concavity strictly above eps, and parts at exactly eps are accepted.
@@ -68,8 +69,18 @@ def critical_levels(structure, eps: float) -> tuple[np.ndarray, np.ndarray]:
         span = merge_h[None, :] - split_h[:, None]
         mids = 0.5 * (merge_h[None, :] + split_h[:, None])
         s, m = np.nonzero(span > 2 * offset)
-        levels.append(mids[s, m])
-        windows.append(np.column_stack([split_h[s], merge_h[m]]))
+        # Many splits and merges (pixel or voxel noise) make many nearly equal middles:
+        # one level per eps / 4 of height is enough, with the union of their windows.
+        snapped = np.round(mids[s, m] / (eps / 4))
+        key, inverse = np.unique(snapped, return_inverse=True)
+        low = np.full(len(key), np.inf)
+        high = np.full(len(key), -np.inf)
+        np.minimum.at(low, inverse, split_h[s])
+        np.maximum.at(high, inverse, merge_h[m])
+        first = np.zeros(len(key), dtype=np.int64)
+        first[inverse[::-1]] = np.arange(len(inverse))[::-1]
+        levels.append(mids[s, m][first])
+        windows.append(np.column_stack([low, high]))
     levels = np.concatenate(levels)
     windows = np.concatenate(windows)
     lo, hi = structure.node_lo.min(), structure.node_hi.max()
@@ -109,7 +120,7 @@ def mutex_node_pairs(
     Notes
     -----
     One connected-components pass over L copies of the structure, each keeping the
-    adjacencies inside its level's band: O(L * (N + M)).
+    adjacencies inside its level's band: linear in what the bands hold.
     """
     levels, windows = critical_levels(structure, eps) if levels is None else levels
     levels = np.asarray(levels, dtype=float)
@@ -121,20 +132,34 @@ def mutex_node_pairs(
     if len(levels) == 0:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
     # One components pass for all levels: copy i of the graph keeps the adjacencies
-    # inside band i, so components of copy i are the band components at level i.
-    gap = chord_h[None, :] - levels[:, None]
-    in_band = (gap > -eps) & (gap < eps)
-    copy, edge = np.nonzero(in_band)
-    rows = copy * n + adjacency[edge, 0]
-    cols = copy * n + adjacency[edge, 1]
-    size = len(levels) * n
-    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(size, size))
+    # inside band i, so components of copy i are the band components at level i. Only
+    # the adjacencies in a band and the nodes crossing a level are ever built (sorted
+    # searches), so the work is what the bands hold, not levels x nodes.
+    by_height = np.argsort(chord_h, kind="stable")
+    start = np.searchsorted(chord_h[by_height], levels - eps, side="right")
+    stop = np.searchsorted(chord_h[by_height], levels + eps, side="left")
+    copy, edge = _ranges(start, stop)
+    edge = by_height[edge]
+    by_low = np.argsort(node_lo, kind="stable")
+    longest = float(np.max(node_hi - node_lo))
+    first = np.searchsorted(node_lo[by_low], levels - longest, side="left")
+    last = np.searchsorted(node_lo[by_low], levels, side="left")
+    level_of, node = _ranges(first, last)
+    node = by_low[node]
+    crosses = node_hi[node] > levels[level_of]
+    level_of, node = level_of[crosses], node[crosses]
+    keys = np.concatenate([copy * n + adjacency[edge, 0], copy * n + adjacency[edge, 1],
+                           level_of * n + node])
+    unique, compact = np.unique(keys, return_inverse=True)
+    m = len(edge)
+    graph = coo_matrix((np.ones(m), (compact[:m], compact[m:2 * m])),
+                       shape=(len(unique), len(unique)))
     _, label = connected_components(graph, directed=False)
-    label = label.reshape(len(levels), n)
-    crossing = (node_lo[None, :] < levels[:, None]) & (node_hi[None, :] > levels[:, None])
-    for i in np.nonzero(crossing.sum(axis=1) >= 2)[0]:
-        at_level = np.nonzero(crossing[i])[0]
-        lab = label[i, at_level]
+    node_label = label[compact[2 * m:]]
+    bounds = np.searchsorted(level_of, np.arange(len(levels) + 1))
+    for i in np.nonzero(np.diff(bounds) >= 2)[0]:
+        at_level = node[bounds[i]:bounds[i + 1]]
+        lab = node_label[bounds[i]:bounds[i + 1]]
         a, b = np.triu_indices(len(at_level), k=1)
         apart = lab[a] != lab[b]
         if not apart.any():
@@ -146,6 +171,14 @@ def mutex_node_pairs(
     if not points_a:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
     return np.concatenate(points_a), np.concatenate(points_b), np.concatenate(pair_windows)
+
+
+def _ranges(start: np.ndarray, stop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(owner, index) for every index in [start[i], stop[i]), owners ascending."""
+    count = np.maximum(stop - start, 0)
+    owner = np.repeat(np.arange(len(start)), count)
+    index = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    return owner, index + np.repeat(start, count)
 
 
 def directional_concavity(structure) -> float:
@@ -189,3 +222,56 @@ def directional_concavity(structure) -> float:
             extreme = sorted(extreme, reverse=(side == 0))
             worst = max(worst, abs(extreme[1] - h))
     return float(worst)
+
+
+def tree_sides(n_nodes: int, lower: np.ndarray, upper: np.ndarray):
+    """Depth-first tree of the adjacency graph, its Euler intervals, and its bridges.
+
+    Returns the preorder position and subtree size of every node, for each adjacency the
+    node on its far side (the child, for tree adjacencies), and whether it is a bridge (a
+    tree adjacency that no cycle passes through). Node x is on the far side of a bridge
+    j when ``preorder[far[j]] <= preorder[x] < preorder[far[j]] + size[far[j]]``.
+
+    Examples
+    --------
+    >>> pos, size, far, bridge = tree_sides(4, np.array([0, 0, 1, 2]), np.array([1, 2, 3, 3]))
+    >>> bridge.tolist()  # one cycle 0-1-3-2-0: no adjacency separates alone
+    [False, False, False, False]
+    >>> tree_sides(3, np.array([0, 0]), np.array([1, 2]))[3].tolist()
+    [True, True]
+    """
+    graph = coo_matrix(
+        (np.ones(len(lower)), (lower, upper)), shape=(n_nodes, n_nodes)
+    ).tocsr()
+    order, parent = depth_first_order(graph, 0, directed=False, return_predecessors=True)
+    if len(order) != n_nodes:
+        raise ValueError("the level-set graph is not connected")
+    order_list = order.tolist()
+    parent_list = parent.tolist()
+    size = [1] * n_nodes
+    for v in reversed(order_list[1:]):
+        size[parent_list[v]] += size[v]
+    depth = [0] * n_nodes
+    for v in order_list[1:]:
+        depth[v] = depth[parent_list[v]] + 1
+    preorder_pos = np.empty(n_nodes, dtype=np.int64)
+    preorder_pos[order] = np.arange(n_nodes)
+
+    upper_is_child = parent[upper] == lower
+    lower_is_child = parent[lower] == upper
+    is_tree = upper_is_child | lower_is_child
+    far_node = np.where(upper_is_child, upper, lower)
+    is_bridge = is_tree.copy()
+    if not is_tree.all():
+        # Each non-tree adjacency closes a cycle (a hole): walk it up to the common
+        # ancestor and mark the tree adjacencies it passes as non-bridges.
+        on_cycle = set()
+        for a, b in zip(lower[~is_tree].tolist(), upper[~is_tree].tolist(), strict=True):
+            while a != b:
+                if depth[a] < depth[b]:
+                    a, b = b, a
+                on_cycle.add(a)
+                a = parent_list[a]
+        cycle_children = np.fromiter(on_cycle, dtype=np.int64, count=len(on_cycle))
+        is_bridge &= ~np.isin(far_node, cycle_children)
+    return preorder_pos, np.asarray(size, dtype=np.int64), far_node, is_bridge

@@ -31,6 +31,10 @@ class CellGraph:
     points: np.ndarray
     edges: np.ndarray
     cell_size: float
+    #: (N, n) grid index of each cell, and the grid's shape, when the cells come from a
+    #: grid (None for point sets): lets 3D grids label slabs with cc3d in one C call.
+    grid_index: np.ndarray | None = None
+    grid_shape: tuple[int, ...] | None = None
 
     @property
     def dim(self) -> int:
@@ -67,7 +71,25 @@ class CellGraph:
             edges.append(np.column_stack([index[tuple(lo)][both], index[tuple(hi)][both]]))
         origin = np.zeros(mask.ndim) if origin is None else np.asarray(origin, dtype=float)
         points = origin + (cells + 0.5) * float(cell_size)
-        return cls(points, np.concatenate(edges).astype(np.int64), float(cell_size))
+        return cls(points, np.concatenate(edges).astype(np.int64), float(cell_size),
+                   cells.astype(np.int64), tuple(mask.shape))
+
+    def subgraph(self, cells: np.ndarray) -> CellGraph:
+        """The cells `cells` (sorted ids) with the edges among them, renumbered 0..k-1;
+        a grid keeps its grid, cropped to the cells' bounding box."""
+        cells = np.asarray(cells, dtype=np.int64)
+        new_id = np.full(len(self.points), -1, dtype=np.int64)
+        new_id[cells] = np.arange(len(cells))
+        a, b = new_id[self.edges[:, 0]], new_id[self.edges[:, 1]]
+        keep = (a >= 0) & (b >= 0)
+        index, shape = None, None
+        if self.grid_index is not None:
+            index = self.grid_index[cells]
+            low = index.min(axis=0)
+            index = index - low
+            shape = tuple((index.max(axis=0) + 1).tolist())
+        return CellGraph(self.points[cells], np.column_stack([a[keep], b[keep]]),
+                         self.cell_size, index, shape)
 
     @classmethod
     def from_points(cls, points: np.ndarray, k: int = 8) -> CellGraph:
@@ -103,10 +125,12 @@ class SlabStructure:
     ----------
     direction : (n,) float
     thickness : float
+    base : float
+        Height of the bottom of slab 0.
     cell_node : (N,) int
         Node of each cell.
     node_slab : (K,) int
-        Slab index of each node (height = (slab + 0.5) * thickness + offset).
+        Slab index of each node (it spans heights base + [slab, slab + 1] * thickness).
     adjacency : (M, 2) int
         Adjacent nodes (lower slab, upper slab).
     cut_edges : (M,) int
@@ -117,11 +141,25 @@ class SlabStructure:
 
     direction: np.ndarray
     thickness: float
+    base: float
     cell_node: np.ndarray
     node_slab: np.ndarray
     adjacency: np.ndarray
     cut_edges: np.ndarray
     cut_cost: np.ndarray
+
+    @property
+    def node_lo(self) -> np.ndarray:
+        return self.base + self.node_slab * self.thickness
+
+    @property
+    def node_hi(self) -> np.ndarray:
+        return self.node_lo + self.thickness
+
+    @property
+    def chord_height(self) -> np.ndarray:
+        """Height of the slab boundary each adjacency crosses."""
+        return self.node_hi[self.adjacency[:, 0]]
 
 
 def slab_structure(graph: CellGraph, direction, thickness: float | None = None
@@ -140,12 +178,13 @@ def slab_structure(graph: CellGraph, direction, thickness: float | None = None
     if thickness is None:
         thickness = graph.cell_size * np.abs(d).sum()  # DESIGN.md section 3: s >= h||d||_1
     height = graph.points @ d
-    slab = np.floor((height - height.min()) / thickness).astype(np.int64)
-    a, b = graph.edges[:, 0], graph.edges[:, 1]
-    inside = slab[a] == slab[b]
+    base = height.min()
+    slab = np.floor((height - base) / thickness).astype(np.int64)
     n = len(slab)
-    within = coo_matrix((np.ones(inside.sum()), (a[inside], b[inside])), shape=(n, n))
-    _, component = connected_components(within, directed=False)
+    if graph.grid_index is not None and graph.dim == 3 and n > 1:
+        component, low, high, counts = _grid_components(graph, slab)
+    else:
+        component, low, high, counts = _graph_components(graph, slab)
     # Number nodes by (slab, first cell) so that the numbering is deterministic.
     first_cell = np.full(component.max() + 1, n)
     np.minimum.at(first_cell, component, np.arange(n))
@@ -155,11 +194,43 @@ def slab_structure(graph: CellGraph, direction, thickness: float | None = None
     rank[order] = np.arange(len(order))
     cell_node = rank[component]
     node_slab = comp_slab[order]
-    across = ~inside
-    na, nb = cell_node[a[across]], cell_node[b[across]]
-    low = np.where(node_slab[na] <= node_slab[nb], na, nb)
-    high = np.where(node_slab[na] <= node_slab[nb], nb, na)
-    pairs, counts = np.unique(np.column_stack([low, high]), axis=0, return_counts=True)
+    na, nb = rank[low], rank[high]
+    up = node_slab[na] <= node_slab[nb]
+    pairs = np.column_stack([np.where(up, na, nb), np.where(up, nb, na)]).reshape(-1, 2)
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    pairs, counts = pairs[order], counts[order]
     cost = counts * graph.cell_size ** (graph.dim - 1) / np.abs(d).sum()
-    return SlabStructure(d, float(thickness), cell_node, node_slab, pairs.reshape(-1, 2),
+    return SlabStructure(d, float(thickness), float(base), cell_node, node_slab, pairs,
                          counts, cost)
+
+
+def _graph_components(graph: CellGraph, slab: np.ndarray):
+    """Slab components by one scipy pass over the edges inside a slab; the touching
+    component pairs and how many edges join them."""
+    a, b = graph.edges[:, 0], graph.edges[:, 1]
+    inside = slab[a] == slab[b]
+    n = len(slab)
+    within = coo_matrix((np.ones(inside.sum()), (a[inside], b[inside])), shape=(n, n))
+    _, component = connected_components(within, directed=False)
+    ca, cb = component[a[~inside]], component[b[~inside]]
+    pairs, counts = np.unique(np.column_stack([np.minimum(ca, cb), np.maximum(ca, cb)]),
+                              axis=0, return_counts=True)
+    pairs = pairs.reshape(-1, 2)
+    return component, pairs[:, 0], pairs[:, 1], counts
+
+
+def _grid_components(graph: CellGraph, slab: np.ndarray):
+    """The same for a 3D grid, in C: cc3d labels the volume of slab numbers (each slab
+    its own label, 6-connected) and counts the faces between touching components."""
+    import cc3d  # a dependency; imported here so that 2D use does not load it
+
+    volume = np.zeros(graph.grid_shape, dtype=np.uint32)
+    index = tuple(graph.grid_index.T)
+    volume[index] = slab.astype(np.uint32) + 1
+    labels = cc3d.connected_components(volume, connectivity=6, out_dtype=np.uint32)
+    component = labels[index].astype(np.int64) - 1
+    touching = cc3d.contacts(labels, connectivity=6, surface_area=True)
+    keys = np.array(list(touching.keys()), dtype=np.int64).reshape(-1, 2) - 1
+    counts = np.rint(np.array(list(touching.values()), dtype=float)).astype(np.int64)
+    keep = (keys >= 0).all(axis=1)  # label 0 is the outside
+    return component, keys[keep, 0], keys[keep, 1], counts[keep]

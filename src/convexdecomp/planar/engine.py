@@ -16,17 +16,16 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from ..clock import Clock
 from ..costs import cut_cost
 from ..cover import solve_cover
 from ..directions import direction_of_normal
-from ..errors import DecompositionTimeout
 from ..metrics import depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import (
@@ -242,7 +241,7 @@ def decompose_polygon(
     pair gets *path rows* instead (some chosen chord must cross this path between its
     points), one per round in which it is still not separated: constraint generation.
     """
-    clock = _Clock(deadline)
+    clock = Clock(deadline)
     shape = PlanarShape(polygon)
     holey = shape.holes > 0
     candidates = _Candidates(shape, tolerance=1e-9 * scale,
@@ -430,27 +429,3 @@ def _add_paths(parts, part_of, pair_ids, pairs_a, pairs_b, paths, path_pair, dro
             path_pair.append(int(k))
             added = True
     return added
-
-
-class _Clock:
-    """Accumulates wall time per named stage, and stops the run past its deadline.
-
-    Every stage ends with a lap, so checking the deadline here bounds the overrun by the
-    longest single stage (a MILP block is itself capped by `time_limit`).
-    """
-
-    def __init__(self, deadline: float | None = None):
-        self.totals: dict[str, float] = {}
-        self.deadline = deadline
-        self._last = time.perf_counter()
-
-    def lap(self, name: str) -> None:
-        now = time.perf_counter()
-        self.totals[name] = self.totals.get(name, 0.0) + now - self._last
-        self._last = now
-        self.check(name)
-
-    def check(self, stage: str) -> None:
-        if self.deadline is not None and time.perf_counter() > self.deadline:
-            raise DecompositionTimeout(
-                f"stopped in the {stage!r} stage: the decomposition ran past its timeout")

@@ -27,8 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import depth_first_order
+
+from ..mutex import tree_sides
 
 __all__ = ["Sweep", "build_sweep", "SweepError"]
 
@@ -268,7 +268,10 @@ def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) 
         axis=1,
     )
 
-    preorder_pos, subtree_size, far_node, is_bridge = _tree_sides(n_nodes, lower, upper)
+    try:
+        preorder_pos, subtree_size, far_node, is_bridge = tree_sides(n_nodes, lower, upper)
+    except ValueError as exc:
+        raise SweepError(str(exc)) from None
     return Sweep(
         direction=direction, level=level, vertex_rank=rank,
         edge_h0=h0, edge_u0=u0, edge_dh=dh, edge_du=du,
@@ -293,47 +296,3 @@ def _edge_u_at(params, edges, height, level_pos):
         span = np.maximum(rank_hi[edges] - lo, 1)
         t = np.where(flat, (level_pos - lo) / span, t)
     return u0[edges] + np.clip(t, 0.0, 1.0) * du[edges]
-
-
-def _tree_sides(n_nodes: int, lower: np.ndarray, upper: np.ndarray):
-    """Depth-first tree of the adjacency graph, its Euler intervals, and its bridges.
-
-    Returns the preorder position and subtree size of every node, for each adjacency the
-    node on its far side (the child, for tree adjacencies), and whether it is a bridge (a
-    tree adjacency that no cycle passes through).
-    """
-    graph = coo_matrix(
-        (np.ones(len(lower)), (lower, upper)), shape=(n_nodes, n_nodes)
-    ).tocsr()
-    order, parent = depth_first_order(graph, 0, directed=False, return_predecessors=True)
-    if len(order) != n_nodes:
-        raise SweepError("the polygon's level-set graph is not connected")
-    order_list = order.tolist()
-    parent_list = parent.tolist()
-    size = [1] * n_nodes
-    for v in reversed(order_list[1:]):
-        size[parent_list[v]] += size[v]
-    depth = [0] * n_nodes
-    for v in order_list[1:]:
-        depth[v] = depth[parent_list[v]] + 1
-    preorder_pos = np.empty(n_nodes, dtype=np.int64)
-    preorder_pos[order] = np.arange(n_nodes)
-
-    upper_is_child = parent[upper] == lower
-    lower_is_child = parent[lower] == upper
-    is_tree = upper_is_child | lower_is_child
-    far_node = np.where(upper_is_child, upper, lower)
-    is_bridge = is_tree.copy()
-    if not is_tree.all():
-        # Each non-tree adjacency closes a cycle (a hole): walk it up to the common
-        # ancestor and mark the tree adjacencies it passes as non-bridges.
-        on_cycle = set()
-        for a, b in zip(lower[~is_tree].tolist(), upper[~is_tree].tolist(), strict=True):
-            while a != b:
-                if depth[a] < depth[b]:
-                    a, b = b, a
-                on_cycle.add(a)
-                a = parent_list[a]
-        cycle_children = np.fromiter(on_cycle, dtype=np.int64, count=len(on_cycle))
-        is_bridge &= ~np.isin(far_node, cycle_children)
-    return preorder_pos, np.asarray(size, dtype=np.int64), far_node, is_bridge

@@ -1,0 +1,157 @@
+"""3D benchmark: convexdecomp against CoACD and V-HACD on the same meshes, in one run.
+
+For every mesh of ../shared/data/meshes (cleaned once by convexdecomp.solid.voxels.load_mesh
+and handed to all three tools), prints the number of hulls, the most vertices of a hull,
+seconds, and a concavity figure computed the same way for all three
+(convexdecomp.solid.measure.collision_hausdorff: how far the union of hulls sticks out of
+the solid, and how far the mesh surface lies outside every hull, in CoACD's units where
+the longest bounding-box side is 2). Then totals, and the issue's targets.
+
+    python benchmarks/meshes.py [--data ../shared/data/meshes] [--threshold 0.05]
+                                [--tools ours coacd vhacd] [--only NAME ...]
+                                [--out rows.jsonl]
+    python benchmarks/meshes.py --summarise rows.jsonl [rows2.jsonl ...]
+
+Needs the bench extra: pip install -e ".[bench]" (coacd, vhacdx).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from convexdecomp.solid import decompose_solid
+from convexdecomp.solid.measure import collision_hausdorff
+from convexdecomp.solid.voxels import MESH_SUFFIXES, load_mesh
+
+TOOLS = ("ours", "coacd", "vhacd")
+
+
+def run_ours(mesh, threshold: float):
+    start = time.perf_counter()
+    result = decompose_solid(mesh, epsilon_coacd=threshold)
+    return list(result.hulls), time.perf_counter() - start
+
+
+def run_coacd(mesh, threshold: float):
+    import coacd
+    import trimesh
+
+    coacd.set_log_level("error")
+    start = time.perf_counter()
+    parts = coacd.run_coacd(coacd.Mesh(mesh.vertices, mesh.faces), threshold=threshold)
+    seconds = time.perf_counter() - start
+    return [trimesh.Trimesh(v, f) for v, f in parts], seconds
+
+
+def run_vhacd(mesh, threshold: float):
+    import trimesh
+    import vhacdx
+
+    start = time.perf_counter()
+    parts = vhacdx.compute_vhacd(np.asarray(mesh.vertices, dtype=np.float64),
+                                 np.asarray(mesh.faces, dtype=np.uint32))
+    seconds = time.perf_counter() - start
+    return [trimesh.Trimesh(v, f) for v, f in parts], seconds
+
+
+RUNNERS = {"ours": run_ours, "coacd": run_coacd, "vhacd": run_vhacd}
+
+
+def measure(path: Path, tool: str, threshold: float) -> dict:
+    mesh = load_mesh(path)
+    row = {"mesh": f"{path.parent.name}/{path.name}", "tool": tool}
+    try:
+        hulls, seconds = RUNNERS[tool](mesh, threshold)
+    except Exception as exc:  # a peer's crash is a result too
+        return {**row, "error": f"{type(exc).__name__}: {exc}"}
+    score = collision_hausdorff(mesh, hulls)
+    return {**row, "hulls": len(hulls),
+            "max_vertices": max((len(h.vertices) for h in hulls), default=0),
+            "seconds": seconds, **score}
+
+
+def summarise(rows: list[dict], threshold: float) -> str:
+    by = {(r["mesh"], r["tool"]): r for r in rows}
+    meshes = sorted({r["mesh"] for r in rows})
+    tools = [t for t in TOOLS if any(r["tool"] == t for r in rows)]
+    head = f"{'mesh':28s}" + "".join(
+        f" | {t:>6s} hulls  maxv      s  Hausd" for t in tools)
+    lines = [head, "-" * len(head)]
+    totals = {t: {"hulls": 0, "seconds": 0.0, "fail": 0, "worst": 0.0} for t in tools}
+    for m in meshes:
+        cells = []
+        for t in tools:
+            r = by.get((m, t))
+            if r is None or "error" in r:
+                cells.append(f" | {'fail' if r else '-':>30s}")
+                totals[t]["fail"] += r is not None
+                continue
+            cells.append(f" | {r['hulls']:12d} {r['max_vertices']:5d} {r['seconds']:6.1f} "
+                         f"{r['hausdorff']:6.3f}")
+            totals[t]["hulls"] += r["hulls"]
+            totals[t]["seconds"] += r["seconds"]
+            totals[t]["worst"] = max(totals[t]["worst"], r["hausdorff"])
+        lines.append(f"{m:28s}" + "".join(cells))
+    lines.append("-" * len(head))
+    lines.append(f"{'total':28s}" + "".join(
+        f" | {totals[t]['hulls']:12d} {'':5s} {totals[t]['seconds']:6.0f} "
+        f"{totals[t]['worst']:6.3f}" for t in tools))
+    lines.append("fails: " + ", ".join(f"{t} {totals[t]['fail']}" for t in tools))
+    if "ours" in tools and "coacd" in tools:
+        both = [m for m in meshes if all("error" not in by.get((m, t), {"error": 1})
+                                         for t in ("ours", "coacd"))]
+        worse = [(m, by[(m, "ours")]["hausdorff"] - by[(m, "coacd")]["hausdorff"])
+                 for m in both]
+        over = [(m, d) for m, d in worse if d > 0.01]
+        hulls = sum(by[(m, "ours")]["hulls"] for m in both)
+        coacd_hulls = sum(by[(m, "coacd")]["hulls"] for m in both)
+        ours_s = sum(by[(m, "ours")]["seconds"] for m in both)
+        coacd_s = sum(by[(m, "coacd")]["seconds"] for m in both)
+        lines += [
+            f"targets at threshold {threshold} ({len(both)} meshes both finished):",
+            f"  Hausdorff <= CoACD + 0.01 on every mesh: {len(both) - len(over)}/{len(both)}"
+            + (" (over: " + ", ".join(f"{m} +{d:.3f}" for m, d in over) + ")" if over else ""),
+            f"  total hulls {hulls} vs CoACD {coacd_hulls}: ratio {hulls / max(coacd_hulls, 1):.2f}"
+            " (target <= 1)",
+            f"  total time {ours_s:.0f} s vs CoACD {coacd_s:.0f} s: ratio "
+            f"{ours_s / max(coacd_s, 1e-9):.3f} (target <= 0.1)",
+        ]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", default="../shared/data/meshes")
+    parser.add_argument("--threshold", type=float, default=0.05)
+    parser.add_argument("--tools", nargs="+", choices=TOOLS, default=list(TOOLS))
+    parser.add_argument("--only", nargs="+", default=None, help="mesh file names to run")
+    parser.add_argument("--out", default=None, help="append one JSON line per run here")
+    parser.add_argument("--summarise", nargs="+", default=None, metavar="ROWS")
+    args = parser.parse_args(argv)
+    if args.summarise:
+        rows = [json.loads(line) for f in args.summarise
+                for line in Path(f).read_text().splitlines() if line.strip()]
+        print(summarise(rows, args.threshold))
+        return
+    paths = sorted(p for p in Path(args.data).rglob("*") if p.suffix.lower() in MESH_SUFFIXES)
+    if args.only:
+        paths = [p for p in paths if p.name in args.only]
+    rows = []
+    for path in paths:
+        for tool in args.tools:
+            row = measure(path, tool, args.threshold)
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+            if args.out:
+                with open(args.out, "a") as out:
+                    out.write(json.dumps(row) + "\n")
+    print(summarise(rows, args.threshold))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,560 @@
+"""The solve-verify loop on cells: 3D solids, point sets and grids of any dimension.
+
+The same steps as the planar engine (DESIGN.md section 2), on a :class:`CellGraph`:
+
+1. For every direction, the slab components are the Reeb nodes
+   (:func:`~convexdecomp.cells.graph.slab_structure`), and :func:`mutex_node_pairs` finds
+   the epsilon-mutex pairs, one central cell per node.
+2. Candidate cuts are the cross-sections between two touching slab components (their
+   cell faces). On a Reeb tree, "cut j separates pair i" is the Euler-interval test of
+   :func:`tree_sides`; for each pair and direction, the cheapest separating cut on each
+   of the pair's two branches becomes a column (DESIGN.md section 3, "Size"). A pair that
+   no single cut separates (it sits across a hole: a Reeb cycle) gets a *path row*: some
+   chosen cut must cross a shortest cell path between its two cells.
+3. :func:`~convexdecomp.cover.solve_cover` picks the cheapest cuts (area cost), the cells
+   are split along them, and each piece goes round again.
+4. Each piece is verified by its hull before anything else: its concavity is the largest
+   distance from a point of its convex hull to the piece (the Hausdorff measure CoACD
+   uses; DESIGN.md section 5), and a piece within epsilon is final, so steps 1-3 run only
+   on pieces that violate. In 3D a dent that level sets go around (a dimple, the inside
+   of a cup) has no mutex pair in any direction, so a violating piece without pairs first
+   gets the normal of the violating hull facet as one more direction (DESIGN.md section
+   3, "Directions") and, if that finds no pair either, a plane cut through its deepest
+   point (DESIGN.md section 4: planes through deep concavities).
+
+Every split makes at least two non-empty pieces, so the loop ends. Pieces smaller than an
+epsilon-cube (crossing staircase cuts leave such slivers) are merged back into the
+neighbour they share most faces with.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from ..clock import Clock
+from ..cover import solve_cover
+from ..mutex import mutex_node_pairs, tree_sides
+from .graph import CellGraph, SlabStructure, slab_structure
+
+#: Most mutex pairs (rows) and path rows per round.
+MAX_PAIRS = 400
+MAX_PATH_ROWS = 16
+
+__all__ = ["CellCut", "CellDecomposition", "decompose_cells", "merge_parts", "part_concavity"]
+
+
+@dataclass(frozen=True)
+class CellCut:
+    """One chosen cut: the cell faces it removes, on the plane ``x . normal = offset``.
+
+    `kind` is ``"reeb"`` for a slab cross-section chosen by the cover, ``"plane"`` for a
+    plane through a deep concavity (verification fallback).
+    """
+
+    normal: np.ndarray
+    offset: float
+    edges: np.ndarray
+    area: float
+    kind: str
+
+
+@dataclass
+class CellDecomposition:
+    """Part of every cell, the cuts, and each part's hull concavity (input units)."""
+
+    part_of: np.ndarray
+    cuts: list[CellCut]
+    concavity: np.ndarray
+    stats: dict = field(default_factory=dict)
+
+
+def decompose_cells(
+    graph: CellGraph,
+    eps_abs: float,
+    directions: np.ndarray,
+    *,
+    method: str = "ilp",
+    time_limit: float = 2.0,
+    deadline: float | None = None,
+    max_parts: int | None = None,
+) -> CellDecomposition:
+    """Cut the cells of `graph` into parts whose hull concavity is at most `eps_abs`.
+
+    Parameters
+    ----------
+    graph : CellGraph
+        The cells; each connected component is decomposed on its own.
+    eps_abs : float
+        Concavity bound, in the units of `graph.points`.
+    directions : (t, n) float
+        Unit directions of the height functions.
+    method, time_limit
+        Passed to :func:`~convexdecomp.cover.solve_cover`.
+    deadline : float, optional
+        A ``time.perf_counter()`` value past which the run stops with
+        :class:`~convexdecomp.errors.DecompositionTimeout`.
+    max_parts : int, optional
+        Join parts past epsilon until at most this many remain (:func:`merge_parts`).
+
+    Examples
+    --------
+    >>> block = np.zeros((12, 4, 12), bool)
+    >>> block[:, :, :4] = True; block[:4, :, 4:] = True  # an L in the x-z plane
+    >>> from convexdecomp.directions import half_sphere_directions
+    >>> result = decompose_cells(CellGraph.from_mask(block), 2.0,
+    ...                          half_sphere_directions(3, 9))
+    >>> len(result.concavity), bool(result.concavity.max() <= 2.0)
+    (2, True)
+    """
+    clock = Clock(deadline)
+    min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
+    directions = np.asarray(directions, dtype=float)
+    stats = {"rounds": 0, "pairs": 0, "path_rows": 0, "reeb_cuts": 0, "plane_cuts": 0,
+             "facet_directions": 0, "unresolved": 0, "milp_calls": 0, "optimal": True,
+             "gap": 0.0}
+    n = len(graph.points)
+    _, component = connected_components(
+        coo_matrix((np.ones(len(graph.edges)), tuple(graph.edges.T)), shape=(n, n)),
+        directed=False)
+    pending = [np.nonzero(component == c)[0] for c in np.unique(component)[::-1]]
+    accepted: list[np.ndarray] = []
+    concavity: list[float] = []
+    cuts: list[CellCut] = []
+    while pending:
+        cells = pending.pop()
+        piece = graph.subgraph(cells)
+        stats["rounds"] += 1
+        depth, deepest, normal = part_concavity(piece)
+        clock.lap("verify")
+        if depth <= eps_abs:
+            accepted.append(cells)
+            concavity.append(depth)
+            continue
+        parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
+                                          time_limit, stats)
+        if len(parts) < 2:
+            stats["facet_directions"] += 1
+            parts, new_cuts = _split_by_pairs(piece, eps_abs, normal[None], min_cells,
+                                              method, time_limit, stats)
+        if len(parts) < 2:
+            parts, new_cuts = _split_by_plane(piece, deepest, np.vstack([directions, normal]),
+                                              min_cells)
+            stats["plane_cuts"] += len(new_cuts)
+        clock.lap("pairs and cover")
+        if len(parts) < 2:
+            stats["unresolved"] += 1
+            accepted.append(cells)
+            concavity.append(depth)
+            continue
+        for cut in new_cuts:
+            cuts.append(CellCut(cut.normal, cut.offset, cells[cut.edges], cut.area, cut.kind))
+        pending.extend(cells[p] for p in reversed(parts))
+    part_of = np.empty(len(graph.points), dtype=np.int64)
+    for i, cells in enumerate(accepted):
+        part_of[cells] = i
+    part_of, concavity = merge_parts(graph, part_of, np.asarray(concavity, dtype=float),
+                                     eps_abs, max_parts)
+    clock.lap("merge")
+    cuts = _live_cuts(cuts, part_of)
+    stats["reeb_cuts"] = sum(c.kind == "reeb" for c in cuts)
+    stats["seconds"] = clock.totals
+    return CellDecomposition(part_of, cuts, concavity, stats)
+
+
+def part_concavity(piece: CellGraph) -> tuple[float, np.ndarray, np.ndarray]:
+    """Concavity of a piece, the deepest point of its hull, and that point's hull normal.
+
+    The concavity is the largest distance from a point of the piece's convex hull to the
+    piece (the one-sided Hausdorff distance from hull to piece, as CoACD measures; for a
+    narrow notch that is half its width, while the mutex pairs see its depth), measured
+    on the cell lattice (a hull lattice point's distance to the nearest
+    cell centre, less half a cell), so it is exact to about half a cell.
+
+    Examples
+    --------
+    >>> u = np.zeros((9, 3, 9), bool); u[:, :, :3] = True; u[:3, :, 3:] = True
+    >>> u[6:, :, 3:] = True
+    >>> depth, point, normal = part_concavity(CellGraph.from_mask(u))
+    >>> float(depth), float(point[0])  # mid-notch, 1.5 cells from both arms
+    (1.5, 4.5)
+    """
+    h = piece.cell_size
+    dim = piece.dim
+    if len(piece.points) <= dim:
+        return 0.0, piece.points[0], np.eye(dim)[-1]
+    corners = _hull_points(piece)
+    try:
+        hull = ConvexHull(corners)
+    except QhullError:  # flat: all cells in one layer (a thin plate is convex)
+        return 0.0, piece.points[0], np.eye(dim)[-1]
+    normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
+    if piece.grid_index is not None:
+        origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
+        axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
+        solid = np.zeros(piece.grid_shape, dtype=bool)
+        solid[tuple(piece.grid_index.T)] = True
+        distance = ndimage.distance_transform_edt(~solid, sampling=h)
+        outside = ~solid
+    else:  # point set: a lattice over its bounding box, distances by k-d tree
+        low, high = piece.points.min(axis=0), piece.points.max(axis=0)
+        axes = [np.arange(lo, hi + h / 2, h) for lo, hi in zip(low, high, strict=True)]
+        centres = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
+        distance = cKDTree(piece.points).query(centres)[0].reshape([len(a) for a in axes])
+        outside = distance > h / 2
+    inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h) & outside
+    if not inside.any():
+        return 0.0, piece.points[0], normals[0]
+    flat = np.flatnonzero(inside)
+    worst = np.unravel_index(flat[np.argmax(distance.ravel()[flat])], inside.shape)
+    depth = max(0.0, float(distance[worst]) - h / 2)
+    point = np.array([a[i] for a, i in zip(axes, worst, strict=True)])
+    facet = np.argmax(point @ normals.T + offsets)  # the nearest facet
+    return depth, point, normals[facet]
+
+
+def _inside_convex(normals, offsets, axes, tolerance: float) -> np.ndarray:
+    """Lattice points (the product of `axes`) with ``normals @ x + offsets <= tolerance``.
+
+    Along each column of the last axis a convex body is one interval, so the facets are
+    evaluated per column (columns x facets), not per lattice point (points x facets).
+    """
+    *across, along = axes
+    columns = np.stack(np.meshgrid(*across, indexing="ij"), axis=-1).reshape(-1, len(across))
+    rest = columns @ normals[:, :-1].T + offsets - tolerance  # (columns, facets)
+    slope = normals[:, -1]
+    up, down, level = slope > 1e-12, slope < -1e-12, np.abs(slope) <= 1e-12
+    top = np.min(-rest[:, up] / slope[up], axis=1, initial=np.inf)
+    bottom = np.max(-rest[:, down] / slope[down], axis=1, initial=-np.inf)
+    if level.any():
+        blocked = (rest[:, level] > 0).any(axis=1)
+        top = np.where(blocked, -np.inf, top)
+    inside = (along[None, :] >= bottom[:, None]) & (along[None, :] <= top[:, None])
+    return inside.reshape([len(a) for a in axes])
+
+
+def _hull_points(piece: CellGraph) -> np.ndarray:
+    """Corners of the piece's boundary cells (the outer cells carry the whole hull); for
+    a point set, its points."""
+    if piece.grid_index is None:
+        return piece.points
+    degree = np.bincount(piece.edges.ravel(), minlength=len(piece.points))
+    boundary = piece.points[degree < 2 * piece.dim]
+    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * piece.dim, indexing="ij")).reshape(
+        piece.dim, -1).T
+    return (boundary[:, None, :] + signs[None] * piece.cell_size).reshape(-1, piece.dim)
+
+
+def _central_cells(piece: CellGraph, s: SlabStructure) -> np.ndarray:
+    """For each node, its cell nearest the node's mean position (a representative well
+    inside the branch, not on its rim)."""
+    k = len(s.node_slab)
+    count = np.bincount(s.cell_node, minlength=k)
+    mean = np.column_stack([np.bincount(s.cell_node, weights=x, minlength=k) / count
+                            for x in piece.points.T])
+    dist = np.linalg.norm(piece.points - mean[s.cell_node], axis=1)
+    nearest = np.full(k, np.inf)
+    np.minimum.at(nearest, s.cell_node, dist)  # O(N): no sort per direction
+    ties = np.nonzero(dist == nearest[s.cell_node])[0]
+    central = np.full(k, len(dist))
+    np.minimum.at(central, s.cell_node[ties], ties)  # lowest cell among equals
+    return central
+
+
+def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
+                eps_abs: float, max_parts: int | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Join touching parts while their union stays within `eps_abs`, widest contact
+    first; then, if `max_parts` is given, keep joining the touching pair whose union has
+    the least concavity until at most `max_parts` remain.
+
+    The cover picks cuts per round, and cuts of neighbouring rounds or directions can
+    leave two parts whose union is within epsilon after all: joining them removes a
+    cut and a hull at no cost to the guarantee.
+
+    Returns the new part of every cell (numbered by lowest cell) and each part's
+    concavity.
+
+    Examples
+    --------
+    >>> graph = CellGraph.from_mask(np.ones((6, 2, 2), bool))
+    >>> part_of = np.repeat([0, 1, 2], 8)  # a straight bar cut twice
+    >>> merge_parts(graph, part_of, np.zeros(3), 0.5)[0].tolist() == [0] * 24
+    True
+    """
+    part_of = part_of.copy()
+    concavity = dict(enumerate(np.asarray(concavity, dtype=float).tolist()))
+    # Parts touching only along an edge or a corner (a surface cell at a mesh's sharp
+    # corner) have no face in common with anything: they may join by those contacts.
+    sizes = np.bincount(part_of)
+    min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
+    edges = np.concatenate([graph.edges, _corner_edges(graph, sizes[part_of] < min_cells)])
+    failed: set[tuple[int, int]] = set()
+    known: dict[tuple[int, int], float] = {}
+    next_id = int(part_of.max()) + 1
+
+    def union_depth(p: int, q: int) -> float:
+        key = (min(p, q), max(p, q))
+        if key not in known:
+            cells = np.nonzero((part_of == p) | (part_of == q))[0]
+            known[key] = part_concavity(graph.subgraph(cells))[0]
+        return known[key]
+
+    while len(concavity) > 1:
+        a, b = part_of[edges[:, 0]], part_of[edges[:, 1]]
+        touching = a != b
+        keys, shared = np.unique(np.column_stack(
+            [np.minimum(a, b)[touching], np.maximum(a, b)[touching]]), axis=0,
+            return_counts=True)
+        if not len(keys):
+            break
+        join = None
+        for k in np.argsort(-shared, kind="stable"):
+            p, q = keys[k].tolist()
+            if (p, q) in failed:
+                continue
+            if union_depth(p, q) <= eps_abs:
+                join = (p, q)
+                break
+            failed.add((p, q))
+        if join is None and max_parts is not None and len(concavity) > max_parts:
+            depths = [union_depth(p, q) for p, q in keys.tolist()]
+            join = tuple(keys[int(np.argmin(depths))].tolist())
+        if join is None:
+            break
+        p, q = join
+        part_of[(part_of == p) | (part_of == q)] = next_id
+        concavity[next_id] = known[(p, q)]
+        del concavity[p], concavity[q]
+        next_id += 1
+    ids = np.array(sorted(concavity), dtype=np.int64)
+    _, part_of = np.unique(part_of, return_inverse=True)
+    return _number_parts(graph, part_of, np.array([concavity[i] for i in ids.tolist()]))
+
+
+def _corner_edges(graph: CellGraph, selected: np.ndarray) -> np.ndarray:
+    """(K, 2) pairs of a selected grid cell and a cell touching it only along an edge
+    or at a corner (empty for point sets)."""
+    if graph.grid_index is None or not selected.any():
+        return np.empty((0, 2), dtype=np.int64)
+    ids = np.full(np.asarray(graph.grid_shape) + 2, -1, dtype=np.int64)
+    ids[tuple((graph.grid_index + 1).T)] = np.arange(len(graph.points))
+    mine = np.nonzero(selected)[0]
+    pairs = []
+    for offset in np.ndindex(*([3] * graph.dim)):
+        step = np.asarray(offset) - 1
+        if np.abs(step).sum() < 2:  # itself, or a face neighbour (already an edge)
+            continue
+        other = ids[tuple((graph.grid_index[mine] + 1 + step).T)]
+        found = other >= 0
+        pairs.append(np.column_stack([mine[found], other[found]]))
+    return np.concatenate(pairs)
+
+
+def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, stats):
+    """One round: mutex pairs of every direction, their rows, the cover, the split."""
+    structures = [slab_structure(piece, d) for d in directions]
+    cell_a, cell_b, weight = [], [], []
+    for s in structures:
+        central = _central_cells(piece, s)
+        size = np.bincount(s.cell_node, minlength=len(s.node_slab))
+
+        def representative(nodes, height, central=central):
+            return central[nodes][:, None].astype(float)
+
+        a, b, _ = mutex_node_pairs(s, eps_abs, representative)
+        a, b = a[:, 0].astype(np.int64), b[:, 0].astype(np.int64)
+        cell_a.append(a)
+        cell_b.append(b)
+        weight.append(np.minimum(size[s.cell_node[a]], size[s.cell_node[b]]))
+    cell_a, cell_b = np.concatenate(cell_a), np.concatenate(cell_b)
+    if not len(cell_a):
+        return [np.arange(len(piece.points))], []
+    pairs, first = np.unique(np.sort(np.column_stack([cell_a, cell_b]), axis=1), axis=0,
+                             return_index=True)
+    # Thin shells and noisy surfaces give thousands of pairs; the ones between the
+    # biggest branches are kept (the loop comes back for the rest if they still matter).
+    keep = np.argsort(-np.concatenate(weight)[first], kind="stable")[:MAX_PAIRS]
+    pairs = pairs[np.sort(keep)]
+    cell_a, cell_b = pairs[:, 0], pairs[:, 1]
+    stats["pairs"] += len(pairs)
+
+    # Rows of the tree test, and the columns it activates (per direction and pair, the
+    # cheapest separating cut on each branch).
+    blocks, active = [], []
+    for s in structures:
+        if not len(s.adjacency):  # the whole piece is one slab component
+            blocks.append(np.zeros((len(pairs), 0), dtype=bool))
+            active.append(np.zeros(0, dtype=bool))
+            continue
+        pos, size, far, bridge = tree_sides(len(s.node_slab), s.adjacency[:, 0],
+                                            s.adjacency[:, 1])
+        lo, hi = pos[far], pos[far] + size[far]
+        at_a, at_b = pos[s.cell_node[cell_a]][:, None], pos[s.cell_node[cell_b]][:, None]
+        beyond_a = (at_a >= lo) & (at_a < hi)
+        beyond_b = (at_b >= lo) & (at_b < hi)
+        sep = (beyond_a != beyond_b) & (bridge & (s.cut_cost > 0))[None]
+        use = np.zeros(len(s.adjacency), dtype=bool)
+        for branch in (beyond_a, beyond_b):
+            cost = np.where(sep & branch, s.cut_cost[None], np.inf)
+            best = cost.argmin(axis=1)
+            found = np.isfinite(cost[np.arange(len(best)), best])
+            use[best[found]] = True
+        blocks.append(sep)
+        active.append(use)
+
+    # Pairs no single cut separates (across a hole): a path row each.
+    lonely = ~np.logical_or.reduce([(b & u[None]).any(axis=1)
+                                    for b, u in zip(blocks, active, strict=True)])
+    path_hits = []
+    if lonely.any():
+        adjacency_graph = _adjacency_matrix(piece)
+        for i in np.nonzero(lonely)[0][:MAX_PATH_ROWS]:
+            path = _shortest_path(adjacency_graph, cell_a[i], cell_b[i])
+            hits = [_crossed(s, path) for s in structures]
+            for use, hit in zip(active, hits, strict=True):
+                use |= hit
+            path_hits.append((i, hits))
+        stats["path_rows"] += len(path_hits)
+    matrix = np.concatenate([b[:, u] for b, u in zip(blocks, active, strict=True)], axis=1)
+    for i, hits in path_hits:
+        matrix[i] = np.concatenate([h[u] for h, u in zip(hits, active, strict=True)])
+    costs = np.concatenate([s.cut_cost[u] for s, u in zip(structures, active, strict=True)])
+    owner = np.concatenate([np.full(u.sum(), k) for k, u in enumerate(active)])
+    index = np.concatenate([np.nonzero(u)[0] for u in active])
+    keep = matrix.any(axis=1)  # a path inside one node of every direction: nothing to cut
+    if not keep.any():
+        return [np.arange(len(piece.points))], []
+    solution = solve_cover(matrix[keep], costs, method=method, time_limit=time_limit)
+    stats["milp_calls"] += solution.stats["milp_calls"]
+    stats["optimal"] &= solution.optimal
+    stats["gap"] = max(stats["gap"], solution.gap)
+
+    removed = np.zeros(len(piece.edges), dtype=bool)
+    cuts = []
+    a, b = piece.edges[:, 0], piece.edges[:, 1]
+    for column in solution.chosen:
+        s = structures[owner[column]]
+        lower, upper = s.adjacency[index[column]]
+        na, nb = s.cell_node[a], s.cell_node[b]
+        here = ((na == lower) & (nb == upper)) | ((na == upper) & (nb == lower))
+        removed |= here
+        cuts.append(CellCut(s.direction, float(s.chord_height[index[column]]),
+                            piece.edges[here], float(s.cut_cost[index[column]]), "reeb"))
+    return _pieces(piece, removed, min_cells), cuts
+
+
+def _split_by_plane(piece, point, normals, min_cells):
+    """Split by a plane through `point`: of the planes normal to `normals`, the one of
+    least cut area per (smaller side's volume)^((n-1)/n) (the sparsest cut: through a
+    neck, not shaving a rim) that leaves two pieces of at least `min_cells` cells;
+    ([all cells], []) if none does."""
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    above = (piece.points - point) @ normals.T > 0
+    a, b = piece.edges[:, 0], piece.edges[:, 1]
+    straddle = (above[a] != above[b]).sum(axis=0)
+    count = above.sum(axis=0)
+    smaller = np.minimum(count, len(piece.points) - count)
+    area = straddle * piece.cell_size ** (piece.dim - 1) / np.abs(normals).sum(axis=1)
+    score = area / np.maximum(smaller, 1) ** ((piece.dim - 1) / piece.dim)
+    score = np.where(smaller >= min_cells, score, np.inf)
+    for best in np.argsort(score, kind="stable"):
+        if not np.isfinite(score[best]):
+            break
+        removed = above[a, best] != above[b, best]
+        parts = _pieces(piece, removed, min_cells)
+        if len(parts) >= 2:  # not a plane that only grazes thin walls into slivers
+            cut = CellCut(normals[best], float(point @ normals[best]), piece.edges[removed],
+                          float(area[best]), "plane")
+            return parts, [cut]
+    return [np.arange(len(piece.points))], []
+
+
+def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.ndarray]:
+    """Connected pieces once `removed` edges are gone; slivers under `min_cells` cells are
+    merged into the neighbour they share most removed faces with."""
+    n = len(piece.points)
+    kept = piece.edges[~removed]
+    graph = coo_matrix((np.ones(len(kept)), (kept[:, 0], kept[:, 1])), shape=(n, n))
+    count, label = connected_components(graph, directed=False)
+    cut = piece.edges[removed]
+    while count > 1:
+        sizes = np.bincount(label, minlength=count)
+        # Each sliver goes to the neighbour it shares most cut faces with, all at once;
+        # only toward a larger (size, id), so no two slivers swap.
+        la, lb = label[cut[:, 0]], label[cut[:, 1]]
+        src, dst = np.concatenate([la, lb]), np.concatenate([lb, la])
+        pick = (sizes[src] < min_cells) & (src != dst)
+        pick &= (sizes[dst] > sizes[src]) | ((sizes[dst] == sizes[src]) & (dst > src))
+        if not pick.any():
+            break
+        pairs, shared = np.unique(np.column_stack([src[pick], dst[pick]]), axis=0,
+                                  return_counts=True)
+        order = np.lexsort((-shared, pairs[:, 0]))
+        pairs = pairs[order]
+        first = np.concatenate([[True], pairs[1:, 0] != pairs[:-1, 0]])
+        target = np.arange(count)
+        target[pairs[first, 0]] = pairs[first, 1]
+        for _ in range(count):  # follow chains of slivers to their final piece
+            nxt = target[target]
+            if np.array_equal(nxt, target):
+                break
+            target = nxt
+        _, label = np.unique(target[label], return_inverse=True)
+        count = int(label.max()) + 1
+    return [np.nonzero(label == i)[0] for i in range(count)]
+
+
+def _adjacency_matrix(piece: CellGraph):
+    n = len(piece.points)
+    e = piece.edges
+    return coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)).tocsr()
+
+
+def _shortest_path(graph, start: int, end: int) -> np.ndarray:
+    """Cells of a shortest (fewest edges) path from `start` to `end`."""
+    _, parent = breadth_first_order(graph, start, directed=False, return_predecessors=True)
+    path = [end]
+    while path[-1] != start:
+        path.append(parent[path[-1]])
+    return np.asarray(path[::-1], dtype=np.int64)
+
+
+def _crossed(s: SlabStructure, path: np.ndarray) -> np.ndarray:
+    """(M,) bool: the adjacencies of `s` that the cell path steps across."""
+    nodes = s.cell_node[path]
+    step = nodes[:-1] != nodes[1:]
+    lo = np.minimum(nodes[:-1], nodes[1:])[step]
+    hi = np.maximum(nodes[:-1], nodes[1:])[step]
+    k = len(s.node_slab)
+    adjacency_key = np.minimum(*s.adjacency.T) * k + np.maximum(*s.adjacency.T)
+    return np.isin(adjacency_key, lo * k + hi)
+
+
+def _number_parts(graph, part_of, concavity):
+    """Number parts by their lowest cell, so the numbering does not depend on the order
+    in which the loop finished them."""
+    first = np.full(part_of.max() + 1, len(part_of))
+    np.minimum.at(first, part_of, np.arange(len(part_of)))
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return rank[part_of], concavity[order]
+
+
+def _live_cuts(cuts: list[CellCut], part_of: np.ndarray) -> list[CellCut]:
+    """Each cut keeps the faces that still lie between two parts (a sliver merged back
+    across a cut undoes those faces); cuts with none left are dropped."""
+    live = []
+    for cut in cuts:
+        apart = part_of[cut.edges[:, 0]] != part_of[cut.edges[:, 1]]
+        if apart.any():
+            share = apart.mean()
+            live.append(CellCut(cut.normal, cut.offset, cut.edges[apart], cut.area * share,
+                                cut.kind))
+    return live

@@ -1,0 +1,292 @@
+"""decompose_solid(): meshes, n-D boolean grids and point sets through the cell engine."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from ..cells.engine import decompose_cells
+from ..cells.graph import CellGraph
+from ..cover import METHODS
+from ..directions import half_sphere_directions
+from ..errors import DecompositionTimeout, InputError, ParameterError
+from .hulls import cell_lookup, mesh_part_hulls, point_part_hulls
+from .result import SolidCut, SolidDecomposition
+from .voxels import MESH_SUFFIXES, load_mesh, surface_samples, voxelize
+
+__all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES"]
+
+POINT_SUFFIXES = (".xyz", ".npy")
+SOLID_SUFFIXES = MESH_SUFFIXES + POINT_SUFFIXES
+#: Cells per epsilon: a concavity under about 3 cells can be neither seen nor cut.
+CELLS_PER_EPSILON = 3.0
+#: Most cells along the longest side when the cell size follows epsilon.
+MAX_RESOLUTION = 120
+
+
+def is_solid_input(source) -> bool:
+    """True for what :func:`decompose_solid` takes rather than the 2D engine."""
+    if isinstance(source, str | Path):
+        return Path(str(source)).suffix.lower() in SOLID_SUFFIXES
+    if isinstance(source, np.ndarray):
+        return source.ndim >= 3 or (source.ndim == 2 and source.dtype != bool
+                                    and source.shape[1] >= 3)
+    return type(source).__name__ in ("Trimesh", "Scene", "PointCloud")
+
+
+def decompose_solid(
+    source,
+    *,
+    epsilon: float | None = None,
+    epsilon_abs: float | None = None,
+    epsilon_coacd: float | None = None,
+    resolution: int | None = None,
+    cell_size: float = 1.0,
+    directions: int = 33,
+    neighbours: int = 10,
+    method: str = "ilp",
+    time_limit: float = 2.0,
+    timeout: float | None = None,
+    max_hulls: int | None = None,
+) -> SolidDecomposition:
+    """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
+
+    Parameters
+    ----------
+    source : mesh path, trimesh.Trimesh, bool array (n >= 3 dims), (N, n) points, or a
+        ``.npy`` / ``.xyz`` path
+        Meshes (OBJ, STL, PLY, OFF, GLB, GLTF; scenes are joined) are voxelised
+        (:mod:`convexdecomp.solid.voxels`). A boolean array is a grid of cells of side
+        `cell_size`; a float array is a point set, joined by its k nearest neighbours.
+    epsilon : float, optional
+        Concavity bound as a fraction of R (largest distance from the centroid to the
+        shape); default 0.06.
+    epsilon_abs : float, optional
+        The bound in input units.
+    epsilon_coacd : float, optional
+        The bound in CoACD's convention: units in which the mesh's longest bounding-box
+        side is 2 (CoACD's default threshold is 0.05).
+    resolution : int, optional
+        Meshes: cells along the longest bounding-box side. By default the cell size is
+        epsilon / 3, with at most 120 cells along the longest side (the result's metadata
+        says which applied).
+    cell_size : float
+        Side of a grid cell (boolean arrays).
+    directions : int
+        Height-function directions on the half sphere (33 in 3D, as in the paper).
+    neighbours : int
+        Point sets: k of the k-nearest-neighbour graph.
+    method, time_limit, timeout
+        As in :func:`convexdecomp.decompose`.
+    max_hulls : int, optional
+        Join the touching parts whose union is least concave until at most this many
+        remain (the concavity this costs is in ``part_concavity``).
+
+    Returns
+    -------
+    SolidDecomposition
+
+    Examples
+    --------
+    >>> block = np.zeros((16, 4, 12), bool)
+    >>> block[:, :, :4] = True; block[:4, :, 4:] = True; block[12:, :, 4:] = True  # a U
+    >>> result = decompose_solid(block, epsilon_abs=2.0)
+    >>> result.n_parts, bool(result.max_concavity * result.R <= 2.0)
+    (3, True)
+    """
+    given = [v for v in (epsilon, epsilon_abs, epsilon_coacd) if v is not None]
+    if len(given) > 1:
+        raise ParameterError("give one of epsilon, epsilon_abs and epsilon_coacd")
+    for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs),
+                        ("epsilon_coacd", epsilon_coacd)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ParameterError(f"{name} must be a positive number, got {value!r}")
+    if resolution is not None and not (isinstance(resolution, int | np.integer)
+                                       and 8 <= resolution <= 1024):
+        raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
+                             f"{resolution!r}")
+    if not isinstance(directions, int | np.integer) or directions < 2:
+        raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
+    if method not in METHODS:
+        raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
+    if max_hulls is not None and not (isinstance(max_hulls, int | np.integer)
+                                      and max_hulls >= 1):
+        raise ParameterError(f"max_hulls must be a positive integer, got {max_hulls!r}")
+    if timeout is not None and not timeout > 0:
+        raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    start = time.perf_counter()
+    deadline = None if timeout is None else start + float(timeout)
+    kind, data = _read(source)
+    meta: dict = {"kind": kind}
+    if kind == "mesh":
+        mesh = data
+        extent = float(np.ptp(mesh.vertices, axis=0).max())
+        radius = _radius(mesh.vertices, mesh.center_mass if mesh.is_volume
+                         else mesh.vertices.mean(axis=0))
+    elif kind == "grid":
+        mask = data
+        corners = np.argwhere(mask) * float(cell_size)
+        extent = float(np.ptp(corners, axis=0).max() + cell_size)
+        radius = _radius(_box_corners(mask, float(cell_size)), corners.mean(axis=0)
+                         + 0.5 * cell_size)
+    else:
+        extent = float(np.ptp(data, axis=0).max())
+        radius = _radius(data, data.mean(axis=0))
+    if epsilon_abs is not None:
+        eps_abs = float(epsilon_abs)
+    elif epsilon_coacd is not None:
+        eps_abs = float(epsilon_coacd) * extent / 2
+    else:
+        eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
+
+    if kind == "mesh":
+        if resolution is not None:
+            h, rule = extent / resolution, f"resolution {resolution} (given)"
+        elif extent / (eps_abs / CELLS_PER_EPSILON) <= MAX_RESOLUTION:
+            h, rule = eps_abs / CELLS_PER_EPSILON, "epsilon / 3"
+        else:
+            h, rule = extent / MAX_RESOLUTION, (f"capped at {MAX_RESOLUTION} cells along "
+                                                "the longest side (epsilon / 3 is finer)")
+        grid = voxelize(mesh, h)
+        graph = CellGraph.from_mask(grid.mask, h, grid.origin)
+        origin, shape = grid.origin, grid.mask.shape
+        meta.update(inside_test=grid.inside_test, watertight=bool(mesh.is_watertight),
+                    cell_size=h, cell_size_rule=rule, cells=int(len(graph.points)))
+    elif kind == "grid":
+        graph = CellGraph.from_mask(mask, float(cell_size))
+        origin, shape = np.zeros(mask.ndim), mask.shape
+        meta.update(cell_size=float(cell_size), cells=int(len(graph.points)))
+    else:
+        graph = CellGraph.from_points(data, k=neighbours)
+        origin, shape = np.zeros(data.shape[1]), ()
+        meta.update(neighbours=neighbours, spacing=graph.cell_size, points=len(data))
+    dirs = half_sphere_directions(graph.dim, int(directions))
+    try:
+        cells = decompose_cells(graph, eps_abs, dirs, method=method, time_limit=time_limit,
+                                deadline=deadline, max_parts=max_hulls)
+    except DecompositionTimeout as exc:
+        raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
+                                   "raise the timeout, epsilon or the cell size") from None
+    part_of = cells.part_of
+    if kind == "mesh":
+        samples = surface_samples(mesh, h / 2)
+        sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
+        hulls = mesh_part_hulls(mesh, samples, sample_cell, part_of, cells.cuts,
+                                graph.points, h, graph.edges)
+    elif kind == "grid":
+        hulls = point_part_hulls(_cell_corners(graph.points, graph.cell_size),
+                                 np.repeat(part_of, 2 ** graph.dim))
+    else:
+        hulls = point_part_hulls(graph.points, part_of)
+    cuts = tuple(_solid_cut(c, part_of, graph) for c in cells.cuts)
+    edges = tuple((min(c.parts), max(c.parts), k) for k, c in enumerate(cuts))
+    return SolidDecomposition(
+        epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
+        seconds=time.perf_counter() - start,
+        cells=graph.grid_index if graph.grid_index is not None
+        else np.empty((0, graph.dim), dtype=np.int64),
+        points=graph.points, part_of=part_of, cell_size=graph.cell_size,
+        origin=np.asarray(origin, dtype=float), grid_shape=tuple(shape), cuts=cuts,
+        part_concavity=cells.concavity / radius, hulls=tuple(hulls), graph_edges=edges,
+        solver=MappingProxyType({**cells.stats, "directions": int(directions)}),
+        metadata=MappingProxyType(meta))
+
+
+def _read(source):
+    """('mesh', Trimesh) | ('grid', bool array) | ('points', (N, n) float)."""
+    if isinstance(source, str | Path):
+        path = Path(str(source))
+        suffix = path.suffix.lower()
+        if not path.exists():
+            raise InputError(f"input file {str(path)!r} does not exist")
+        if suffix == ".npy":
+            try:
+                array = np.load(path, allow_pickle=False)
+            except (ValueError, OSError) as exc:
+                raise InputError(f"cannot read {str(path)!r} as a numpy array: {exc}") from None
+            return _read(array)
+        if suffix == ".xyz":
+            try:
+                array = np.loadtxt(path, ndmin=2)
+            except ValueError as exc:
+                raise InputError(f"cannot read {str(path)!r} as 'x y z' lines: {exc}") from None
+            return _read(array[:, :3])
+        if suffix == ".ply":
+            import trimesh
+
+            loaded = trimesh.load(path, process=False)
+            if isinstance(loaded, trimesh.PointCloud):
+                return _read(np.asarray(loaded.vertices, dtype=float))
+        return "mesh", load_mesh(path)
+    if isinstance(source, np.ndarray):
+        if source.dtype == bool:
+            if source.ndim < 2:
+                raise InputError(f"a grid needs 2 or more dimensions, got shape {source.shape}")
+            if not source.any():
+                raise InputError("the grid has no True cells: there is no shape to decompose")
+            return "grid", source
+        if source.ndim == 2 and np.issubdtype(source.dtype, np.number):
+            return "points", np.asarray(source, dtype=float)
+        raise InputError(f"an array must be a boolean grid or an (N, n) float point set, got "
+                         f"{source.dtype} of shape {source.shape}")
+    name = type(source).__name__
+    if name == "PointCloud":
+        return "points", np.asarray(source.vertices, dtype=float)
+    if name in ("Trimesh", "Scene"):
+        if name == "Scene":
+            import trimesh
+
+            source = trimesh.util.concatenate(
+                [g for g in source.dump() if isinstance(g, trimesh.Trimesh)])
+        return "mesh", load_mesh(source)
+    raise InputError(f"cannot decompose a {name}: give a mesh file or trimesh.Trimesh, a "
+                     "boolean grid, or an (N, n) point array")
+
+
+def _radius(points: np.ndarray, centre: np.ndarray) -> float:
+    """R: the largest distance from the centroid to the shape (its hull's vertices)."""
+    points = np.asarray(points, dtype=float)
+    try:
+        points = points[ConvexHull(points).vertices]
+    except (QhullError, ValueError):
+        pass
+    return float(np.linalg.norm(points - centre, axis=1).max())
+
+
+def _box_corners(mask: np.ndarray, size: float) -> np.ndarray:
+    cells = np.argwhere(mask).astype(float)
+    return _cell_corners((cells + 0.5) * size, size)
+
+
+def _cell_corners(centres: np.ndarray, size: float) -> np.ndarray:
+    dim = centres.shape[1]
+    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
+    return (centres[:, None, :] + signs[None] * size).reshape(-1, dim)
+
+
+def _solid_cut(cut, part_of, graph) -> SolidCut:
+    """The cut's two main parts and, in 3D, its outline in its plane (the convex hull of
+    its cell faces' centres, projected on the plane)."""
+    sides = np.sort(np.column_stack([part_of[cut.edges[:, 0]], part_of[cut.edges[:, 1]]]),
+                    axis=1)
+    pairs, counts = np.unique(sides, axis=0, return_counts=True)
+    a, b = pairs[np.argmax(counts)].tolist()
+    polygon = np.empty((0, graph.dim))
+    if graph.dim == 3:
+        faces = 0.5 * (graph.points[cut.edges[:, 0]] + graph.points[cut.edges[:, 1]])
+        n = cut.normal
+        u = np.cross(n, [1.0, 0, 0] if abs(n[0]) < 0.9 else [0, 1.0, 0])
+        u /= np.linalg.norm(u)
+        v = np.cross(n, u)
+        flat = np.column_stack([faces @ u, faces @ v])
+        try:
+            ring = flat[ConvexHull(flat).vertices]
+        except (QhullError, ValueError):
+            ring = flat[:0]
+        polygon = ring[:, :1] * u + ring[:, 1:] * v + cut.offset * n
+    return SolidCut(np.asarray(cut.normal, dtype=float), float(cut.offset), float(cut.area),
+                    (int(a), int(b)), polygon, cut.kind)

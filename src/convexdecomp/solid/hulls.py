@@ -1,0 +1,144 @@
+"""Convex hulls of the parts, from the input's own geometry (DESIGN.md section 2).
+
+A mesh part's hull is built from the mesh's vertices and surface samples that fall in the
+part's cells, plus the mesh's exact cross-section by each cut's plane near that cut, so the
+hulls of two neighbouring parts meet on the cut plane and every surface sample lies in
+some hull. Grid parts use their cells' corners, point-set parts their points.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_lookup"]
+
+
+def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points) -> np.ndarray:
+    """Cell id (row of `grid_index`) holding each point, -1 outside every cell."""
+    ids = np.full(shape, -1, dtype=np.int64)
+    ids[tuple(grid_index.T)] = np.arange(len(grid_index))
+    index = np.floor((np.asarray(points) - origin) / cell_size).astype(np.int64)
+    inside = ((index >= 0) & (index < np.asarray(shape))).all(axis=1)
+    found = np.full(len(index), -1, dtype=np.int64)
+    found[inside] = ids[tuple(index[inside].T)]
+    return found
+
+
+def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell_size,
+                    edges):
+    """One trimesh hull per part, from mesh points in it and its cuts' cross-sections.
+
+    Points in a cell that has a face on another part go to that part's hull too: the
+    voxel staircase of a cut strays up to a cell from its plane, and the hulls then
+    overlap by that much instead of leaving slits in the surface between them.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+    samples : (S, 3) float
+        Vertices and surface samples; `sample_cell` their cell ids (-1: none).
+    part_of : (N,) int
+        Part of each cell.
+    cuts : list of CellCut
+        With global cell ids in `edges`.
+    cell_points : (N, 3) float
+        Cell centres (for parts without enough mesh points, and for locating sections).
+    edges : (E, 2) int
+        Face-adjacent cells.
+    """
+    import trimesh
+
+    n_parts = int(part_of.max()) + 1
+    known = sample_cell >= 0
+    points = [samples[known]]
+    owner = [part_of[sample_cell[known]]]
+    a, b = edges[:, 0], edges[:, 1]
+    apart = part_of[a] != part_of[b]
+    rim_cell = np.concatenate([a[apart], b[apart]])
+    rim_part = np.concatenate([part_of[b[apart]], part_of[a[apart]]])
+    order = np.argsort(rim_cell, kind="stable")
+    rim_cell, rim_part = rim_cell[order], rim_part[order]
+    cell = sample_cell[known]
+    start = np.searchsorted(rim_cell, cell, side="left")
+    stop = np.searchsorted(rim_cell, cell, side="right")
+    count = stop - start
+    which = np.repeat(np.arange(len(cell)), count)
+    slot = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    points.append(samples[known][which])
+    owner.append(rim_part[np.repeat(start, count) + slot])
+    for cut in cuts:
+        section = _section_points(mesh, cut, cell_points, cell_size)
+        if not len(section):
+            continue
+        faces = 0.5 * (cell_points[cut.edges[:, 0]] + cell_points[cut.edges[:, 1]])
+        dist, near = cKDTree(faces).query(section)
+        close = dist <= 1.5 * cell_size
+        for side in (0, 1):  # the section belongs to the parts on both sides
+            points.append(section[close])
+            owner.append(part_of[cut.edges[near[close], side]])
+    points, owner = np.concatenate(points), np.concatenate(owner)
+    order = np.argsort(owner, kind="stable")
+    bounds = np.searchsorted(owner[order], np.arange(n_parts + 1))
+    hulls = []
+    for p in range(n_parts):
+        mine = points[order[bounds[p]:bounds[p + 1]]]
+        hull = _hull_mesh(mine)
+        if hull is None:  # too few mesh points: use the part's cell corners
+            hull = _hull_mesh(_corners(cell_points[part_of == p], cell_size))
+        hulls.append(hull if hull is not None else trimesh.Trimesh())
+    return hulls
+
+
+def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:
+    """One hull per part of a point set or a grid's cell corners (any dimension)."""
+    hulls = []
+    for p in range(int(part_of.max()) + 1):
+        hulls.append(_hull(points[part_of == p]))
+    return hulls
+
+
+def _section_points(mesh, cut, cell_points, cell_size) -> np.ndarray:
+    """Points of the mesh's cross-section by the cut's plane (segment ends)."""
+    import trimesh
+
+    try:
+        segments = trimesh.intersections.mesh_plane(
+            mesh, cut.normal, cut.normal * cut.offset)
+    except (ValueError, IndexError):  # the plane misses the mesh
+        return np.empty((0, 3))
+    return np.asarray(segments, dtype=float).reshape(-1, 3)
+
+
+def _corners(centres: np.ndarray, size: float) -> np.ndarray:
+    dim = centres.shape[1]
+    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
+    return (centres[:, None, :] + signs[None] * size).reshape(-1, dim)
+
+
+def _hull(points: np.ndarray):
+    """scipy ConvexHull of the points, or None when they span no volume."""
+    if len(points) <= points.shape[1]:
+        return None
+    try:
+        return ConvexHull(points)
+    except QhullError:
+        return None
+
+
+def _hull_mesh(points: np.ndarray):
+    """The convex hull as a watertight trimesh (outward faces), or None."""
+    import trimesh
+
+    hull = _hull(points)
+    if hull is None:
+        return None
+    mesh = trimesh.Trimesh(hull.points[hull.vertices], _reindex(hull), process=True)
+    trimesh.repair.fix_normals(mesh)
+    return mesh
+
+
+def _reindex(hull) -> np.ndarray:
+    remap = np.full(len(hull.points), -1, dtype=np.int64)
+    remap[hull.vertices] = np.arange(len(hull.vertices))
+    return remap[hull.simplices]

@@ -1,0 +1,172 @@
+"""The result of a 3D / n-D decomposition: parts as cell sets, cuts, convex graph, hulls."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from ..result import _plain
+
+__all__ = ["SolidDecomposition", "SolidCut"]
+
+
+@dataclass(frozen=True)
+class SolidCut:
+    """A chosen cut: the plane ``x . normal = offset`` it lies on, its area, the parts on
+    its two sides, and its outline in that plane (3D; empty in other dimensions)."""
+
+    normal: np.ndarray
+    offset: float
+    area: float
+    parts: tuple[int, int]
+    polygon: np.ndarray
+    kind: str
+
+
+@dataclass(frozen=True, eq=False)
+class SolidDecomposition:
+    """Parts of a solid, point set or n-D grid, each of concavity at most epsilon.
+
+    Attributes
+    ----------
+    epsilon, epsilon_abs, R, seconds
+        As in :class:`convexdecomp.Decomposition` (epsilon is a fraction of R).
+    cells : (N, n) int
+        Grid index of every solid cell (point sets: none, shape (0, n)).
+    points : (N, n) float
+        Cell centres (point sets: the points), in the input's units.
+    part_of : (N,) int
+        Part of each cell or point.
+    cell_size : float
+    origin : (n,) float
+        Corner of grid cell (0, ..., 0).
+    grid_shape : tuple
+    cuts : tuple of SolidCut
+    part_concavity : (P,) float
+        Each part's concavity (largest distance from its hull to it) as a fraction of R.
+    hulls : tuple
+        One convex hull per part: a watertight ``trimesh.Trimesh`` in 3D, a
+        ``scipy.spatial.ConvexHull`` otherwise.
+    graph_edges : tuple of (a, b, cut)
+    solver, metadata : mapping
+    """
+
+    epsilon: float
+    epsilon_abs: float
+    R: float
+    seconds: float
+    cells: np.ndarray
+    points: np.ndarray
+    part_of: np.ndarray
+    cell_size: float
+    origin: np.ndarray
+    grid_shape: tuple
+    cuts: tuple
+    part_concavity: np.ndarray
+    hulls: tuple
+    graph_edges: tuple
+    solver: Mapping
+    metadata: Mapping
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    @property
+    def n_parts(self) -> int:
+        return len(self.part_concavity)
+
+    @cached_property
+    def part_cells(self) -> tuple[np.ndarray, ...]:
+        """Cell (or point) ids of each part."""
+        order = np.argsort(self.part_of, kind="stable")
+        bounds = np.searchsorted(self.part_of[order], np.arange(self.n_parts + 1))
+        return tuple(order[bounds[i]:bounds[i + 1]] for i in range(self.n_parts))
+
+    @property
+    def max_concavity(self) -> float:
+        return float(self.part_concavity.max()) if self.n_parts else 0.0
+
+    def with_hulls(self, hulls) -> SolidDecomposition:
+        """The same result with other hulls (say, simplified ones)."""
+        return replace(self, hulls=tuple(hulls))
+
+    def label_grid(self) -> np.ndarray:
+        """Grid of part numbers: 0 outside, 1..P for the parts (grids and meshes)."""
+        if not len(self.cells):
+            raise ValueError("a point set has no grid; use part_of")
+        labels = np.zeros(self.grid_shape, dtype=np.int32)
+        labels[tuple(self.cells.T)] = self.part_of + 1
+        return labels
+
+    def hull_volumes(self) -> np.ndarray:
+        return np.array([_volume(h) for h in self.hulls])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON contract: the 2D keys (parts, cuts, graph, solver...) plus ``hulls``
+        and ``grid``, all in the input's coordinates."""
+        cell_volume = self.cell_size ** self.dim if len(self.cells) else 0.0
+        volumes = self.hull_volumes()
+        parts = [
+            {"id": i, "cells": int(len(c)), "volume": float(len(c) * cell_volume),
+             "hull_volume": float(v), "concavity": float(k)}
+            for i, (c, v, k) in enumerate(zip(self.part_cells, volumes, self.part_concavity,
+                                               strict=True))
+        ]
+        cuts = [
+            {"id": i, "normal": c.normal.tolist(), "offset": c.offset, "area": c.area,
+             "parts": list(c.parts), "polygon": c.polygon.tolist(), "kind": c.kind}
+            for i, c in enumerate(self.cuts)
+        ]
+        hulls = []
+        for i, hull in enumerate(self.hulls):
+            vertices, faces = _vertices_faces(hull)
+            hulls.append({"id": i, "vertices": vertices.tolist(), "faces": faces.tolist(),
+                          "volume": float(volumes[i]),
+                          "concavity": float(self.part_concavity[i])})
+        return {
+            "epsilon": self.epsilon, "epsilon_abs": self.epsilon_abs, "R": self.R,
+            "seconds": self.seconds, "dimension": self.dim,
+            "parts": parts, "cuts": cuts,
+            "graph": {"edges": [list(e) for e in self.graph_edges]},
+            "hulls": hulls,
+            "grid": {"origin": np.asarray(self.origin).tolist(), "cell_size": self.cell_size,
+                     "shape": list(self.grid_shape)},
+            "solver": _plain(dict(self.solver)),
+            "metadata": _plain(dict(self.metadata)),
+        }
+
+    def to_obj(self) -> str:
+        """Wavefront OBJ text with one object (``o hull_i``) per hull (3D only)."""
+        if self.dim != 3:
+            raise ValueError(f"OBJ holds 3D geometry; this result is {self.dim}D")
+        lines = ["# convexdecomp: one convex hull per part, in the input's units"]
+        base = 1
+        for i, hull in enumerate(self.hulls):
+            vertices, faces = _vertices_faces(hull)
+            lines.append(f"o hull_{i}")
+            lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in vertices.tolist()]
+            lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in faces.tolist()]
+            base += len(vertices)
+        return "\n".join(lines) + "\n"
+
+    def __repr__(self) -> str:
+        return (f"SolidDecomposition(dim={self.dim}, parts={self.n_parts}, "
+                f"cuts={len(self.cuts)}, epsilon={self.epsilon:g}, "
+                f"max_concavity={self.max_concavity:.4f}, seconds={self.seconds:.3f})")
+
+
+def _vertices_faces(hull) -> tuple[np.ndarray, np.ndarray]:
+    if hasattr(hull, "faces"):  # trimesh
+        return np.asarray(hull.vertices, dtype=float), np.asarray(hull.faces, dtype=np.int64)
+    remap = np.full(len(hull.points), -1, dtype=np.int64)
+    remap[hull.vertices] = np.arange(len(hull.vertices))
+    return hull.points[hull.vertices], remap[hull.simplices]
+
+
+def _volume(hull) -> float:
+    return float(hull.volume) if hull is not None else 0.0

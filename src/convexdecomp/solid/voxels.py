@@ -1,0 +1,160 @@
+"""Triangle meshes in, solid voxel grids out (DESIGN.md section 2, cell-graph backend).
+
+The inside test is ray parity along the three axes, one ray per cell column, voted: a
+cell is solid when at least two of its three rays have crossed the surface an odd number
+of times below it. For a watertight mesh the three agree (it is an exact fill); for a
+mesh with holes or overlapping pieces, where one ray leaks, the vote outvotes it, which a
+flood fill from outside cannot do (one hole and the whole inside floods). Cells that the
+surface passes through are solid too, so thin shells and open sheets keep their cells and
+the union of part hulls can cover the whole surface.
+
+Rays are written by hand: each triangle is rasterised onto the column grid of an axis
+(barycentric test of the column centres in its bounding box), and a running sum along the
+column turns crossing heights into parity, all vectorised; trimesh's ray casters need one
+query per ray and an optional spatial index.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["MESH_SUFFIXES", "SolidGrid", "load_mesh", "voxelize", "surface_samples"]
+
+MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
+#: Most surface samples drawn (they decide which cells the surface passes through).
+MAX_SAMPLES = 400_000
+
+
+@dataclass(frozen=True)
+class SolidGrid:
+    """A boolean grid of the solid: cell (i, j, k) has centre origin + (i, j, k, +0.5) * h."""
+
+    mask: np.ndarray
+    origin: np.ndarray
+    cell_size: float
+    inside_test: str
+
+
+def load_mesh(source):
+    """A trimesh.Trimesh from a path or a mesh; scenes are concatenated in world frame.
+
+    Vertices are merged by position (texture and normal seams do not open the surface).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> load_mesh(trimesh.creation.box()).is_watertight
+    True
+    """
+    import trimesh
+
+    if isinstance(source, trimesh.Trimesh):
+        mesh = source.copy()
+    else:
+        path = Path(source)
+        if not path.exists():
+            raise InputError(f"mesh file {str(path)!r} does not exist")
+        try:
+            loaded = trimesh.load(path, process=False)
+        except Exception as exc:  # trimesh raises many kinds for a broken file
+            raise InputError(f"cannot read mesh {str(path)!r}: {exc}") from None
+        if isinstance(loaded, trimesh.Scene):
+            parts = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
+            if not parts:
+                raise InputError(f"{str(path)!r} holds no triangle mesh")
+            mesh = trimesh.util.concatenate(parts)
+        elif isinstance(loaded, trimesh.Trimesh):
+            mesh = loaded
+        else:
+            raise InputError(f"{str(path)!r} holds no triangle mesh (got "
+                             f"{type(loaded).__name__}); for a point set use .xyz or .npy")
+    mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    mesh.update_faces(mesh.nondegenerate_faces())
+    if len(mesh.faces) == 0 or not np.isfinite(mesh.vertices).all():
+        raise InputError("the mesh has no usable triangles (empty, degenerate or NaN)")
+    if not np.ptp(mesh.vertices, axis=0).min() > 0:
+        raise InputError("the mesh is flat (zero extent along one axis): no solid to cut")
+    return mesh
+
+
+def surface_samples(mesh, spacing: float) -> np.ndarray:
+    """The mesh's vertices and points on its surface about `spacing` apart (seeded)."""
+    import trimesh
+
+    count = int(min(MAX_SAMPLES, max(1000, mesh.area / spacing**2)))
+    points, _ = trimesh.sample.sample_surface(mesh, count, seed=0)
+    return np.concatenate([mesh.vertices, points])
+
+
+def voxelize(mesh, cell_size: float) -> SolidGrid:
+    """The solid of `mesh` on a grid of cells of side `cell_size` (one empty cell around).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> grid = voxelize(trimesh.creation.box((4.0, 2.0, 2.0)), 0.5)
+    >>> grid.mask.shape, bool(grid.mask[1:-1, 1:-1, 1:-1].all()), grid.inside_test
+    ((10, 6, 6), True, 'watertight: ray parity fill')
+    """
+    h = float(cell_size)
+    origin = mesh.bounds[0] - h
+    shape = tuple((np.ceil((mesh.bounds[1] - origin) / h) + 1).astype(int).tolist())
+    votes = np.zeros(shape, dtype=np.uint8)
+    triangles = (mesh.triangles - origin) / h  # in cell units
+    for axis in range(3):
+        votes += _parity(triangles, shape, axis)
+    solid = votes >= 2
+    cells = np.floor((surface_samples(mesh, h / 2) - origin) / h).astype(np.int64)
+    cells = np.clip(cells, 0, np.array(shape) - 1)
+    solid[tuple(cells.T)] = True
+    test = ("watertight: ray parity fill" if mesh.is_watertight
+            else "not watertight: ray parity voted over 3 axes")
+    return SolidGrid(solid, origin, h, test)
+
+
+# Rays run through column centres moved by this much (in cells), so that no ray meets a
+# mesh edge or vertex exactly on ordinary models (axis-aligned CAD grids included).
+_JITTER = (0.0137, 0.0071)
+
+
+def _parity(triangles: np.ndarray, shape: tuple[int, ...], axis: int) -> np.ndarray:
+    """(shape) uint8: 1 where the ray along `axis` has crossed the surface an odd number
+    of times before the cell centre."""
+    u, v = [a for a in range(3) if a != axis]
+    pu, pv, pz = triangles[:, :, u], triangles[:, :, v], triangles[:, :, axis]
+    # Columns (i, j) with centres (i + 0.5 + jitter) in each triangle's bounding box.
+    i0 = np.ceil(pu.min(axis=1) - 0.5 - _JITTER[0]).astype(np.int64)
+    i1 = np.floor(pu.max(axis=1) - 0.5 - _JITTER[0]).astype(np.int64)
+    j0 = np.ceil(pv.min(axis=1) - 0.5 - _JITTER[1]).astype(np.int64)
+    j1 = np.floor(pv.max(axis=1) - 0.5 - _JITTER[1]).astype(np.int64)
+    ni, nj = np.maximum(i1 - i0 + 1, 0), np.maximum(j1 - j0 + 1, 0)
+    count = ni * nj
+    tri = np.repeat(np.arange(len(triangles)), count)
+    local = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    ci = i0[tri] + local // np.maximum(nj[tri], 1)
+    cj = j0[tri] + local % np.maximum(nj[tri], 1)
+    x = ci + 0.5 + _JITTER[0]
+    y = cj + 0.5 + _JITTER[1]
+    ax, ay = pu[tri, 0], pv[tri, 0]
+    bx, by = pu[tri, 1] - ax, pv[tri, 1] - ay
+    cx, cy = pu[tri, 2] - ax, pv[tri, 2] - ay
+    det = bx * cy - by * cx
+    ok = np.abs(det) > 1e-12
+    det = np.where(ok, det, 1.0)
+    s = ((x - ax) * cy - (y - ay) * cx) / det
+    t = ((y - ay) * bx - (x - ax) * by) / det
+    hit = ok & (s >= 0) & (t >= 0) & (s + t <= 1)
+    z = pz[tri, 0] + s * (pz[tri, 1] - pz[tri, 0]) + t * (pz[tri, 2] - pz[tri, 0])
+    ci, cj, z = ci[hit], cj[hit], z[hit]
+    # A crossing at height z flips every cell centre above it: k + 0.5 > z.
+    k = np.clip(np.floor(z + 0.5).astype(np.int64), 0, shape[axis])
+    flips = np.zeros((shape[u], shape[v], shape[axis] + 1), dtype=np.int32)
+    np.add.at(flips, (ci, cj, k), 1)
+    odd = (np.cumsum(flips, axis=2)[:, :, :-1] & 1).astype(np.uint8)
+    return np.moveaxis(odd, [0, 1, 2], [u, v, axis])

@@ -1,0 +1,202 @@
+"""3D solids, n-D grids and point sets: the cell-graph engine end to end (issue 3)."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from shapely.geometry import Polygon
+
+from convexdecomp import decompose_solid
+from convexdecomp.agreement import rand_index
+from convexdecomp.cli import main
+from convexdecomp.errors import InputError, ParameterError
+from convexdecomp.solid.measure import collision_hausdorff, points_in_hulls
+from convexdecomp.trimesh import decompose as trimesh_decompose
+
+MESHES = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "meshes"
+
+
+def extruded(outline, depth=2.0):
+    """A watertight prism: the polygon `outline` (x, z) extruded along y."""
+    prism = trimesh.creation.extrude_polygon(Polygon(outline), depth)
+    # extrude_polygon extrudes along z; turn it so the outline lies in x-z.
+    prism.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))
+    return prism
+
+
+L_BLOCK = [(0, 0), (10, 0), (10, 3), (3, 3), (3, 10), (0, 10)]
+U_BLOCK = [(0, 0), (12, 0), (12, 10), (9, 10), (9, 3), (3, 3), (3, 10), (0, 10)]
+
+
+def surface_points(mesh, count=3000):
+    points, _ = trimesh.sample.sample_surface(mesh, count, seed=1)
+    return np.concatenate([points, mesh.vertices])
+
+
+def hull_centres(result):
+    return np.array([h.centroid for h in result.hulls])
+
+
+def test_a_box_is_one_hull():
+    result = decompose_solid(trimesh.creation.box((3.0, 2.0, 1.0)), epsilon_coacd=0.05)
+    assert result.n_parts == 1 and len(result.cuts) == 0
+    hull = result.hulls[0]
+    assert hull.is_watertight and hull.is_convex
+    assert hull.volume == pytest.approx(6.0, rel=1e-6)  # the box's own vertices
+
+
+def test_l_block_is_two_hulls_cut_at_the_corner():
+    mesh = extruded(L_BLOCK)
+    result = decompose_solid(mesh, epsilon_abs=0.5)
+    assert result.n_parts == 2
+    assert result.max_concavity * result.R <= 0.5
+    # One hull holds the foot (x > 3 at the bottom), the other the upright (z > 3).
+    centres = hull_centres(result)
+    foot = np.argmax(centres[:, 0])
+    upright = 1 - foot
+    assert centres[foot, 0] > 4 and centres[foot, 2] < 3
+    assert centres[upright, 2] > 4 and centres[upright, 0] < 3
+    assert points_in_hulls(surface_points(mesh), result.hulls, tolerance=1e-6).all()
+
+
+def test_u_block_is_three_hulls_arms_and_base():
+    mesh = extruded(U_BLOCK)
+    result = decompose_solid(mesh, epsilon_abs=0.5)
+    assert result.n_parts == 3
+    centres = hull_centres(result)
+    order = np.argsort(centres[:, 0])
+    left, middle, right = centres[order]
+    assert left[0] < 3 and right[0] > 9 and 3 < middle[0] < 9
+    assert left[2] > 3 and right[2] > 3 and middle[2] < 3  # arms up, base below
+    assert points_in_hulls(surface_points(mesh), result.hulls, tolerance=1e-6).all()
+    data = result.to_dict()
+    assert {"epsilon", "epsilon_abs", "R", "parts", "cuts", "graph", "solver",
+            "hulls"} <= set(data)
+    assert len(data["hulls"]) == 3 and len(data["graph"]["edges"]) >= 2
+    for hull in data["hulls"]:
+        assert np.asarray(hull["faces"]).max() < len(hull["vertices"])
+        assert hull["volume"] > 0 and hull["concavity"] <= result.epsilon + 1e-9
+
+
+def test_torus_needs_at_least_three_hulls_each_within_epsilon():
+    mesh = trimesh.creation.torus(major_radius=2.0, minor_radius=0.6)
+    result = decompose_solid(mesh, epsilon_coacd=0.05)
+    assert result.metadata["inside_test"].startswith("watertight")
+    assert result.n_parts >= 3
+    assert (result.part_concavity <= result.epsilon + 1e-9).all()
+    assert points_in_hulls(surface_points(mesh), result.hulls, tolerance=1e-6).all()
+    score = collision_hausdorff(mesh, list(result.hulls), samples=4000)
+    assert score["uncovered"] < 1e-6
+    assert score["protrusion"] <= 0.05 + 0.03  # epsilon plus about a cell
+
+
+def test_four_dimensional_union_of_two_boxes_is_two_parts():
+    grid = np.zeros((16, 16, 4, 4), bool)
+    grid[:, :4] = True  # a bar along axis 0
+    grid[:4, :] = True  # and one along axis 1: an L in 4D
+    result = decompose_solid(grid, epsilon_abs=2.0, directions=20)
+    assert result.dim == 4 and result.n_parts == 2
+    labels = result.label_grid()
+    assert len(np.unique(labels[12:, :4])) == 1 and len(np.unique(labels[:4, 12:])) == 1
+    assert labels[14, 1, 1, 1] != labels[1, 14, 1, 1]
+
+
+def u_solid():
+    grid = np.zeros((24, 6, 18), bool)
+    grid[:, :, :6] = True
+    grid[:6, :, 6:] = True
+    grid[18:, :, 6:] = True
+    return grid
+
+
+def test_point_set_sampled_from_the_u_block_gets_the_solid_parts():
+    # Arms thinner than the base, so the cheapest cuts (the arms' roots) are unique.
+    grid = np.zeros((24, 6, 20), bool)
+    grid[:, :, :8] = True
+    grid[:4, :, 8:] = True
+    grid[20:, :, 8:] = True
+    solid = decompose_solid(grid, epsilon_abs=3.0)
+    rng = np.random.default_rng(3)
+    cells = np.argwhere(grid).astype(float)
+    points = np.concatenate([cells + rng.uniform(0.05, 0.95, cells.shape) for _ in range(2)])
+    sampled = decompose_solid(points, epsilon_abs=3.0)
+    assert solid.n_parts == 3 and sampled.n_parts == 3, (solid, sampled)
+    # Each point's part, against the part of the cell it was drawn in.
+    cell_part = solid.label_grid()[tuple(np.floor(points).astype(int).T)] - 1
+    assert rand_index(cell_part, sampled.part_of, np.ones(len(points))) > 0.9  # cut within ~2 cells
+
+
+def test_same_input_same_result():
+    mesh = extruded(U_BLOCK)
+    a = decompose_solid(mesh, epsilon_abs=0.5)
+    b = decompose_solid(mesh.copy(), epsilon_abs=0.5)
+    assert np.array_equal(a.part_of, b.part_of)
+    for ha, hb in zip(a.hulls, b.hulls, strict=True):
+        assert np.array_equal(ha.vertices, hb.vertices)
+
+
+def test_trimesh_drop_in_gives_convex_watertight_hulls_covering_the_surface():
+    mesh = extruded(U_BLOCK)
+    hulls = trimesh_decompose(mesh, threshold=0.05, maxNumVerticesPerCH=16)
+    assert len(hulls) == decompose_solid(mesh, epsilon_coacd=0.05).n_parts >= 3
+    assert all(h.is_watertight and h.is_convex and len(h.vertices) <= 16 for h in hulls)
+    assert points_in_hulls(surface_points(mesh), hulls, tolerance=1e-6).all()
+
+
+def test_max_hulls_joins_parts_and_reports_the_concavity_it_costs():
+    mesh = extruded(U_BLOCK)
+    free = decompose_solid(mesh, epsilon_abs=0.5)
+    capped = decompose_solid(mesh, epsilon_abs=0.5, max_hulls=2)
+    assert free.n_parts == 3 and capped.n_parts == 2
+    assert capped.max_concavity > free.max_concavity  # an arm joined to the base
+
+
+def test_bad_inputs_say_what_is_wrong(tmp_path):
+    with pytest.raises(ParameterError, match="one of epsilon"):
+        decompose_solid(u_solid(), epsilon=0.1, epsilon_coacd=0.05)
+    with pytest.raises(ParameterError, match="resolution"):
+        decompose_solid(trimesh.creation.box(), resolution=3)
+    with pytest.raises(InputError, match="no True cells"):
+        decompose_solid(np.zeros((4, 4, 4), bool))
+    broken = tmp_path / "broken.stl"
+    broken.write_bytes(b"solid nothing\nendsolid nothing\n")
+    with pytest.raises(InputError):
+        decompose_solid(broken)
+
+
+def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
+    mesh_path = tmp_path / "u.stl"
+    extruded(U_BLOCK).export(mesh_path)
+    obj, js, folder = tmp_path / "hulls.obj", tmp_path / "r.json", tmp_path / "hulls"
+    status = main(["decompose", str(mesh_path), "--epsilon-abs", "0.5", "-o", str(obj),
+                   "-o", str(js), "-o", f"{folder}/"])
+    assert status == 0
+    assert "3 hulls" in capsys.readouterr().out
+    text = obj.read_text()
+    assert text.count("\no hull_") == 3
+    data = json.loads(js.read_text())
+    assert len(data["hulls"]) == 3 and data["metadata"]["inside_test"].startswith("water")
+    assert sorted(p.name for p in folder.iterdir()) == ["hull_0.obj", "hull_1.obj",
+                                                         "hull_2.obj"]
+    again = main(["decompose", str(mesh_path), "--epsilon-abs", "0.5", "-o", str(obj)])
+    assert again == 2 and "--force" in capsys.readouterr().err
+    bad = main(["decompose", str(mesh_path), "-o", str(tmp_path / "x.svg")])
+    assert bad == 2 and "3D format" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not MESHES.is_dir(), reason="needs ../shared/data/meshes")
+@pytest.mark.parametrize("name", sorted(p.relative_to(MESHES).as_posix()
+                                        for p in MESHES.rglob("*")
+                                        if p.suffix.lower() in (".obj", ".stl", ".ply"))
+                         if MESHES.is_dir() else [])
+def test_every_shared_mesh_runs(name):
+    mesh = trimesh.load(MESHES / name, force="mesh")
+    result = decompose_solid(MESHES / name, epsilon_coacd=0.1, resolution=32)
+    assert result.n_parts >= 1
+    assert all(len(h.faces) for h in result.hulls)
+    samples, _ = trimesh.sample.sample_surface(mesh, 500, seed=0)
+    # Every surface sample is inside some hull or within a cell of one.
+    inside = points_in_hulls(samples, result.hulls, tolerance=result.cell_size)
+    assert inside.mean() > 0.99
