@@ -193,7 +193,7 @@ def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
                          if MESHES.is_dir() else [])
 def test_every_shared_mesh_runs(name):
     mesh = trimesh.load(MESHES / name, force="mesh")
-    result = decompose_solid(MESHES / name, epsilon_coacd=0.1, resolution=32)
+    result = decompose_solid(MESHES / name, epsilon_coacd=0.2, resolution=40)
     assert result.n_parts >= 1
     assert all(len(h.faces) for h in result.hulls)
     samples, _ = trimesh.sample.sample_surface(mesh, 500, seed=0)

@@ -93,7 +93,7 @@ def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
 
 def _obj_text(vertices, faces, name: str) -> bytes:
     lines = [f"# convexdecomp {name}; units: the input's", f"o {name}"]
-    lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in np.asarray(vertices).tolist()]
+    lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in np.asarray(vertices).tolist()]
     lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in np.asarray(faces).tolist()]
     return ("\n".join(lines) + "\n").encode()
 
@@ -131,7 +131,7 @@ def _urdf(result, name: str, folder: str, with_visual: bool) -> str:
 <robot name="{name}">
   <link name="{name}">
     <inertial>
-      <origin xyz="{x:.9g} {y:.9g} {z:.9g}"/>
+      <origin xyz="{x:.17g} {y:.17g} {z:.17g}"/>
       <mass value="{mass:.9g}"/>
       <inertia ixx="{inertia[0, 0]:.9g}" ixy="{inertia[0, 1]:.9g}" ixz="{inertia[0, 2]:.9g}"
                iyy="{inertia[1, 1]:.9g}" iyz="{inertia[1, 2]:.9g}" izz="{inertia[2, 2]:.9g}"/>
@@ -211,6 +211,11 @@ def simplify_hull(hull, max_vertices: int):
         offsets = (vertices @ n.T).max(axis=0)
         halfspaces = np.column_stack([n, -offsets])
         points = HalfspaceIntersection(halfspaces, centre).intersections
+        # Several planes through one corner give near-copies of it: keep one, or the
+        # hull gets sliver faces that are not convex to rounding.
+        step = 1e-6 * float(np.ptp(vertices, axis=0).max())
+        _, keep = np.unique(np.round(points / step), axis=0, return_index=True)
+        points = points[np.sort(keep)]
         corners = points[ConvexHull(points).vertices]
         return trimesh.convex.convex_hull(corners)
 

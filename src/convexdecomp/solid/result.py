@@ -149,7 +149,7 @@ class SolidDecomposition:
         for i, hull in enumerate(self.hulls):
             vertices, faces = _vertices_faces(hull)
             lines.append(f"o hull_{i}")
-            lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in vertices.tolist()]
+            lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices.tolist()]
             lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in faces.tolist()]
             base += len(vertices)
         return "\n".join(lines) + "\n"
