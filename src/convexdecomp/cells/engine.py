@@ -45,6 +45,8 @@ from .graph import CellGraph, SlabStructure, slab_structure
 #: Most mutex pairs (rows) and path rows per round.
 MAX_PAIRS = 400
 MAX_PATH_ROWS = 16
+#: Planes through a deep concavity tried per fallback cut (the least concave result wins).
+PLANE_TRIES = 4
 
 __all__ = ["CellCut", "CellDecomposition", "decompose_cells", "merge_parts", "part_concavity"]
 
@@ -245,6 +247,12 @@ def _hull_points(piece: CellGraph) -> np.ndarray:
         return piece.points
     degree = np.bincount(piece.edges.ravel(), minlength=len(piece.points))
     boundary = piece.points[degree < 2 * piece.dim]
+    # hull(corners) = hull(centres) + cube, so the corners of the centres' hull
+    # vertices are enough: a far smaller hull to build.
+    try:
+        boundary = boundary[ConvexHull(boundary).vertices]
+    except (QhullError, ValueError):  # flat or tiny: keep them all
+        pass
     signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * piece.dim, indexing="ij")).reshape(
         piece.dim, -1).T
     return (boundary[:, None, :] + signs[None] * piece.cell_size).reshape(-1, piece.dim)
@@ -287,13 +295,21 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     >>> merge_parts(graph, part_of, np.zeros(3), 0.5)[0].tolist() == [0] * 24
     True
     """
-    part_of = part_of.copy()
     concavity = dict(enumerate(np.asarray(concavity, dtype=float).tolist()))
     # Parts touching only along an edge or a corner (a surface cell at a mesh's sharp
     # corner) have no face in common with anything: they may join by those contacts.
     sizes = np.bincount(part_of)
     min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
     edges = np.concatenate([graph.edges, _corner_edges(graph, sizes[part_of] < min_cells)])
+    cells = {p: np.nonzero(part_of == p)[0] for p in concavity} if len(concavity) < 64 \
+        else _cells_of(part_of)
+    a, b = part_of[edges[:, 0]], part_of[edges[:, 1]]
+    touching = a != b
+    keys, shared = np.unique(np.column_stack(
+        [np.minimum(a, b)[touching], np.maximum(a, b)[touching]]), axis=0, return_counts=True)
+    contact: dict[int, dict[int, int]] = {p: {} for p in concavity}
+    for (p, q), n in zip(keys.tolist(), shared.tolist(), strict=True):
+        contact[p][q] = contact[q][p] = n
     failed: set[tuple[int, int]] = set()
     known: dict[tuple[int, int], float] = {}
     next_id = int(part_of.max()) + 1
@@ -301,21 +317,17 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     def union_depth(p: int, q: int) -> float:
         key = (min(p, q), max(p, q))
         if key not in known:
-            cells = np.nonzero((part_of == p) | (part_of == q))[0]
-            known[key] = part_concavity(graph.subgraph(cells))[0]
+            both = np.sort(np.concatenate([cells[p], cells[q]]))
+            known[key] = part_concavity(graph.subgraph(both))[0]
         return known[key]
 
     while len(concavity) > 1:
-        a, b = part_of[edges[:, 0]], part_of[edges[:, 1]]
-        touching = a != b
-        keys, shared = np.unique(np.column_stack(
-            [np.minimum(a, b)[touching], np.maximum(a, b)[touching]]), axis=0,
-            return_counts=True)
-        if not len(keys):
+        pairs = sorted(((n, p, q) for p, row in contact.items() for q, n in row.items()
+                        if p < q), key=lambda t: (-t[0], t[1], t[2]))
+        if not pairs:
             break
         join = None
-        for k in np.argsort(-shared, kind="stable"):
-            p, q = keys[k].tolist()
+        for _, p, q in pairs:  # widest contact first
             if (p, q) in failed:
                 continue
             if union_depth(p, q) <= eps_abs:
@@ -323,18 +335,36 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
                 break
             failed.add((p, q))
         if join is None and max_parts is not None and len(concavity) > max_parts:
-            depths = [union_depth(p, q) for p, q in keys.tolist()]
-            join = tuple(keys[int(np.argmin(depths))].tolist())
+            join = min(((p, q) for _, p, q in pairs), key=lambda k: (union_depth(*k), k))
         if join is None:
             break
         p, q = join
-        part_of[(part_of == p) | (part_of == q)] = next_id
-        concavity[next_id] = known[(p, q)]
-        del concavity[p], concavity[q]
+        r = next_id
         next_id += 1
-    ids = np.array(sorted(concavity), dtype=np.int64)
-    _, part_of = np.unique(part_of, return_inverse=True)
-    return _number_parts(graph, part_of, np.array([concavity[i] for i in ids.tolist()]))
+        cells[r] = np.concatenate([cells.pop(p), cells.pop(q)])
+        concavity[r] = known[(p, q)]
+        del concavity[p], concavity[q]
+        row: dict[int, int] = {}
+        for old in (p, q):
+            for other, n in contact.pop(old).items():
+                if other in (p, q):
+                    continue
+                del contact[other][old]
+                row[other] = row.get(other, 0) + n
+        contact[r] = row
+        for other, n in row.items():
+            contact[other][r] = n
+    part_of = part_of.copy()
+    ids = sorted(concavity)
+    for i, p in enumerate(ids):
+        part_of[cells[p]] = i
+    return _number_parts(graph, part_of, np.array([concavity[p] for p in ids]))
+
+
+def _cells_of(part_of: np.ndarray) -> dict[int, np.ndarray]:
+    order = np.argsort(part_of, kind="stable")
+    bounds = np.searchsorted(part_of[order], np.arange(part_of.max() + 2))
+    return {p: order[bounds[p]:bounds[p + 1]] for p in range(part_of.max() + 1)}
 
 
 def _corner_edges(graph: CellGraph, selected: np.ndarray) -> np.ndarray:
@@ -449,11 +479,14 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
     return _pieces(piece, removed, min_cells), cuts
 
 
-def _split_by_plane(piece, point, normals, min_cells):
-    """Split by a plane through `point`: of the planes normal to `normals`, the one of
-    least cut area per (smaller side's volume)^((n-1)/n) (the sparsest cut: through a
-    neck, not shaving a rim) that leaves two pieces of at least `min_cells` cells;
-    ([all cells], []) if none does."""
+def _split_by_plane(piece, point, normals, min_cells, tries: int = PLANE_TRIES):
+    """Split by a plane through `point` (the deepest point of the piece's hull).
+
+    The `tries` planes normal to `normals` of least cut area per (smaller side's
+    volume)^((n-1)/n) (sparsest cuts: through a neck, not shaving a rim) that leave two
+    pieces of at least `min_cells` cells are tried, and the one whose worst piece is
+    least concave wins (ties: the sparser cut). ([all cells], []) if none splits.
+    """
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     above = (piece.points - point) @ normals.T > 0
     a, b = piece.edges[:, 0], piece.edges[:, 1]
@@ -463,16 +496,23 @@ def _split_by_plane(piece, point, normals, min_cells):
     area = straddle * piece.cell_size ** (piece.dim - 1) / np.abs(normals).sum(axis=1)
     score = area / np.maximum(smaller, 1) ** ((piece.dim - 1) / piece.dim)
     score = np.where(smaller >= min_cells, score, np.inf)
-    for best in np.argsort(score, kind="stable"):
-        if not np.isfinite(score[best]):
+    best = None
+    for k in np.argsort(score, kind="stable"):
+        if not np.isfinite(score[k]) or tries == 0:
             break
-        removed = above[a, best] != above[b, best]
+        removed = above[a, k] != above[b, k]
         parts = _pieces(piece, removed, min_cells)
-        if len(parts) >= 2:  # not a plane that only grazes thin walls into slivers
-            cut = CellCut(normals[best], float(point @ normals[best]), piece.edges[removed],
-                          float(area[best]), "plane")
-            return parts, [cut]
-    return [np.arange(len(piece.points))], []
+        if len(parts) < 2:  # a plane that only grazes thin walls into slivers
+            continue
+        tries -= 1
+        worst = max(part_concavity(piece.subgraph(c))[0] for c in parts)
+        if best is None or worst < best[0]:
+            cut = CellCut(normals[k], float(point @ normals[k]), piece.edges[removed],
+                          float(area[k]), "plane")
+            best = (worst, parts, cut)
+    if best is None:
+        return [np.arange(len(piece.points))], []
+    return best[1], [best[2]]
 
 
 def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.ndarray]:
