@@ -29,7 +29,7 @@ from .solid.exports import SOLID_OUTPUTS
 __all__ = ["main", "build_parser", "EXAMPLES"]
 
 #: Example shapes shipped with the package (see the README for their credits).
-EXAMPLES = ("fork-1.gif", "camel-1.gif", "glyph_B.geojson")
+EXAMPLES = ("fork-1.gif", "camel-1.gif", "glyph_B.geojson", "fuze.obj")
 
 
 def build_parser() -> argparse.ArgumentParser:

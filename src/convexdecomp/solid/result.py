@@ -131,6 +131,8 @@ class SolidDecomposition:
         return {
             "epsilon": self.epsilon, "epsilon_abs": self.epsilon_abs, "R": self.R,
             "seconds": self.seconds, "dimension": self.dim,
+            "units": "the input's (mesh units, grid cells times cell_size, or point units); "
+                     "frame: the input's",
             "parts": parts, "cuts": cuts,
             "graph": {"edges": [list(e) for e in self.graph_edges]},
             "hulls": hulls,
