@@ -1,4 +1,4 @@
-"""Cell-graph backend groundwork: grids of any dimension, point sets, slab structure."""
+"""Cell-graph backend: grids of any dimension, point sets, slab structure."""
 
 import numpy as np
 import pytest

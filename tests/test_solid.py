@@ -49,9 +49,9 @@ def test_a_box_is_one_hull():
 
 def test_l_block_is_two_hulls_cut_at_the_corner():
     mesh = extruded(L_BLOCK)
-    result = decompose_solid(mesh, epsilon_abs=0.5)
+    result = decompose_solid(mesh, epsilon_abs=0.8)
     assert result.n_parts == 2
-    assert result.max_concavity * result.R <= 0.5
+    assert result.max_concavity * result.R <= 0.8
     # One hull holds the foot (x > 3 at the bottom), the other the upright (z > 3).
     centres = hull_centres(result)
     foot = np.argmax(centres[:, 0])
@@ -63,7 +63,7 @@ def test_l_block_is_two_hulls_cut_at_the_corner():
 
 def test_u_block_is_three_hulls_arms_and_base():
     mesh = extruded(U_BLOCK)
-    result = decompose_solid(mesh, epsilon_abs=0.5)
+    result = decompose_solid(mesh, epsilon_abs=0.8)
     assert result.n_parts == 3
     centres = hull_centres(result)
     order = np.argsort(centres[:, 0])
@@ -130,8 +130,8 @@ def test_point_set_sampled_from_the_u_block_gets_the_solid_parts():
 
 def test_same_input_same_result():
     mesh = extruded(U_BLOCK)
-    a = decompose_solid(mesh, epsilon_abs=0.5)
-    b = decompose_solid(mesh.copy(), epsilon_abs=0.5)
+    a = decompose_solid(mesh, epsilon_abs=0.8)
+    b = decompose_solid(mesh.copy(), epsilon_abs=0.8)
     assert np.array_equal(a.part_of, b.part_of)
     for ha, hb in zip(a.hulls, b.hulls, strict=True):
         assert np.array_equal(ha.vertices, hb.vertices)
@@ -147,8 +147,8 @@ def test_trimesh_drop_in_gives_convex_watertight_hulls_covering_the_surface():
 
 def test_max_hulls_joins_parts_and_reports_the_concavity_it_costs():
     mesh = extruded(U_BLOCK)
-    free = decompose_solid(mesh, epsilon_abs=0.5)
-    capped = decompose_solid(mesh, epsilon_abs=0.5, max_hulls=2)
+    free = decompose_solid(mesh, epsilon_abs=0.8)
+    capped = decompose_solid(mesh, epsilon_abs=0.8, max_hulls=2)
     assert free.n_parts == 3 and capped.n_parts == 2
     assert capped.max_concavity > free.max_concavity  # an arm joined to the base
 
@@ -170,7 +170,7 @@ def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
     mesh_path = tmp_path / "u.stl"
     extruded(U_BLOCK).export(mesh_path)
     obj, js, folder = tmp_path / "hulls.obj", tmp_path / "r.json", tmp_path / "hulls"
-    status = main(["decompose", str(mesh_path), "--epsilon-abs", "0.5", "-o", str(obj),
+    status = main(["decompose", str(mesh_path), "--epsilon-abs", "0.8", "-o", str(obj),
                    "-o", str(js), "-o", f"{folder}/"])
     assert status == 0
     assert "3 hulls" in capsys.readouterr().out
@@ -180,7 +180,7 @@ def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
     assert len(data["hulls"]) == 3 and data["metadata"]["inside_test"].startswith("water")
     assert sorted(p.name for p in folder.iterdir()) == ["hull_0.obj", "hull_1.obj",
                                                          "hull_2.obj"]
-    again = main(["decompose", str(mesh_path), "--epsilon-abs", "0.5", "-o", str(obj)])
+    again = main(["decompose", str(mesh_path), "--epsilon-abs", "0.8", "-o", str(obj)])
     assert again == 2 and "--force" in capsys.readouterr().err
     bad = main(["decompose", str(mesh_path), "-o", str(tmp_path / "x.svg")])
     assert bad == 2 and "3D format" in capsys.readouterr().err

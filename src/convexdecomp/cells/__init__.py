@@ -1,5 +1,6 @@
 """Cell-graph backend (DESIGN.md section 2): voxel grids of any dimension and point sets.
 
-Work in progress toward 3D solids and n-D (issue 3): the cell graph and its slab / Reeb
-structure exist; mutex pairs, cuts as cross-sections and the verification loop do not yet.
+:mod:`.graph` holds the cells and the slab (Reeb) structure of a direction; :mod:`.engine`
+runs the mutex-pair / set-cover / verification loop on them. Meshes reach it through
+:func:`convexdecomp.decompose_solid`.
 """

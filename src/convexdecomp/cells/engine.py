@@ -85,6 +85,7 @@ def decompose_cells(
     time_limit: float = 2.0,
     deadline: float | None = None,
     max_parts: int | None = None,
+    slack: float = 0.0,
 ) -> CellDecomposition:
     """Cut the cells of `graph` into parts whose hull concavity is at most `eps_abs`.
 
@@ -103,6 +104,9 @@ def decompose_cells(
         :class:`~convexdecomp.errors.DecompositionTimeout`.
     max_parts : int, optional
         Join parts past epsilon until at most this many remain (:func:`merge_parts`).
+    slack : float
+        A piece is final when its lattice concavity is at most ``eps_abs - slack``: room
+        for the lattice's own error when the cells stand for a finer shape (a mesh).
 
     Examples
     --------
@@ -116,6 +120,7 @@ def decompose_cells(
     """
     clock = Clock(deadline)
     min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
+    bound = eps_abs - slack
     directions = np.asarray(directions, dtype=float)
     stats = {"rounds": 0, "pairs": 0, "path_rows": 0, "reeb_cuts": 0, "plane_cuts": 0,
              "facet_directions": 0, "unresolved": 0, "milp_calls": 0, "optimal": True,
@@ -134,7 +139,7 @@ def decompose_cells(
         stats["rounds"] += 1
         depth, deepest, normal = part_concavity(piece)
         clock.lap("verify")
-        if depth <= eps_abs:
+        if depth <= bound:
             accepted.append(cells)
             concavity.append(depth)
             continue
@@ -161,7 +166,7 @@ def decompose_cells(
     for i, cells in enumerate(accepted):
         part_of[cells] = i
     part_of, concavity = merge_parts(graph, part_of, np.asarray(concavity, dtype=float),
-                                     eps_abs, max_parts)
+                                     bound, max_parts)
     clock.lap("merge")
     cuts = _live_cuts(cuts, part_of)
     stats["reeb_cuts"] = sum(c.kind == "reeb" for c in cuts)

@@ -26,6 +26,11 @@ SOLID_SUFFIXES = MESH_SUFFIXES + POINT_SUFFIXES
 CELLS_PER_EPSILON = 3.0
 #: Most cells along the longest side when the cell size follows epsilon.
 MAX_RESOLUTION = 120
+#: Meshes: a part must be within epsilon with this many cells to spare. The solid's cells
+#: include those the surface passes through, whose centres lie up to about a cell
+#: outside it, so the lattice sees each hull up to about a cell closer to the part than
+#: the mesh is.
+SLACK_CELLS = 1.0
 
 
 def is_solid_input(source) -> bool:
@@ -167,7 +172,8 @@ def decompose_solid(
     dirs = half_sphere_directions(graph.dim, int(directions))
     try:
         cells = decompose_cells(graph, eps_abs, dirs, method=method, time_limit=time_limit,
-                                deadline=deadline, max_parts=max_hulls)
+                                deadline=deadline, max_parts=max_hulls,
+                                slack=SLACK_CELLS * graph.cell_size if kind == "mesh" else 0.0)
     except DecompositionTimeout as exc:
         raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
                                    "raise the timeout, epsilon or the cell size") from None
