@@ -129,20 +129,23 @@ def decompose_cells(
     _, component = connected_components(
         coo_matrix((np.ones(len(graph.edges)), tuple(graph.edges.T)), shape=(n, n)),
         directed=False)
-    pending = [np.nonzero(component == c)[0] for c in np.unique(component)[::-1]]
+    # Each pending piece: its cells, the graph it was cut from and its ids there (a
+    # piece's subgraph is taken from its parent's, not from the whole object's).
+    pending = [(cells, graph, cells) for cells in
+               (np.nonzero(component == c)[0] for c in np.unique(component)[::-1])]
     accepted: list[np.ndarray] = []
     concavity: list[float] = []
     cuts: list[CellCut] = []
     while pending:
-        cells = pending.pop()
-        piece = graph.subgraph(cells)
+        cells, parent, local = pending.pop()
         stats["rounds"] += 1
-        depth, deepest, normal = part_concavity(piece)
+        depth, deepest, normal = part_concavity(parent.subgraph(local, edges=False))
         clock.lap("verify")
         if depth <= bound:
             accepted.append(cells)
             concavity.append(depth)
             continue
+        piece = parent.subgraph(local)
         parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
                                           time_limit, stats)
         if len(parts) < 2:
@@ -161,7 +164,7 @@ def decompose_cells(
             continue
         for cut in new_cuts:
             cuts.append(CellCut(cut.normal, cut.offset, cells[cut.edges], cut.area, cut.kind))
-        pending.extend(cells[p] for p in reversed(parts))
+        pending.extend((cells[p], piece, p) for p in reversed(parts))
     part_of = np.empty(len(graph.points), dtype=np.int64)
     for i, cells in enumerate(accepted):
         part_of[cells] = i
@@ -195,7 +198,14 @@ def part_concavity(piece: CellGraph) -> tuple[float, np.ndarray, np.ndarray]:
     dim = piece.dim
     if len(piece.points) <= dim:
         return 0.0, piece.points[0], np.eye(dim)[-1]
-    corners = _hull_points(piece)
+    if piece.grid_index is not None:
+        solid = np.zeros(piece.grid_shape, dtype=bool)
+        solid[tuple(piece.grid_index.T)] = True
+        # Boundary cells (a face on the outside) carry the whole hull.
+        rim = ~ndimage.binary_erosion(solid, border_value=0)[tuple(piece.grid_index.T)]
+        corners = _hull_corners(piece.points[rim], h)
+    else:
+        corners = piece.points
     try:
         hull = ConvexHull(corners)
     except QhullError:  # flat: all cells in one layer (a thin plate is convex)
@@ -204,8 +214,6 @@ def part_concavity(piece: CellGraph) -> tuple[float, np.ndarray, np.ndarray]:
     if piece.grid_index is not None:
         origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
         axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
-        solid = np.zeros(piece.grid_shape, dtype=bool)
-        solid[tuple(piece.grid_index.T)] = True
         distance = ndimage.distance_transform_edt(~solid, sampling=h)
         outside = ~solid
     else:  # point set: a lattice over its bounding box, distances by k-d tree
@@ -245,22 +253,17 @@ def _inside_convex(normals, offsets, axes, tolerance: float) -> np.ndarray:
     return inside.reshape([len(a) for a in axes])
 
 
-def _hull_points(piece: CellGraph) -> np.ndarray:
-    """Corners of the piece's boundary cells (the outer cells carry the whole hull); for
-    a point set, its points."""
-    if piece.grid_index is None:
-        return piece.points
-    degree = np.bincount(piece.edges.ravel(), minlength=len(piece.points))
-    boundary = piece.points[degree < 2 * piece.dim]
+def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:
+    """Corners of the cells centred at `boundary` that can be vertices of their hull."""
     # hull(corners) = hull(centres) + cube, so the corners of the centres' hull
     # vertices are enough: a far smaller hull to build.
     try:
         boundary = boundary[ConvexHull(boundary).vertices]
     except (QhullError, ValueError):  # flat or tiny: keep them all
         pass
-    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * piece.dim, indexing="ij")).reshape(
-        piece.dim, -1).T
-    return (boundary[:, None, :] + signs[None] * piece.cell_size).reshape(-1, piece.dim)
+    dim = boundary.shape[1]
+    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
+    return (boundary[:, None, :] + signs[None] * size).reshape(-1, dim)
 
 
 def _central_cells(piece: CellGraph, s: SlabStructure) -> np.ndarray:
@@ -323,7 +326,7 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
         key = (min(p, q), max(p, q))
         if key not in known:
             both = np.sort(np.concatenate([cells[p], cells[q]]))
-            known[key] = part_concavity(graph.subgraph(both))[0]
+            known[key] = part_concavity(graph.subgraph(both, edges=False))[0]
         return known[key]
 
     while len(concavity) > 1:
@@ -473,14 +476,15 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
     removed = np.zeros(len(piece.edges), dtype=bool)
     cuts = []
     a, b = piece.edges[:, 0], piece.edges[:, 1]
-    for column in solution.chosen:
-        s = structures[owner[column]]
-        lower, upper = s.adjacency[index[column]]
+    for k in np.unique(owner[solution.chosen]):
+        s = structures[k]
         na, nb = s.cell_node[a], s.cell_node[b]
-        here = ((na == lower) & (nb == upper)) | ((na == upper) & (nb == lower))
-        removed |= here
-        cuts.append(CellCut(s.direction, float(s.chord_height[index[column]]),
-                            piece.edges[here], float(s.cut_cost[index[column]]), "reeb"))
+        for column in solution.chosen[owner[solution.chosen] == k]:
+            lower, upper = s.adjacency[index[column]]
+            here = ((na == lower) & (nb == upper)) | ((na == upper) & (nb == lower))
+            removed |= here
+            cuts.append(CellCut(s.direction, float(s.chord_height[index[column]]),
+                                piece.edges[here], float(s.cut_cost[index[column]]), "reeb"))
     return _pieces(piece, removed, min_cells), cuts
 
 

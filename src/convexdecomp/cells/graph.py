@@ -74,22 +74,27 @@ class CellGraph:
         return cls(points, np.concatenate(edges).astype(np.int64), float(cell_size),
                    cells.astype(np.int64), tuple(mask.shape))
 
-    def subgraph(self, cells: np.ndarray) -> CellGraph:
+    def subgraph(self, cells: np.ndarray, edges: bool = True) -> CellGraph:
         """The cells `cells` (sorted ids) with the edges among them, renumbered 0..k-1;
-        a grid keeps its grid, cropped to the cells' bounding box."""
+        a grid keeps its grid, cropped to the cells' bounding box. With ``edges=False``
+        the edges are left out (cheaper, for measuring a piece rather than cutting it).
+        """
         cells = np.asarray(cells, dtype=np.int64)
-        new_id = np.full(len(self.points), -1, dtype=np.int64)
-        new_id[cells] = np.arange(len(cells))
-        a, b = new_id[self.edges[:, 0]], new_id[self.edges[:, 1]]
-        keep = (a >= 0) & (b >= 0)
+        if edges:
+            new_id = np.full(len(self.points), -1, dtype=np.int64)
+            new_id[cells] = np.arange(len(cells))
+            a, b = new_id[self.edges[:, 0]], new_id[self.edges[:, 1]]
+            keep = (a >= 0) & (b >= 0)
+            kept = np.column_stack([a[keep], b[keep]])
+        else:
+            kept = np.empty((0, 2), dtype=np.int64)
         index, shape = None, None
         if self.grid_index is not None:
             index = self.grid_index[cells]
             low = index.min(axis=0)
             index = index - low
             shape = tuple((index.max(axis=0) + 1).tolist())
-        return CellGraph(self.points[cells], np.column_stack([a[keep], b[keep]]),
-                         self.cell_size, index, shape)
+        return CellGraph(self.points[cells], kept, self.cell_size, index, shape)
 
     @classmethod
     def from_points(cls, points: np.ndarray, k: int = 8) -> CellGraph:
