@@ -184,6 +184,9 @@ def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
     assert again == 2 and "--force" in capsys.readouterr().err
     bad = main(["decompose", str(mesh_path), "-o", str(tmp_path / "x.svg")])
     assert bad == 2 and "3D format" in capsys.readouterr().err
+    late = main(["decompose", str(mesh_path), "--timeout", "1e-6", "-o", str(tmp_path / "t.obj")])
+    assert late == 2 and "timeout" in capsys.readouterr().err
+    assert not (tmp_path / "t.obj").exists()
 
 
 @pytest.mark.skipif(not MESHES.is_dir(), reason="needs ../shared/data/meshes")

@@ -61,6 +61,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "at most --max-vertices corners, covering the shape")
     d.add_argument("--max-vertices", type=int, default=8,
                    help="most corners of a --pieces polygon (default 8, Box2D's limit)")
+    d.add_argument("--timeout", type=float, default=None,
+                   help="seconds allowed to the decomposition (checked between stages)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
 
     f = sub.add_parser("figures", help="regenerate the paper's figures and an HTML gallery",
@@ -198,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"output {', '.join(existing)} already exists; pass --force to overwrite")
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
-        result = decompose(args.input, **_shape_options(args))
+        result = decompose(args.input, timeout=args.timeout, **_shape_options(args))
         for out in args.output:
             write_output(result, out, layers=layers, reeb_direction=args.reeb_direction)
         if args.labels:
@@ -237,7 +239,8 @@ def _decompose_solid(args: argparse.Namespace) -> int:
     options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
                "epsilon_coacd": args.epsilon_coacd, "resolution": args.resolution,
                "cell_size": args.cell_size, "method": args.method,
-               "time_limit": args.time_limit, "max_hulls": args.max_hulls}
+               "time_limit": args.time_limit, "max_hulls": args.max_hulls,
+               "timeout": args.timeout}
     if args.directions is not None:
         options["directions"] = args.directions
     result = decompose_solid(args.input, **options)
