@@ -114,7 +114,7 @@ def test_bad_inputs():
     with pytest.raises(InputError, match="does not exist"):
         decompose("no/such/file.png")
     with pytest.raises(InputError, match="suffix"):
-        decompose("shape.xyz")
+        decompose("shape.abc")
 
 
 def test_multipolygon_components_are_decomposed_each():

@@ -8,7 +8,7 @@ import pytest
 import trimesh
 from shapely.geometry import Polygon
 
-from convexdecomp import decompose_solid
+from convexdecomp import decompose, decompose_solid
 from convexdecomp.agreement import rand_index
 from convexdecomp.cli import main
 from convexdecomp.errors import InputError, ParameterError
@@ -160,6 +160,12 @@ def test_bad_inputs_say_what_is_wrong(tmp_path):
         decompose_solid(trimesh.creation.box(), resolution=3)
     with pytest.raises(InputError, match="no True cells"):
         decompose_solid(np.zeros((4, 4, 4), bool))
+    with pytest.raises(InputError, match="no extent"):
+        decompose_solid(np.zeros((5, 3)))
+    mesh_path = tmp_path / "box.stl"
+    trimesh.creation.box().export(mesh_path)
+    with pytest.raises(InputError, match="decompose_solid"):
+        decompose(mesh_path)  # the 2D entry point says where 3D goes
     broken = tmp_path / "broken.stl"
     broken.write_bytes(b"solid nothing\nendsolid nothing\n")
     with pytest.raises(InputError):

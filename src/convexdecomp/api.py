@@ -66,6 +66,10 @@ def load_shape(
         if suffix in VECTOR_SUFFIXES:
             meta["kind"] = "polygon"
             return _simplified(read_vector(path), simplify or 0.0), meta
+        if suffix in (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".xyz", ".npy"):
+            raise InputError(f"{str(path)!r} is a 3D mesh, grid or point set: use "
+                             "convexdecomp.decompose_solid (the command line picks it "
+                             "by itself)")
         if suffix not in IMAGE_SUFFIXES:
             raise InputError(
                 f"cannot tell the format of {str(path)!r} from its suffix {suffix!r}; use one "

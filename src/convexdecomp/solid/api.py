@@ -141,6 +141,8 @@ def decompose_solid(
     else:
         extent = float(np.ptp(data, axis=0).max())
         radius = _radius(data, data.mean(axis=0))
+    if not (extent > 0 and radius > 0):
+        raise InputError("the shape has no extent (all its points coincide): nothing to cut")
     if epsilon_abs is not None:
         eps_abs = float(epsilon_abs)
     elif epsilon_coacd is not None:
