@@ -24,9 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
+from convexdecomp.io.readers import MESH_SUFFIXES
 from convexdecomp.solid import decompose_solid
 from convexdecomp.solid.measure import collision_hausdorff
-from convexdecomp.solid.voxels import MESH_SUFFIXES, load_mesh
+from convexdecomp.solid.voxels import load_mesh
 
 TOOLS = ("ours", "coacd", "vhacd")
 

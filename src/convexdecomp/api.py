@@ -16,6 +16,7 @@ from .directions import half_circle_directions
 from .errors import DecompositionTimeout, InputError, ParameterError
 from .io.readers import (
     IMAGE_SUFFIXES,
+    SOLID_SUFFIXES,
     VECTOR_SUFFIXES,
     as_polygonal,
     mask_to_polygons,
@@ -66,7 +67,7 @@ def load_shape(
         if suffix in VECTOR_SUFFIXES:
             meta["kind"] = "polygon"
             return _simplified(read_vector(path), simplify or 0.0), meta
-        if suffix in (".obj", ".stl", ".ply", ".off", ".glb", ".gltf", ".xyz", ".npy"):
+        if suffix in SOLID_SUFFIXES:
             raise InputError(f"{str(path)!r} is a 3D mesh, grid or point set: use "
                              "convexdecomp.decompose_solid (the command line picks it "
                              "by itself)")

@@ -194,10 +194,7 @@ def main(argv: list[str] | None = None) -> int:
         layers = check_layers([n.strip() for n in args.layers.split(",") if n.strip()])
         if args.pieces:
             check_max_vertices(args.max_vertices)
-        existing = [str(o) for o in outputs if o.exists()]
-        if existing and not args.force:
-            raise ConvexDecompError(
-                f"output {', '.join(existing)} already exists; pass --force to overwrite")
+        _refuse_existing(outputs, args.force)
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
         result = decompose(args.input, timeout=args.timeout, **_shape_options(args))
@@ -217,8 +214,17 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _refuse_existing(outputs: list[Path], force: bool) -> None:
+    """Stop before any work if an output file exists and `force` is not given."""
+    existing = [str(o) for o in outputs if o.exists()]
+    if existing and not force:
+        raise ConvexDecompError(
+            f"output {', '.join(existing)} already exists; pass --force to overwrite")
+
+
 def _decompose_solid(args: argparse.Namespace) -> int:
     """``decompose`` for a mesh, a grid or a point set."""
+    from .io.readers import MESH_SUFFIXES
     from .solid import decompose_solid
     from .solid.exports import check_output_path, simplify_hull, write_solid_output
     from .solid.voxels import load_mesh
@@ -228,11 +234,8 @@ def _decompose_solid(args: argparse.Namespace) -> int:
         if given:
             raise ConvexDecompError(f"{flag} is for 2D inputs; {args.input!r} is 3D")
     kinds = [check_output_path(o) for o in args.output]
-    files = [Path(o) for o, k in zip(args.output, kinds, strict=True) if k != "folder"]
-    existing = [str(o) for o in files if o.exists()]
-    if existing and not args.force:
-        raise ConvexDecompError(
-            f"output {', '.join(existing)} already exists; pass --force to overwrite")
+    _refuse_existing([Path(o) for o, k in zip(args.output, kinds, strict=True)
+                      if k != "folder"], args.force)
     if args.max_hull_vertices is not None and args.max_hull_vertices < 8:
         raise ConvexDecompError(f"--max-hull-vertices must be at least 8, got "
                                 f"{args.max_hull_vertices}")
@@ -243,12 +246,13 @@ def _decompose_solid(args: argparse.Namespace) -> int:
                "timeout": args.timeout}
     if args.directions is not None:
         options["directions"] = args.directions
-    result = decompose_solid(args.input, **options)
+    # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.
+    visual = (load_mesh(args.input) if Path(args.input).suffix.lower() in MESH_SUFFIXES
+              and any(k in (".urdf", ".xml") for k in kinds) else None)
+    result = decompose_solid(args.input if visual is None else visual, **options)
     if args.max_hull_vertices is not None:
         result = result.with_hulls([simplify_hull(h, args.max_hull_vertices)
                                     for h in result.hulls])
-    visual = (load_mesh(args.input) if result.metadata["kind"] == "mesh"
-              and any(k in (".urdf", ".xml") for k in kinds) else None)
     written: set[Path] = set()
     for out in args.output:
         written.update(write_solid_output(result, out, visual=visual, force=args.force,

@@ -24,6 +24,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, depth_first_order
 
+from .arrays import ranges
+
 __all__ = ["critical_levels", "mutex_node_pairs", "directional_concavity", "tree_sides",
            "MARGIN"]
 
@@ -72,13 +74,11 @@ def critical_levels(structure, eps: float) -> tuple[np.ndarray, np.ndarray]:
         # Many splits and merges (pixel or voxel noise) make many nearly equal middles:
         # one level per eps / 4 of height is enough, with the union of their windows.
         snapped = np.round(mids[s, m] / (eps / 4))
-        key, inverse = np.unique(snapped, return_inverse=True)
+        key, first, inverse = np.unique(snapped, return_index=True, return_inverse=True)
         low = np.full(len(key), np.inf)
         high = np.full(len(key), -np.inf)
         np.minimum.at(low, inverse, split_h[s])
         np.maximum.at(high, inverse, merge_h[m])
-        first = np.zeros(len(key), dtype=np.int64)
-        first[inverse[::-1]] = np.arange(len(inverse))[::-1]
         levels.append(mids[s, m][first])
         windows.append(np.column_stack([low, high]))
     levels = np.concatenate(levels)
@@ -138,13 +138,13 @@ def mutex_node_pairs(
     by_height = np.argsort(chord_h, kind="stable")
     start = np.searchsorted(chord_h[by_height], levels - eps, side="right")
     stop = np.searchsorted(chord_h[by_height], levels + eps, side="left")
-    copy, edge = _ranges(start, stop)
+    copy, edge = ranges(start, stop)
     edge = by_height[edge]
     by_low = np.argsort(node_lo, kind="stable")
     longest = float(np.max(node_hi - node_lo))
     first = np.searchsorted(node_lo[by_low], levels - longest, side="left")
     last = np.searchsorted(node_lo[by_low], levels, side="left")
-    level_of, node = _ranges(first, last)
+    level_of, node = ranges(first, last)
     node = by_low[node]
     crosses = node_hi[node] > levels[level_of]
     level_of, node = level_of[crosses], node[crosses]
@@ -171,14 +171,6 @@ def mutex_node_pairs(
     if not points_a:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
     return np.concatenate(points_a), np.concatenate(points_b), np.concatenate(pair_windows)
-
-
-def _ranges(start: np.ndarray, stop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(owner, index) for every index in [start[i], stop[i]), owners ascending."""
-    count = np.maximum(stop - start, 0)
-    owner = np.repeat(np.arange(len(start)), count)
-    index = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-    return owner, index + np.repeat(start, count)
 
 
 def directional_concavity(structure) -> float:

@@ -37,10 +37,11 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from ..arrays import groups
 from ..clock import Clock
 from ..cover import solve_cover
 from ..mutex import mutex_node_pairs, tree_sides
-from .graph import CellGraph, SlabStructure, slab_structure
+from .graph import CellGraph, SlabStructure, cell_corners, slab_structure
 
 #: Most mutex pairs (rows) and path rows per round.
 MAX_PAIRS = 400
@@ -127,7 +128,7 @@ def decompose_cells(
              "gap": 0.0}
     n = len(graph.points)
     _, component = connected_components(
-        coo_matrix((np.ones(len(graph.edges)), tuple(graph.edges.T)), shape=(n, n)),
+        _edge_graph(n, graph.edges),
         directed=False)
     # Each pending piece: its cells, the graph it was cut from and its ids there (a
     # piece's subgraph is taken from its parent's, not from the whole object's).
@@ -261,9 +262,7 @@ def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:
         boundary = boundary[ConvexHull(boundary).vertices]
     except (QhullError, ValueError):  # flat or tiny: keep them all
         pass
-    dim = boundary.shape[1]
-    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
-    return (boundary[:, None, :] + signs[None] * size).reshape(-1, dim)
+    return cell_corners(boundary, size)
 
 
 def _central_cells(piece: CellGraph, s: SlabStructure) -> np.ndarray:
@@ -309,8 +308,7 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     sizes = np.bincount(part_of)
     min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
     edges = np.concatenate([graph.edges, _corner_edges(graph, sizes[part_of] < min_cells)])
-    cells = {p: np.nonzero(part_of == p)[0] for p in concavity} if len(concavity) < 64 \
-        else _cells_of(part_of)
+    cells = dict(enumerate(groups(part_of, len(concavity))))
     a, b = part_of[edges[:, 0]], part_of[edges[:, 1]]
     touching = a != b
     keys, shared = np.unique(np.column_stack(
@@ -367,12 +365,6 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     for i, p in enumerate(ids):
         part_of[cells[p]] = i
     return _number_parts(graph, part_of, np.array([concavity[p] for p in ids]))
-
-
-def _cells_of(part_of: np.ndarray) -> dict[int, np.ndarray]:
-    order = np.argsort(part_of, kind="stable")
-    bounds = np.searchsorted(part_of[order], np.arange(part_of.max() + 2))
-    return {p: order[bounds[p]:bounds[p + 1]] for p in range(part_of.max() + 1)}
 
 
 def _corner_edges(graph: CellGraph, selected: np.ndarray) -> np.ndarray:
@@ -451,7 +443,7 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
                                     for b, u in zip(blocks, active, strict=True)])
     path_hits = []
     if lonely.any():
-        adjacency_graph = _adjacency_matrix(piece)
+        adjacency_graph = _edge_graph(len(piece.points), piece.edges)
         for i in np.nonzero(lonely)[0][:MAX_PATH_ROWS]:
             path = _shortest_path(adjacency_graph, cell_a[i], cell_b[i])
             hits = [_crossed(s, path) for s in structures]
@@ -514,7 +506,7 @@ def _split_by_plane(piece, point, normals, min_cells, tries: int = PLANE_TRIES):
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
         tries -= 1
-        worst = max(part_concavity(piece.subgraph(c))[0] for c in parts)
+        worst = max(part_concavity(piece.subgraph(c, edges=False))[0] for c in parts)
         if best is None or worst < best[0]:
             cut = CellCut(normals[k], float(point @ normals[k]), piece.edges[removed],
                           float(area[k]), "plane")
@@ -529,8 +521,7 @@ def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.nd
     merged into the neighbour they share most removed faces with."""
     n = len(piece.points)
     kept = piece.edges[~removed]
-    graph = coo_matrix((np.ones(len(kept)), (kept[:, 0], kept[:, 1])), shape=(n, n))
-    count, label = connected_components(graph, directed=False)
+    count, label = connected_components(_edge_graph(n, kept), directed=False)
     cut = piece.edges[removed]
     while count > 1:
         sizes = np.bincount(label, minlength=count)
@@ -559,10 +550,9 @@ def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.nd
     return [np.nonzero(label == i)[0] for i in range(count)]
 
 
-def _adjacency_matrix(piece: CellGraph):
-    n = len(piece.points)
-    e = piece.edges
-    return coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)).tocsr()
+def _edge_graph(n: int, edges: np.ndarray):
+    """Sparse matrix of `n` cells joined by `edges` (for scipy's graph routines)."""
+    return coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n)).tocsr()
 
 
 def _shortest_path(graph, start: int, end: int) -> np.ndarray:

@@ -21,7 +21,20 @@ from scipy.spatial import cKDTree
 
 from ..errors import InputError
 
-__all__ = ["CellGraph", "SlabStructure", "slab_structure"]
+__all__ = ["CellGraph", "SlabStructure", "slab_structure", "cell_corners"]
+
+
+def cell_corners(centres: np.ndarray, size: float) -> np.ndarray:
+    """The 2^n corners of every cube cell of side `size` centred at `centres` (K, n).
+
+    Examples
+    --------
+    >>> cell_corners(np.array([[0.5, 0.5]]), 1.0).tolist()
+    [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]]
+    """
+    dim = centres.shape[1]
+    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
+    return (centres[:, None, :] + signs[None] * size).reshape(-1, dim)
 
 
 @dataclass(frozen=True)

@@ -17,12 +17,16 @@ from shapely.geometry import MultiPolygon, Polygon, shape
 from ..errors import InputError
 
 __all__ = [
-    "IMAGE_SUFFIXES", "VECTOR_SUFFIXES", "read_image_mask", "mask_to_polygons",
+    "IMAGE_SUFFIXES", "VECTOR_SUFFIXES", "MESH_SUFFIXES", "SOLID_SUFFIXES",
+    "read_image_mask", "mask_to_polygons",
     "read_vector", "geojson_polygonal", "as_polygonal",
 ]
 
 IMAGE_SUFFIXES = (".png", ".gif", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".pbm", ".pgm")
 VECTOR_SUFFIXES = (".geojson", ".json", ".wkt")
+#: 3D and n-D inputs, read by convexdecomp.solid (meshes by trimesh; grids and point sets).
+MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
+SOLID_SUFFIXES = MESH_SUFFIXES + (".xyz", ".npy")
 
 
 def read_image_mask(path: str | Path, *, invert: bool = False) -> np.ndarray:

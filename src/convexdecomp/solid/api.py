@@ -9,19 +9,18 @@ from types import MappingProxyType
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from ..api import check_options
 from ..cells.engine import decompose_cells
-from ..cells.graph import CellGraph
-from ..cover import METHODS
+from ..cells.graph import CellGraph, cell_corners
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
+from ..io.readers import SOLID_SUFFIXES
 from .hulls import cell_lookup, mesh_part_hulls, point_part_hulls
 from .result import SolidCut, SolidDecomposition
-from .voxels import MESH_SUFFIXES, load_mesh, surface_samples, voxelize
+from .voxels import load_mesh, voxelize
 
 __all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES"]
 
-POINT_SUFFIXES = (".xyz", ".npy")
-SOLID_SUFFIXES = MESH_SUFFIXES + POINT_SUFFIXES
 #: Cells per epsilon: a concavity under about 3 cells can be neither seen nor cut.
 CELLS_PER_EPSILON = 3.0
 #: Most cells along the longest side when the cell size follows epsilon.
@@ -106,23 +105,17 @@ def decompose_solid(
     given = [v for v in (epsilon, epsilon_abs, epsilon_coacd) if v is not None]
     if len(given) > 1:
         raise ParameterError("give one of epsilon, epsilon_abs and epsilon_coacd")
-    for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs),
-                        ("epsilon_coacd", epsilon_coacd)):
-        if value is not None and not (np.isfinite(value) and value > 0):
-            raise ParameterError(f"{name} must be a positive number, got {value!r}")
+    if epsilon_coacd is not None and not (np.isfinite(epsilon_coacd) and epsilon_coacd > 0):
+        raise ParameterError(f"epsilon_coacd must be a positive number, got {epsilon_coacd!r}")
+    check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
+                  method=method, time_limit=time_limit, timeout=timeout)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
                              f"{resolution!r}")
-    if not isinstance(directions, int | np.integer) or directions < 2:
-        raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
-    if method not in METHODS:
-        raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
     if max_hulls is not None and not (isinstance(max_hulls, int | np.integer)
                                       and max_hulls >= 1):
         raise ParameterError(f"max_hulls must be a positive integer, got {max_hulls!r}")
-    if timeout is not None and not timeout > 0:
-        raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     kind, data = _read(source)
@@ -133,14 +126,14 @@ def decompose_solid(
         radius = _radius(mesh.vertices, mesh.center_mass if mesh.is_volume
                          else mesh.vertices.mean(axis=0))
     elif kind == "grid":
-        mask = data
-        corners = np.argwhere(mask) * float(cell_size)
-        extent = float(np.ptp(corners, axis=0).max() + cell_size)
-        radius = _radius(_box_corners(mask, float(cell_size)), corners.mean(axis=0)
-                         + 0.5 * cell_size)
+        graph = CellGraph.from_mask(data, float(cell_size))
+        centres = graph.points
+        extent = float(np.ptp(centres, axis=0).max() + cell_size)
+        radius = _radius(cell_corners(centres, float(cell_size)), centres.mean(axis=0))
     else:
-        extent = float(np.ptp(data, axis=0).max())
-        radius = _radius(data, data.mean(axis=0))
+        graph = CellGraph.from_points(data, k=neighbours)
+        extent = float(np.ptp(graph.points, axis=0).max())
+        radius = _radius(graph.points, graph.points.mean(axis=0))
     if not (extent > 0 and radius > 0):
         raise InputError("the shape has no extent (all its points coincide): nothing to cut")
     if epsilon_abs is not None:
@@ -164,11 +157,9 @@ def decompose_solid(
         meta.update(inside_test=grid.inside_test, watertight=bool(mesh.is_watertight),
                     cell_size=h, cell_size_rule=rule, cells=int(len(graph.points)))
     elif kind == "grid":
-        graph = CellGraph.from_mask(mask, float(cell_size))
-        origin, shape = np.zeros(mask.ndim), mask.shape
+        origin, shape = np.zeros(data.ndim), data.shape
         meta.update(cell_size=float(cell_size), cells=int(len(graph.points)))
     else:
-        graph = CellGraph.from_points(data, k=neighbours)
         origin, shape = np.zeros(data.shape[1]), ()
         meta.update(neighbours=neighbours, spacing=graph.cell_size, points=len(data))
     dirs = half_sphere_directions(graph.dim, int(directions))
@@ -181,12 +172,12 @@ def decompose_solid(
                                    "raise the timeout, epsilon or the cell size") from None
     part_of = cells.part_of
     if kind == "mesh":
-        samples = surface_samples(mesh, h / 2)
+        samples = grid.samples
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
         hulls = mesh_part_hulls(mesh, samples, sample_cell, part_of, cells.cuts,
                                 graph.points, h, graph.edges)
     elif kind == "grid":
-        hulls = point_part_hulls(_cell_corners(graph.points, graph.cell_size),
+        hulls = point_part_hulls(cell_corners(graph.points, graph.cell_size),
                                  np.repeat(part_of, 2 ** graph.dim))
     else:
         hulls = point_part_hulls(graph.points, part_of)
@@ -231,11 +222,7 @@ def _read(source):
                 return _read(np.asarray(loaded.vertices, dtype=float))
         return "mesh", load_mesh(path)
     if isinstance(source, np.ndarray):
-        if source.dtype == bool:
-            if source.ndim < 2:
-                raise InputError(f"a grid needs 2 or more dimensions, got shape {source.shape}")
-            if not source.any():
-                raise InputError("the grid has no True cells: there is no shape to decompose")
+        if source.dtype == bool:  # CellGraph.from_mask checks its shape and content
             return "grid", source
         if source.ndim == 2 and np.issubdtype(source.dtype, np.number):
             return "points", np.asarray(source, dtype=float)
@@ -245,11 +232,6 @@ def _read(source):
     if name == "PointCloud":
         return "points", np.asarray(source.vertices, dtype=float)
     if name in ("Trimesh", "Scene"):
-        if name == "Scene":
-            import trimesh
-
-            source = trimesh.util.concatenate(
-                [g for g in source.dump() if isinstance(g, trimesh.Trimesh)])
         return "mesh", load_mesh(source)
     raise InputError(f"cannot decompose a {name}: give a mesh file or trimesh.Trimesh, a "
                      "boolean grid, or an (N, n) point array")
@@ -263,17 +245,6 @@ def _radius(points: np.ndarray, centre: np.ndarray) -> float:
     except (QhullError, ValueError):
         pass
     return float(np.linalg.norm(points - centre, axis=1).max())
-
-
-def _box_corners(mask: np.ndarray, size: float) -> np.ndarray:
-    cells = np.argwhere(mask).astype(float)
-    return _cell_corners((cells + 0.5) * size, size)
-
-
-def _cell_corners(centres: np.ndarray, size: float) -> np.ndarray:
-    dim = centres.shape[1]
-    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
-    return (centres[:, None, :] + signs[None] * size).reshape(-1, dim)
 
 
 def _solid_cut(cut, part_of, graph) -> SolidCut:

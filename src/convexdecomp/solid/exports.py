@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io.writers import atomic_write_bytes
-from .result import SolidDecomposition
+from .result import SolidDecomposition, obj_lines
 
 __all__ = ["SOLID_OUTPUTS", "write_solid_output", "simplify_hull", "check_output_path"]
 
@@ -92,9 +92,7 @@ def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
 
 
 def _obj_text(vertices, faces, name: str) -> bytes:
-    lines = [f"# convexdecomp {name}; units: the input's", f"o {name}"]
-    lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in np.asarray(vertices).tolist()]
-    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in np.asarray(faces).tolist()]
+    lines = [f"# convexdecomp {name}; units: the input's", *obj_lines(vertices, faces, name)]
     return ("\n".join(lines) + "\n").encode()
 
 

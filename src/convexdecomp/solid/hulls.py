@@ -11,6 +11,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from ..arrays import groups, ranges
+from ..cells.graph import cell_corners
+from .result import hull_arrays
+
 __all__ = ["mesh_part_hulls", "point_part_hulls", "cell_lookup"]
 
 
@@ -60,15 +64,12 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell
     order = np.argsort(rim_cell, kind="stable")
     rim_cell, rim_part = rim_cell[order], rim_part[order]
     cell = sample_cell[known]
-    start = np.searchsorted(rim_cell, cell, side="left")
-    stop = np.searchsorted(rim_cell, cell, side="right")
-    count = stop - start
-    which = np.repeat(np.arange(len(cell)), count)
-    slot = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    which, slot = ranges(np.searchsorted(rim_cell, cell, side="left"),
+                         np.searchsorted(rim_cell, cell, side="right"))
     points.append(samples[known][which])
-    owner.append(rim_part[np.repeat(start, count) + slot])
+    owner.append(rim_part[slot])
     for cut in cuts:
-        section = _section_points(mesh, cut, cell_points, cell_size)
+        section = _section_points(mesh, cut)
         if not len(section):
             continue
         faces = 0.5 * (cell_points[cut.edges[:, 0]] + cell_points[cut.edges[:, 1]])
@@ -78,27 +79,21 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell
             points.append(section[close])
             owner.append(part_of[cut.edges[near[close], side]])
     points, owner = np.concatenate(points), np.concatenate(owner)
-    order = np.argsort(owner, kind="stable")
-    bounds = np.searchsorted(owner[order], np.arange(n_parts + 1))
     hulls = []
-    for p in range(n_parts):
-        mine = points[order[bounds[p]:bounds[p + 1]]]
-        hull = _hull_mesh(mine)
+    for mine, cells in zip(groups(owner, n_parts), groups(part_of, n_parts), strict=True):
+        hull = _hull_mesh(points[mine])
         if hull is None:  # too few mesh points: use the part's cell corners
-            hull = _hull_mesh(_corners(cell_points[part_of == p], cell_size))
+            hull = _hull_mesh(cell_corners(cell_points[cells], cell_size))
         hulls.append(hull if hull is not None else trimesh.Trimesh())
     return hulls
 
 
 def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:
     """One hull per part of a point set or a grid's cell corners (any dimension)."""
-    hulls = []
-    for p in range(int(part_of.max()) + 1):
-        hulls.append(_hull(points[part_of == p]))
-    return hulls
+    return [_hull(points[mine]) for mine in groups(part_of, int(part_of.max()) + 1)]
 
 
-def _section_points(mesh, cut, cell_points, cell_size) -> np.ndarray:
+def _section_points(mesh, cut) -> np.ndarray:
     """Points of the mesh's cross-section by the cut's plane (segment ends)."""
     import trimesh
 
@@ -108,12 +103,6 @@ def _section_points(mesh, cut, cell_points, cell_size) -> np.ndarray:
     except (ValueError, IndexError):  # the plane misses the mesh
         return np.empty((0, 3))
     return np.asarray(segments, dtype=float).reshape(-1, 3)
-
-
-def _corners(centres: np.ndarray, size: float) -> np.ndarray:
-    dim = centres.shape[1]
-    signs = np.array(np.meshgrid(*[[-0.5, 0.5]] * dim, indexing="ij")).reshape(dim, -1).T
-    return (centres[:, None, :] + signs[None] * size).reshape(-1, dim)
 
 
 def _hull(points: np.ndarray):
@@ -133,12 +122,7 @@ def _hull_mesh(points: np.ndarray):
     hull = _hull(points)
     if hull is None:
         return None
-    mesh = trimesh.Trimesh(hull.points[hull.vertices], _reindex(hull), process=True)
+    mesh = trimesh.Trimesh(*hull_arrays(hull), process=True)
     trimesh.repair.fix_normals(mesh)
     return mesh
 
-
-def _reindex(hull) -> np.ndarray:
-    remap = np.full(len(hull.points), -1, dtype=np.int64)
-    remap[hull.vertices] = np.arange(len(hull.vertices))
-    return remap[hull.simplices]

@@ -9,9 +9,10 @@ from typing import Any
 
 import numpy as np
 
+from ..arrays import groups
 from ..result import _plain
 
-__all__ = ["SolidDecomposition", "SolidCut"]
+__all__ = ["SolidDecomposition", "SolidCut", "hull_arrays", "obj_lines"]
 
 
 @dataclass(frozen=True)
@@ -83,9 +84,7 @@ class SolidDecomposition:
     @cached_property
     def part_cells(self) -> tuple[np.ndarray, ...]:
         """Cell (or point) ids of each part."""
-        order = np.argsort(self.part_of, kind="stable")
-        bounds = np.searchsorted(self.part_of[order], np.arange(self.n_parts + 1))
-        return tuple(order[bounds[i]:bounds[i + 1]] for i in range(self.n_parts))
+        return tuple(groups(self.part_of, self.n_parts))
 
     @property
     def max_concavity(self) -> float:
@@ -124,7 +123,7 @@ class SolidDecomposition:
         ]
         hulls = []
         for i, hull in enumerate(self.hulls):
-            vertices, faces = _vertices_faces(hull)
+            vertices, faces = hull_arrays(hull)
             hulls.append({"id": i, "vertices": vertices.tolist(), "faces": faces.tolist(),
                           "volume": float(volumes[i]),
                           "concavity": float(self.part_concavity[i])})
@@ -147,13 +146,11 @@ class SolidDecomposition:
         if self.dim != 3:
             raise ValueError(f"OBJ holds 3D geometry; this result is {self.dim}D")
         lines = ["# convexdecomp: one convex hull per part, in the input's units"]
-        base = 1
+        first = 1
         for i, hull in enumerate(self.hulls):
-            vertices, faces = _vertices_faces(hull)
-            lines.append(f"o hull_{i}")
-            lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in vertices.tolist()]
-            lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in faces.tolist()]
-            base += len(vertices)
+            vertices, faces = hull_arrays(hull)
+            lines += obj_lines(vertices, faces, f"hull_{i}", first)
+            first += len(vertices)
         return "\n".join(lines) + "\n"
 
     def __repr__(self) -> str:
@@ -162,7 +159,19 @@ class SolidDecomposition:
                 f"max_concavity={self.max_concavity:.4f}, seconds={self.seconds:.3f})")
 
 
-def _vertices_faces(hull) -> tuple[np.ndarray, np.ndarray]:
+def obj_lines(vertices, faces, name: str, first: int = 1) -> list[str]:
+    """OBJ lines of one object: ``o name``, its vertices (exact: 17 digits, so a convex
+    hull read back is still convex) and its faces numbered from `first`."""
+    lines = [f"o {name}"]
+    lines += [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in np.asarray(vertices).tolist()]
+    lines += [f"f {a + first} {b + first} {c + first}"
+              for a, b, c in np.asarray(faces).tolist()]
+    return lines
+
+
+def hull_arrays(hull) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a hull: a trimesh, or a scipy ConvexHull (its own
+    vertices only, triangles renumbered to them)."""
     if hasattr(hull, "faces"):  # trimesh
         return np.asarray(hull.vertices, dtype=float), np.asarray(hull.faces, dtype=np.int64)
     remap = np.full(len(hull.points), -1, dtype=np.int64)

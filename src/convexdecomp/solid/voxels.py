@@ -21,27 +21,31 @@ from pathlib import Path
 
 import numpy as np
 
+from ..arrays import ranges
 from ..errors import InputError
 
-__all__ = ["MESH_SUFFIXES", "SolidGrid", "load_mesh", "voxelize", "surface_samples"]
+__all__ = ["SolidGrid", "load_mesh", "voxelize", "surface_samples"]
 
-MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 #: Most surface samples drawn (they decide which cells the surface passes through).
 MAX_SAMPLES = 400_000
 
 
 @dataclass(frozen=True)
 class SolidGrid:
-    """A boolean grid of the solid: cell (i, j, k) has centre origin + (i, j, k, +0.5) * h."""
+    """A boolean grid of the solid: cell (i, j, k) has centre origin + (i, j, k, +0.5) * h.
+
+    `samples` are the surface points (vertices first) that marked the surface's cells.
+    """
 
     mask: np.ndarray
     origin: np.ndarray
     cell_size: float
     inside_test: str
+    samples: np.ndarray
 
 
 def load_mesh(source):
-    """A trimesh.Trimesh from a path or a mesh; scenes are concatenated in world frame.
+    """A trimesh.Trimesh from a path, a mesh or a scene (joined in world frame).
 
     Vertices are merged by position (texture and normal seams do not open the surface).
 
@@ -53,26 +57,28 @@ def load_mesh(source):
     """
     import trimesh
 
-    if isinstance(source, trimesh.Trimesh):
-        mesh = source.copy()
+    if isinstance(source, trimesh.Trimesh | trimesh.Scene):
+        loaded, name = source, f"the given {type(source).__name__}"
     else:
         path = Path(source)
+        name = repr(str(path))
         if not path.exists():
-            raise InputError(f"mesh file {str(path)!r} does not exist")
+            raise InputError(f"mesh file {name} does not exist")
         try:
             loaded = trimesh.load(path, process=False)
         except Exception as exc:  # trimesh raises many kinds for a broken file
-            raise InputError(f"cannot read mesh {str(path)!r}: {exc}") from None
-        if isinstance(loaded, trimesh.Scene):
-            parts = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
-            if not parts:
-                raise InputError(f"{str(path)!r} holds no triangle mesh")
-            mesh = trimesh.util.concatenate(parts)
-        elif isinstance(loaded, trimesh.Trimesh):
-            mesh = loaded
-        else:
-            raise InputError(f"{str(path)!r} holds no triangle mesh (got "
-                             f"{type(loaded).__name__}); for a point set use .xyz or .npy")
+            raise InputError(f"cannot read mesh {name}: {exc}") from None
+    if isinstance(loaded, trimesh.Scene):
+        parts = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
+        if not parts:
+            raise InputError(f"{name} holds no triangle mesh")
+        mesh = trimesh.util.concatenate(parts)
+    elif isinstance(loaded, trimesh.Trimesh):
+        mesh = loaded
+    else:
+        raise InputError(f"{name} holds no triangle mesh (got "
+                         f"{type(loaded).__name__}); for a point set use .xyz or .npy")
+    # A new Trimesh: the caller's mesh is never changed.
     mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
     mesh.merge_vertices(merge_tex=True, merge_norm=True)
     mesh.update_faces(mesh.nondegenerate_faces())
@@ -110,12 +116,13 @@ def voxelize(mesh, cell_size: float) -> SolidGrid:
     for axis in range(3):
         votes += _parity(triangles, shape, axis)
     solid = votes >= 2
-    cells = np.floor((surface_samples(mesh, h / 2) - origin) / h).astype(np.int64)
+    samples = surface_samples(mesh, h / 2)
+    cells = np.floor((samples - origin) / h).astype(np.int64)
     cells = np.clip(cells, 0, np.array(shape) - 1)
     solid[tuple(cells.T)] = True
     test = ("watertight: ray parity fill" if mesh.is_watertight
             else "not watertight: ray parity voted over 3 axes")
-    return SolidGrid(solid, origin, h, test)
+    return SolidGrid(solid, origin, h, test, samples)
 
 
 # Rays run through column centres moved by this much (in cells), so that no ray meets a
@@ -134,9 +141,7 @@ def _parity(triangles: np.ndarray, shape: tuple[int, ...], axis: int) -> np.ndar
     j0 = np.ceil(pv.min(axis=1) - 0.5 - _JITTER[1]).astype(np.int64)
     j1 = np.floor(pv.max(axis=1) - 0.5 - _JITTER[1]).astype(np.int64)
     ni, nj = np.maximum(i1 - i0 + 1, 0), np.maximum(j1 - j0 + 1, 0)
-    count = ni * nj
-    tri = np.repeat(np.arange(len(triangles)), count)
-    local = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    tri, local = ranges(np.zeros(len(triangles), dtype=np.int64), ni * nj)
     ci = i0[tri] + local // np.maximum(nj[tri], 1)
     cj = j0[tri] + local % np.maximum(nj[tri], 1)
     x = ci + 0.5 + _JITTER[0]
