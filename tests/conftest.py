@@ -15,6 +15,16 @@ FRAME = box(0, 0, 4, 4).difference(box(1, 1, 3, 3))
 RECTANGLE = box(0, 0, 3, 1)
 
 
+def u_grid(shape, base: int, arm: int) -> np.ndarray:
+    """A U of cells: the lowest `base` layers along the last axis, and arms `arm` cells
+    thick at both ends of the first axis, rising to the top."""
+    grid = np.zeros(shape, bool)
+    grid[..., :base] = True
+    grid[:arm] = True
+    grid[-arm:] = True
+    return grid
+
+
 def assert_decomposition_valid(result, *, depth_slack: float = 1.02):
     """Parts cover the shape without overlapping; every part is within epsilon."""
     parts = list(result.parts)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import u_grid
 
 from convexdecomp.cells.graph import CellGraph, slab_structure
 from convexdecomp.directions import half_sphere_directions
@@ -10,11 +11,7 @@ from convexdecomp.errors import InputError
 
 def u_block():
     """A U: a 6x2x2 base (x, y, z) and two 2x2x4 arms rising in z at x = 0..1 and 4..5."""
-    solid = np.zeros((6, 2, 6), bool)
-    solid[:, :, :2] = True
-    solid[:2, :, 2:] = True
-    solid[4:, :, 2:] = True
-    return solid
+    return u_grid((6, 2, 6), base=2, arm=2)
 
 
 def nodes_per_slab(structure):

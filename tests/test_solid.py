@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from conftest import u_grid
 from shapely.geometry import Polygon
 
 from convexdecomp import decompose, decompose_solid
@@ -104,19 +105,12 @@ def test_four_dimensional_union_of_two_boxes_is_two_parts():
 
 
 def u_solid():
-    grid = np.zeros((24, 6, 18), bool)
-    grid[:, :, :6] = True
-    grid[:6, :, 6:] = True
-    grid[18:, :, 6:] = True
-    return grid
+    return u_grid((24, 6, 18), base=6, arm=6)
 
 
 def test_point_set_sampled_from_the_u_block_gets_the_solid_parts():
     # Arms thinner than the base, so the cheapest cuts (the arms' roots) are unique.
-    grid = np.zeros((24, 6, 20), bool)
-    grid[:, :, :8] = True
-    grid[:4, :, 8:] = True
-    grid[20:, :, 8:] = True
+    grid = u_grid((24, 6, 20), base=8, arm=4)
     solid = decompose_solid(grid, epsilon_abs=3.0)
     rng = np.random.default_rng(3)
     cells = np.argwhere(grid).astype(float)
