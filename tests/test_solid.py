@@ -108,6 +108,19 @@ def u_solid():
     return u_grid((24, 6, 18), base=6, arm=6)
 
 
+def test_grid_and_point_set_hulls_export_like_mesh_hulls(tmp_path):
+    from convexdecomp.solid.exports import write_solid_output
+
+    grid = decompose_solid(u_solid(), epsilon_abs=4.0)
+    points = decompose_solid(np.argwhere(u_solid()).astype(float), epsilon_abs=4.0)
+    for name, result in (("grid", grid), ("points", points)):
+        assert all(h.is_watertight and h.is_convex for h in result.hulls)
+        written = write_solid_output(result, tmp_path / f"{name}.urdf")
+        assert len([p for p in written if p.name.startswith("hull_")]) == result.n_parts
+    cells = grid.points[grid.part_cells[0]]
+    assert points_in_hulls(cells, grid.hulls[:1], tolerance=1e-9).all()
+
+
 def test_point_set_sampled_from_the_u_block_gets_the_solid_parts():
     # Arms thinner than the base, so the cheapest cuts (the arms' roots) are unique.
     grid = u_grid((24, 6, 20), base=8, arm=4)

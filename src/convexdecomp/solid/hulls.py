@@ -89,8 +89,15 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell
 
 
 def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:
-    """One hull per part of a point set or a grid's cell corners (any dimension)."""
-    return [_hull(points[mine]) for mine in groups(part_of, int(part_of.max()) + 1)]
+    """One hull per part of a point set or a grid's cell corners: in 3D a watertight
+    trimesh (what every 3D export takes), in other dimensions a scipy ConvexHull."""
+    parts = groups(part_of, int(part_of.max()) + 1)
+    if points.shape[1] != 3:
+        return [_hull(points[mine]) for mine in parts]
+    import trimesh
+
+    meshes = [_hull_mesh(points[mine]) for mine in parts]
+    return [m if m is not None else trimesh.Trimesh() for m in meshes]
 
 
 def _section_points(mesh, cut) -> np.ndarray:
