@@ -135,7 +135,10 @@ def test_view_writes_a_page(tmp_path):
     assert main(["view", "example:fork-1.gif", "--epsilon", "0.06", "0.1", "--out", str(out),
                  "--no-open"]) == 0
     svg = (out / "view.svg").read_text()
-    assert len(elements(svg, "graph-node")) == 5 + 4  # fork: 5 parts at 0.06, 4 at 0.10
+    fork = files("convexdecomp") / "examples" / "fork-1.gif"
+    expected = [len(decompose(fork, epsilon=e).parts) for e in (0.06, 0.1)]
+    assert expected[0] == 5 and expected[1] <= expected[0]  # fig. 10: fork cut 4 times
+    assert len(elements(svg, "graph-node")) == sum(expected)  # one node per part per panel
     assert "view.png" in (out / "index.html").read_text()
 
 

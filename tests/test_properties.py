@@ -39,11 +39,8 @@ def test_partition_and_epsilon_without_holes(polygon):
 @given(star_polygons(with_hole=True))
 def test_partition_with_a_hole(polygon):
     result = decompose(polygon, epsilon=0.1)
-    assert_decomposition_valid(result, depth_slack=np.inf)
-    # With holes the verification loop may stop at its round cap with a part still too
-    # deep (a known limitation); it must then say so, never report success.
-    if result.max_depth > result.epsilon * 1.02:
-        assert result.solver["deep_parts_left"] > 0
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)  # holes keep the promise
+    assert result.solver["deep_parts_left"] == 0
 
 
 @settings(max_examples=5, deadline=None)
@@ -55,8 +52,8 @@ def test_deterministic(polygon):
 
 
 def test_small_hole_is_cut():
-    # A hole under 2 eps across shows no mutex pair in any direction; the verification
-    # must still see the depth and ask for the two sides of the hole to be separated.
+    # A hole under 2 eps across shows no mutex pair in any direction; it is opened all
+    # the same, since a part that keeps it is as deep as the hole is far from its hull.
     angles = np.linspace(0, 2 * np.pi, 5, endpoint=False)
     pentagon = Polygon(np.column_stack([np.cos(angles), np.sin(angles)]) * 10)
     result = decompose(pentagon.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), epsilon=0.1)

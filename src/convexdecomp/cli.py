@@ -211,6 +211,12 @@ def main(argv: list[str] | None = None) -> int:
           f"cut length {result.total_cut_length / result.R:.3f} R, "
           f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
           f"{result.seconds:.2f} s")
+    deep = result.part_depth > result.epsilon * (1 + 1e-6)
+    if deep.any():
+        print(f"convexdecomp: warning: {int(deep.sum())} of {len(result.parts)} parts are "
+              f"deeper than epsilon (up to {result.part_depth.max():.4f} R); no cut that "
+              "would fix them was found", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -27,6 +27,9 @@ from scipy.sparse.csgraph import connected_components
 __all__ = ["CoverSolution", "solve_cover", "METHODS"]
 
 METHODS = ("ilp", "lp-greedy")
+#: Rows solved at once; a larger matrix is solved by row generation, this many rows at a
+#: time.
+ROW_BATCH = 48
 #: Above this many entries in A A^T (A^T A), dominated rows (columns) are left to the
 #: MILP presolve.
 MAX_DOMINANCE_WORK = 5e6
@@ -93,6 +96,33 @@ def solve_cover(
                              {"milp_calls": 0})
     if not matrix.any(axis=1).all():
         raise ValueError("every row needs at least one column")
+    if n_rows <= ROW_BATCH:
+        return _solve_all(matrix, cost, method, time_limit)
+    # Row generation: most rows are implied by a few others, so solve over a working set
+    # of rows, most constrained (fewest columns) first, and add the rows its solution
+    # leaves uncovered until none is. The working set's optimum covering every row is
+    # optimal for all of them, and its bound is a bound for all of them.
+    size = matrix.sum(axis=1)
+    by_size = np.argsort(size, kind="stable")
+    working = np.zeros(n_rows, dtype=bool)
+    working[by_size[:ROW_BATCH]] = True
+    milp_calls = 0
+    while True:
+        solution = _solve_all(matrix[working], cost, method, time_limit)
+        milp_calls += solution.stats["milp_calls"]
+        uncovered = ~matrix[:, solution.chosen].any(axis=1)
+        if not uncovered.any():
+            break
+        working[by_size[uncovered[by_size]][:ROW_BATCH]] = True
+    solution.rows = n_rows
+    solution.stats = {"milp_calls": milp_calls, "working_rows": int(working.sum())}
+    return solution
+
+
+def _solve_all(matrix: np.ndarray, cost: np.ndarray, method: str,
+               time_limit: float) -> CoverSolution:
+    """Reduce `matrix`, split it into blocks and solve each (every row at once)."""
+    n_rows, n_cols = matrix.shape
     rows, cols = _reduce(matrix, cost)
     sub = matrix[np.ix_(rows, cols)]
     sub_cost = cost[cols]

@@ -13,7 +13,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
-__all__ = ["shape_radius", "depth_concavity", "hull_excess"]
+__all__ = ["shape_radius", "depth_concavity", "deep_pockets", "hull_excess"]
 
 
 def shape_radius(shape: Polygon | MultiPolygon) -> float:
@@ -57,9 +57,46 @@ def depth_concavity(part: Polygon, spacing: float) -> tuple[float, np.ndarray, n
     >>> float(depth)  # the notch walls are 1 from the hull's sides and bottom
     1.0
     """
+    depth, points, normal, _ = _boundary_depths(part, spacing)
+    if len(depth) == 0:
+        return 0.0, np.asarray(part.representative_point().coords[0]), np.array([1.0, 0.0])
+    k = int(np.argmax(depth))
+    return float(depth[k]), points[k], normal[k]
+
+
+def deep_pockets(part: Polygon, spacing: float, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """The pockets of `part` deeper than `eps`, deepest first: for each, the unit normal
+    of its hull edge and its deepest boundary point.
+
+    The height function along such a normal measures that pocket's full depth, and the
+    short cuts of a pocket start at its deepest point, so both serve as candidates from
+    the start, saving verification rounds (DESIGN.md section 3, "Directions").
+
+    Examples
+    --------
+    >>> from shapely.geometry import Polygon
+    >>> notched = Polygon([(0, 0), (10, 0), (10, 4), (6, 4), (5, 3), (4, 4), (0, 4)])
+    >>> normals, deepest = deep_pockets(notched, 0.01, 0.5)  # the notch, under the top
+    >>> np.abs(normals).round(6).tolist(), deepest.round(6).tolist()  # normal up to sign
+    ([[0.0, 1.0]], [[5.0, 3.0]])
+    """
+    depth, points, normal, edge = _boundary_depths(part, spacing)
+    deep = np.nonzero(depth > eps)[0]
+    if len(deep) == 0:
+        return np.empty((0, 2)), np.empty((0, 2))
+    # The deepest sample of each hull edge's pocket, pockets by decreasing depth.
+    order = deep[np.lexsort((-depth[deep], edge[deep]))]
+    first = order[np.r_[True, edge[order][1:] != edge[order][:-1]]]
+    first = first[np.argsort(-depth[first], kind="stable")]
+    return normal[first], points[first]
+
+
+def _boundary_depths(part: Polygon, spacing: float):
+    """Depth of every boundary sample of `part`, with its nearest hull edge's outward
+    normal and index."""
     hull = part.convex_hull
     if hull.geom_type != "Polygon":
-        return 0.0, np.asarray(part.representative_point().coords[0]), np.array([1.0, 0.0])
+        return np.empty(0), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
     ring = np.asarray(hull.exterior.coords)
     points = shapely.get_coordinates(shapely.segmentize(part.boundary, spacing))
     a, b = ring[:-1], ring[1:]
@@ -71,8 +108,7 @@ def depth_concavity(part: Polygon, spacing: float) -> tuple[float, np.ndarray, n
     dist = np.abs(np.einsum("pkd,kd->pk", points[:, None, :] - a[None], normal))
     nearest = dist.argmin(axis=1)
     depth = dist[np.arange(len(points)), nearest]
-    k = int(np.argmax(depth))
-    return float(depth[k]), points[k], normal[nearest[k]]
+    return depth, points, normal[nearest], nearest
 
 
 def hull_excess(part: Polygon) -> float:

@@ -1,17 +1,21 @@
 """The decomposition loop for one connected polygon (DESIGN.md section 1, steps 1-6).
 
-1. Sweep the polygon in every direction; collect epsilon-mutex pairs (band test) and
-   candidate chords (every adjacency of every sweep).
+0. A polygon already within epsilon is one part. A polygon with holes has them opened
+   first (:mod:`convexdecomp.planar.holes`): the cheapest chords joining every ring into
+   one tree are cuts, and the polygon minus thin slits along them has no holes, so in
+   what follows every chord separates and every row is exact.
+1. Sweep the polygon in the base directions and the hull-edge normals of its pockets
+   deeper than epsilon (so that the first round already sees them); collect the
+   epsilon-mutex pairs (band test) and candidate chords.
 2. Rows: for each pair, the chords that alone separate it (side tests in each chord's own
-   sweep); for each recorded path, the chords that cross it.
+   sweep, an ancestor test on its trapezoid tree).
 3. Solve the set cover.
-4. Split the polygon along the chosen chords and verify:
-   - a pair still inside one part (it needed more than one chord: holes) gets a *path
-     row*, a path between its points inside that part, which some chord must cross;
-   - a part whose depth concavity exceeds epsilon is swept again on its own, in every
-     direction plus the normal of its deepest pocket's hull edge (also added to the
-     directions of the whole polygon, with its chords); its mutex pairs become rows.
-   Repeat until nothing is added.
+4. Split the polygon along the chosen chords and verify: a part whose depth concavity
+   exceeds epsilon is swept again on its own, in every direction plus the normal of its
+   deepest pocket's hull edge (also added to the directions of the whole polygon, with its
+   chords); its mutex pairs become rows, each one violated by the current cuts (its two
+   points lie in one part). Repeat until no part is too deep, or stop at once, and say so,
+   when a deep part yields no new row.
 """
 
 from __future__ import annotations
@@ -26,15 +30,11 @@ from ..clock import Clock
 from ..costs import cut_cost
 from ..cover import solve_cover
 from ..directions import direction_of_normal
-from ..metrics import depth_concavity
+from ..metrics import deep_pockets, depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
-from .cutting import (
-    TriangulatedRegion,
-    chord_sides,
-    part_index,
-    segments_cross,
-    split_polygon,
-)
+from .cutting import chord_sides, part_index, split_polygon
+from .holes import SLIT_WIDTH, opening_chords, slit_open
+from .merging import merge_parts
 from .shape import PlanarShape, sweepable_pieces
 from .sweep import Sweep, SweepError
 
@@ -42,8 +42,11 @@ __all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
 
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
-#: Default most solve-verify rounds.
-MAX_ROUNDS = 16
+#: Default most solve-verify rounds on the whole polygon, before the parts still too deep
+#: are decomposed on their own.
+MAX_ROUNDS = 5
+#: Most levels of bisecting a deep part.
+MAX_LOCAL_DEPTH = 12
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
@@ -90,9 +93,11 @@ def _midpoints(sweep: Sweep):
 
 
 class _Candidates:
-    """Candidate chords of the whole polygon: per direction, the chords whose height lies
-    in a window where some mutex pair was found (DESIGN.md section 3, "Size"), plus any
-    chord activated because it crosses a path row."""
+    """Candidate chords of a polygon without holes: for each mutex pair, the cheapest
+    chord on each of its two branches within the pair's height window (DESIGN.md
+    section 3, "Size"), and the chords, in every direction, out of the deepest point of
+    each pocket deeper than epsilon (the short cuts; the best cut for a pair seen in one
+    direction is often a chord of another, as at the corner of an L)."""
 
     def __init__(self, shape: PlanarShape, tolerance: float, cost=None):
         self.shape = shape
@@ -116,53 +121,54 @@ class _Candidates:
         self._chord_cost.append(np.asarray(self.cost(sweep.chord_segment, sweep.chord_length),
                                            dtype=float))
         self._active.append(np.zeros(len(sweep.chord_length), dtype=bool))
-        # The half-chords at every split and merge of this direction, pairs or not: the
-        # best cut for a pair seen in one direction is often a chord of another (the
-        # corner of an L is a split only for directions in which no pair shows up).
-        n = len(sweep.node_slab)
-        lower, upper = sweep.adjacency[:, 0], sweep.adjacency[:, 1]
-        split = np.bincount(lower, minlength=n) >= 2
-        merge = np.bincount(upper, minlength=n) >= 2
-        self._active[-1] |= (split[lower] | merge[upper]) & (sweep.chord_length > 0)
         return len(self.sweeps) - 1
 
-    def activate_pairs(self, direction_index, points_a, points_b, windows) -> None:
+    def activate_pairs(self, direction_index, points_a, points_b, windows) -> np.ndarray:
         """Make candidates of the cheapest chords that separate each pair within its
         height window, in the direction that found the pair: one on each of the pair's
         two branches (DESIGN.md section 2: the cheapest chord of an arc in a window).
 
-        With holes a chord on a cycle separates nothing alone, so there every chord in
-        the window stays a candidate (path rows pick among them).
+        A pair that no chord of its window separates gets the cheapest chord of its
+        direction that does. Returns which pairs some chord separates at all (a pair
+        without one cannot be a row).
         """
+        separable = np.zeros(len(points_a), dtype=bool)
         for k in np.unique(direction_index):
             sweep = self.sweeps[k]
-            mine = direction_index == k
+            mine = np.nonzero(direction_index == k)[0]
             w = windows[mine]
             h = sweep.chord_height[None, :]
             usable = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
-            usable &= (sweep.chord_length > 0)[None, :]
-            if self.shape.holes:
-                self._active[k] |= usable.any(axis=0)
-                continue
             nodes_a = sweep.locate(points_a[mine])
             nodes_b = sweep.locate(points_b[mine])
             everything = np.arange(len(sweep.chord_length))
             beyond_a = sweep.far_side(nodes_a, everything)
-            sep = sweep.separates(nodes_a, nodes_b) & usable
+            sep = sweep.separates(nodes_a, nodes_b) & (sweep.chord_length > 0)[None, :]
+            separable[mine] = sep.any(axis=1)
+            in_window = (sep & usable).any(axis=1)
+            sep &= usable | ~in_window[:, None]
             for branch in (beyond_a, ~beyond_a):
                 cost = np.where(sep & branch, self._chord_cost[k][None, :], np.inf)
                 best = cost.argmin(axis=1)
                 found = np.isfinite(cost[np.arange(len(best)), best])
                 self._active[k][best[found]] = True
+        return separable
 
-    def activate_crossing(self, path: np.ndarray) -> bool:
-        """Make every chord crossing `path` a candidate; False if none does."""
-        found = False
+    def activate_from(self, points: np.ndarray) -> None:
+        """Make candidates of the chords, in every direction, that start at the polygon
+        vertex nearest to each point: the short cuts out of a pocket's deepest point
+        (the chord along the pocket's own normal is often the best, and it is a level
+        line of some other direction)."""
+        if len(points) == 0:
+            return
+        vertices = self.shape.vertices
+        nearest = np.argmin(np.linalg.norm(vertices[None] - points[:, None], axis=2), axis=1)
+        corners = vertices[nearest]
         for k, sweep in enumerate(self.sweeps):
-            hit = segments_cross([path], sweep.chord_segment)[0] & (sweep.chord_length > 0)
-            self._active[k] |= hit
-            found |= bool(hit.any())
-        return found
+            ends = sweep.chord_segment  # (M, 2, 2)
+            gap = np.linalg.norm(ends[:, None, :, :] - corners[None, :, None, :], axis=3)
+            self._active[k] |= (gap.min(axis=(1, 2)) <= self.tolerance) & (
+                sweep.chord_length > 0)
 
     def refresh(self) -> None:
         """Freeze the current candidate list as columns (their order is the column order)."""
@@ -233,199 +239,215 @@ def decompose_polygon(
     deadline : float, optional
         A ``time.perf_counter()`` value; past it the run raises
         :class:`~convexdecomp.errors.DecompositionTimeout` at the end of the current stage.
-
-    Notes
-    -----
-    Without holes every chord separates, so a pair's row is exact: the chords whose side
-    test puts its two points apart. With holes a pair may need several chords, so every
-    pair gets *path rows* instead (some chosen chord must cross this path between its
-    points), one per round in which it is still not separated: constraint generation.
     """
     clock = Clock(deadline)
-    shape = PlanarShape(polygon)
-    holey = shape.holes > 0
-    candidates = _Candidates(shape, tolerance=1e-9 * scale,
-                             cost=cut_cost(cost, shape.vertices, shape.edges, eps_abs))
-    for d in directions:
-        candidates.add_direction(d)
-    clock.lap("sweep")
-    pairs_a, pairs_b, windows, found_in = shape_mutex_pairs(
-        shape, [s.direction for s in candidates.sweeps], eps_abs)
-    candidates.activate_pairs(found_in, pairs_a, pairs_b, windows)
-    clock.lap("pairs")
-    dropped = np.zeros(len(pairs_a), dtype=bool)
-    paths: list[np.ndarray] = []
-    path_pair: list[int] = []
     spacing = DEPTH_SPACING * eps_abs
     # Accept a part only if its sampled depth is within epsilon: the figure reported
     # (part_depth) uses the same sampler, and the true depth is within spacing / 2 of it.
     limit = eps_abs * (1 + MARGIN)
-    stats = {"initial_pairs": len(pairs_a), "rounds": 0, "path_rows": 0,
-             "unresolved_pairs": 0, "milp_calls": 0, "deep_parts_left": 0}
-    parts = [shape.polygon]
-    # The chosen chords, captured when solved (the candidate list grows afterwards).
-    chosen_segments, chosen_lengths = np.empty((0, 2, 2)), np.empty(0)
-    chosen_directions = np.empty((0, 2))
-    solution = None
-    solved_pairs = 0
-    rounds = max_rounds or MAX_ROUNDS
-    # Constraint generation only needs a good feasible cover per round; the exact MILP
-    # is kept for when the rows have settled.
-    greedy_rounds = method == "ilp" and not holey
-    for round_index in range(rounds):
-        # 1. Pairs that the current cuts leave in one part get a path row there.
-        live = np.nonzero(~dropped)[0]
-        check = live if holey else live[live < solved_pairs]
-        in_a = part_index(parts, pairs_a[check])
-        in_b = part_index(parts, pairs_b[check])
-        same = (in_a == in_b) & (in_a >= 0)
-        slits = shapely.union_all(shapely.linestrings(chosen_segments)).buffer(
-            1e-6 * scale) if len(chosen_segments) else None
-        added = _add_paths(parts, in_a[same], check[same],
-                           pairs_a, pairs_b, paths, path_pair, dropped, candidates, slits)
-        stats["unresolved_pairs"] = int(dropped.sum())
-        clock.lap("paths")
-        settled = round_index > 0 and not added and solved_pairs == len(pairs_a)
-        if settled and not greedy_rounds:
-            break
-        if settled or round_index == rounds - 1:
-            # Rows stopped changing under the cheap LP+greedy cover: solve exactly now
-            # (and verify that solution too).
-            greedy_rounds = False
-        stats["rounds"] = round_index + 1
-
-        # 2. Rows, solve, split.
-        candidates.refresh()
-        segments, lengths = candidates.segments, candidates.lengths
-        rows = []
-        if not holey:
-            rows.append(candidates.separation(pairs_a, pairs_b, np.nonzero(~dropped)[0]))
-        if paths:
-            rows.append(segments_cross(paths, segments))
-        matrix = np.concatenate(rows) if rows else np.zeros((0, len(lengths)), dtype=bool)
-        matrix = matrix[matrix.any(axis=1)]
-        clock.lap("matrix")
-        round_method = "lp-greedy" if greedy_rounds else method
-        solution = solve_cover(matrix, candidates.costs, method=round_method,
-                               time_limit=time_limit)
-        stats["milp_calls"] += solution.stats["milp_calls"]
-        chosen = solution.chosen
-        chosen_segments, chosen_lengths = segments[chosen], lengths[chosen]
-        chosen_directions = candidates.directions[chosen]
-        solved_pairs = len(pairs_a)
-        clock.lap("solve")
-        parts = split_polygon(shape.polygon, chosen_segments, scale)
-        clock.lap("split")
-
-        # 3. Parts deeper than epsilon: their own mutex pairs become new pairs.
-        deep = 0
-        part_depths = []  # of the parts as they stand: the loop ends on verified parts
-        for part in parts:
-            clock.check("verify")
-            depth, _, normal = depth_concavity(part, spacing)
-            part_depths.append(depth)
-            if depth <= limit:
-                continue
-            deep += 1
-            candidates.add_direction(direction_of_normal(normal))
-            part_dirs = [s.direction for s in candidates.sweeps]
-            for piece in sweepable_pieces(part, scale):  # a part may touch itself
-                try:
-                    part_shape = PlanarShape(piece)
-                    a, b, w, k = shape_mutex_pairs(part_shape, part_dirs,
-                                                   VERIFY_FACTOR * eps_abs)
-                    if len(a) == 0 and part_shape.holes:
-                        # A hole under 2 eps across shows no mutex pair, yet it is a
-                        # concavity no part can keep: ask for its two sides to be apart.
-                        a, b, w, k = _hole_pairs(part_shape, part_dirs[0])
-                except SweepError:
-                    stats["unsweepable_parts"] = stats.get("unsweepable_parts", 0) + 1
-                    continue
-                candidates.activate_pairs(k, a, b, w)
-                if len(a):
-                    pairs_a = np.concatenate([pairs_a, a])
-                    pairs_b = np.concatenate([pairs_b, b])
-                    dropped = np.concatenate([dropped, np.zeros(len(a), dtype=bool)])
-        stats["deep_parts_left"] = deep
-        clock.lap("verify")
-
-    # Keep only chords that really separate two parts (a chord on a cycle may not).
-    side_a, side_b = chord_sides(chosen_segments, 1e-6 * scale)
+    depth = depth_concavity(polygon, spacing)[0]
+    clock.lap("verify")
+    if depth <= limit:  # already convex enough: one part, nothing to sweep
+        return PolygonDecomposition(
+            parts=[shapely.orient_polygons(polygon)], part_depths=np.array([depth]),
+            cut_segments=np.empty((0, 2, 2)), cut_lengths=np.empty(0),
+            cut_directions=np.empty((0, 2)), cut_sides=np.empty((0, 2), dtype=int),
+            stats={"rounds": 0, "pairs": 0, "deep_parts_left": 0, "seconds": clock.totals})
+    shape = PlanarShape(polygon)
+    price = cut_cost(cost, shape.vertices, shape.edges, eps_abs)
+    pieces = [polygon]
+    opened = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
+    width = SLIT_WIDTH * scale
+    if shape.holes:
+        opened = opening_chords(shape, directions, price)
+        pieces = slit_open(shape.polygon, opened[0], width)
+        # A part of the slit polygon and the same part of the polygon differ by half a
+        # slit along its edge: hold the former to epsilon less that, so the latter holds.
+        limit -= width
+        clock.lap("holes")
+    run = _Run(eps_abs, limit, directions, scale, price, method, time_limit,
+               max_rounds or MAX_ROUNDS, clock, {"holes_opened": len(opened[0])})
+    chosen = [opened]
+    for piece in pieces:
+        for simple in sweepable_pieces(piece, scale):
+            chosen += run.decompose(simple)
+    stats = run.stats
+    segments, lengths, cut_dirs = (np.concatenate(c) for c in zip(*chosen, strict=True))
+    parts = split_polygon(shape.polygon, segments, scale, extend=3 * width)
+    part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+    clock.lap("split")
+    parts, part_depths, stats["joined"] = merge_parts(
+        parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
+        limit=eps_abs * (1 + MARGIN))
+    clock.lap("merge")
+    # Keep only chords that really separate two parts.
+    side_a, side_b = chord_sides(segments, 1e-6 * scale)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
     keep = (ia != ib) & (ia >= 0) & (ib >= 0)
-    stats["path_rows"] = len(paths)
-    stats.update(
-        pairs=len(pairs_a), candidate_cuts=len(candidates.lengths),
-        directions=len(candidates.sweeps),
-        rows=solution.rows, rows_reduced=solution.reduced_rows,
-        cols_reduced=solution.reduced_cols, blocks=solution.blocks,
-        optimal=bool(solution.optimal), gap=float(solution.gap),
-        lower_bound=float(solution.lower_bound), seconds=clock.totals,
-    )
+    stats["deep_parts_left"] = int(np.sum(part_depths > eps_abs * (1 + MARGIN)))
+    clock.lap("split")
+    stats["seconds"] = clock.totals
     return PolygonDecomposition(
-        parts=parts,
-        part_depths=np.array(part_depths),
-        cut_segments=chosen_segments[keep],
-        cut_lengths=chosen_lengths[keep],
-        cut_directions=chosen_directions[keep],
-        cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2),
-        stats=stats,
+        parts=parts, part_depths=part_depths, cut_segments=segments[keep],
+        cut_lengths=lengths[keep], cut_directions=cut_dirs[keep],
+        cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2), stats=stats,
     )
 
 
-def _hole_pairs(shape: PlanarShape, direction: np.ndarray):
-    """One pair per hole: the two level-set intervals beside it at its mid-height."""
-    sweep = shape.sweep(direction)
-    found_a, found_b, windows = [], [], []
-    for hole, (lo, hi) in zip(shape.polygon.interiors, shape.hole_height_ranges(sweep),
-                              strict=True):
-        level = 0.5 * (lo + hi)
-        inside_hole = np.asarray(Polygon(hole).representative_point().coords[0])
-        u_hole = inside_hole @ sweep.perp
-        nodes = np.nonzero((sweep.node_lo < level) & (sweep.node_hi > level))[0]
-        interval = sweep.node_interval(nodes, np.full(len(nodes), level))
-        left = np.nonzero(interval[:, 1] <= u_hole)[0]
-        right = np.nonzero(interval[:, 0] >= u_hole)[0]
-        if len(left) == 0 or len(right) == 0:
-            continue
-        pick = [left[np.argmax(interval[left, 1])], right[np.argmin(interval[right, 0])]]
-        points = sweep.to_xy(np.full(2, level), interval[pick].mean(axis=1))
-        found_a.append(points[0])
-        found_b.append(points[1])
-        windows.append([lo, hi])
-    n = len(found_a)
-    return (np.array(found_a).reshape(n, 2), np.array(found_b).reshape(n, 2),
-            np.array(windows).reshape(n, 2), np.zeros(n, dtype=int))
+@dataclass
+class _Run:
+    """What every polygon of one decomposition shares: bounds, directions, solver
+    settings, the clock and the statistics."""
 
+    eps_abs: float
+    limit: float
+    directions: np.ndarray
+    scale: float
+    price: object
+    method: str
+    time_limit: float
+    rounds: int
+    clock: Clock
+    stats: dict
 
-def _add_paths(parts, part_of, pair_ids, pairs_a, pairs_b, paths, path_pair, dropped,
-               candidates, slits) -> bool:
-    """Append one path row per pair, inside the part that holds both of its points and
-    avoiding the chosen chords (a chosen chord on a cycle lies inside a part as a slit;
-    a path through it would only repeat a row the solution already meets).
+    def __post_init__(self):
+        for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
+                    "bisections"):
+            self.stats.setdefault(key, 0)
 
-    A path that no candidate chord crosses activates every chord that does; a pair with
-    no such chord at all cannot be separated and is dropped (reported as unresolved).
-    """
-    added = False
-    candidates.refresh()
-    for part in np.unique(part_of):
-        ids = pair_ids[part_of == part]
-        region_shape = parts[part] if slits is None else parts[part].difference(slits)
-        pieces = [g for g in shapely.get_parts(region_shape) if g.geom_type == "Polygon"]
-        if not pieces:
-            continue
-        region = TriangulatedRegion(max(pieces, key=lambda g: g.area) if len(pieces) == 1
-                                    else shapely.MultiPolygon(pieces))
-        for k, path in zip(ids, region.paths(pairs_a[ids], pairs_b[ids]), strict=True):
-            crossed = path is not None and (
-                segments_cross([path], candidates.segments).any()
-                or candidates.activate_crossing(path)
-            )
-            if not crossed:
-                dropped[k] = True
+    def decompose(self, polygon: Polygon) -> list[tuple]:
+        """Chosen chords (segments, lengths, directions), in groups, that cut `polygon`
+        (no holes) into parts within epsilon.
+
+        The whole polygon goes through the solve-verify loop, where the rows of a deep
+        part's pairs can move every earlier cut, for at most ``rounds`` rounds. A part
+        still too deep after that is bisected (:meth:`bisect`).
+        """
+        spacing = DEPTH_SPACING * self.eps_abs
+        if depth_concavity(polygon, spacing)[0] <= self.limit:
+            return []
+        chosen, deep_parts = self._solve_verify(polygon, self.rounds, self.eps_abs)
+        out = [chosen]
+        for part in deep_parts:
+            for piece in sweepable_pieces(part, self.scale):
+                out += self.bisect(piece)
+        self.clock.lap("bisect")
+        return out
+
+    def bisect(self, part: Polygon, level: int = 0) -> list[tuple]:
+        """Cut a deep part in two by the shortest chord out of its deepest point after
+        which both sides hold, or else the one that leaves the shallower worst side, and
+        go on with any side still too deep.
+
+        The chords tried are those out of the part's vertex nearest its deepest boundary
+        point, in every direction and along its pocket's normal: the short cuts of that
+        pocket. Each is judged by the exact depth of the two sides, so this converges
+        where sampled mutex pairs would need many rounds (a ring's arcs near epsilon).
+        """
+        spacing = DEPTH_SPACING * self.eps_abs
+        depth, point, normal = depth_concavity(part, spacing)
+        if depth <= self.limit:
+            return []
+        self.stats["bisections"] += 1
+        shape = PlanarShape(part)
+        corner = shape.vertices[np.argmin(np.linalg.norm(shape.vertices - point, axis=1))]
+        tried = []
+        directions = np.vstack([self.directions, direction_of_normal(normal)[None]])
+        for d in directions:
+            try:
+                sweep = shape.sweep(d)
+            except SweepError:
                 continue
-            paths.append(path)
-            path_pair.append(int(k))
-            added = True
-    return added
+            gap = np.linalg.norm(sweep.chord_segment - corner, axis=2).min(axis=1)
+            for k in np.nonzero((gap <= 1e-9 * self.scale) & (sweep.chord_length > 0))[0]:
+                tried.append((float(sweep.chord_length[k]), sweep.chord_segment[k],
+                              sweep.direction))
+        tried.sort(key=lambda t: t[0])
+        best = None
+        for length, segment, direction in tried:
+            self.clock.check("bisect")
+            sides = split_polygon(shape.polygon, segment[None], self.scale)
+            if len(sides) != 2:
+                continue
+            depths = [depth_concavity(side, spacing)[0] for side in sides]
+            if best is None or max(depths) < best[0]:
+                best = (max(depths), length, segment, direction, sides, depths)
+            if max(depths) <= self.limit:
+                break
+        if best is None or best[0] >= depth or level >= MAX_LOCAL_DEPTH:
+            self.stats["unresolved_parts"] += 1
+            return []
+        _, length, segment, direction, sides, depths = best
+        out = [(segment[None], np.array([length]), direction[None])]
+        for side, side_depth in zip(sides, depths, strict=True):
+            if side_depth > self.limit:
+                for piece in sweepable_pieces(side, self.scale):
+                    out += self.bisect(piece, level + 1)
+        return out
+
+    def _solve_verify(self, polygon: Polygon, rounds: int, eps_pairs: float):
+        """The paper's loop on one polygon without holes: the chosen chords and the
+        parts still deeper than epsilon when it stops."""
+        clock, eps_abs, scale = self.clock, self.eps_abs, self.scale
+        spacing = DEPTH_SPACING * eps_abs
+        shape = PlanarShape(polygon)
+        candidates = _Candidates(shape, tolerance=1e-9 * scale, cost=self.price)
+        for d in self.directions:
+            candidates.add_direction(d)
+        normals, deepest = deep_pockets(polygon, spacing, eps_abs)
+        for normal in normals:
+            candidates.add_direction(direction_of_normal(normal))
+        candidates.activate_from(deepest)
+        clock.lap("sweep")
+        pairs_a, pairs_b, windows, found_in = shape_mutex_pairs(
+            shape, [s.direction for s in candidates.sweeps], eps_pairs)
+        usable = candidates.activate_pairs(found_in, pairs_a, pairs_b, windows)
+        pairs_a, pairs_b = pairs_a[usable], pairs_b[usable]
+        clock.lap("pairs")
+        chosen = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
+        deep_parts: list[Polygon] = []
+        for round_index in range(rounds):
+            self.stats["rounds"] += 1
+            candidates.refresh()
+            matrix = candidates.separation(pairs_a, pairs_b, np.arange(len(pairs_a)))
+            clock.lap("matrix")
+            solution = solve_cover(matrix, candidates.costs, method=self.method,
+                                   time_limit=self.time_limit)
+            self.stats["milp_calls"] += solution.stats["milp_calls"]
+            picked = solution.chosen
+            chosen = (candidates.segments[picked], candidates.lengths[picked],
+                      candidates.directions[picked])
+            clock.lap("solve")
+            parts = split_polygon(shape.polygon, chosen[0], scale)
+            clock.lap("split")
+            deep_parts, new_a, new_b = [], [], []
+            for part in parts:
+                clock.check("verify")
+                depth, point, normal = depth_concavity(part, spacing)
+                if depth <= self.limit:
+                    continue
+                deep_parts.append(part)
+                if round_index == rounds - 1:
+                    continue  # no round left to use its pairs
+                candidates.add_direction(direction_of_normal(normal))
+                candidates.activate_from(point[None])
+                part_dirs = [s.direction for s in candidates.sweeps]
+                for piece in sweepable_pieces(part, scale):  # a part may touch itself
+                    try:
+                        a, b, w, k = shape_mutex_pairs(PlanarShape(piece), part_dirs,
+                                                       VERIFY_FACTOR * eps_abs)
+                    except SweepError:
+                        continue
+                    ok = candidates.activate_pairs(k, a, b, w)
+                    new_a.append(a[ok])
+                    new_b.append(b[ok])
+            clock.lap("verify")
+            if not deep_parts or not sum(len(a) for a in new_a):
+                break
+            # Every new pair lies inside one part of the current split, so each new row
+            # is violated by the current cuts: every round makes progress.
+            pairs_a = np.concatenate([pairs_a, *new_a])
+            pairs_b = np.concatenate([pairs_b, *new_b])
+        self.stats["pairs"] += len(pairs_a)
+        self.stats["candidate_cuts"] += len(candidates.lengths)
+        return chosen, deep_parts

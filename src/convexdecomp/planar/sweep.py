@@ -62,6 +62,8 @@ class Sweep:
         True where cutting this chord alone splits the polygon in two.
     chord_far_node : (M,) int
         For a tree adjacency, the node whose subtree lies on the far side of the chord.
+    chord_end_edge : (M, 2) int
+        The boundary edge each chord end lies on (left end, right end).
     """
 
     direction: np.ndarray
@@ -85,6 +87,7 @@ class Sweep:
     chord_length: np.ndarray
     chord_is_bridge: np.ndarray
     chord_far_node: np.ndarray
+    chord_end_edge: np.ndarray
     preorder_pos: np.ndarray
     subtree_size: np.ndarray
 
@@ -253,15 +256,17 @@ def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) 
 
     chord_h = level[chord_level]
     pos = chord_level.astype(float)
-    u_left = np.maximum(
-        _edge_u_at(params, node_left[lower], chord_h, pos),
-        _edge_u_at(params, node_left[upper], chord_h, pos),
-    )
-    u_right = np.minimum(
-        _edge_u_at(params, node_right[lower], chord_h, pos),
-        _edge_u_at(params, node_right[upper], chord_h, pos),
-    )
-    u_right = np.maximum(u_right, u_left)
+    # A chord ends where the inner of the two nodes' bounding edges meets its level.
+    left_lo = _edge_u_at(params, node_left[lower], chord_h, pos)
+    left_up = _edge_u_at(params, node_left[upper], chord_h, pos)
+    right_lo = _edge_u_at(params, node_right[lower], chord_h, pos)
+    right_up = _edge_u_at(params, node_right[upper], chord_h, pos)
+    u_left = np.maximum(left_lo, left_up)
+    u_right = np.maximum(np.minimum(right_lo, right_up), u_left)
+    end_edge = np.column_stack([
+        np.where(left_lo >= left_up, node_left[lower], node_left[upper]),
+        np.where(right_lo <= right_up, node_right[lower], node_right[upper]),
+    ])
     segment = np.stack(
         [np.outer(chord_h, direction) + np.outer(u_left, perp),
          np.outer(chord_h, direction) + np.outer(u_right, perp)],
@@ -280,7 +285,7 @@ def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) 
         node_slab=node_slab, node_left=node_left, node_right=node_right,
         node_start=node_start, adjacency=adjacency, chord_level=chord_level,
         chord_segment=segment, chord_length=u_right - u_left,
-        chord_is_bridge=is_bridge, chord_far_node=far_node,
+        chord_is_bridge=is_bridge, chord_far_node=far_node, chord_end_edge=end_edge,
         preorder_pos=preorder_pos, subtree_size=subtree_size,
     )
 
