@@ -1,0 +1,67 @@
+"""Polygons with holes: every shared polygon (DejaVu glyphs, earcut fixtures, countries).
+
+Prints, per polygon: holes, parts, cuts opened for holes, largest part depth / R, share
+of parts within epsilon, bisections (parts the solve-verify loop left too deep) and
+seconds. Invalid fixtures are repaired by the same reader the library uses.
+
+    python benchmarks/polygons.py [--data ../shared/data/polygons] [--eps 0.06]
+                                  [--timeout 60] [--only NAME ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from shapely.geometry import shape
+
+from convexdecomp import decompose
+from convexdecomp.io.readers import as_polygonal
+
+
+def polygons(folder: Path):
+    """(name, polygon) for every feature of every GeoJSON file in `folder`."""
+    for path in sorted(folder.glob("*.geojson")):
+        for feature in json.loads(path.read_text())["features"]:
+            p = feature["properties"]
+            label = p.get("char") or p.get("name") or p.get("NAME") or ""
+            yield f"{path.stem}:{label}", as_polygonal(shape(feature["geometry"]))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", default="../shared/data/polygons")
+    parser.add_argument("--eps", type=float, default=0.06)
+    parser.add_argument("--timeout", type=float, default=60.0)
+    parser.add_argument("--only", nargs="*", default=None, help="names containing these")
+    args = parser.parse_args()
+    print(f"{'polygon':<44}{'holes':>6}{'parts':>6}{'opened':>7}{'depth':>8}{'ok%':>6}"
+          f"{'bisect':>7}{'s':>8}")
+    seconds = []
+    for name, polygon in polygons(Path(args.data)):
+        if args.only and not any(o in name for o in args.only):
+            continue
+        holes = sum(len(g.interiors) for g in getattr(polygon, "geoms", [polygon]))
+        start = time.perf_counter()
+        try:
+            result = decompose(polygon, epsilon=args.eps, timeout=args.timeout)
+        except Exception as exc:  # a failure is a row to print, not a stop
+            print(f"{name:<44}{holes:>6}  failed after {time.perf_counter() - start:.1f} s: "
+                  f"{type(exc).__name__}")
+            continue
+        t = time.perf_counter() - start
+        seconds.append(t)
+        ok = 100 * np.mean(result.part_depth <= args.eps * (1 + 1e-6))
+        print(f"{name:<44}{holes:>6}{len(result.parts):>6}"
+              f"{result.solver.get('holes_opened', 0):>7}{result.max_depth:>8.4f}{ok:>6.0f}"
+              f"{result.solver.get('bisections', 0):>7}{t:>8.2f}", flush=True)
+    if seconds:
+        print(f"median {np.median(seconds):.2f} s, max {max(seconds):.2f} s over "
+              f"{len(seconds)} polygons")
+
+
+if __name__ == "__main__":
+    main()
