@@ -79,7 +79,7 @@ def test_bundled_glyph_b_holds():
     assert result.solver["deep_parts_left"] == 0
 
 
-@pytest.mark.parametrize("char", ["8", "@", "%"])
+@pytest.mark.parametrize("char", ["8", "9", "@", "%"])
 def test_shared_glyphs_with_holes_hold(char):
     path = shared_or_skip("polygons", "dejavusans_glyphs.geojson")
     features = json.loads(path.read_text())["features"]

@@ -276,6 +276,23 @@ def decompose_polygon(
     parts = split_polygon(shape.polygon, segments, scale, extend=3 * width)
     part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
     clock.lap("split")
+    if np.any(part_depths > run.limit):
+        # A chord that ends on another chord or on a slit can fail to node when the whole
+        # polygon is split at once, leaving a part no stage verified: bisect it here and
+        # keep the pieces exactly as bisection judged them.
+        fixed: list[Polygon] = []
+        for part, part_depth in zip(parts, part_depths, strict=True):
+            if part_depth <= run.limit:
+                fixed.append(part)
+                continue
+            extra = run.bisect(part, pieces=fixed)
+            if extra:
+                segments, lengths, cut_dirs = (
+                    np.concatenate(c) for c in zip((segments, lengths, cut_dirs), *extra,
+                                                   strict=True))
+        parts = sorted(fixed, key=lambda p: -p.area)
+        part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+        clock.lap("bisect")
     parts, part_depths, stats["joined"] = merge_parts(
         parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
         limit=eps_abs * (1 + MARGIN))
@@ -334,7 +351,8 @@ class _Run:
         self.clock.lap("bisect")
         return out
 
-    def bisect(self, part: Polygon, level: int = 0) -> list[tuple]:
+    def bisect(self, part: Polygon, level: int = 0,
+               pieces: list[Polygon] | None = None) -> list[tuple]:
         """Cut a deep part in two by the shortest chord out of its deepest point after
         which both sides hold, or else the one that leaves the shallower worst side, and
         go on with any side still too deep.
@@ -343,10 +361,13 @@ class _Run:
         point, in every direction and along its pocket's normal: the short cuts of that
         pocket. Each is judged by the exact depth of the two sides, so this converges
         where sampled mutex pairs would need many rounds (a ring's arcs near epsilon).
+        `pieces`, if given, receives the resulting parts, exactly as they were judged.
         """
         spacing = DEPTH_SPACING * self.eps_abs
         depth, point, normal = depth_concavity(part, spacing)
         if depth <= self.limit:
+            if pieces is not None:
+                pieces.append(part)
             return []
         self.stats["bisections"] += 1
         shape = PlanarShape(part)
@@ -376,13 +397,18 @@ class _Run:
                 break
         if best is None or best[0] >= depth or level >= MAX_LOCAL_DEPTH:
             self.stats["unresolved_parts"] += 1
+            if pieces is not None:
+                pieces.append(part)
             return []
         _, length, segment, direction, sides, depths = best
         out = [(segment[None], np.array([length]), direction[None])]
         for side, side_depth in zip(sides, depths, strict=True):
-            if side_depth > self.limit:
-                for piece in sweepable_pieces(side, self.scale):
-                    out += self.bisect(piece, level + 1)
+            if side_depth <= self.limit:
+                if pieces is not None:
+                    pieces.append(side)
+                continue
+            for piece in sweepable_pieces(side, self.scale):
+                out += self.bisect(piece, level + 1, pieces)
         return out
 
     def _solve_verify(self, polygon: Polygon, rounds: int, eps_pairs: float):
