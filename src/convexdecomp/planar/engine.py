@@ -50,6 +50,8 @@ MAX_LOCAL_DEPTH = 12
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
+#: An empty group of chords: (segments, lengths, directions).
+_NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
 
 
 @dataclass
@@ -161,14 +163,9 @@ class _Candidates:
         line of some other direction)."""
         if len(points) == 0:
             return
-        vertices = self.shape.vertices
-        nearest = np.argmin(np.linalg.norm(vertices[None] - points[:, None], axis=2), axis=1)
-        corners = vertices[nearest]
+        corners = self.shape.nearest_vertices(points)
         for k, sweep in enumerate(self.sweeps):
-            ends = sweep.chord_segment  # (M, 2, 2)
-            gap = np.linalg.norm(ends[:, None, :, :] - corners[None, :, None, :], axis=3)
-            self._active[k] |= (gap.min(axis=(1, 2)) <= self.tolerance) & (
-                sweep.chord_length > 0)
+            self._active[k] |= sweep.chords_at(corners, self.tolerance)
 
     def refresh(self) -> None:
         """Freeze the current candidate list as columns (their order is the column order)."""
@@ -244,7 +241,8 @@ def decompose_polygon(
     spacing = DEPTH_SPACING * eps_abs
     # Accept a part only if its sampled depth is within epsilon: the figure reported
     # (part_depth) uses the same sampler, and the true depth is within spacing / 2 of it.
-    limit = eps_abs * (1 + MARGIN)
+    bound = eps_abs * (1 + MARGIN)
+    limit = bound
     depth = depth_concavity(polygon, spacing)[0]
     clock.lap("verify")
     if depth <= limit:  # already convex enough: one part, nothing to sweep
@@ -256,7 +254,7 @@ def decompose_polygon(
     shape = PlanarShape(polygon)
     price = cut_cost(cost, shape.vertices, shape.edges, eps_abs)
     pieces = [polygon]
-    opened = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
+    opened = _NO_CHORDS
     width = SLIT_WIDTH * scale
     if shape.holes:
         opened = opening_chords(shape, directions, price)
@@ -272,7 +270,7 @@ def decompose_polygon(
         for simple in sweepable_pieces(piece, scale):
             chosen += run.decompose(simple)
     stats = run.stats
-    segments, lengths, cut_dirs = (np.concatenate(c) for c in zip(*chosen, strict=True))
+    segments, lengths, cut_dirs = _stack(chosen)
     parts = split_polygon(shape.polygon, segments, scale, extend=3 * width)
     part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
     clock.lap("split")
@@ -285,23 +283,20 @@ def decompose_polygon(
             if part_depth <= run.limit:
                 fixed.append(part)
                 continue
-            extra = run.bisect(part, pieces=fixed)
-            if extra:
-                segments, lengths, cut_dirs = (
-                    np.concatenate(c) for c in zip((segments, lengths, cut_dirs), *extra,
-                                                   strict=True))
+            chosen += run.bisect(part, pieces=fixed)
+        segments, lengths, cut_dirs = _stack(chosen)
         parts = sorted(fixed, key=lambda p: -p.area)
         part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
         clock.lap("bisect")
     parts, part_depths, stats["joined"] = merge_parts(
         parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
-        limit=eps_abs * (1 + MARGIN))
+        limit=bound)
     clock.lap("merge")
     # Keep only chords that really separate two parts.
     side_a, side_b = chord_sides(segments, 1e-6 * scale)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
     keep = (ia != ib) & (ia >= 0) & (ib >= 0)
-    stats["deep_parts_left"] = int(np.sum(part_depths > eps_abs * (1 + MARGIN)))
+    stats["deep_parts_left"] = int(np.sum(part_depths > bound))
     clock.lap("split")
     stats["seconds"] = clock.totals
     return PolygonDecomposition(
@@ -309,6 +304,12 @@ def decompose_polygon(
         cut_lengths=lengths[keep], cut_directions=cut_dirs[keep],
         cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2), stats=stats,
     )
+
+
+def _stack(groups: list[tuple]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One (segments, lengths, directions) from groups of chords."""
+    segments, lengths, directions = (np.concatenate(c) for c in zip(*groups, strict=True))
+    return segments, lengths, directions
 
 
 @dataclass
@@ -371,7 +372,7 @@ class _Run:
             return []
         self.stats["bisections"] += 1
         shape = PlanarShape(part)
-        corner = shape.vertices[np.argmin(np.linalg.norm(shape.vertices - point, axis=1))]
+        corner = shape.nearest_vertices(point)
         tried = []
         directions = np.vstack([self.directions, direction_of_normal(normal)[None]])
         for d in directions:
@@ -379,8 +380,7 @@ class _Run:
                 sweep = shape.sweep(d)
             except SweepError:
                 continue
-            gap = np.linalg.norm(sweep.chord_segment - corner, axis=2).min(axis=1)
-            for k in np.nonzero((gap <= 1e-9 * self.scale) & (sweep.chord_length > 0))[0]:
+            for k in np.nonzero(sweep.chords_at(corner, 1e-9 * self.scale))[0]:
                 tried.append((float(sweep.chord_length[k]), sweep.chord_segment[k],
                               sweep.direction))
         tried.sort(key=lambda t: t[0])
@@ -430,7 +430,7 @@ class _Run:
         usable = candidates.activate_pairs(found_in, pairs_a, pairs_b, windows)
         pairs_a, pairs_b = pairs_a[usable], pairs_b[usable]
         clock.lap("pairs")
-        chosen = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
+        chosen = _NO_CHORDS
         deep_parts: list[Polygon] = []
         for round_index in range(rounds):
             self.stats["rounds"] += 1

@@ -75,31 +75,11 @@ class PlanarShape:
                     d = np.array([np.cos(angle), np.sin(angle)])
         return self._sweeps[key]
 
-    def vertex_kinds(self, sweep: Sweep) -> tuple[np.ndarray, np.ndarray]:
-        """Split and merge vertices of the polygon for `sweep`'s height function.
-
-        A split vertex is a reflex local minimum of height (the level set splits above
-        it); a merge vertex is a reflex local maximum. Returns two boolean (V,) masks.
-        """
-        rank = sweep.vertex_rank
-        nxt = self.edges[:, 1]
-        prv = np.empty_like(nxt)
-        prv[nxt] = self.edges[:, 0]
-        v = self.vertices
-        a, b = v - v[prv], v[nxt] - v
-        turn = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-        reflex = turn < 0
-        is_min = (rank[prv] > rank) & (rank[nxt] > rank)
-        is_max = (rank[prv] < rank) & (rank[nxt] < rank)
-        return is_min & reflex, is_max & reflex
-
-    def hole_height_ranges(self, sweep: Sweep) -> np.ndarray:
-        """(holes, 2) lowest and highest height of each hole ring."""
-        h = self.vertices @ sweep.direction
-        ring = self.ring_of_vertex
-        return np.array(
-            [[h[ring == r].min(), h[ring == r].max()] for r in range(1, self.holes + 1)]
-        ).reshape(-1, 2)
+    def nearest_vertices(self, points: np.ndarray) -> np.ndarray:
+        """The polygon vertex nearest to each of `points`, shape (K, 2)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        gaps = np.linalg.norm(self.vertices[None] - points[:, None], axis=2)
+        return self.vertices[np.argmin(gaps, axis=1)]
 
 
 def sweepable_pieces(shape, radius: float) -> list[Polygon]:

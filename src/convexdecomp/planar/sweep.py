@@ -160,6 +160,12 @@ class Sweep:
         inside = valid & (left % 2 == 1)
         return np.where(inside, self.node_start[slab] + left // 2, -1)
 
+    def chords_at(self, corners: np.ndarray, tolerance: float) -> np.ndarray:
+        """(M,) bool: the chords of positive length with an end within `tolerance` of one
+        of `corners` (K, 2): the chords out of those vertices."""
+        gap = np.linalg.norm(self.chord_segment[:, None] - corners[None, :, None], axis=3)
+        return (gap.min(axis=(1, 2)) <= tolerance) & (self.chord_length > 0)
+
     def far_side(self, nodes: np.ndarray, chords: np.ndarray) -> np.ndarray:
         """(Q, K) bool: node q lies on the far side of tree chord k (the subtree beyond it)."""
         pos = self.preorder_pos[np.maximum(nodes, 0)][:, None]
