@@ -235,6 +235,23 @@ def test_a_dead_worker_costs_only_its_own_input(tmp_path):
     assert all(finished[k][0]["status"] == "done" for k in ("l", "sub/frame", "u"))
 
 
+def test_a_broken_pool_takes_new_work_before_its_lost_jobs_are_collected():
+    import concurrent.futures as cf
+
+    from convexdecomp.batch.executors import ProcessPool, WorkerLost
+
+    pool = ProcessPool(1)
+    try:
+        lost = pool.submit(os._exit, 1)
+        cf.wait([lost], timeout=30)  # the pool is broken now; a plain one refuses work
+        fresh = pool.submit(abs, -2)  # ours sends it to a new pool instead
+        assert pool.outcome(fresh) == 2
+        with pytest.raises(WorkerLost):
+            pool.outcome(lost)
+    finally:
+        pool.close()
+
+
 def test_out_may_be_the_input_folder(tmp_path):
     inputs = write_inputs(tmp_path / "in", bad=False)
     first = run_batch([str(inputs)], inputs, workers=1, stream=io.StringIO())

@@ -34,9 +34,17 @@ class ProcessPool:
         return self.workers
 
     def submit(self, fn, *args):
+        if self._pool is not None:
+            try:
+                future = self._pool.submit(fn, *args)
+            except BrokenProcessPool:
+                # A worker died and no outcome() has collected its lost jobs yet: they
+                # come back through outcome() as WorkerLost; new work goes to a new pool.
+                self._pool.shutdown(wait=False)
+                self._pool = None
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(max_workers=self.workers)
-        future = self._pool.submit(fn, *args)
+            future = self._pool.submit(fn, *args)
         future.pool = self._pool  # so that only the pool that broke is replaced
         return future
 
