@@ -72,6 +72,14 @@ def test_invalid_shared_polygons_are_repaired_or_refused(name):
         assert "invalid" in str(exc) or "no polygon" in str(exc)
         return
     repaired = shapely.make_valid(raw)
-    assert result.shape.symmetric_difference(repaired).area <= 1e-6 * repaired.area
+    # The boundary is simplified by 1 % of epsilon: within the reported deviation of the
+    # repaired input, and no further.
+    exact = decompose(path, epsilon=0.3, simplify=0)
+    assert exact.shape.symmetric_difference(repaired).area <= 1e-6 * repaired.area
+    deviation = result.metadata["simplify_deviation"]
+    assert 0 <= deviation <= result.metadata["simplify_tolerance"]
+    measured = shapely.hausdorff_distance(result.shape.boundary, exact.shape.boundary,
+                                          densify=0.1)  # a lower bound of the true distance
+    assert measured <= deviation * 1.001
     union = shapely.union_all(list(result.parts))  # pinches are opened by ~1e-7 R
     assert abs(union.area - result.shape.area) <= 1e-4 * result.shape.area

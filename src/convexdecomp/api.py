@@ -8,6 +8,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
+import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from .costs import check_cost
@@ -15,6 +16,7 @@ from .cover import METHODS
 from .directions import half_circle_directions
 from .errors import DecompositionTimeout, InputError, ParameterError
 from .io.readers import (
+    DEFAULT_MAX_PIXELS,
     IMAGE_SUFFIXES,
     SOLID_SUFFIXES,
     VECTOR_SUFFIXES,
@@ -23,9 +25,11 @@ from .io.readers import (
     read_image_mask,
     read_vector,
 )
+from .memory import memory_budget, parse_memory, peak_memory_mb
 from .metrics import shape_radius
 from .planar.engine import decompose_polygon
 from .planar.shape import sweepable_pieces
+from .planar.simplify import EPSILON_FRACTION, simplify_within
 from .result import Cut, Decomposition, readonly
 
 __all__ = ["decompose", "load_shape", "check_options"]
@@ -34,7 +38,8 @@ ShapeLike = Polygon | MultiPolygon | np.ndarray | str | Path
 
 
 def load_shape(
-    source: ShapeLike, *, invert: bool = False, simplify: float | None = None
+    source: ShapeLike, *, invert: bool = False, simplify: float | None = None,
+    max_pixels: int | None = DEFAULT_MAX_PIXELS,
 ) -> tuple[Polygon | MultiPolygon, dict]:
     """Turn any supported input into a valid (Multi)Polygon, with a note of where it came from.
 
@@ -48,6 +53,8 @@ def load_shape(
     simplify : float, optional
         Simplification tolerance; for images and masks in pixels (default 0.5), for
         vector input in its units (default 0: exact).
+    max_pixels : int or None
+        Images with more pixels are refused (default Pillow's limit, about 89 million).
 
     Returns
     -------
@@ -76,7 +83,7 @@ def load_shape(
                 f"cannot tell the format of {str(path)!r} from its suffix {suffix!r}; use one "
                 f"of {', '.join(IMAGE_SUFFIXES + VECTOR_SUFFIXES)}"
             )
-        source = read_image_mask(path, invert=invert)
+        source = read_image_mask(path, invert=invert, max_pixels=max_pixels)
         invert = False
     if isinstance(source, Polygon | MultiPolygon):
         meta["kind"] = "polygon"
@@ -99,6 +106,20 @@ def load_shape(
     )
 
 
+def _follow_epsilon(shape, tolerance: float, meta: dict):
+    """Drop boundary detail below `tolerance` (a fraction of epsilon), noting in `meta`
+    what was done; images were already simplified by half a pixel when read."""
+    already = 0.5 if meta.get("kind") == "image" else 0.0
+    vertices = int(shapely.get_num_coordinates(shape))
+    if tolerance > already:
+        shape, deviation = simplify_within(shape, tolerance)
+        meta.update(simplify_tolerance=tolerance, simplify_deviation=deviation)
+    else:
+        meta.update(simplify_tolerance=already)
+    meta.update(input_vertices=vertices, vertices=int(shapely.get_num_coordinates(shape)))
+    return shape
+
+
 def _simplified(shape, tolerance: float):
     if tolerance > 0:
         shape = as_polygonal(shape.simplify(tolerance, preserve_topology=True))
@@ -107,7 +128,8 @@ def _simplified(shape, tolerance: float):
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
                   directions: int = 16, method: str = "ilp", time_limit: float = 2.0,
-                  timeout: float | None = None, cost: str = "length") -> None:
+                  timeout: float | None = None, cost: str = "length",
+                  max_memory: int | str | None = None) -> None:
     """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
 
     Lets a caller (the batch runner) refuse bad options before any work starts.
@@ -134,6 +156,8 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
     if timeout is not None and not timeout > 0:
         raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
     check_cost(cost)
+    if max_memory is not None:
+        parse_memory(max_memory)
 
 
 
@@ -149,6 +173,8 @@ def decompose(
     simplify: float | None = None,
     timeout: float | None = None,
     cost: str = "length",
+    max_pixels: int | None = DEFAULT_MAX_PIXELS,
+    max_memory: int | str | None = None,
 ) -> Decomposition:
     """Cut a 2D shape into parts of concavity at most epsilon with minimal total cut length.
 
@@ -166,8 +192,14 @@ def decompose(
         Exact set-cover MILP (default) or the paper's LP relaxation then greedy.
     time_limit : float
         Seconds allowed to each MILP block.
-    invert, simplify
+    invert, max_pixels
         See :func:`load_shape`.
+    simplify : float, optional
+        Boundary simplification tolerance. By default boundary detail below 1 % of
+        epsilon is removed (images: at least 0.5 pixel), so that the work follows
+        epsilon, not the input's resolution; ``metadata`` reports the tolerance used,
+        the vertex counts and the largest deviation from the input's boundary. The parts
+        partition the simplified shape (``result.shape``). 0 keeps every vertex.
     cost : {"length", "minima"}
         What a cut costs: its length (the paper), or its length discounted where its ends
         sit in concave boundary (minima rule with the short-cut rule; see
@@ -177,6 +209,11 @@ def decompose(
         stage of the solve-verify loop, so the run may overrun by one stage (a MILP block
         is capped by `time_limit`); then :class:`~convexdecomp.errors.DecompositionTimeout`
         is raised.
+    max_memory : int or str, optional
+        Memory budget (bytes, or ``"4G"``); arrays larger than it are refused before
+        they are built, with :class:`~convexdecomp.memory.MemoryBudgetError`. Default:
+        half of the machine's memory. ``solver["peak_memory_mb"]`` reports the process's
+        peak.
 
     Returns
     -------
@@ -191,14 +228,29 @@ def decompose(
     (3, 2.0)
     """
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
-                  method=method, time_limit=time_limit, timeout=timeout, cost=cost)
+                  method=method, time_limit=time_limit, timeout=timeout, cost=cost,
+                  max_memory=max_memory)
+    budget = None if max_memory is None else parse_memory(max_memory)
     if epsilon_abs is None and epsilon is None:
         epsilon = 0.06
-    shape, meta = load_shape(source, invert=invert, simplify=simplify)
+    with memory_budget(budget):
+        shape, meta = load_shape(source, invert=invert, simplify=simplify,
+                                 max_pixels=max_pixels)
+        return _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method,
+                                time_limit, simplify, timeout, cost)
+
+
+def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, time_limit,
+                     simplify, timeout, cost) -> Decomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     radius = shape_radius(shape)
     eps_abs = float(epsilon_abs) if epsilon_abs is not None else float(epsilon) * radius
+    if simplify is None:
+        shape = _follow_epsilon(shape, EPSILON_FRACTION * eps_abs, meta)
+        radius = shape_radius(shape)
+        if epsilon_abs is None:
+            eps_abs = float(epsilon) * radius
     eps_rel = eps_abs / radius
     dirs = half_circle_directions(int(directions))
 
@@ -231,9 +283,11 @@ def decompose(
         Cut(segment=readonly(s), length=float(n), direction=readonly(d))
         for s, n, d in zip(segments, lengths, cut_dirs, strict=True)
     )
+    solver = _merge_stats(stats, int(directions))
+    solver["peak_memory_mb"] = peak_memory_mb()
     return Decomposition(
         shape=shape, parts=tuple(parts), cuts=cuts, epsilon=eps_rel, epsilon_abs=eps_abs,
-        R=radius, seconds=seconds, solver=MappingProxyType(_merge_stats(stats, int(directions))),
+        R=radius, seconds=seconds, solver=MappingProxyType(solver),
         part_depth=readonly(depth), graph_edges=edges, metadata=MappingProxyType(meta),
     )
 

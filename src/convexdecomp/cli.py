@@ -14,6 +14,7 @@ from .batch import FORMATS, run_batch
 from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
+from .io.readers import DEFAULT_MAX_PIXELS
 from .io.writers import (
     LAYERS,
     OUTPUT_SUFFIXES,
@@ -143,6 +144,13 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                         help="seconds allowed to each MILP block (default 2)")
     parser.add_argument("--invert", action="store_true",
                         help="images: the shape is the dark pixels")
+    parser.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS,
+                        help="images with more pixels are refused (default "
+                        f"{DEFAULT_MAX_PIXELS:,}, Pillow's limit)")
+    parser.add_argument("--max-memory", default=None, metavar="SIZE",
+                        help="memory budget such as 4G or 512M: an array that would be "
+                        "larger is refused before it is built (default: half of this "
+                        "machine's memory)")
     parser.add_argument("--simplify", type=float, default=None,
                         help="boundary simplification tolerance (images: pixels, default 0.5)")
 
@@ -150,7 +158,8 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
 def _shape_options(args: argparse.Namespace) -> dict:
     options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
                "method": args.method, "time_limit": args.time_limit, "invert": args.invert,
-               "simplify": args.simplify, "cost": args.cost}
+               "simplify": args.simplify, "cost": args.cost, "max_pixels": args.max_pixels,
+               "max_memory": args.max_memory}
     if args.directions is not None:
         options["directions"] = args.directions
     return options
@@ -249,7 +258,7 @@ def _decompose_solid(args: argparse.Namespace) -> int:
                "epsilon_coacd": args.epsilon_coacd, "resolution": args.resolution,
                "cell_size": args.cell_size, "method": args.method,
                "time_limit": args.time_limit, "max_hulls": args.max_hulls,
-               "timeout": args.timeout}
+               "timeout": args.timeout, "max_memory": args.max_memory}
     if args.directions is not None:
         options["directions"] = args.directions
     # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.

@@ -242,16 +242,32 @@ def _inside_convex(normals, offsets, axes, tolerance: float) -> np.ndarray:
     """
     *across, along = axes
     columns = np.stack(np.meshgrid(*across, indexing="ij"), axis=-1).reshape(-1, len(across))
-    rest = columns @ normals[:, :-1].T + offsets - tolerance  # (columns, facets)
+    columns = np.column_stack([columns, np.ones(len(columns))])  # (x, 1): one matmul each
+    across_normals = np.column_stack([normals[:, :-1], offsets - tolerance])
     slope = normals[:, -1]
     up, down, level = slope > 1e-12, slope < -1e-12, np.abs(slope) <= 1e-12
-    top = np.min(-rest[:, up] / slope[up], axis=1, initial=np.inf)
-    bottom = np.max(-rest[:, down] / slope[down], axis=1, initial=-np.inf)
+    # Facet f bounds the column at height -(n_f . x + c_f) / slope_f: from above where
+    # the facet faces up, from below where it faces down. As affine maps of the column
+    # position these are one matrix product and one reduction each.
+    top = _reduce(columns, -across_normals[up] / slope[up, None], np.min, np.inf)
+    bottom = _reduce(columns, -across_normals[down] / slope[down, None], np.max, -np.inf)
     if level.any():
-        blocked = (rest[:, level] > 0).any(axis=1)
+        blocked = (columns @ across_normals[level].T > 0).any(axis=1)
         top = np.where(blocked, -np.inf, top)
     inside = (along[None, :] >= bottom[:, None]) & (along[None, :] <= top[:, None])
     return inside.reshape([len(a) for a in axes])
+
+
+def _reduce(columns: np.ndarray, maps: np.ndarray, reduce, initial: float) -> np.ndarray:
+    """``reduce(columns @ maps.T, axis=1)`` in blocks of columns (bounded memory)."""
+    out = np.full(len(columns), initial)
+    if not len(maps):
+        return out
+    step = max(1, 4_000_000 // len(maps))
+    for start in range(0, len(columns), step):
+        block = columns[start:start + step] @ maps.T
+        out[start:start + step] = reduce(block, axis=1)
+    return out
 
 
 def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:

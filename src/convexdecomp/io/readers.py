@@ -15,11 +15,12 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, shape
 
 from ..errors import InputError
+from ..memory import check_memory
 
 __all__ = [
     "IMAGE_SUFFIXES", "VECTOR_SUFFIXES", "MESH_SUFFIXES", "SOLID_SUFFIXES",
     "read_image_mask", "mask_to_polygons",
-    "read_vector", "geojson_polygonal", "as_polygonal",
+    "read_vector", "geojson_polygonal", "as_polygonal", "check_finite", "DEFAULT_MAX_PIXELS",
 ]
 
 IMAGE_SUFFIXES = (".png", ".gif", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".pbm", ".pgm")
@@ -29,8 +30,22 @@ MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
 SOLID_SUFFIXES = MESH_SUFFIXES + (".xyz", ".npy")
 
 
-def read_image_mask(path: str | Path, *, invert: bool = False) -> np.ndarray:
+#: Pillow's own guard against decompression bombs (about 89 million pixels): larger
+#: images are refused unless the caller raises `max_pixels`.
+DEFAULT_MAX_PIXELS = 89_478_485
+
+
+def read_image_mask(path: str | Path, *, invert: bool = False,
+                    max_pixels: int | None = DEFAULT_MAX_PIXELS) -> np.ndarray:
     """Read a binary image as a boolean mask (foreground = non-zero, or zero with `invert`).
+
+    Parameters
+    ----------
+    path : str or Path
+    invert : bool
+        The shape is the zero (dark) pixels.
+    max_pixels : int or None
+        Larger images are refused before their pixels are decoded (None: no limit).
 
     Examples
     --------
@@ -39,17 +54,44 @@ def read_image_mask(path: str | Path, *, invert: bool = False) -> np.ndarray:
     >>> mask.dtype, mask.ndim
     (dtype('bool'), 2)
     """
-    from PIL import Image, UnidentifiedImageError
+    import warnings
 
+    from PIL import Image
+
+    name = repr(str(path))
+    if not Path(path).is_file():
+        raise InputError(f"input file {name} does not exist")
     try:
-        with Image.open(path) as image:
-            gray = np.asarray(image.convert("L"))
-    except FileNotFoundError:
-        raise InputError(f"input file {str(path)!r} does not exist") from None
-    except (UnidentifiedImageError, OSError) as exc:
+        with warnings.catch_warnings():
+            # The pixel limit is ours (`max_pixels`), checked on the header below.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None
+            try:
+                with Image.open(path) as image:
+                    width, height = image.size
+                    if max_pixels is not None and width * height > max_pixels:
+                        raise InputError(
+                            f"image {name} is {width} x {height} = {width * height:,} pixels, "
+                            f"over the limit of {max_pixels:,}; pass --max-pixels "
+                            f"{width * height} (max_pixels=) to read it (about "
+                            f"{width * height * 3 / 1e9:.1f} GB while reading)")
+                    # Reading (grey copy, mask, the padded float grid of the contour
+                    # tracer) holds about 16 bytes per pixel at its peak.
+                    check_memory(16.0 * width * height,
+                                 f"reading image {name} ({width} x {height} pixels)",
+                                 "downscale the image")
+                    gray = np.asarray(image.convert("L"))
+            finally:
+                Image.MAX_IMAGE_PIXELS = limit
+    except InputError:
+        raise
+    except Exception as exc:  # Pillow raises many kinds (OSError, SyntaxError, ...) on bad files
         raise InputError(
-            f"cannot read {str(path)!r} as an image ({exc}); give a PNG, GIF, BMP or TIFF"
+            f"cannot read {name} as an image ({type(exc).__name__}: {exc}); give a PNG, "
+            "GIF, BMP or TIFF"
         ) from None
+    if gray.size == 0:
+        raise InputError(f"image {name} has no pixels")
     mask = gray > 127 if gray.max() > 1 else gray > 0
     return ~mask if invert else mask
 
@@ -112,16 +154,16 @@ def read_vector(path: str | Path) -> Polygon | MultiPolygon:
     except FileNotFoundError:
         raise InputError(f"input file {str(path)!r} does not exist") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {str(path)!r}: {exc}") from None
+        raise InputError(f"cannot read {str(path)!r} as text: {exc}") from None
     if path.suffix.lower() == ".wkt":
         try:
             geometry = shapely.from_wkt(text.strip())
-        except shapely.errors.GEOSException as exc:
+        except Exception as exc:  # GEOS parse errors, and ValueError on odd tokens
             raise InputError(f"{str(path)!r} is not valid WKT: {exc}") from None
         return as_polygonal(geometry, source=str(path))
     try:
         data = json.loads(text)
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, RecursionError) as exc:
         raise InputError(
             f"{str(path)!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
         ) from None
@@ -144,7 +186,9 @@ def geojson_polygonal(data: dict, *, source: str = "the input") -> Polygon | Mul
             geometries = [shape(data["geometry"])]
         else:
             geometries = [shape(data)]
-    except (AttributeError, KeyError, TypeError, ValueError) as exc:
+    except Exception as exc:  # shapely raises many kinds on malformed coordinates
+        if isinstance(exc, InputError):
+            raise
         raise InputError(
             f"{source!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
         ) from None
@@ -166,6 +210,7 @@ def as_polygonal(geometry, *, source: str = "the input") -> Polygon | MultiPolyg
     """
     if geometry is None or geometry.is_empty:
         raise InputError(f"{source} is empty: it has no polygon area")
+    check_finite(shapely.get_coordinates(geometry), source)
     if not geometry.is_valid:
         geometry = shapely.make_valid(geometry)
     # make_valid may return a collection with lines and points beside the polygons.
@@ -181,3 +226,24 @@ def as_polygonal(geometry, *, source: str = "the input") -> Polygon | MultiPolyg
     if not merged.is_valid or merged.is_empty:
         raise InputError(f"{source} is an invalid polygon that make_valid cannot repair")
     return merged
+
+
+def check_finite(coordinates: np.ndarray, source: str = "the input") -> None:
+    """Refuse NaN or infinite coordinates, naming the first bad one and where it is.
+
+    Examples
+    --------
+    >>> try:
+    ...     check_finite(np.array([[0.0, 0.0], [np.nan, 1.0]]), "the ring")
+    ... except InputError as error:
+    ...     print(error)
+    the ring has a NaN or infinite coordinate: point 1 is (nan, 1.0); remove or fix it
+    """
+    coordinates = np.asarray(coordinates, dtype=float)
+    bad = ~np.isfinite(coordinates).reshape(len(coordinates), -1).all(axis=1)
+    if bad.any():
+        first = int(np.argmax(bad))
+        where = ", ".join(repr(float(v)) for v in coordinates[first])
+        more = f" ({int(bad.sum())} such points)" if bad.sum() > 1 else ""
+        raise InputError(f"{source} has a NaN or infinite coordinate: point {first} is "
+                         f"({where}){more}; remove or fix it")

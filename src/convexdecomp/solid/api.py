@@ -11,20 +11,18 @@ from scipy.spatial import ConvexHull, QhullError
 
 from ..api import check_options
 from ..cells.engine import decompose_cells
-from ..cells.graph import CellGraph, cell_corners
+from ..cells.graph import CellGraph
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
-from ..io.readers import SOLID_SUFFIXES
-from .hulls import cell_lookup, mesh_part_hulls, point_part_hulls
+from ..io.readers import SOLID_SUFFIXES, check_finite
+from ..memory import memory_budget, parse_memory, peak_memory_mb
+from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
+from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition
-from .voxels import load_mesh, voxelize
+from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
 __all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES"]
 
-#: Cells per epsilon: a concavity under about 3 cells can be neither seen nor cut.
-CELLS_PER_EPSILON = 3.0
-#: Most cells along the longest side when the cell size follows epsilon.
-MAX_RESOLUTION = 120
 #: Meshes: a part must be within epsilon with this many cells to spare. The solid's cells
 #: include those the surface passes through, whose centres lie up to about a cell
 #: outside it, so the lattice sees each hull up to about a cell closer to the part than
@@ -51,11 +49,11 @@ def decompose_solid(
     resolution: int | None = None,
     cell_size: float = 1.0,
     directions: int = 33,
-    neighbours: int = 10,
     method: str = "ilp",
     time_limit: float = 2.0,
     timeout: float | None = None,
     max_hulls: int | None = None,
+    max_memory: int | str | None = None,
 ) -> SolidDecomposition:
     """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
 
@@ -65,7 +63,9 @@ def decompose_solid(
         ``.npy`` / ``.xyz`` path
         Meshes (OBJ, STL, PLY, OFF, GLB, GLTF; scenes are joined) are voxelised
         (:mod:`convexdecomp.solid.voxels`). A boolean array is a grid of cells of side
-        `cell_size`; a float array is a point set, joined by its k nearest neighbours.
+        `cell_size`; a float array is a point set, the solid its samples fill. Grids finer
+        than the cell size rule and point sets are put on that lattice
+        (:mod:`convexdecomp.solid.lattice`; ``metadata`` has the cell size and its rule).
     epsilon : float, optional
         Concavity bound as a fraction of R (largest distance from the centroid to the
         shape); default 0.06.
@@ -77,14 +77,13 @@ def decompose_solid(
     resolution : int, optional
         Meshes: cells along the longest bounding-box side. By default the cell size is
         epsilon / 3, with at most 120 cells along the longest side (the result's metadata
-        says which applied).
+        says which applied); a finer grid is pooled to that size, blocks of k^n cells
+        becoming one (``metadata["pool"]``), and the result's cells are the pooled ones.
     cell_size : float
         Side of a grid cell (boolean arrays).
     directions : int
         Height-function directions on the half sphere (33 in 3D, as in the paper).
-    neighbours : int
-        Point sets: k of the k-nearest-neighbour graph.
-    method, time_limit, timeout
+    method, time_limit, timeout, max_memory
         As in :func:`convexdecomp.decompose`.
     max_hulls : int, optional
         Join the touching parts whose union is least concave until at most this many
@@ -108,7 +107,8 @@ def decompose_solid(
     if epsilon_coacd is not None and not (np.isfinite(epsilon_coacd) and epsilon_coacd > 0):
         raise ParameterError(f"epsilon_coacd must be a positive number, got {epsilon_coacd!r}")
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
-                  method=method, time_limit=time_limit, timeout=timeout)
+                  method=method, time_limit=time_limit, timeout=timeout,
+                  max_memory=max_memory)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
@@ -116,24 +116,34 @@ def decompose_solid(
     if max_hulls is not None and not (isinstance(max_hulls, int | np.integer)
                                       and max_hulls >= 1):
         raise ParameterError(f"max_hulls must be a positive integer, got {max_hulls!r}")
+    with memory_budget(None if max_memory is None else parse_memory(max_memory)):
+        return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
+                                cell_size, directions, method, time_limit, timeout,
+                                max_hulls)
+
+
+def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
+                     directions, method, time_limit, timeout, max_hulls
+                     ) -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     kind, data = _read(source)
     meta: dict = {"kind": kind}
     if kind == "mesh":
         mesh = data
-        extent = float(np.ptp(mesh.vertices, axis=0).max())
-        radius = _radius(mesh.vertices, mesh.center_mass if mesh.is_volume
-                         else mesh.vertices.mean(axis=0))
+        sides = np.ptp(mesh.vertices, axis=0)
+        watertight, wound = closed_surface(mesh)
+        centre = solid_centroid(mesh) if wound else None
+        radius = _radius(mesh.vertices, mesh.vertices.mean(axis=0) if centre is None
+                         else centre)
     elif kind == "grid":
-        graph = CellGraph.from_mask(data, float(cell_size))
-        centres = graph.points
-        extent = float(np.ptp(centres, axis=0).max() + cell_size)
-        radius = _radius(cell_corners(centres, float(cell_size)), centres.mean(axis=0))
+        if data.ndim < 3 or not data.any():  # CellGraph.from_mask says why
+            CellGraph.from_mask(data)
+        radius, _, sides = grid_extent(data, float(cell_size))
     else:
-        graph = CellGraph.from_points(data, k=neighbours)
-        extent = float(np.ptp(graph.points, axis=0).max())
-        radius = _radius(graph.points, graph.points.mean(axis=0))
+        sides = np.ptp(data, axis=0)
+        radius = _radius(data, data.mean(axis=0))
+    extent = float(np.max(sides))
     if not (extent > 0 and radius > 0):
         raise InputError("the shape has no extent (all its points coincide): nothing to cut")
     if epsilon_abs is not None:
@@ -143,56 +153,67 @@ def decompose_solid(
     else:
         eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 
+    slack = 0.0
     if kind == "mesh":
         if resolution is not None:
             h, rule = extent / resolution, f"resolution {resolution} (given)"
-        elif extent / (eps_abs / CELLS_PER_EPSILON) <= MAX_RESOLUTION:
-            h, rule = eps_abs / CELLS_PER_EPSILON, "epsilon / 3"
         else:
-            h, rule = extent / MAX_RESOLUTION, (f"capped at {MAX_RESOLUTION} cells along "
-                                                "the longest side (epsilon / 3 is finer)")
-        grid = voxelize(mesh, h)
+            h, rule = cell_size_rule(sides, eps_abs)
+        grid = voxelize(mesh, h, watertight)
         graph = CellGraph.from_mask(grid.mask, h, grid.origin)
         origin, shape = grid.origin, grid.mask.shape
-        meta.update(inside_test=grid.inside_test, watertight=bool(mesh.is_watertight),
-                    cell_size=h, cell_size_rule=rule, cells=int(len(graph.points)))
+        slack = SLACK_CELLS * h
+        meta.update(inside_test=grid.inside_test, watertight=watertight)
     elif kind == "grid":
-        origin, shape = np.zeros(data.ndim), data.shape
-        meta.update(cell_size=float(cell_size), cells=int(len(graph.points)))
+        h, rule = cell_size_rule(sides, eps_abs, float(cell_size), "the grid's own cells "
+                                 "(coarser than epsilon / 3)")
+        pool = max(1, int(np.floor(h / float(cell_size) + 1e-9)))
+        h = pool * float(cell_size)
+        mask = pool_grid(data, pool)
+        graph = CellGraph.from_mask(mask, h)
+        origin, shape = np.zeros(data.ndim), mask.shape
+        if pool > 1:  # the pooled solid holds the grid's and is up to a cell larger
+            slack = SLACK_CELLS * h
+            meta.update(pool=pool, input_shape=list(data.shape))
     else:
-        origin, shape = np.zeros(data.shape[1]), ()
-        meta.update(neighbours=neighbours, spacing=graph.cell_size, points=len(data))
+        lattice = point_lattice(data, eps_abs)
+        h, rule = lattice.cell_size, lattice.rule
+        graph = CellGraph.from_mask(lattice.mask, h, lattice.origin)
+        origin, shape = lattice.origin, lattice.mask.shape
+        meta.update(spacing=lattice.spacing, points=len(data))
+    meta.update(cell_size=h, cell_size_rule=rule, cells=int(len(graph.points)))
     dirs = half_sphere_directions(graph.dim, int(directions))
     try:
         cells = decompose_cells(graph, eps_abs, dirs, method=method, time_limit=time_limit,
-                                deadline=deadline, max_parts=max_hulls,
-                                slack=SLACK_CELLS * graph.cell_size if kind == "mesh" else 0.0)
+                                deadline=deadline, max_parts=max_hulls, slack=slack)
     except DecompositionTimeout as exc:
         raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
                                    "raise the timeout, epsilon or the cell size") from None
     part_of = cells.part_of
+    cell_ids, points = graph.grid_index, graph.points
     if kind == "mesh":
         samples = grid.samples
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
-        hulls = mesh_part_hulls(mesh, samples, sample_cell, part_of, cells.cuts,
-                                graph.points, h, graph.edges)
+        hulls = mesh_part_hulls(mesh, samples, sample_cell, part_of, cells.cuts, graph)
     elif kind == "grid":
-        hulls = point_part_hulls(cell_corners(graph.points, graph.cell_size),
-                                 np.repeat(part_of, 2 ** graph.dim))
-    else:
-        hulls = point_part_hulls(graph.points, part_of)
-    cuts = tuple(_solid_cut(c, part_of, graph) for c in cells.cuts)
+        hulls = cell_part_hulls(graph.points, part_of, h)
+    else:  # a point set: the parts and hulls of its own points
+        cuts_part_of = part_of
+        part_of = part_of[cell_lookup(graph.grid_index, shape, origin, h, data,
+                                      lattice.point_cell)]
+        cell_ids, points = np.empty((0, graph.dim), dtype=np.int64), data
+        hulls = point_part_hulls(data, part_of)
+    cuts = tuple(_solid_cut(c, cuts_part_of if kind == "points" else part_of, graph)
+                 for c in cells.cuts)
     edges = tuple((min(c.parts), max(c.parts), k) for k, c in enumerate(cuts))
+    solver = {**cells.stats, "directions": int(directions), "peak_memory_mb": peak_memory_mb()}
     return SolidDecomposition(
         epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
-        seconds=time.perf_counter() - start,
-        cells=graph.grid_index if graph.grid_index is not None
-        else np.empty((0, graph.dim), dtype=np.int64),
-        points=graph.points, part_of=part_of, cell_size=graph.cell_size,
-        origin=np.asarray(origin, dtype=float), grid_shape=tuple(shape), cuts=cuts,
+        seconds=time.perf_counter() - start, cells=cell_ids, points=points, part_of=part_of,
+        cell_size=graph.cell_size, origin=np.asarray(origin, dtype=float),
+        grid_shape=tuple(shape) if kind != "points" else (), cuts=cuts,
         part_concavity=cells.concavity / radius, hulls=tuple(hulls), graph_edges=edges,
-        solver=MappingProxyType({**cells.stats, "directions": int(directions)}),
-        metadata=MappingProxyType(meta))
+        solver=MappingProxyType(solver), metadata=MappingProxyType(meta))
 
 
 def _read(source):
@@ -205,26 +226,37 @@ def _read(source):
         if suffix == ".npy":
             try:
                 array = np.load(path, allow_pickle=False)
-            except (ValueError, OSError) as exc:
-                raise InputError(f"cannot read {str(path)!r} as a numpy array: {exc}") from None
+            except Exception as exc:  # ValueError, EOFError (truncated), OSError, ...
+                raise InputError(f"cannot read {str(path)!r} as a numpy array "
+                                 f"({type(exc).__name__}: {exc})") from None
             return _read(array)
         if suffix == ".xyz":
             try:
                 array = np.loadtxt(path, ndmin=2)
-            except ValueError as exc:
-                raise InputError(f"cannot read {str(path)!r} as 'x y z' lines: {exc}") from None
+            except Exception as exc:  # ValueError on text that is not numbers
+                raise InputError(f"cannot read {str(path)!r} as 'x y z' lines "
+                                 f"({type(exc).__name__}: {exc})") from None
+            if array.shape[1] < 3:
+                raise InputError(f"{str(path)!r} has {array.shape[1]} numbers per line; "
+                                 "give 'x y z' lines")
             return _read(array[:, :3])
         if suffix == ".ply":
             import trimesh
 
-            loaded = trimesh.load(path, process=False)
+            try:
+                loaded = trimesh.load(path, process=False)
+            except Exception as exc:  # trimesh raises many kinds for a broken file
+                raise InputError(f"cannot read {str(path)!r} as PLY "
+                                 f"({type(exc).__name__}: {exc})") from None
             if isinstance(loaded, trimesh.PointCloud):
                 return _read(np.asarray(loaded.vertices, dtype=float))
+            return "mesh", load_mesh(loaded)
         return "mesh", load_mesh(path)
     if isinstance(source, np.ndarray):
         if source.dtype == bool:  # CellGraph.from_mask checks its shape and content
             return "grid", source
         if source.ndim == 2 and np.issubdtype(source.dtype, np.number):
+            check_finite(source, "the point set")
             return "points", np.asarray(source, dtype=float)
         raise InputError(f"an array must be a boolean grid or an (N, n) float point set, got "
                          f"{source.dtype} of shape {source.shape}")

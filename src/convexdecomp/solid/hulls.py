@@ -15,22 +15,24 @@ from ..arrays import groups, ranges
 from ..cells.graph import cell_corners
 from .result import hull_arrays
 
-__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_lookup"]
+__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup"]
 
 
-def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points) -> np.ndarray:
-    """Cell id (row of `grid_index`) holding each point, -1 outside every cell."""
+def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points,
+                index: np.ndarray | None = None) -> np.ndarray:
+    """Cell id (row of `grid_index`) holding each point, -1 outside every cell (`index`:
+    the points' grid indices, when they are known already)."""
     ids = np.full(shape, -1, dtype=np.int64)
     ids[tuple(grid_index.T)] = np.arange(len(grid_index))
-    index = np.floor((np.asarray(points) - origin) / cell_size).astype(np.int64)
+    if index is None:
+        index = np.floor((np.asarray(points) - origin) / cell_size).astype(np.int64)
     inside = ((index >= 0) & (index < np.asarray(shape))).all(axis=1)
     found = np.full(len(index), -1, dtype=np.int64)
     found[inside] = ids[tuple(index[inside].T)]
     return found
 
 
-def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell_size,
-                    edges):
+def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph):
     """One trimesh hull per part, from mesh points in it and its cuts' cross-sections.
 
     Points in a cell that has a face on another part go to that part's hull too: the
@@ -46,13 +48,13 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell
         Part of each cell.
     cuts : list of CellCut
         With global cell ids in `edges`.
-    cell_points : (N, 3) float
-        Cell centres (for parts without enough mesh points, and for locating sections).
-    edges : (E, 2) int
-        Face-adjacent cells.
+    graph : CellGraph
+        The cells (a grid): centres for parts without enough mesh points and for
+        locating sections, face-adjacency edges.
     """
     import trimesh
 
+    cell_points, cell_size, edges = graph.points, graph.cell_size, graph.edges
     n_parts = int(part_of.max()) + 1
     known = sample_cell >= 0
     points = [samples[known]]
@@ -68,8 +70,9 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, cell_points, cell
                          np.searchsorted(rim_cell, cell, side="right"))
     points.append(samples[known][which])
     owner.append(rim_part[slot])
+    near_cut = _TrianglesByCell(mesh, graph)
     for cut in cuts:
-        section = _section_points(mesh, cut)
+        section = _section_points(mesh, cut, near_cut(cut.edges))
         if not len(section):
             continue
         faces = 0.5 * (cell_points[cut.edges[:, 0]] + cell_points[cut.edges[:, 1]])
@@ -100,13 +103,73 @@ def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:
     return [m if m is not None else trimesh.Trimesh() for m in meshes]
 
 
-def _section_points(mesh, cut) -> np.ndarray:
-    """Points of the mesh's cross-section by the cut's plane (segment ends)."""
+def cell_part_hulls(centres: np.ndarray, part_of: np.ndarray, cell_size: float) -> list:
+    """One hull per part of a grid: the hull of its cells (cubes of side `cell_size`).
+
+    hull(cubes) = hull(centres) + cube, so only the corners of the cells at the
+    centres' hull vertices are needed, not every cell's 2^n corners.
+    """
+    corners, owner = [], []
+    for part, cells in enumerate(groups(part_of, int(part_of.max()) + 1)):
+        centres_of = centres[cells]
+        hull = _hull(centres_of)
+        if hull is not None:
+            centres_of = centres_of[hull.vertices]
+        corners.append(cell_corners(centres_of, cell_size))
+        owner.append(np.full(len(corners[-1]), part))
+    return point_part_hulls(np.concatenate(corners), np.concatenate(owner))
+
+
+class _TrianglesByCell:
+    """The triangles that can reach within 1.5 cells of a cut's faces, found through the
+    cells their centres lie in (a spatial index on the lattice): on a fine mesh each cut
+    looks at its own neighbourhood, not at every triangle. Triangles larger than a cell
+    are always included (on a coarse mesh: all of them)."""
+
+    def __init__(self, mesh, graph):
+        h = graph.cell_size
+        corners = [mesh.vertices[mesh.faces[:, k]] for k in range(3)]
+        centre = (corners[0] + corners[1] + corners[2]) / 3.0
+        reach_sq = np.maximum.reduce([np.einsum("ij,ij->i", p - centre, p - centre)
+                                      for p in corners])
+        origin = graph.points[0] - (graph.grid_index[0] + 0.5) * h
+        cell = np.floor((centre - origin) / h).astype(np.int64)
+        shape = np.asarray(graph.grid_shape)
+        small = (reach_sq <= h * h) & ((cell >= 0) & (cell < shape)).all(axis=1)
+        key = np.ravel_multi_index(tuple(cell[small].T), tuple(shape))
+        order = np.argsort(key, kind="stable")
+        self.key, self.small = key[order], np.nonzero(small)[0][order]
+        self.large = np.nonzero(~small)[0]
+        self.grid_index, self.shape = graph.grid_index, shape
+        # centre within 1.5 h + h of a face centre (half a cell from its cells): 3 cells.
+        self.reach_cells = 3
+
+    def __call__(self, cut_edges: np.ndarray) -> np.ndarray:
+        from scipy import ndimage
+
+        cells = self.grid_index[np.unique(cut_edges)]
+        m = self.reach_cells
+        low = np.maximum(cells.min(axis=0) - m, 0)
+        high = np.minimum(cells.max(axis=0) + m + 1, self.shape)
+        box = np.zeros(tuple(high - low), dtype=bool)
+        box[tuple((cells - low).T)] = True
+        box = ndimage.binary_dilation(box, np.ones((3, 3, 3), bool), iterations=m)
+        keys = np.ravel_multi_index(tuple((np.argwhere(box) + low).T), tuple(self.shape))
+        _, which = ranges(np.searchsorted(self.key, keys, side="left"),
+                          np.searchsorted(self.key, keys, side="right"))
+        return np.concatenate([self.small[which], self.large])
+
+
+def _section_points(mesh, cut, faces: np.ndarray) -> np.ndarray:
+    """Points of the mesh's cross-section by the cut's plane (segment ends) through
+    the triangles `faces`."""
     import trimesh
 
+    if not len(faces):
+        return np.empty((0, 3))
     try:
         segments = trimesh.intersections.mesh_plane(
-            mesh, cut.normal, cut.normal * cut.offset)
+            mesh, cut.normal, cut.normal * cut.offset, local_faces=faces)
     except (ValueError, IndexError):  # the plane misses the mesh
         return np.empty((0, 3))
     return np.asarray(segments, dtype=float).reshape(-1, 3)
@@ -129,7 +192,12 @@ def _hull_mesh(points: np.ndarray):
     hull = _hull(points)
     if hull is None:
         return None
-    mesh = trimesh.Trimesh(*hull_arrays(hull), process=True)
-    trimesh.repair.fix_normals(mesh)
-    return mesh
+    vertices, faces = hull_arrays(hull)
+    # Qhull's triangles come in either winding; its facet equations point outwards, so
+    # each triangle is turned to agree with its facet's normal (trimesh's fix_normals
+    # would walk the face graph for the same answer, far slower on big hulls).
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), hull.equations[:, :3]) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    return trimesh.Trimesh(vertices, faces, process=True)
 

@@ -23,8 +23,10 @@ import numpy as np
 
 from ..arrays import ranges
 from ..errors import InputError
+from ..io.readers import check_finite
 
-__all__ = ["SolidGrid", "load_mesh", "voxelize", "surface_samples"]
+__all__ = ["SolidGrid", "load_mesh", "voxelize", "surface_samples", "closed_surface",
+           "solid_centroid"]
 
 #: Most surface samples drawn (they decide which cells the surface passes through).
 MAX_SAMPLES = 400_000
@@ -61,13 +63,13 @@ def load_mesh(source):
         loaded, name = source, f"the given {type(source).__name__}"
     else:
         path = Path(source)
-        name = repr(str(path))
+        name = f"mesh {str(path)!r}"
         if not path.exists():
-            raise InputError(f"mesh file {name} does not exist")
+            raise InputError(f"{name} does not exist")
         try:
             loaded = trimesh.load(path, process=False)
         except Exception as exc:  # trimesh raises many kinds for a broken file
-            raise InputError(f"cannot read mesh {name}: {exc}") from None
+            raise InputError(f"cannot read {name} ({type(exc).__name__}: {exc})") from None
     if isinstance(loaded, trimesh.Scene):
         parts = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
         if not parts:
@@ -78,15 +80,74 @@ def load_mesh(source):
     else:
         raise InputError(f"{name} holds no triangle mesh (got "
                          f"{type(loaded).__name__}); for a point set use .xyz or .npy")
-    # A new Trimesh: the caller's mesh is never changed.
-    mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
-    mesh.merge_vertices(merge_tex=True, merge_norm=True)
-    mesh.update_faces(mesh.nondegenerate_faces())
-    if len(mesh.faces) == 0 or not np.isfinite(mesh.vertices).all():
-        raise InputError("the mesh has no usable triangles (empty, degenerate or NaN)")
+    check_finite(np.asarray(mesh.vertices), name)
+    try:
+        # A new Trimesh: the caller's mesh is never changed. One merge by position (no
+        # texture or normal seams) and the degenerate faces dropped, vectorised: trimesh's
+        # process=True and nondegenerate_faces() do the same in several passes each.
+        mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+        mesh.merge_vertices(merge_tex=True, merge_norm=True)
+        mesh.update_faces(_nondegenerate(mesh.vertices, mesh.faces))
+        mesh.remove_unreferenced_vertices()
+    except Exception as exc:  # faces naming missing vertices, and the like
+        raise InputError(f"{name} is malformed ({type(exc).__name__}: {exc})") from None
+    if len(mesh.faces) == 0:
+        raise InputError(f"{name} has no usable triangles (empty or all degenerate)")
     if not np.ptp(mesh.vertices, axis=0).min() > 0:
         raise InputError("the mesh is flat (zero extent along one axis): no solid to cut")
     return mesh
+
+
+def _nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Faces whose smallest height (twice the area over the longest side) exceeds
+    trimesh's merge tolerance, as trimesh's own test."""
+    import trimesh
+
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    area2_sq = np.einsum("ij,ij->i", normal, normal)  # (twice the area)^2
+    longest_sq = np.maximum.reduce([np.einsum("ij,ij->i", u, u) for u in (b - a, c - b, a - c)])
+    return area2_sq > trimesh.tol.merge**2 * longest_sq
+
+
+def closed_surface(mesh) -> tuple[bool, bool]:
+    """(watertight, consistently wound): every edge is in exactly two faces, which run
+    along it in opposite directions. One sort of the edges: each undirected edge's key
+    carries its direction in the lowest bit, so the two uses of an edge sort side by
+    side and must carry bits 0 and 1.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> box = trimesh.creation.box()
+    >>> closed_surface(box), closed_surface(box.slice_plane([0, 0, 0], [0, 0, 1]))
+    ((True, True), (False, False))
+    """
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    a = faces.ravel()
+    b = np.roll(faces, -1, axis=1).ravel()
+    n = int(faces.max()) + 1 if len(faces) else 1
+    keys = np.sort((np.minimum(a, b) * n + np.maximum(a, b)) * 2 + (a > b))
+    if len(keys) % 2:
+        return False, False
+    first, second = keys[0::2], keys[1::2]
+    paired = (first >> 1) == (second >> 1)
+    alone = np.ones(len(first), dtype=bool)  # no edge used by three or more faces
+    alone[:-1] = (second[:-1] >> 1) != (first[1:] >> 1)
+    watertight = bool(paired.all() and alone.all())
+    return watertight, watertight and bool(((first & 1) == 0).all() and (second & 1).all())
+
+
+def solid_centroid(mesh) -> np.ndarray | None:
+    """Centre of mass of a closed, outward-wound mesh (the signed tetrahedra from the
+    origin), None if its volume is not positive. Vectorised over the faces: trimesh's
+    mass_properties computes the whole inertia tensor for it."""
+    a, b, c = (mesh.vertices[mesh.faces[:, k]] for k in range(3))
+    six_volume = np.einsum("ij,ij->i", a, np.cross(b, c))
+    total = six_volume.sum()
+    if not total > 0:
+        return None
+    return (six_volume @ (a + b + c)) / (4.0 * total)
 
 
 def surface_samples(mesh, spacing: float) -> np.ndarray:
@@ -98,8 +159,10 @@ def surface_samples(mesh, spacing: float) -> np.ndarray:
     return np.concatenate([mesh.vertices, points])
 
 
-def voxelize(mesh, cell_size: float) -> SolidGrid:
-    """The solid of `mesh` on a grid of cells of side `cell_size` (one empty cell around).
+def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGrid:
+    """The solid of `mesh` on a grid of cells of side `cell_size` (one empty cell around);
+    `watertight` (:func:`closed_surface`) only names the inside test used, and is found
+    if not given.
 
     Examples
     --------
@@ -120,7 +183,9 @@ def voxelize(mesh, cell_size: float) -> SolidGrid:
     cells = np.floor((samples - origin) / h).astype(np.int64)
     cells = np.clip(cells, 0, np.array(shape) - 1)
     solid[tuple(cells.T)] = True
-    test = ("watertight: ray parity fill" if mesh.is_watertight
+    if watertight is None:
+        watertight = closed_surface(mesh)[0]
+    test = ("watertight: ray parity fill" if watertight
             else "not watertight: ray parity voted over 3 axes")
     return SolidGrid(solid, origin, h, test, samples)
 
