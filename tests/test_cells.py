@@ -7,6 +7,8 @@ from conftest import u_grid
 from convexdecomp.cells.graph import CellGraph, slab_structure
 from convexdecomp.directions import half_sphere_directions
 from convexdecomp.errors import InputError
+from convexdecomp.solid import decompose_solid
+from convexdecomp.solid.lattice import point_lattice
 
 
 def u_block():
@@ -53,7 +55,9 @@ def test_points_sampled_from_the_u_block_show_the_same_split():
     rng = np.random.default_rng(3)
     cells = np.argwhere(u_block()).astype(float)
     points = cells[rng.integers(len(cells), size=4000)] + rng.uniform(0, 1, (4000, 3))
-    graph = CellGraph.from_points(points, k=10)
+    lattice = point_lattice(points, eps_abs=3.0)  # cells of 1: the U's own
+    assert lattice.cell_size == pytest.approx(1.0) and lattice.mask.sum() == len(cells)
+    graph = CellGraph.from_mask(lattice.mask, lattice.cell_size, lattice.origin)
     s = slab_structure(graph, (0.0, 0.0, 1.0), thickness=1.0)
     assert nodes_per_slab(s)[:2] == [1, 1] and set(nodes_per_slab(s)[2:]) == {2}
 
@@ -63,8 +67,8 @@ def test_bad_cell_inputs_say_what_is_wrong():
         CellGraph.from_mask(np.ones((3, 3), int))
     with pytest.raises(InputError, match="no True cells"):
         CellGraph.from_mask(np.zeros((3, 3, 3), bool))
-    with pytest.raises(InputError, match="NaN"):
-        CellGraph.from_points(np.array([[0, 0, 0], [1, np.nan, 0], [2, 0, 0]]))
+    with pytest.raises(InputError, match="point 1 is \\(1.0, nan, 0.0\\)"):
+        decompose_solid(np.array([[0, 0, 0], [1, np.nan, 0], [2, 0, 0]]))
 
 
 @pytest.mark.parametrize("dim, count, min_degrees", [(3, 33, 20.0), (4, 20, 40.0)])

@@ -1,4 +1,5 @@
-"""The solve-verify loop on cells: 3D solids, point sets and grids of any dimension.
+"""The solve-verify loop on cells: 3D solids, point sets and grids of any dimension, all
+put on a grid first (:mod:`convexdecomp.solid.lattice`).
 
 The same steps as the planar engine (DESIGN.md section 2), on a :class:`CellGraph`:
 
@@ -35,11 +36,12 @@ import numpy as np
 from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
-from scipy.spatial import ConvexHull, QhullError, cKDTree
+from scipy.spatial import ConvexHull, QhullError
 
 from ..arrays import groups
 from ..clock import Clock
 from ..cover import solve_cover
+from ..memory import check_memory
 from ..mutex import mutex_node_pairs, tree_sides
 from .graph import CellGraph, SlabStructure, cell_corners, slab_structure
 
@@ -199,30 +201,23 @@ def part_concavity(piece: CellGraph) -> tuple[float, np.ndarray, np.ndarray]:
     dim = piece.dim
     if len(piece.points) <= dim:
         return 0.0, piece.points[0], np.eye(dim)[-1]
-    if piece.grid_index is not None:
-        solid = np.zeros(piece.grid_shape, dtype=bool)
-        solid[tuple(piece.grid_index.T)] = True
-        # Boundary cells (a face on the outside) carry the whole hull.
-        rim = ~ndimage.binary_erosion(solid, border_value=0)[tuple(piece.grid_index.T)]
-        corners = _hull_corners(piece.points[rim], h)
-    else:
-        corners = piece.points
+    # The distance transform holds a float and n int32 feature indices per cell.
+    check_memory((10.0 + 4 * dim) * float(np.prod(np.asarray(piece.grid_shape, float))),
+                 f"the distance transform of a part ({' x '.join(map(str, piece.grid_shape))}"
+                 " cells)", "raise epsilon")
+    solid = np.zeros(piece.grid_shape, dtype=bool)
+    solid[tuple(piece.grid_index.T)] = True
+    # Boundary cells (a face on the outside) carry the whole hull.
+    rim = ~ndimage.binary_erosion(solid, border_value=0)[tuple(piece.grid_index.T)]
     try:
-        hull = ConvexHull(corners)
+        hull = ConvexHull(_hull_corners(piece.points[rim], h))
     except QhullError:  # flat: all cells in one layer (a thin plate is convex)
         return 0.0, piece.points[0], np.eye(dim)[-1]
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
-    if piece.grid_index is not None:
-        origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
-        axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
-        distance = ndimage.distance_transform_edt(~solid, sampling=h)
-        outside = ~solid
-    else:  # point set: a lattice over its bounding box, distances by k-d tree
-        low, high = piece.points.min(axis=0), piece.points.max(axis=0)
-        axes = [np.arange(lo, hi + h / 2, h) for lo, hi in zip(low, high, strict=True)]
-        centres = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
-        distance = cKDTree(piece.points).query(centres)[0].reshape([len(a) for a in axes])
-        outside = distance > h / 2
+    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
+    axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
+    distance = ndimage.distance_transform_edt(~solid, sampling=h)
+    outside = ~solid
     inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h) & outside
     if not inside.any():
         return 0.0, piece.points[0], normals[0]
@@ -385,8 +380,8 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
 
 def _corner_edges(graph: CellGraph, selected: np.ndarray) -> np.ndarray:
     """(K, 2) pairs of a selected grid cell and a cell touching it only along an edge
-    or at a corner (empty for point sets)."""
-    if graph.grid_index is None or not selected.any():
+    or at a corner."""
+    if not selected.any():
         return np.empty((0, 2), dtype=np.int64)
     ids = np.full(np.asarray(graph.grid_shape) + 2, -1, dtype=np.int64)
     ids[tuple((graph.grid_index + 1).T)] = np.arange(len(graph.points))

@@ -1,13 +1,14 @@
 """Cells with coordinates and adjacency, and the slab (Reeb) structure of a direction.
 
-A :class:`CellGraph` is N cells (centres in R^n), a cell size h and adjacency edges: the
-face neighbours of a boolean grid of any dimension, or a symmetric k-nearest-neighbour graph
-of a point set. For a direction d, cells are put into slabs of thickness s >= h * ||d||_1
-(thinner slabs break into fragments for diagonal d: DESIGN.md section 3); a *node* is a
-connected component of one slab, two nodes of adjacent slabs joined by some edge are
-adjacent, and the edges between them are the cut that separates them, of cost
-(#edges) * h^(n-1) / ||d||_1. Everything is one connected-components pass over the edges
-that stay inside a slab: no loop over slabs or cells, for any dimension.
+A :class:`CellGraph` is N cells of a boolean grid of any dimension (centres in R^n), a
+cell size h and adjacency edges, the face neighbours (meshes and point sets are put on
+such a grid first: :mod:`convexdecomp.solid.lattice`). For a direction d, cells are put
+into slabs of thickness s >= h * ||d||_1 (thinner slabs break into fragments for
+diagonal d: DESIGN.md section 3); a *node* is a connected component of one slab, two
+nodes of adjacent slabs joined by some edge are adjacent, and the edges between them
+are the cut that separates them, of cost (#edges) * h^(n-1) / ||d||_1. Everything is one
+connected-components pass over the edges that stay inside a slab: no loop over slabs or
+cells, for any dimension.
 """
 
 from __future__ import annotations
@@ -17,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from ..errors import InputError
+from ..memory import check_memory
 
 __all__ = ["CellGraph", "SlabStructure", "slab_structure", "cell_corners"]
 
@@ -44,8 +45,8 @@ class CellGraph:
     points: np.ndarray
     edges: np.ndarray
     cell_size: float
-    #: (N, n) grid index of each cell, and the grid's shape, when the cells come from a
-    #: grid (None for point sets): lets 3D grids label slabs with cc3d in one C call.
+    #: (N, n) grid index of each cell, and the grid's shape: lets 3D grids label slabs
+    #: with cc3d in one C call, and parts be measured by a distance transform.
     grid_index: np.ndarray | None = None
     grid_shape: tuple[int, ...] | None = None
 
@@ -72,6 +73,11 @@ class CellGraph:
                              f"got {mask.dtype} of shape {mask.shape}")
         if not mask.any():
             raise InputError("the grid has no True cells: there is no shape to decompose")
+        # An id per cell of the box, and per True cell its index, centre and edges.
+        cells_count = float(np.count_nonzero(mask))
+        check_memory(8.0 * mask.size + 40.0 * mask.ndim * cells_count,
+                     f"the cell graph ({int(cells_count):,} cells in a "
+                     f"{' x '.join(map(str, mask.shape))} box)", "raise epsilon")
         index = np.full(mask.shape, -1, dtype=np.int64)
         cells = np.argwhere(mask)
         index[tuple(cells.T)] = np.arange(len(cells))
@@ -108,31 +114,6 @@ class CellGraph:
             index = index - low
             shape = tuple((index.max(axis=0) + 1).tolist())
         return CellGraph(self.points[cells], kept, self.cell_size, index, shape)
-
-    @classmethod
-    def from_points(cls, points: np.ndarray, k: int = 8) -> CellGraph:
-        """A point set as cells: symmetric k-nearest-neighbour edges; the cell size is the
-        median distance to the nearest neighbour.
-
-        Examples
-        --------
-        >>> grid = np.argwhere(np.ones((4, 4), bool)).astype(float)
-        >>> graph = CellGraph.from_points(grid, k=4)
-        >>> graph.cell_size, graph.dim
-        (1.0, 2)
-        """
-        points = np.asarray(points, dtype=float)
-        if points.ndim != 2 or len(points) < 2 or points.shape[1] < 2:
-            raise InputError(f"a point set must be an (N, n) array with N >= 2 and n >= 2, "
-                             f"got shape {points.shape}")
-        if not np.isfinite(points).all():
-            raise InputError("the point set has NaN or infinite coordinates; drop them first")
-        k = min(k, len(points) - 1)
-        dist, near = cKDTree(points).query(points, k=k + 1)
-        rows = np.repeat(np.arange(len(points)), k)
-        edges = np.sort(np.column_stack([rows, near[:, 1:].ravel()]), axis=1)
-        edges = np.unique(edges[edges[:, 0] != edges[:, 1]], axis=0)
-        return cls(points, edges, float(np.median(dist[:, 1])))
 
 
 @dataclass(frozen=True)

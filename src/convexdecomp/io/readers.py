@@ -180,12 +180,15 @@ def geojson_polygonal(data: dict, *, source: str = "the input") -> Polygon | Mul
     1.0
     """
     try:
-        if data.get("type") == "FeatureCollection":
-            geometries = [shape(f["geometry"]) for f in data["features"] if f.get("geometry")]
-        elif data.get("type") == "Feature":
-            geometries = [shape(data["geometry"])]
-        else:
-            geometries = [shape(data)]
+        # NaN coordinates are refused below, by check_finite, with their place named.
+        with np.errstate(invalid="ignore"):
+            if data.get("type") == "FeatureCollection":
+                geometries = [shape(f["geometry"]) for f in data["features"]
+                              if f.get("geometry")]
+            elif data.get("type") == "Feature":
+                geometries = [shape(data["geometry"])]
+            else:
+                geometries = [shape(data)]
     except Exception as exc:  # shapely raises many kinds on malformed coordinates
         if isinstance(exc, InputError):
             raise

@@ -51,6 +51,8 @@ MAX_LOCAL_DEPTH = 12
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
 #: An empty group of chords: (segments, lengths, directions).
+#: Entries of one block of the pairs x chords matrices (about 30 MB of floats and flags).
+PAIR_BLOCK_ENTRIES = 1_000_000
 _NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
 
 
@@ -137,23 +139,26 @@ class _Candidates:
         separable = np.zeros(len(points_a), dtype=bool)
         for k in np.unique(direction_index):
             sweep = self.sweeps[k]
-            mine = np.nonzero(direction_index == k)[0]
-            w = windows[mine]
-            h = sweep.chord_height[None, :]
-            usable = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
-            nodes_a = sweep.locate(points_a[mine])
-            nodes_b = sweep.locate(points_b[mine])
             everything = np.arange(len(sweep.chord_length))
-            beyond_a = sweep.far_side(nodes_a, everything)
-            sep = sweep.separates(nodes_a, nodes_b) & (sweep.chord_length > 0)[None, :]
-            separable[mine] = sep.any(axis=1)
-            in_window = (sep & usable).any(axis=1)
-            sep &= usable | ~in_window[:, None]
-            for branch in (beyond_a, ~beyond_a):
-                cost = np.where(sep & branch, self._chord_cost[k][None, :], np.inf)
-                best = cost.argmin(axis=1)
-                found = np.isfinite(cost[np.arange(len(best)), best])
-                self._active[k][best[found]] = True
+            # Pairs x chords matrices, a block of pairs at a time (bounded memory).
+            step = max(1, PAIR_BLOCK_ENTRIES // max(1, len(everything)))
+            pairs_k = np.nonzero(direction_index == k)[0]
+            for mine in (pairs_k[i:i + step] for i in range(0, len(pairs_k), step)):
+                w = windows[mine]
+                h = sweep.chord_height[None, :]
+                usable = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
+                nodes_a = sweep.locate(points_a[mine])
+                nodes_b = sweep.locate(points_b[mine])
+                beyond_a = sweep.far_side(nodes_a, everything)
+                sep = sweep.separates(nodes_a, nodes_b) & (sweep.chord_length > 0)[None, :]
+                separable[mine] = sep.any(axis=1)
+                in_window = (sep & usable).any(axis=1)
+                sep &= usable | ~in_window[:, None]
+                for branch in (beyond_a, ~beyond_a):
+                    cost = np.where(sep & branch, self._chord_cost[k][None, :], np.inf)
+                    best = cost.argmin(axis=1)
+                    found = np.isfinite(cost[np.arange(len(best)), best])
+                    self._active[k][best[found]] = True
         return separable
 
     def activate_from(self, points: np.ndarray) -> None:

@@ -77,9 +77,10 @@ class PlanarShape:
 
     def nearest_vertices(self, points: np.ndarray) -> np.ndarray:
         """The polygon vertex nearest to each of `points`, shape (K, 2)."""
+        from scipy.spatial import cKDTree
+
         points = np.asarray(points, dtype=float).reshape(-1, 2)
-        gaps = np.linalg.norm(self.vertices[None] - points[:, None], axis=2)
-        return self.vertices[np.argmin(gaps, axis=1)]
+        return self.vertices[cKDTree(self.vertices).query(points)[1]]
 
 
 def sweepable_pieces(shape, radius: float) -> list[Polygon]:

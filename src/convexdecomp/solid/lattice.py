@@ -9,9 +9,10 @@ than the input itself:
 - a mesh is voxelised at that size (:func:`convexdecomp.solid.voxels.voxelize`);
 - a boolean grid whose cells are finer is pooled: each block of k x k x k cells becomes
   one cell, solid where any of its cells is (the pooled solid contains the input's);
-- a point set becomes the grid of cells holding a point, at least twice the points'
-  spacing so that the samples fill the cells, with the one-cell gaps that sampling
-  leaves closed (a gap under a cell is below what epsilon can see).
+- a point set becomes the grid of cells holding a point, at least three times the
+  points' spacing so that random samples fill the cells (about 1 % are left empty),
+  with the one-cell gaps that sampling leaves closed (a gap under a cell is below what
+  epsilon can see).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ CELLS_PER_EPSILON = 3.0
 #: Most cells in the bounding box when the cell size follows epsilon (120^3 in 3D).
 MAX_LATTICE_CELLS = 120**3
 #: A point set's cells are at least this many times its sample spacing.
-POINT_SPACINGS_PER_CELL = 2.0
+POINT_SPACINGS_PER_CELL = 3.0
 #: Points whose nearest neighbour distances estimate the spacing.
 SPACING_SAMPLE = 20_000
 

@@ -24,6 +24,7 @@ import numpy as np
 from ..arrays import ranges
 from ..errors import InputError
 from ..io.readers import check_finite
+from ..memory import check_memory
 
 __all__ = ["SolidGrid", "load_mesh", "voxelize", "surface_samples", "closed_surface",
            "solid_centroid"]
@@ -174,6 +175,10 @@ def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGri
     h = float(cell_size)
     origin = mesh.bounds[0] - h
     shape = tuple((np.ceil((mesh.bounds[1] - origin) / h) + 1).astype(int).tolist())
+    # Votes, crossings and their running sum: about 16 bytes per cell of the box.
+    check_memory(16.0 * float(np.prod(np.asarray(shape, dtype=float))),
+                 f"the voxel grid ({' x '.join(map(str, shape))} cells)",
+                 "raise epsilon or lower --resolution")
     votes = np.zeros(shape, dtype=np.uint8)
     triangles = (mesh.triangles - origin) / h  # in cell units
     for axis in range(3):
