@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["groups", "ranges"]
+__all__ = ["groups", "ranges", "cross3"]
 
 
 def groups(labels: np.ndarray, count: int) -> list[np.ndarray]:
@@ -33,3 +33,21 @@ def ranges(start: np.ndarray, stop: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     owner = np.repeat(np.arange(len(start)), count)
     index = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
     return owner, index + np.repeat(start, count)
+
+
+def cross3(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of two (N, 3) arrays.
+
+    Six column products: numpy's ``np.cross`` takes several times longer on millions of
+    rows (a mesh's triangles).
+
+    Examples
+    --------
+    >>> cross3(np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]])).tolist()
+    [[0.0, 0.0, 1.0]]
+    """
+    out = np.empty(np.broadcast_shapes(u.shape, w.shape))
+    out[:, 0] = u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1]
+    out[:, 1] = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
+    out[:, 2] = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    return out

@@ -26,6 +26,7 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
+from pathlib import Path
 
 from .errors import ConvexDecompError, ParameterError
 
@@ -126,7 +127,17 @@ def parse_memory(text: str | int | float) -> int:
 
 def peak_memory_mb() -> float:
     """Peak resident memory of this process so far, in MB (the high-water mark: it
-    includes what ran before in the same process)."""
+    includes what ran before in the same process).
+
+    Linux's ``VmHWM`` where there is one (getrusage's figure there survives ``exec``, so
+    a child started from a big parent would report the parent's), else getrusage.
+    """
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return round(int(line.split()[1]) * 1024 / 1e6, 1)
+    except OSError:
+        pass
     try:
         import resource
     except ImportError:  # Windows

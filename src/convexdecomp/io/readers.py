@@ -183,12 +183,12 @@ def geojson_polygonal(data: dict, *, source: str = "the input") -> Polygon | Mul
         # NaN coordinates are refused below, by check_finite, with their place named.
         with np.errstate(invalid="ignore"):
             if data.get("type") == "FeatureCollection":
-                geometries = [shape(f["geometry"]) for f in data["features"]
+                geometries = [_geometry(f["geometry"]) for f in data["features"]
                               if f.get("geometry")]
             elif data.get("type") == "Feature":
-                geometries = [shape(data["geometry"])]
+                geometries = [_geometry(data["geometry"])]
             else:
-                geometries = [shape(data)]
+                geometries = [_geometry(data)]
     except Exception as exc:  # shapely raises many kinds on malformed coordinates
         if isinstance(exc, InputError):
             raise
@@ -197,6 +197,26 @@ def geojson_polygonal(data: dict, *, source: str = "the input") -> Polygon | Mul
         ) from None
     pieces = [as_polygonal(g, source=source) for g in geometries]
     return as_polygonal(shapely.union_all(pieces), source=source)
+
+
+def _geometry(data: dict):
+    """A shapely geometry from a GeoJSON geometry object. Polygons are built from numpy
+    arrays of their rings (shapely's ``shape`` reads lists a coordinate at a time: a
+    detailed boundary of 200,000 vertices takes it a third of a second)."""
+    kind = data.get("type")
+    if kind == "Polygon":
+        return _polygon(data["coordinates"])
+    if kind == "MultiPolygon":
+        return MultiPolygon([_polygon(p) for p in data["coordinates"]]) if data[
+            "coordinates"] else MultiPolygon()
+    return shape(data)
+
+
+def _polygon(rings: list) -> Polygon:
+    if not rings:
+        return Polygon()
+    arrays = [np.asarray(r, dtype=float).reshape(len(r), -1)[:, :2] for r in rings]
+    return Polygon(arrays[0], arrays[1:])
 
 
 def as_polygonal(geometry, *, source: str = "the input") -> Polygon | MultiPolygon:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from ..arrays import groups, ranges
+from ..arrays import cross3, groups, ranges
 from ..cells.graph import cell_corners
 from .result import hull_arrays
 
@@ -197,7 +197,7 @@ def _hull_mesh(points: np.ndarray):
     # each triangle is turned to agree with its facet's normal (trimesh's fix_normals
     # would walk the face graph for the same answer, far slower on big hulls).
     a, b, c = (vertices[faces[:, k]] for k in range(3))
-    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), hull.equations[:, :3]) < 0
+    inward = np.einsum("ij,ij->i", cross3(b - a, c - a), hull.equations[:, :3]) < 0
     faces[inward] = faces[inward][:, ::-1]
     return trimesh.Trimesh(vertices, faces, process=True)
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..arrays import ranges
+from ..arrays import cross3, ranges
 from ..errors import InputError
 from ..io.readers import check_finite
 from ..memory import check_memory
@@ -105,7 +105,7 @@ def _nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     import trimesh
 
     a, b, c = (vertices[faces[:, k]] for k in range(3))
-    normal = np.cross(b - a, c - a)
+    normal = cross3(b - a, c - a)
     area2_sq = np.einsum("ij,ij->i", normal, normal)  # (twice the area)^2
     longest_sq = np.maximum.reduce([np.einsum("ij,ij->i", u, u) for u in (b - a, c - b, a - c)])
     return area2_sq > trimesh.tol.merge**2 * longest_sq
@@ -144,7 +144,7 @@ def solid_centroid(mesh) -> np.ndarray | None:
     origin), None if its volume is not positive. Vectorised over the faces: trimesh's
     mass_properties computes the whole inertia tensor for it."""
     a, b, c = (mesh.vertices[mesh.faces[:, k]] for k in range(3))
-    six_volume = np.einsum("ij,ij->i", a, np.cross(b, c))
+    six_volume = np.einsum("ij,ij->i", a, cross3(b, c))
     total = six_volume.sum()
     if not total > 0:
         return None
