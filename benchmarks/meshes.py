@@ -5,7 +5,8 @@ and handed to all three tools), prints the number of hulls, the most vertices of
 seconds, and a concavity figure computed the same way for all three
 (convexdecomp.solid.measure.collision_hausdorff: how far the union of hulls sticks out of
 the solid, and how far the mesh surface lies outside every hull, in CoACD's units where
-the longest bounding-box side is 2). Then totals, and the issue's targets.
+the longest bounding-box side is 2) and the run's peak resident memory (MB; each run in a
+fresh interpreter, so the figure is its own). Then totals, and the issue's targets.
 
     python benchmarks/meshes.py [--data ../shared/data/meshes] [--threshold 0.05]
                                 [--tools ours coacd vhacd] [--only NAME ...]
@@ -20,11 +21,14 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
 from convexdecomp.io.readers import MESH_SUFFIXES
+from convexdecomp.memory import peak_memory_mb
 from convexdecomp.solid import decompose_solid
 from convexdecomp.solid.measure import collision_hausdorff
 from convexdecomp.solid.voxels import load_mesh
@@ -70,10 +74,11 @@ def measure(path: Path, tool: str, threshold: float) -> dict:
         hulls, seconds = RUNNERS[tool](mesh, threshold)
     except Exception as exc:  # a peer's crash is a result too
         return {**row, "error": f"{type(exc).__name__}: {exc}"}
+    peak = peak_memory_mb()  # before the measure's own arrays
     score = collision_hausdorff(mesh, hulls)
     return {**row, "hulls": len(hulls),
             "max_vertices": max((len(h.vertices) for h in hulls), default=0),
-            "seconds": seconds, **score}
+            "seconds": seconds, "peak_mb": peak, **score}
 
 
 def summarise(rows: list[dict], threshold: float) -> str:
@@ -81,7 +86,7 @@ def summarise(rows: list[dict], threshold: float) -> str:
     meshes = sorted({r["mesh"] for r in rows})
     tools = [t for t in TOOLS if any(r["tool"] == t for r in rows)]
     head = f"{'mesh':28s}" + "".join(
-        f" | {t:>6s} hulls  maxv      s  Hausd" for t in tools)
+        f" | {t:>6s} hulls  maxv      s  Hausd    MB" for t in tools)
     lines = [head, "-" * len(head)]
     totals = {t: {"hulls": 0, "seconds": 0.0, "fail": 0, "worst": 0.0} for t in tools}
     for m in meshes:
@@ -89,11 +94,12 @@ def summarise(rows: list[dict], threshold: float) -> str:
         for t in tools:
             r = by.get((m, t))
             if r is None or "error" in r:
-                cells.append(f" | {'fail' if r else '-':>30s}")
+                cells.append(f" | {'fail' if r else '-':>36s}")
                 totals[t]["fail"] += r is not None
                 continue
             cells.append(f" | {r['hulls']:12d} {r['max_vertices']:5d} {r['seconds']:6.1f} "
-                         f"{r['hausdorff']:6.3f}")
+                         f"{r['hausdorff']:6.3f} {r.get('peak_mb', float('nan')):5.0f}")
+            totals[t]["peak"] = max(totals[t].get("peak", 0.0), r.get("peak_mb", 0.0))
             totals[t]["hulls"] += r["hulls"]
             totals[t]["seconds"] += r["seconds"]
             totals[t]["worst"] = max(totals[t]["worst"], r["hausdorff"])
@@ -101,7 +107,8 @@ def summarise(rows: list[dict], threshold: float) -> str:
     lines.append("-" * len(head))
     lines.append(f"{'total':28s}" + "".join(
         f" | {totals[t]['hulls']:12d} {'':5s} {totals[t]['seconds']:6.0f} "
-        f"{totals[t]['worst']:6.3f}" for t in tools))
+        f"{totals[t]['worst']:6.3f} {totals[t].get('peak', float('nan')):5.0f}"
+        for t in tools))
     lines.append("fails: " + ", ".join(f"{t} {totals[t]['fail']}" for t in tools))
     if "ours" in tools and "coacd" in tools:
         both = [m for m in meshes if all("error" not in by.get((m, t), {"error": 1})
@@ -143,14 +150,17 @@ def main(argv=None) -> None:
     if args.only:
         paths = [p for p in paths if p.name in args.only]
     rows = []
+    # Each run in a fresh interpreter, so that its peak memory is its own.
+    fresh = ProcessPoolExecutor(1, mp_context=get_context("spawn"), max_tasks_per_child=1)
     for path in paths:
         for tool in args.tools:
-            row = measure(path, tool, args.threshold)
+            row = fresh.submit(measure, path, tool, args.threshold).result()
             rows.append(row)
             print(json.dumps(row), flush=True)
             if args.out:
                 with open(args.out, "a") as out:
                     out.write(json.dumps(row) + "\n")
+    fresh.shutdown()
     print(summarise(rows, args.threshold))
 
 

@@ -11,7 +11,8 @@ tolerance (epsilon * R in pixels), with the time ratio.
 
 Depth of a part is measured the same way for both: the largest distance from its boundary
 to its convex hull's boundary (convexdecomp.metrics.depth_concavity), divided by R. For
-pymunk the "parts" are its hulls clipped to the shape.
+pymunk the "parts" are its hulls clipped to the shape. Peak MB is the benchmark process's
+resident high-water mark after the runs (both tools run in it).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 import shapely
 
 from convexdecomp import decompose, load_shape
+from convexdecomp.memory import peak_memory_mb
 from convexdecomp.metrics import depth_concavity, shape_radius
 
 
@@ -37,6 +39,7 @@ def run_ours(path: Path, eps: float) -> dict:
         "depth_ok": float(np.mean(result.part_depth <= eps * 1.0001)),
         "n_ok": int(np.sum(result.part_depth <= eps * 1.0001)),
         "cut_length": result.total_cut_length / result.R, "seconds": seconds,
+        "peak_mb": peak_memory_mb(),
     }
 
 
@@ -63,7 +66,7 @@ def run_pymunk(path: Path, eps: float) -> dict:
         "parts": len(hulls), "max_depth": float(depths.max()),
         "depth_ok": float(np.mean(depths <= eps * 1.0001)),
         "n_ok": int(np.sum(depths <= eps * 1.0001)), "n_pieces": len(depths),
-        "cut_length": float("nan"), "seconds": seconds,
+        "cut_length": float("nan"), "seconds": seconds, "peak_mb": peak_memory_mb(),
     }
 
 
@@ -85,6 +88,7 @@ def summarise(rows: list[dict], key: str) -> dict:
                                                         if r["cut_length"] == r["cut_length"]])
         else float("nan"),
         "t_median": float(np.median(seconds)), "t_p95": float(np.percentile(seconds, 95)),
+        "peak_mb": max((r.get("peak_mb", float("nan")) for r in ok), default=float("nan")),
     }
 
 
@@ -102,7 +106,8 @@ def main() -> None:
         args.eps = sorted({r["eps"] for r in saved})
     files = sorted(Path(args.data).glob("*.gif"))[:: args.every]
     header = (f"{'method':<14}{'eps':>5}{'shapes':>7}{'fail':>5}{'parts':>7}{'med':>5}"
-              f"{'depth50':>8}{'depth90':>8}{'ok%':>7}{'cut/R':>7}{'t50 ms':>8}{'t95 ms':>8}")
+              f"{'depth50':>8}{'depth90':>8}{'ok%':>7}{'cut/R':>7}{'t50 ms':>8}{'t95 ms':>8}"
+              f"{'peak MB':>8}")
     lines = [header]
     for eps in args.eps:
         rows = [r for r in saved if r["eps"] == eps] if args.summarise else []
@@ -128,7 +133,7 @@ def main() -> None:
                 f"{key:<14}{eps:>5.2f}{s['shapes']:>7}{s['failures']:>5}{s['parts_mean']:>7.2f}"
                 f"{s['parts_median']:>5.0f}{s['depth_median']:>8.4f}{s['depth_p90']:>8.4f}"
                 f"{100 * s['share_ok']:>7.1f}{s['cut_length']:>7.2f}"
-                f"{1000 * s['t_median']:>8.1f}{1000 * s['t_p95']:>8.1f}")
+                f"{1000 * s['t_median']:>8.1f}{1000 * s['t_p95']:>8.1f}{s['peak_mb']:>8.0f}")
         if "t_median" in stats["ours"] and "t_median" in stats["pymunk"]:
             ratio = stats["ours"]["t_median"] / max(stats["pymunk"]["t_median"], 1e-9)
             lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x")

@@ -2,7 +2,8 @@
 
 Prints, per polygon: holes, parts, cuts opened for holes, largest part depth / R, share
 of parts within epsilon, bisections (parts the solve-verify loop left too deep) and
-seconds. Invalid fixtures are repaired by the same reader the library uses.
+seconds, and the process's peak resident memory so far (MB). Invalid fixtures are
+repaired by the same reader the library uses.
 
     python benchmarks/polygons.py [--data ../shared/data/polygons] [--eps 0.06]
                                   [--timeout 60] [--only NAME ...]
@@ -39,7 +40,7 @@ def main() -> None:
     parser.add_argument("--only", nargs="*", default=None, help="names containing these")
     args = parser.parse_args()
     print(f"{'polygon':<44}{'holes':>6}{'parts':>6}{'opened':>7}{'depth':>8}{'ok%':>6}"
-          f"{'bisect':>7}{'s':>8}")
+          f"{'bisect':>7}{'s':>8}{'peak MB':>8}")
     seconds = []
     for name, polygon in polygons(Path(args.data)):
         if args.only and not any(o in name for o in args.only):
@@ -57,7 +58,8 @@ def main() -> None:
         ok = 100 * np.mean(result.part_depth <= args.eps * (1 + 1e-6))
         print(f"{name:<44}{holes:>6}{len(result.parts):>6}"
               f"{result.solver.get('holes_opened', 0):>7}{result.max_depth:>8.4f}{ok:>6.0f}"
-              f"{result.solver.get('bisections', 0):>7}{t:>8.2f}", flush=True)
+              f"{result.solver.get('bisections', 0):>7}{t:>8.2f}"
+              f"{result.solver['peak_memory_mb']:>8.0f}", flush=True)
     if seconds:
         print(f"median {np.median(seconds):.2f} s, max {max(seconds):.2f} s over "
               f"{len(seconds)} polygons")

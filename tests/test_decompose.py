@@ -69,7 +69,8 @@ def test_determinism():
     a = decompose(FRAME).to_dict()
     b = decompose(FRAME).to_dict()
     a.pop("seconds"), b.pop("seconds")
-    a["solver"].pop("seconds"), b["solver"].pop("seconds")
+    for result in (a, b):  # what the run took, not what it found
+        result["solver"].pop("seconds"), result["solver"].pop("peak_memory_mb")
     assert a == b
 
 

@@ -18,13 +18,14 @@ until every row is covered.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, linprog, milp
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-__all__ = ["CoverSolution", "solve_cover", "METHODS"]
+__all__ = ["CoverSolution", "solve_cover", "METHODS", "RowSource", "DenseRows"]
 
 METHODS = ("ilp", "lp-greedy")
 #: Rows solved at once; a larger matrix is solved by row generation, this many rows at a
@@ -58,8 +59,36 @@ class CoverSolution:
         return max(0.0, (self.cost - self.lower_bound) / self.cost)
 
 
+class RowSource(Protocol):
+    """A cover matrix that is built on demand (too large to hold at once): its shape,
+    the number of columns in each row, some of its rows, and some of its columns."""
+
+    shape: tuple[int, int]
+
+    def row_sizes(self) -> np.ndarray: ...
+    def take_rows(self, rows: np.ndarray) -> np.ndarray: ...
+    def take_columns(self, columns: np.ndarray) -> np.ndarray: ...
+
+
+class DenseRows:
+    """A :class:`RowSource` over a matrix held in memory."""
+
+    def __init__(self, matrix: np.ndarray):
+        self.matrix = np.asarray(matrix, dtype=bool)
+        self.shape = self.matrix.shape
+
+    def row_sizes(self) -> np.ndarray:
+        return self.matrix.sum(axis=1)
+
+    def take_rows(self, rows: np.ndarray) -> np.ndarray:
+        return self.matrix[rows]
+
+    def take_columns(self, columns: np.ndarray) -> np.ndarray:
+        return self.matrix[:, columns]
+
+
 def solve_cover(
-    matrix: np.ndarray,
+    matrix: np.ndarray | RowSource,
     cost: np.ndarray,
     *,
     method: str = "ilp",
@@ -69,8 +98,10 @@ def solve_cover(
 
     Parameters
     ----------
-    matrix : (R, C) bool
+    matrix : (R, C) bool, or a :class:`RowSource`
         Row i is covered by every column j with ``matrix[i, j]``. Rows must be non-empty.
+        A row source is asked only for the rows of the working set and for the chosen
+        columns, so the whole matrix never has to exist at once.
     cost : (C,) float
         Non-negative cost of each column.
     method : {"ilp", "lp-greedy"}
@@ -88,29 +119,30 @@ def solve_cover(
     >>> solve_cover(a, np.array([1.0, 1.5, 1.0])).chosen.tolist()
     [1]
     """
-    matrix = np.asarray(matrix, dtype=bool)
+    source = matrix if hasattr(matrix, "take_rows") else DenseRows(matrix)
     cost = np.asarray(cost, dtype=float)
-    n_rows, n_cols = matrix.shape
+    n_rows, n_cols = source.shape
     if n_rows == 0:
         return CoverSolution(np.empty(0, int), 0.0, 0.0, 0, n_cols, 0, 0, 0, True,
                              {"milp_calls": 0})
-    if not matrix.any(axis=1).all():
+    size = source.row_sizes()
+    if not (size > 0).all():
         raise ValueError("every row needs at least one column")
     if n_rows <= ROW_BATCH:
-        return _solve_all(matrix, cost, method, time_limit)
+        return _solve_all(source.take_rows(np.arange(n_rows)), cost, method, time_limit)
     # Row generation: most rows are implied by a few others, so solve over a working set
     # of rows, most constrained (fewest columns) first, and add the rows its solution
     # leaves uncovered until none is. The working set's optimum covering every row is
     # optimal for all of them, and its bound is a bound for all of them.
-    size = matrix.sum(axis=1)
     by_size = np.argsort(size, kind="stable")
     working = np.zeros(n_rows, dtype=bool)
     working[by_size[:ROW_BATCH]] = True
     milp_calls = 0
     while True:
-        solution = _solve_all(matrix[working], cost, method, time_limit)
+        solution = _solve_all(source.take_rows(np.nonzero(working)[0]), cost, method,
+                              time_limit)
         milp_calls += solution.stats["milp_calls"]
-        uncovered = ~matrix[:, solution.chosen].any(axis=1)
+        uncovered = ~source.take_columns(solution.chosen).any(axis=1)
         if not uncovered.any():
             break
         working[by_size[uncovered[by_size]][:ROW_BATCH]] = True

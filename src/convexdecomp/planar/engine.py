@@ -30,6 +30,7 @@ from ..clock import Clock
 from ..costs import cut_cost
 from ..cover import solve_cover
 from ..directions import direction_of_normal
+from ..memory import check_memory
 from ..metrics import deep_pockets, depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import chord_sides, part_index, split_polygon
@@ -69,8 +70,9 @@ class PolygonDecomposition:
     stats: dict = field(default_factory=dict)
 
 
-def shape_mutex_pairs(shape: PlanarShape, directions, eps: float):
-    """Epsilon-mutex point pairs of `shape` over all `directions`.
+def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: None):
+    """Epsilon-mutex point pairs of `shape` over all `directions` (`check` is called
+    between directions: the deadline).
 
     Returns
     -------
@@ -82,6 +84,7 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float):
     """
     found = []
     for k, d in enumerate(directions):
+        check()
         sweep = shape.sweep(d)
         a, b, w = mutex_node_pairs(sweep, eps, _midpoints(sweep))
         found.append((a, b, w, np.full(len(a), k)))
@@ -127,7 +130,8 @@ class _Candidates:
         self._active.append(np.zeros(len(sweep.chord_length), dtype=bool))
         return len(self.sweeps) - 1
 
-    def activate_pairs(self, direction_index, points_a, points_b, windows) -> np.ndarray:
+    def activate_pairs(self, direction_index, points_a, points_b, windows,
+                       check=lambda: None) -> np.ndarray:
         """Make candidates of the cheapest chords that separate each pair within its
         height window, in the direction that found the pair: one on each of the pair's
         two branches (DESIGN.md section 2: the cheapest chord of an arc in a window).
@@ -144,6 +148,7 @@ class _Candidates:
             step = max(1, PAIR_BLOCK_ENTRIES // max(1, len(everything)))
             pairs_k = np.nonzero(direction_index == k)[0]
             for mine in (pairs_k[i:i + step] for i in range(0, len(pairs_k), step)):
+                check()  # the deadline, between blocks
                 w = windows[mine]
                 h = sweep.chord_height[None, :]
                 usable = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
@@ -187,15 +192,21 @@ class _Candidates:
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
     def separation(self, points_a: np.ndarray, points_b: np.ndarray,
-                   rows: np.ndarray) -> np.ndarray:
-        """(len(rows), C) bool: candidate chord c alone separates pair rows[r].
+                   rows: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
+        """(len(rows), C) bool: candidate chord c alone separates pair rows[r]; with
+        `columns`, only those candidates (indices into the column order), in their order.
 
         The pair arrays only ever grow by appending, and a sweep never changes, so each
         pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
         """
-        blocks = [np.zeros((len(rows), 0), dtype=bool)]
+        sizes = [len(c) for c in self.columns]
+        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        wanted = np.arange(offsets[-1]) if columns is None else np.asarray(columns, int)
+        out = np.zeros((len(rows), len(wanted)), dtype=bool)
+        direction_of = np.searchsorted(offsets, wanted, side="right") - 1
         for k, (s, c) in enumerate(zip(self.sweeps, self.columns, strict=True)):
-            if not len(c):
+            place = np.nonzero(direction_of == k)[0]
+            if not len(place):
                 continue
             known_a, known_b = self._located.get(k, (np.empty(0, int), np.empty(0, int)))
             if len(known_a) < len(points_a):
@@ -203,8 +214,45 @@ class _Candidates:
                 known_a = np.concatenate([known_a, s.locate(points_a[tail])])
                 known_b = np.concatenate([known_b, s.locate(points_b[tail])])
                 self._located[k] = (known_a, known_b)
-            blocks.append(s.separates(known_a[rows], known_b[rows], c))
-        return np.concatenate(blocks, axis=1)
+            chords = c[wanted[place] - offsets[k]]
+            out[:, place] = s.separates(known_a[rows], known_b[rows], chords)
+        return out
+
+
+class _PairMatrix:
+    """The cover's rows (mutex pairs) by columns (candidate chords), built on demand a
+    block of rows at a time: a detailed polygon has tens of thousands of pairs and of
+    candidates, whose full matrix would not fit in memory (the cover asks only for its
+    working rows and for the chosen columns)."""
+
+    def __init__(self, candidates: _Candidates, points_a: np.ndarray,
+                 points_b: np.ndarray, check):
+        self.candidates, self.points_a, self.points_b = candidates, points_a, points_b
+        self.shape = (len(points_a), len(candidates.costs))
+        self.step = max(1, PAIR_BLOCK_ENTRIES // max(1, self.shape[1]))
+        self.check = check  # the deadline, between blocks
+
+    def _rows(self, rows: np.ndarray, columns=None):
+        for start in range(0, len(rows), self.step):
+            self.check()
+            yield self.candidates.separation(self.points_a, self.points_b,
+                                             rows[start:start + self.step], columns)
+
+    def row_sizes(self) -> np.ndarray:
+        rows = np.arange(self.shape[0])
+        return np.concatenate([b.sum(axis=1) for b in self._rows(rows)] or [np.zeros(0)])
+
+    def take_rows(self, rows: np.ndarray) -> np.ndarray:
+        check_memory(float(len(rows)) * self.shape[1],
+                     f"the cover's working rows ({len(rows):,} pairs x "
+                     f"{self.shape[1]:,} candidate cuts)", "raise epsilon")
+        return np.concatenate(list(self._rows(np.asarray(rows))) or
+                              [np.zeros((0, self.shape[1]), bool)])
+
+    def take_columns(self, columns: np.ndarray) -> np.ndarray:
+        rows = np.arange(self.shape[0])
+        return np.concatenate(list(self._rows(rows, columns)) or
+                              [np.zeros((0, len(columns)), bool)])
 
 
 def decompose_polygon(
@@ -431,8 +479,10 @@ class _Run:
         candidates.activate_from(deepest)
         clock.lap("sweep")
         pairs_a, pairs_b, windows, found_in = shape_mutex_pairs(
-            shape, [s.direction for s in candidates.sweeps], eps_pairs)
-        usable = candidates.activate_pairs(found_in, pairs_a, pairs_b, windows)
+            shape, [s.direction for s in candidates.sweeps], eps_pairs,
+            lambda: clock.check("pairs"))
+        usable = candidates.activate_pairs(found_in, pairs_a, pairs_b, windows,
+                                           lambda: clock.check("pairs"))
         pairs_a, pairs_b = pairs_a[usable], pairs_b[usable]
         clock.lap("pairs")
         chosen = _NO_CHORDS
@@ -440,7 +490,8 @@ class _Run:
         for round_index in range(rounds):
             self.stats["rounds"] += 1
             candidates.refresh()
-            matrix = candidates.separation(pairs_a, pairs_b, np.arange(len(pairs_a)))
+            matrix = _PairMatrix(candidates, pairs_a, pairs_b,
+                                 lambda: clock.check("matrix"))
             clock.lap("matrix")
             solution = solve_cover(matrix, candidates.costs, method=self.method,
                                    time_limit=self.time_limit)
@@ -466,10 +517,11 @@ class _Run:
                 for piece in sweepable_pieces(part, scale):  # a part may touch itself
                     try:
                         a, b, w, k = shape_mutex_pairs(PlanarShape(piece), part_dirs,
-                                                       VERIFY_FACTOR * eps_abs)
+                                                       VERIFY_FACTOR * eps_abs,
+                                                       lambda: clock.check("verify"))
                     except SweepError:
                         continue
-                    ok = candidates.activate_pairs(k, a, b, w)
+                    ok = candidates.activate_pairs(k, a, b, w, lambda: clock.check("verify"))
                     new_a.append(a[ok])
                     new_b.append(b[ok])
             clock.lap("verify")

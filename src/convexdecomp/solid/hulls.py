@@ -167,9 +167,12 @@ def _section_points(mesh, cut, faces: np.ndarray) -> np.ndarray:
 
     if not len(faces):
         return np.empty((0, 3))
+    # A mesh of these triangles alone: the plane test then touches their vertices only.
+    used, local = np.unique(mesh.faces[faces], return_inverse=True)
+    piece = trimesh.Trimesh(mesh.vertices[used], local.reshape(-1, 3), process=False)
     try:
         segments = trimesh.intersections.mesh_plane(
-            mesh, cut.normal, cut.normal * cut.offset, local_faces=faces)
+            piece, cut.normal, cut.normal * cut.offset)
     except (ValueError, IndexError):  # the plane misses the mesh
         return np.empty((0, 3))
     return np.asarray(segments, dtype=float).reshape(-1, 3)

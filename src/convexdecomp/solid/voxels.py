@@ -181,8 +181,12 @@ def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGri
                  "raise epsilon or lower --resolution")
     votes = np.zeros(shape, dtype=np.uint8)
     triangles = (mesh.triangles - origin) / h  # in cell units
+    # Bounding boxes by pairwise minima of the corners: far faster than a reduction
+    # along the short axis of a (triangles, 3, 3) array.
+    low = np.minimum(np.minimum(triangles[:, 0], triangles[:, 1]), triangles[:, 2])
+    high = np.maximum(np.maximum(triangles[:, 0], triangles[:, 1]), triangles[:, 2])
     for axis in range(3):
-        votes += _parity(triangles, shape, axis)
+        votes += _parity(triangles, shape, axis, low, high)
     solid = votes >= 2
     samples = surface_samples(mesh, h / 2)
     cells = np.floor((samples - origin) / h).astype(np.int64)
@@ -200,16 +204,17 @@ def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGri
 _JITTER = (0.0137, 0.0071)
 
 
-def _parity(triangles: np.ndarray, shape: tuple[int, ...], axis: int) -> np.ndarray:
+def _parity(triangles: np.ndarray, shape: tuple[int, ...], axis: int,
+            low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """(shape) uint8: 1 where the ray along `axis` has crossed the surface an odd number
-    of times before the cell centre."""
+    of times before the cell centre (`low`, `high`: each triangle's bounding box)."""
     u, v = [a for a in range(3) if a != axis]
     pu, pv, pz = triangles[:, :, u], triangles[:, :, v], triangles[:, :, axis]
     # Columns (i, j) with centres (i + 0.5 + jitter) in each triangle's bounding box.
-    i0 = np.ceil(pu.min(axis=1) - 0.5 - _JITTER[0]).astype(np.int64)
-    i1 = np.floor(pu.max(axis=1) - 0.5 - _JITTER[0]).astype(np.int64)
-    j0 = np.ceil(pv.min(axis=1) - 0.5 - _JITTER[1]).astype(np.int64)
-    j1 = np.floor(pv.max(axis=1) - 0.5 - _JITTER[1]).astype(np.int64)
+    i0 = np.ceil(low[:, u] - 0.5 - _JITTER[0]).astype(np.int64)
+    i1 = np.floor(high[:, u] - 0.5 - _JITTER[0]).astype(np.int64)
+    j0 = np.ceil(low[:, v] - 0.5 - _JITTER[1]).astype(np.int64)
+    j1 = np.floor(high[:, v] - 0.5 - _JITTER[1]).astype(np.int64)
     ni, nj = np.maximum(i1 - i0 + 1, 0), np.maximum(j1 - j0 + 1, 0)
     tri, local = ranges(np.zeros(len(triangles), dtype=np.int64), ni * nj)
     ci = i0[tri] + local // np.maximum(nj[tri], 1)
