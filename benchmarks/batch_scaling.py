@@ -63,11 +63,12 @@ def main() -> None:
     print(f"\n{len(files)} shapes, epsilon {args.epsilon}, timeout {args.timeout:g} s, "
           f"median of {args.repeat}")
     print(f"{'executor':<18} {'workers':>7} {'wall s':>8} {'shapes/s':>9} {'vs 1 worker':>12}"
-          f" {'done':>5} {'fail':>5} {'timeout':>7}")
+          f" {'done':>5} {'fail':>5} {'timeout':>7} {'worker MB':>9}")
     for name, workers, wall, summary in rows:
         print(f"{name:<18} {workers:>7} {wall:>8.1f} {len(files) / wall:>9.2f} "
               f"{base / wall:>11.2f}x {summary.counts['done']:>5} "
-              f"{summary.counts['failed']:>5} {summary.counts['timeout']:>7}")
+              f"{summary.counts['failed']:>5} {summary.counts['timeout']:>7}"
+              f" {summary.peak_mb:>9.0f}")
     print(f"scaling 2 workers / 1 worker: {base / pool2:.2f}x (target >= 1.7)")
     print(f"Dask overhead vs pool at 2 workers: {100 * (rows[2][2] / pool2 - 1):+.1f} % "
           "(target <= 15 %)")

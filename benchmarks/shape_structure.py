@@ -50,6 +50,7 @@ from convexdecomp.agreement import (
     parts_from_labels,
     rand_index,
 )
+from convexdecomp.memory import peak_memory_mb
 from convexdecomp.metrics import shape_radius
 
 QUALITY = 0.858
@@ -229,6 +230,7 @@ def evaluate(args) -> dict:
         if with_pymunk:
             labels, ends, parts, seconds = run_pymunk(polygon, ring, centroids, eps)
             add("pymunk", eps, None, labels, ends, parts, seconds)
+    out["peak_mb"] = peak_memory_mb()  # this worker's high-water mark so far
     return out
 
 
@@ -269,6 +271,8 @@ def summarise(results: list[dict]) -> str:
                           statistics.fmean(h["coarse"]["f1"] for h in humans),
                           statistics.fmean(h["fine"]["rand"] for h in humans),
                           statistics.fmean(h["fine"]["f1"] for h in humans), "-"))
+    peak = max((r.get("peak_mb", 0.0) for r in shapes), default=0.0)
+    lines.append(f"peak memory of a worker: {peak:.0f} MB")
     return "\n".join(lines)
 
 

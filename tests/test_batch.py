@@ -107,7 +107,13 @@ def test_timeout_is_recorded_and_the_rest_finish(tmp_path):
 def test_cli_exit_status_and_summary(tmp_path, capsys):
     inputs = write_inputs(tmp_path / "in", bad=False)
     assert main(["batch", str(inputs), "--out", str(tmp_path / "ok"), "--workers", "1"]) == 0
-    assert "skipped" in capsys.readouterr().out
+    table = capsys.readouterr().out
+    assert "skipped" in table
+    peak = [line for line in table.splitlines() if line.startswith("peak memory of a worker")]
+    assert len(peak) == 1 and float(peak[0].split()[-1]) > 10  # MB, measured in the worker
+    entries = [json.loads(line) for line in
+               (tmp_path / "ok" / "manifest.jsonl").read_text().splitlines()]
+    assert all(e["peak_mb"] > 10 for e in entries if e["status"] == "done")
     (inputs / "bad.wkt").write_text("POLYGON ((0 0")
     assert main(["batch", str(inputs), "--out", str(tmp_path / "ok"), "--workers", "1"]) == 1
     err = capsys.readouterr().err

@@ -206,9 +206,9 @@ def decompose(
         :mod:`convexdecomp.costs`). The epsilon guarantee is the same for both.
     timeout : float, optional
         Seconds allowed to the whole decomposition. It is checked at the end of every
-        stage of the solve-verify loop, so the run may overrun by one stage (a MILP block
-        is capped by `time_limit`); then :class:`~convexdecomp.errors.DecompositionTimeout`
-        is raised.
+        stage of the solve-verify loop and between blocks of the long ones (mutex pairs,
+        cover rows), so the run may overrun by about a block (a MILP block is capped by
+        `time_limit`); then :class:`~convexdecomp.errors.DecompositionTimeout` is raised.
     max_memory : int or str, optional
         Memory budget (bytes, or ``"4G"``); arrays larger than it are refused before
         they are built, with :class:`~convexdecomp.memory.MemoryBudgetError`. Default:

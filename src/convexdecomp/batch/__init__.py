@@ -51,6 +51,7 @@ class BatchSummary:
     skipped: int
     failures: list[tuple[str, str]] = field(default_factory=list)  # (input, error)
     table: str = ""
+    peak_mb: float = 0.0  # the largest peak resident memory of a worker
 
     @property
     def ok(self) -> bool:
@@ -158,7 +159,8 @@ def run_batch(
                 manifest.append(entry)
                 if entry["status"] != DONE:
                     failures.append((str(item.path), entry["error"]))
-                progress.finished(entry["status"], entry.get("parts"), entry["seconds"])
+                progress.finished(entry["status"], entry.get("parts"), entry["seconds"],
+                                  entry.get("peak_mb"))
     except BaseException:
         executor.close(cancel=True)
         progress.close()
@@ -166,7 +168,8 @@ def run_batch(
     executor.close()
     progress.close()
     counts = {status: progress.counts[status] for status in (DONE, FAILED, TIMEOUT)}
-    return BatchSummary(len(items), counts, skipped, failures, progress.summary())
+    return BatchSummary(len(items), counts, skipped, failures, progress.summary(),
+                        progress.peak_mb)
 
 
 def _full_options(options: dict[str, Any]) -> dict[str, Any]:
@@ -263,6 +266,7 @@ def _record(item: BatchInput, record: dict, attempts: int, params: dict, out: Pa
         "outputs": written if record["status"] == DONE else [],
         "parts": record.get("parts"),
         "seconds": round(float(record.get("seconds", 0.0)), 4),
+        "peak_mb": record.get("peak_mb"),
         "attempts": attempts,
         "version": __version__,
         "finished_at": datetime.now(UTC).isoformat(timespec="seconds"),

@@ -41,7 +41,8 @@ def run_job(name: str, data: bytes, options: dict[str, Any], formats: tuple[str,
     -------
     dict
         ``status`` (done, failed or timeout), ``error`` (one line or None), ``outputs``
-        (format name -> bytes), ``parts``, ``seconds``.
+        (format name -> bytes), ``parts``, ``seconds``, ``peak_mb`` (the worker
+        process's peak resident memory so far).
 
     Examples
     --------
@@ -53,6 +54,7 @@ def run_job(name: str, data: bytes, options: dict[str, Any], formats: tuple[str,
     """
     from ..api import decompose
     from ..io.writers import render
+    from ..memory import peak_memory_mb
 
     start = time.perf_counter()
     record: dict[str, Any] = {"status": DONE, "error": None, "outputs": {}, "parts": None}
@@ -81,4 +83,5 @@ def run_job(name: str, data: bytes, options: dict[str, Any], formats: tuple[str,
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     record["seconds"] = time.perf_counter() - start
+    record["peak_mb"] = peak_memory_mb()  # the worker's high-water mark so far
     return record

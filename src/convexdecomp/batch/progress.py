@@ -45,6 +45,7 @@ class Progress:
         self.counts: Counter[str] = Counter()
         self.parts: list[int] = []
         self.seconds: list[float] = []
+        self.peak_mb = 0.0
         self.start = self._last_line = time.monotonic()
         self._bar = None
         if getattr(self.stream, "isatty", lambda: False)():
@@ -57,9 +58,12 @@ class Progress:
     def count(self) -> int:
         return self.skipped + sum(self.counts.values())
 
-    def finished(self, status: str, parts: int | None, seconds: float) -> None:
-        """Record one input's end."""
+    def finished(self, status: str, parts: int | None, seconds: float,
+                 peak_mb: float | None = None) -> None:
+        """Record one input's end (`peak_mb`: its worker's peak memory so far)."""
         self.counts[status] += 1
+        if peak_mb is not None:
+            self.peak_mb = max(self.peak_mb, float(peak_mb))
         self.seconds.append(seconds)
         if parts is not None:
             self.parts.append(parts)
@@ -90,7 +94,8 @@ class Progress:
             self._bar.close()
 
     def summary(self) -> str:
-        """The final table: done, skipped, failed, timed out, parts, time per shape."""
+        """The final table: done, skipped, failed, timed out, parts, time per shape, the
+        largest peak memory of a worker."""
         elapsed = time.monotonic() - self.start
         ran = sum(self.counts.values())
         rows = [
@@ -102,6 +107,7 @@ class Progress:
             ("parts, mean", f"{statistics.fmean(self.parts):.2f}" if self.parts else "-"),
             ("seconds per shape, median", f"{statistics.median(self.seconds):.3f}"
              if self.seconds else "-"),
+            ("peak memory of a worker, MB", f"{self.peak_mb:.0f}" if self.peak_mb else "-"),
             ("wall time", _duration(elapsed)),
             ("shapes per second", f"{ran / elapsed:.2f}" if elapsed > 0 and ran else "-"),
         ]
