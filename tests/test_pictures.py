@@ -9,6 +9,7 @@ from importlib.resources import files
 import numpy as np
 import pytest
 from conftest import FRAME, L_SHAPE, U_SHAPE
+from PIL import Image
 
 from convexdecomp import decompose
 from convexdecomp.cli import main
@@ -100,13 +101,15 @@ def test_cli_layers_and_bad_layer(tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def gallery(tmp_path_factory):
-    """The figures command on a small data folder: the bundled camel and fork."""
+    """The figures command on a small data folder of other instances than the paper's
+    (the bundled camel and fork, renamed), whose lowest-numbered images are taken."""
     root = tmp_path_factory.mktemp("figures")
     data, polygons = root / "mpeg7", root / "polygons"
     data.mkdir()
     polygons.mkdir()
-    for name in ("camel-1.gif", "fork-1.gif"):
-        shutil.copy(EXAMPLES / name, data / name)
+    for source, name in (("camel-1.gif", "camel-19.gif"), ("fork-1.gif", "fork-20.gif"),
+                         ("camel-1.gif", "fork-33.gif")):
+        shutil.copy(EXAMPLES / source, data / name)
     shutil.copy(EXAMPLES / "glyph_B.geojson", polygons / "dejavusans_glyphs.geojson")
     out = root / "out"
     assert main(["figures", "--data", str(data), "--out", str(out), "--gallery", "2"]) == 0
@@ -118,16 +121,39 @@ def test_figures_command_writes_every_figure(gallery):
         assert (gallery / f"{name}.png").stat().st_size > 1000
         ET.fromstring((gallery / f"{name}.svg").read_text())
     page = (gallery / "index.html").read_text()
-    assert "beetle-1 is not in the data folder" in page  # said, not silently dropped
+    assert "no beetle image (CLASS-N.gif) is in the data folder" in page  # said, not dropped
     fig7 = elements((gallery / "fig7.svg").read_text(), "part")
 
     table = json.loads((gallery / "table.json").read_text())
-    camel = [row for row in table if row["shape"] == "camel-1"]
+    assert {row["shape"] for row in table} == {"camel-19", "fork-20"}  # the lowest of each
+    camel = [row for row in table if row["shape"] == "camel-19"]
     assert [round(r["epsilon"], 2) for r in camel] == [0.03, 0.06, 0.1, 0.14]
     parts = [r["parts"] for r in camel]
     assert parts == sorted(parts, reverse=True), "parts must not grow with epsilon"
     assert len(fig7) == sum(parts)  # fig. 7 draws the camel at the same four epsilons
     assert main(["figures", "--data", str(gallery), "--out", str(gallery)]) == 2  # no --force
+
+
+def test_figures_without_data_draw_the_bundled_examples(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["figures", "--out", str(out), "--gallery", "1"]) == 0
+    assert "panels in 5 figures" in capsys.readouterr().out
+    fig8 = (out / "fig8.svg").read_text()
+    assert len(elements(fig8, "part")) == len(decompose(EXAMPLES / "glyph_B.geojson",
+                                                        epsilon=0.06).parts)
+
+
+def test_figures_that_draw_nothing_say_why(tmp_path, capsys):
+    blank = tmp_path / "blank"
+    blank.mkdir()
+    Image.new("L", (20, 20)).save(blank / "camel-2.png")  # no foreground: nothing to draw
+    assert main(["figures", "--data", str(blank), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert "no figure could be drawn" in err and "no foreground" in err
+    assert "no foreground" in (tmp_path / "o" / "index.html").read_text()  # the page says it
+    (blank / "camel-2.png").unlink()
+    assert main(["figures", "--data", str(blank), "--out", str(tmp_path / "p")]) == 2
+    assert "holds no GIF, PNG or BMP image" in capsys.readouterr().err
 
 
 def test_view_writes_a_page(tmp_path):

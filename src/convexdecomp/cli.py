@@ -69,7 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
     f = sub.add_parser("figures", help="regenerate the paper's figures and an HTML gallery",
                        description="Figs. 7, 8, 10, 12 and a table from the MPEG-7 images, "
                        "as SVG and PNG, and OUT/index.html showing them all.")
-    f.add_argument("--data", required=True, help="folder of MPEG-7 images")
+    f.add_argument("--data", default=None,
+                   help="folder of MPEG-7 images, CLASS-N.gif (default: the bundled examples)")
     f.add_argument("--polygons", default=None,
                    help="folder of polygons with holes for fig. 8 (default DATA/../polygons)")
     f.add_argument("--out", required=True, help="output folder")
@@ -296,6 +297,11 @@ def _pictures(args: argparse.Namespace) -> int:
                                    gallery=args.gallery, timeout=args.timeout,
                                    log=lambda line: print(line, file=sys.stderr, flush=True))
             drawn = sum(len(f.panels) for f in figures)
+            if not drawn:
+                notes = "; ".join(n for f in figures for n in f.notes[:1])
+                print(f"convexdecomp: error: no figure could be drawn ({notes})",
+                      file=sys.stderr)
+                return 1
             print(f"{drawn} panels in {len(figures)} figures; open {out / 'index.html'}")
             return 0
         page = make_view(args.input, out, epsilons=tuple(args.epsilon))

@@ -15,6 +15,7 @@ import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from importlib.resources import files
 from pathlib import Path
 
 from .api import decompose
@@ -24,12 +25,14 @@ from .io.writers import Drawing, atomic_write_bytes, drawing_of, to_image, to_sv
 from .result import Decomposition
 
 __all__ = ["Panel", "Figure", "compose", "make_figures", "make_view", "write_page",
+           "mpeg7_classes",
            "FIG7", "FIG10", "TABLE_EPSILONS"]
 
-#: Fig. 7 of the paper: parts of the camel and the beetle as epsilon grows.
-FIG7 = {"camel-1": (0.03, 0.06, 0.10, 0.14), "beetle-1": (0.03, 0.06, 0.12)}
-#: Fig. 10: shapes shown with their vertical Reeb graph, decomposition and convex graph.
-FIG10 = ("fork-1", "hammer-1", "bird-1", "horseshoe-1", "camel-1")
+#: Fig. 7 of the paper: parts of a camel and a beetle as epsilon grows (the
+#: lowest-numbered instance of each class in the data folder).
+FIG7 = {"camel": (0.03, 0.06, 0.10, 0.14), "beetle": (0.03, 0.06, 0.12)}
+#: Fig. 10: classes shown with their vertical Reeb graph, decomposition and convex graph.
+FIG10 = ("fork", "hammer", "bird", "horseshoe", "camel")
 #: Fig. 8: shapes with holes (MPEG-7 as shipped here has none, so polygons are used).
 FIG8 = (("dejavusans_glyphs.geojson", "char", ("B", "8", "A", "@", "&")),
         ("earcut_dude.geojson", None, None),
@@ -195,21 +198,50 @@ def _panel(result: Decomposition, layers, caption: list[str], **options) -> Pane
     return Panel(drawing_of(result, layers=layers, size=PANEL_SIZE, **options), caption)
 
 
-def make_figures(data: str | Path, out: str | Path, *, polygons: str | Path | None = None,
+def mpeg7_classes(folder: Path) -> dict[str, Path]:
+    """The lowest-numbered image of every class in `folder`: MPEG-7 names its images
+    ``CLASS-N.gif`` (``camel-1.gif`` ... ``camel-20.gif``); any other image is a class
+    of its own.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> for name in ("camel-19.gif", "camel-7.gif", "fork-20.gif", "star.png", "a.txt"):
+    ...     _ = (folder / name).write_bytes(b"")
+    >>> {k: v.name for k, v in mpeg7_classes(folder).items()}
+    {'camel': 'camel-7.gif', 'fork': 'fork-20.gif', 'star': 'star.png'}
+    """
+    best: dict[str, tuple[int, Path]] = {}
+    for path in sorted(folder.iterdir()):
+        if path.suffix.lower() not in (".gif", ".png", ".bmp"):
+            continue
+        stem, _, number = path.stem.rpartition("-")
+        key, rank = (stem, int(number)) if stem and number.isdigit() else (path.stem, 0)
+        if key not in best or rank < best[key][0]:
+            best[key] = (rank, path)
+    return {key: path for key, (_, path) in sorted(best.items())}
+
+
+def make_figures(data: str | Path | None, out: str | Path, *,
+                 polygons: str | Path | None = None,
                  gallery: int | None = None, timeout: float | None = 120.0,
                  log: Callable[[str], None] = lambda message: None) -> list[Figure]:
     """Regenerate the paper's experiments from the MPEG-7 images in `data` into `out`.
 
     Parameters
     ----------
-    data : path
-        Folder of MPEG-7 images (``camel-1.gif``, ...). Figures whose shapes are missing
-        are still written with what is there, and the page says what was left out.
+    data : path, optional
+        Folder of MPEG-7 images (``camel-1.gif``, ..., any instances); each figure takes
+        the lowest-numbered image of the classes it shows. Figures whose classes are
+        missing are still written with what is there, and the page says what was left
+        out. None: the examples bundled with the package (a camel and a fork).
     out : path
         Output folder: fig7, fig8, fig10, fig12 as SVG and PNG, ``table.json``,
         ``index.html``.
     polygons : path, optional
-        Folder of the polygons-with-holes data for fig. 8 (default: ``data/../polygons``).
+        Folder of the polygons-with-holes data for fig. 8 (default: ``data/../polygons``;
+        the bundled glyph when `data` is None).
     gallery : int, optional
         Fig. 12 shows the first image of this many classes (default: every class).
     timeout : float
@@ -221,14 +253,18 @@ def make_figures(data: str | Path, out: str | Path, *, polygons: str | Path | No
     -------
     list of Figure
     """
-    data, out = Path(data), Path(out)
+    bundled = Path(str(files("convexdecomp") / "examples"))
+    data, out = (Path(data) if data is not None else bundled), Path(out)
     if not data.is_dir():
         raise InputError(f"--data {str(data)!r} is not a folder of MPEG-7 images")
-    out.mkdir(parents=True, exist_ok=True)
-    polygons = Path(polygons) if polygons else data.parent / "polygons"
+    polygons = Path(polygons) if polygons else (
+        data.parent / "polygons" if data != bundled else bundled)
     runs = _Runs(timeout, log)
-    images = {p.stem: p for p in sorted(data.iterdir()) if p.suffix.lower() in (
-        ".gif", ".png", ".bmp")}
+    images = mpeg7_classes(data)
+    if not images:
+        raise InputError(f"--data {str(data)!r} holds no GIF, PNG or BMP image; give the "
+                         "folder of the MPEG-7 CE-Shape-1 images (CLASS-N.gif)")
+    out.mkdir(parents=True, exist_ok=True)
     figures = [
         _fig7(images, runs), _fig8(polygons, runs), _fig10(images, runs),
         _fig12(images, runs, gallery), _table(images, runs),
@@ -248,12 +284,13 @@ def _fig7(images, runs) -> Figure:
     figure = Figure("fig7", "Fig. 7: parts as epsilon grows",
                     "Camel at epsilon = 0.03, 0.06, 0.10, 0.14 R and beetle at 0.03, 0.06, "
                     "0.12 R. The number of parts must not grow with epsilon.", [], 4)
-    for name, epsilons in FIG7.items():
-        if name not in images:
-            figure.notes.append(f"{name} is not in the data folder")
+    for group, epsilons in FIG7.items():
+        if group not in images:
+            figure.notes.append(f"no {group} image (CLASS-N.gif) is in the data folder")
             continue
+        name = images[group].stem
         for eps in epsilons:
-            result = runs.for_figure(figure, name, images[name], eps)
+            result = runs.for_figure(figure, name, images[group], eps)
             if result is None:
                 continue
             figure.panels.append(_panel(result, ("parts", "cuts"),
@@ -267,14 +304,17 @@ def _fig8(folder: Path, runs) -> Figure:
                     "Shapes with holes at epsilon = 0.06 R (glyphs of DejaVu Sans, earcut's "
                     "'dude', South Africa around Lesotho). The MPEG-7 images shipped here "
                     "have no holes, so polygons stand in for the paper's examples.", [], 4)
-    for filename, key, wanted in FIG8:
-        path = folder / filename
-        if not path.exists():
-            figure.notes.append(f"{filename} is not in {folder.name}/")
-            continue
-        features = json.loads(path.read_text())["features"]
-        for feature in features:
-            label = feature["properties"].get(key) if key else Path(filename).stem
+    sources = [(filename, key, wanted) for filename, key, wanted in FIG8
+               if (folder / filename).exists()]
+    if not sources:  # not the shared polygons: every polygon file of the folder
+        sources = [(p.name, None, None) for p in sorted(folder.glob("*.geojson"))]
+    if not sources:
+        figure.notes.append(f"no polygon file (GeoJSON) is in {folder.name}/")
+    for filename, key, wanted in sources:
+        features = json.loads((folder / filename).read_text())
+        features = features.get("features", [features])
+        for feature in features[:8]:
+            label = feature.get("properties", {}).get(key) if key else Path(filename).stem
             if wanted is not None and label not in wanted:
                 continue
             shape = geojson_polygonal(feature, source=f"{filename}:{label}")
@@ -296,11 +336,12 @@ def _fig10(images, runs) -> Figure:
                     "image; bumps lower than epsilon pruned), the decomposition at epsilon "
                     "= 0.06 R, and the convex graph over the parts' hulls (nodes at the part "
                     "centroids, edges through the cut midpoints).", [], 3)
-    for name in FIG10:
-        if name not in images:
-            figure.notes.append(f"{name} is not in the data folder")
+    for group in FIG10:
+        if group not in images:
+            figure.notes.append(f"no {group} image (CLASS-N.gif) is in the data folder")
             continue
-        result = runs.for_figure(figure, name, images[name], 0.06)
+        name = images[group].stem
+        result = runs.for_figure(figure, name, images[group], 0.06)
         if result is None:
             continue
         arcs = sum(len(g.arcs) for g in result.reeb_graphs(90.0))
@@ -318,10 +359,10 @@ def _fig10(images, runs) -> Figure:
 
 def _fig12(images, runs, gallery: int | None) -> Figure:
     figure = Figure("fig12", "Fig. 12: a gallery of classes",
-                    "The first image of each MPEG-7 class at epsilon = 0.06 R.", [], 8)
-    firsts = [name for name in images if name.endswith("-1")]
-    for name in firsts[:gallery]:
-        result = runs.for_figure(figure, name, images[name], 0.06)
+                    "The lowest-numbered image of each class at epsilon = 0.06 R.", [], 8)
+    for path in list(images.values())[:gallery]:
+        name = path.stem
+        result = runs.for_figure(figure, name, path, 0.06)
         if result is None:
             continue
         figure.panels.append(Panel(drawing_of(result, size=150), [name, f"{len(result.parts)}"
@@ -334,12 +375,13 @@ def _table(images, runs) -> Figure:
     figure = Figure("table", "Parts and cut length per epsilon",
                     "For the shapes of figs. 7 and 10: parts, cuts and total cut length / R "
                     f"at epsilon = {', '.join(f'{e:g}' for e in TABLE_EPSILONS)} R.", [], 1)
-    names = list(dict.fromkeys(list(FIG7) + list(FIG10)))
-    for name in names:
-        if name not in images:
+    groups = list(dict.fromkeys(list(FIG7) + list(FIG10)))
+    for group in groups:
+        if group not in images:
             continue
+        name = images[group].stem
         for eps in TABLE_EPSILONS:
-            result = runs.for_figure(figure, name, images[name], eps)
+            result = runs.for_figure(figure, name, images[group], eps)
             if result is None:
                 continue
             figure.numbers.append(_numbers(name, result))
