@@ -9,7 +9,7 @@ import trimesh
 from conftest import u_grid
 from shapely.geometry import Polygon
 
-from convexdecomp import decompose, decompose_solid
+from convexdecomp import decompose, decompose_solid, load_shape
 from convexdecomp.agreement import rand_index
 from convexdecomp.cli import main
 from convexdecomp.errors import InputError, ParameterError
@@ -171,8 +171,9 @@ def test_bad_inputs_say_what_is_wrong(tmp_path):
         decompose_solid(np.zeros((5, 3)))
     mesh_path = tmp_path / "box.stl"
     trimesh.creation.box().export(mesh_path)
+    assert decompose(mesh_path).n_parts == 1  # the one entry point takes 3D too
     with pytest.raises(InputError, match="decompose_solid"):
-        decompose(mesh_path)  # the 2D entry point says where 3D goes
+        load_shape(mesh_path)  # the 2D reader says where 3D goes
     broken = tmp_path / "broken.stl"
     broken.write_bytes(b"solid nothing\nendsolid nothing\n")
     with pytest.raises(InputError):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -21,6 +22,7 @@ from .io.readers import (
     SOLID_SUFFIXES,
     VECTOR_SUFFIXES,
     as_polygonal,
+    is_solid_input,
     mask_to_polygons,
     read_image_mask,
     read_vector,
@@ -31,6 +33,9 @@ from .planar.engine import decompose_polygon
 from .planar.shape import sweepable_pieces
 from .planar.simplify import EPSILON_FRACTION, simplify_within
 from .result import Cut, Decomposition, readonly
+
+if TYPE_CHECKING:
+    from .solid.result import SolidDecomposition
 
 __all__ = ["decompose", "load_shape", "check_options"]
 
@@ -127,7 +132,7 @@ def _simplified(shape, tolerance: float):
 
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
-                  directions: int = 16, method: str = "ilp", time_limit: float = 2.0,
+                  directions: int | None = 16, method: str = "ilp", time_limit: float = 2.0,
                   timeout: float | None = None, cost: str = "length",
                   max_memory: int | str | None = None) -> None:
     """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
@@ -147,7 +152,8 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
     for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs)):
         if value is not None and not (np.isfinite(value) and value > 0):
             raise ParameterError(f"{name} must be a positive number, got {value!r}")
-    if not isinstance(directions, int | np.integer) or directions < 2:
+    if directions is not None and (not isinstance(directions, int | np.integer)
+                                   or directions < 2):
         raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
     if method not in METHODS:
         raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
@@ -166,7 +172,7 @@ def decompose(
     *,
     epsilon: float | None = None,
     epsilon_abs: float | None = None,
-    directions: int = 16,
+    directions: int | None = None,
     method: str = "ilp",
     time_limit: float = 2.0,
     invert: bool = False,
@@ -175,19 +181,30 @@ def decompose(
     cost: str = "length",
     max_pixels: int | None = DEFAULT_MAX_PIXELS,
     max_memory: int | str | None = None,
-) -> Decomposition:
-    """Cut a 2D shape into parts of concavity at most epsilon with minimal total cut length.
+    **solid_options,
+) -> Decomposition | SolidDecomposition:
+    """Cut a shape into parts of concavity at most epsilon with minimal total cut length
+    (2D) or area (3D and beyond).
+
+    The engine follows the input, as on the command line: images, masks, polygons,
+    GeoJSON and WKT go to the planar engine and give a :class:`Decomposition`; meshes,
+    boolean grids of 3 or more dimensions and point sets go to
+    :func:`~convexdecomp.decompose_solid` and give a
+    :class:`~convexdecomp.solid.SolidDecomposition`. Both have ``parts``, ``hulls``,
+    ``cuts``, ``graph``, ``solver``, ``to_dict()`` and ``save(path)``.
 
     Parameters
     ----------
-    source : shapely Polygon/MultiPolygon, bool mask, (N, 2) ring or file path
-        See :func:`load_shape`. Image coordinates are x = column, y = row.
+    source : shapely Polygon/MultiPolygon, bool mask, (N, 2) ring or file path; or a mesh
+        (file or trimesh), a bool array of 3+ dimensions, an (N, n >= 3) point array
+        See :func:`load_shape` for 2D. Image coordinates are x = column, y = row.
     epsilon : float, optional
         Concavity bound as a fraction of R (default 0.06).
     epsilon_abs : float, optional
         Concavity bound in input units; give this or `epsilon`, not both.
-    directions : int
-        Number of height-function directions on the half circle (at least 2).
+    directions : int, optional
+        Number of height-function directions on the half circle or sphere (at least 2;
+        default 16 in 2D, 33 in 3D).
     method : {"ilp", "lp-greedy"}
         Exact set-cover MILP (default) or the paper's LP relaxation then greedy.
     time_limit : float
@@ -214,6 +231,9 @@ def decompose(
         they are built, with :class:`~convexdecomp.memory.MemoryBudgetError`. Default:
         half of the machine's memory. ``solver["peak_memory_mb"]`` reports the process's
         peak.
+    **solid_options
+        3D only: ``epsilon_coacd``, ``resolution``, ``cell_size``, ``max_hulls`` (see
+        :func:`~convexdecomp.decompose_solid`).
 
     Returns
     -------
@@ -227,6 +247,17 @@ def decompose(
     >>> len(result.parts), round(result.total_cut_length, 4)  # directions are turned 1e-3 rad
     (3, 2.0)
     """
+    if is_solid_input(source):
+        return _decompose_solid(source, epsilon=epsilon, epsilon_abs=epsilon_abs,
+                                directions=directions, method=method, time_limit=time_limit,
+                                timeout=timeout, max_memory=max_memory, planar={
+                                    "invert": invert, "simplify": simplify, "cost": cost,
+                                    "max_pixels": max_pixels}, **solid_options)
+    if solid_options:
+        names = sorted(solid_options)
+        raise ParameterError(f"{', '.join(names)} {'is' if len(names) == 1 else 'are'} for "
+                             "3D inputs (meshes, grids, point sets), not for this 2D one")
+    directions = 16 if directions is None else directions
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
                   method=method, time_limit=time_limit, timeout=timeout, cost=cost,
                   max_memory=max_memory)
@@ -238,6 +269,20 @@ def decompose(
                                  max_pixels=max_pixels)
         return _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method,
                                 time_limit, simplify, timeout, cost)
+
+
+def _decompose_solid(source, *, planar: dict, directions, **options):
+    """decompose() of a 3D / n-D input: refuse the options only 2D has."""
+    from .solid import decompose_solid
+
+    defaults = {"invert": False, "simplify": None, "cost": "length",
+                "max_pixels": DEFAULT_MAX_PIXELS}
+    given = sorted(k for k, v in planar.items() if v != defaults[k])
+    if given:
+        raise ParameterError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} for "
+                             "2D inputs (images, polygons), not for this 3D one")
+    return decompose_solid(source, directions=33 if directions is None else directions,
+                           **options)
 
 
 def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, time_limit,

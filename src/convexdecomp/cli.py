@@ -14,7 +14,7 @@ from .batch import FORMATS, run_batch
 from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
-from .io.readers import DEFAULT_MAX_PIXELS
+from .io.readers import DEFAULT_MAX_PIXELS, is_solid_input
 from .io.writers import (
     LAYERS,
     OUTPUT_SUFFIXES,
@@ -24,7 +24,6 @@ from .io.writers import (
     write_output,
 )
 from .physics import check_max_vertices, convex_pieces, pieces_document
-from .solid.api import is_solid_input
 from .solid.exports import SOLID_OUTPUTS
 
 __all__ = ["main", "build_parser", "EXAMPLES"]

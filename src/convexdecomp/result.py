@@ -204,6 +204,24 @@ class Decomposition:
         """area(H(P)) / area(P) - 1 for each part."""
         return readonly([hull_excess(p) for p in self.parts])
 
+    def save(self, path, *, force: bool = False, **drawing) -> None:
+        """Write the result in the format its suffix names (.json, .geojson, .svg, .png);
+        an existing file is kept unless `force`. `drawing`: layers, reeb_direction, size.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> from convexdecomp import decompose
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "square.json"
+        >>> decompose([[0, 0], [1, 0], [1, 1], [0, 1]]).save(path)
+        >>> path.stat().st_size > 0
+        True
+        """
+        from .io.writers import write_output
+
+        _refuse_existing(path, force)
+        write_output(self, path, **drawing)
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract (see README): plain Python types only."""
         return {
@@ -273,3 +291,13 @@ def _plain(value):
     if isinstance(value, np.ndarray):
         return value.tolist()
     return value
+
+
+def _refuse_existing(path, force: bool) -> None:
+    """Nothing a user has is overwritten without asking."""
+    from pathlib import Path
+
+    from .errors import ParameterError
+
+    if Path(path).exists() and not force:
+        raise ParameterError(f"{str(path)!r} already exists; pass force=True to overwrite it")

@@ -21,6 +21,7 @@ __all__ = [
     "IMAGE_SUFFIXES", "VECTOR_SUFFIXES", "MESH_SUFFIXES", "SOLID_SUFFIXES",
     "read_image_mask", "mask_to_polygons",
     "read_vector", "geojson_polygonal", "as_polygonal", "check_finite", "DEFAULT_MAX_PIXELS",
+    "is_solid_input",
 ]
 
 IMAGE_SUFFIXES = (".png", ".gif", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".pbm", ".pgm")
@@ -33,6 +34,26 @@ SOLID_SUFFIXES = MESH_SUFFIXES + (".xyz", ".npy")
 #: Pillow's own guard against decompression bombs (about 89 million pixels): larger
 #: images are refused unless the caller raises `max_pixels`.
 DEFAULT_MAX_PIXELS = 89_478_485
+
+
+def is_solid_input(source) -> bool:
+    """True for what the cell engine (3D, n-D) takes rather than the planar one: a mesh,
+    grid or point-set file, a trimesh object, a boolean array of 3 or more dimensions, or
+    an (N, n >= 3) array of points.
+
+    Examples
+    --------
+    >>> is_solid_input("part.stl"), is_solid_input("camel.gif")
+    (True, False)
+    >>> is_solid_input(np.ones((4, 4, 4), bool)), is_solid_input(np.ones((9, 3)))
+    (True, True)
+    """
+    if isinstance(source, str | Path):
+        return Path(str(source)).suffix.lower() in SOLID_SUFFIXES
+    if isinstance(source, np.ndarray):
+        return source.ndim >= 3 or (source.ndim == 2 and source.dtype != bool
+                                    and source.shape[1] >= 3)
+    return type(source).__name__ in ("Trimesh", "Scene", "PointCloud")
 
 
 def read_image_mask(path: str | Path, *, invert: bool = False,

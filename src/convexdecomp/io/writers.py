@@ -14,12 +14,15 @@ import os
 import secrets
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 
 from ..errors import ParameterError
-from ..result import Decomposition
+
+if TYPE_CHECKING:  # annotations only: result.py imports this module for its pictures
+    from ..result import Decomposition
 
 __all__ = [
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",

@@ -14,7 +14,7 @@ from ..cells.engine import decompose_cells
 from ..cells.graph import CellGraph
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
-from ..io.readers import SOLID_SUFFIXES, check_finite
+from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
@@ -28,16 +28,6 @@ __all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES"]
 #: outside it, so the lattice sees each hull up to about a cell closer to the part than
 #: the mesh is.
 SLACK_CELLS = 1.0
-
-
-def is_solid_input(source) -> bool:
-    """True for what :func:`decompose_solid` takes rather than the 2D engine."""
-    if isinstance(source, str | Path):
-        return Path(str(source)).suffix.lower() in SOLID_SUFFIXES
-    if isinstance(source, np.ndarray):
-        return source.ndim >= 3 or (source.ndim == 2 and source.dtype != bool
-                                    and source.shape[1] >= 3)
-    return type(source).__name__ in ("Trimesh", "Scene", "PointCloud")
 
 
 def decompose_solid(

@@ -87,6 +87,36 @@ class SolidDecomposition:
         return tuple(groups(self.part_of, self.n_parts))
 
     @property
+    def parts(self) -> tuple[np.ndarray, ...]:
+        """Each part as the ids of its cells (grids, meshes) or points (point sets):
+        ``result.points[part]`` are its coordinates. The same name as the 2D result's."""
+        return self.part_cells
+
+    @cached_property
+    def graph(self):
+        """The convex graph: a node per part (with its concavity), an edge per cut
+        (networkx MultiGraph, as in 2D)."""
+        import networkx as nx
+
+        g = nx.MultiGraph()
+        for i, concavity in enumerate(self.part_concavity.tolist()):
+            g.add_node(i, concavity=concavity)
+        for a, b, cut in self.graph_edges:
+            g.add_edge(a, b, cut=cut, area=self.cuts[cut].area)
+        return nx.freeze(g)
+
+    def save(self, path, *, force: bool = False) -> list:
+        """Write the result as `path` names it (.json, .obj, .glb, .npy, .urdf, .xml, or a
+        folder ending in /); an existing file is kept unless `force`. Returns the files
+        written."""
+        from ..result import _refuse_existing
+        from .exports import write_solid_output
+
+        if not str(path).endswith("/"):  # a folder checks its own files
+            _refuse_existing(path, force)
+        return write_solid_output(self, path, force=force)
+
+    @property
     def max_concavity(self) -> float:
         return float(self.part_concavity.max()) if self.n_parts else 0.0
 
