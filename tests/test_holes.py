@@ -60,7 +60,7 @@ def test_rings_hold_with_few_parts(inner, eps):
     result = decompose(ring(inner), epsilon_abs=eps)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
     fewest = fewest_ring_parts(inner, eps)
-    # The target is fewest + 1; measured now: up to about 1.5 x fewest (see README).
+    # The target is fewest + 1; measured now: up to about 1.5 x fewest (see docs/limitations.md).
     assert fewest - 1 <= len(result.parts) <= math.ceil(1.5 * fewest) + 1
 
 

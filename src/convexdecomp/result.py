@@ -223,7 +223,7 @@ class Decomposition:
         write_output(self, path, **drawing)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON contract (see README): plain Python types only."""
+        """The JSON contract (docs/usage.md): plain Python types only."""
         return {
             "epsilon": self.epsilon,
             "epsilon_abs": self.epsilon_abs,
