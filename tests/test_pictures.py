@@ -207,3 +207,78 @@ def test_gallery_renders_in_a_real_browser(gallery, tmp_path):
         x, y, w, h = (int(round(box[k])) for k in ("x", "y", "width", "height"))
         crop = picture[y : y + h, x : x + w]
         assert crop.size and (crop < 200).mean() > 0.02, box
+
+
+def open_page(playwright, executable, path, problems):
+    """A page of `path` in chromium (software WebGL), console errors collected."""
+    chrome = playwright.chromium.launch(
+        executable_path=executable,
+        args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"])
+    page = chrome.new_page(viewport={"width": 1300, "height": 800})
+    page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: problems.append(str(e)))
+    page.goto(path.as_uri())
+    page.wait_for_load_state("load")
+    return chrome, page
+
+
+def grey(png: bytes) -> np.ndarray:
+    import io
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("L")).astype(int)
+
+
+def test_view_slider_changes_the_picture_in_a_real_browser(tmp_path):
+    executable = browser()
+    sync_api = pytest.importorskip("playwright.sync_api")
+    out = tmp_path / "fork"
+    assert main(["view", "example:fork-1.gif", "--epsilon", "0.04", "0.1", "--out", str(out),
+                 "--no-open"]) == 0
+    problems = []
+    with sync_api.sync_playwright() as playwright:
+        chrome, page = open_page(playwright, executable, out / "index.html", problems)
+        first_label = page.inner_text("#epsilon-label")
+        first = grey(page.locator(".step:not([hidden]) svg").screenshot())
+        page.locator("#epsilon").fill("1")
+        second_label = page.inner_text("#epsilon-label")
+        second = grey(page.locator(".step:not([hidden]) svg").screenshot())
+        chrome.close()
+    assert not problems, problems
+    fork = files("convexdecomp") / "examples" / "fork-1.gif"
+    counts = [len(decompose(fork, epsilon=e).parts) for e in (0.04, 0.1)]
+    assert first_label.startswith(f"epsilon 0.04 R: {counts[0]} parts")
+    assert second_label.startswith(f"epsilon 0.10 R: {counts[1]} parts")
+    assert first.shape == second.shape and (first != second).mean() > 0.01
+
+
+def test_hull_viewer_draws_turns_and_lists_hulls_in_a_real_browser(tmp_path):
+    executable = browser()
+    sync_api = pytest.importorskip("playwright.sync_api")
+    out = tmp_path / "fuze"
+    assert main(["view", "example:fuze.obj", "--out", str(out), "--no-open"]) == 0
+    assert (out / "hulls.glb").stat().st_size > 1000  # the hulls for other tools too
+    problems = []
+    with sync_api.sync_playwright() as playwright:
+        chrome, page = open_page(playwright, executable, out / "index.html", problems)
+        canvas = page.locator("#view")
+        before = grey(canvas.screenshot())
+        box = canvas.bounding_box()
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        page.mouse.move(x, y)
+        page.mouse.down()
+        page.mouse.move(x + 150, y + 60, steps=6)
+        page.mouse.up()
+        turned = grey(canvas.screenshot())
+        rows = page.locator(".hull").all_inner_texts()
+        page.locator(".hull input").first.uncheck()
+        page.locator("#show-mesh").uncheck()
+        fewer = grey(canvas.screenshot())
+        chrome.close()
+    assert not problems, problems
+    assert (before < 230).mean() > 0.03  # something is drawn, not a blank canvas
+    assert (before != turned).mean() > 0.02  # dragging turns it
+    assert (fewer < 230).mean() < (turned < 230).mean()  # hidden hull and mesh: less ink
+    scene = json.loads((out / "scene.js").read_text().split("=", 1)[1].rstrip().rstrip(";"))
+    assert len(rows) == len(scene["hulls"]) >= 2
+    for row, hull in zip(rows, scene["hulls"], strict=True):
+        assert f"concavity {hull['concavity']:.4f} R, {len(hull['vertices'])} vertices" in row

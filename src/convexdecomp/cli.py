@@ -14,7 +14,7 @@ from .batch import FORMATS, run_batch
 from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
-from .io.readers import DEFAULT_MAX_PIXELS, is_solid_input
+from .io.readers import DEFAULT_MAX_PIXELS, MESH_SUFFIXES, is_solid_input
 from .io.writers import (
     LAYERS,
     OUTPUT_SUFFIXES,
@@ -28,6 +28,8 @@ from .solid.exports import SOLID_OUTPUTS
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
 
+#: The 2D view's slider steps (fractions of R).
+VIEW_EPSILONS = (0.02, 0.04, 0.06, 0.08, 0.10, 0.12, 0.14, 0.16)
 #: Example shapes shipped with the package (see the README for their credits).
 EXAMPLES = ("fork-1.gif", "camel-1.gif", "glyph_B.geojson", "fuze.obj")
 
@@ -79,10 +81,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seconds allowed per decomposition (default 120)")
     f.add_argument("--force", action="store_true", help="overwrite an existing gallery")
 
-    v = sub.add_parser("view", help="an HTML page of one shape at several epsilon values")
-    v.add_argument("input", help="image or polygon file, or example:NAME")
-    v.add_argument("--epsilon", type=float, nargs="+", default=[0.03, 0.06, 0.10],
-                   help="epsilon values (fractions of R; default 0.03 0.06 0.10)")
+    v = sub.add_parser("view", help="an HTML page of one result: a 2D shape with an epsilon "
+                       "slider, or a mesh's hulls to turn and zoom")
+    v.add_argument("input", help="image, polygon or mesh file, or example:NAME")
+    v.add_argument("--epsilon", type=float, nargs="+", default=None,
+                   help="2D: the slider's epsilon values (fractions of R; default 0.02, "
+                   "0.04, ..., 0.16); 3D: one value")
+    v.add_argument("--epsilon-coacd", type=float, default=None,
+                   help="3D: the bound in CoACD's units (the mesh's longest side is 2)")
     v.add_argument("--out", default=None, help="output folder (default NAME-view)")
     v.add_argument("--no-open", action="store_true", help="do not open a browser")
     v.add_argument("--force", action="store_true", help="overwrite an existing page")
@@ -303,13 +309,37 @@ def _pictures(args: argparse.Namespace) -> int:
                 return 1
             print(f"{drawn} panels in {len(figures)} figures; open {out / 'index.html'}")
             return 0
-        page = make_view(args.input, out, epsilons=tuple(args.epsilon))
+        if is_solid_input(args.input):
+            page = _solid_view(args, out)
+        else:
+            if args.epsilon_coacd is not None:
+                raise ConvexDecompError("--epsilon-coacd is for 3D inputs; give --epsilon")
+            page = make_view(args.input, out, epsilons=tuple(args.epsilon or VIEW_EPSILONS))
     except ConvexDecompError as exc:
         return _error(exc)
     print(f"wrote {page}")
     if not args.no_open:
         _open_in_browser(page)
     return 0
+
+
+def _solid_view(args: argparse.Namespace, out: Path) -> Path:
+    """``view`` of a mesh, grid or point set: the hulls over the mesh, in WebGL."""
+    from .solid import decompose_solid
+    from .solid.voxels import load_mesh
+    from .viewer import write_hull_viewer
+
+    if args.epsilon is not None and len(args.epsilon) != 1:
+        raise ConvexDecompError("a 3D view takes one --epsilon (or --epsilon-coacd)")
+    mesh = (load_mesh(args.input) if Path(args.input).suffix.lower() in MESH_SUFFIXES
+            else None)
+    result = decompose_solid(args.input if mesh is None else mesh,
+                             epsilon=args.epsilon[0] if args.epsilon else None,
+                             epsilon_coacd=args.epsilon_coacd)
+    if result.dim != 3:
+        raise ConvexDecompError(f"the viewer shows 3D results; {args.input!r} is "
+                                f"{result.dim}D (write JSON with decompose instead)")
+    return write_hull_viewer(result, mesh, out, title=Path(args.input).name)
 
 
 def _open_in_browser(page: Path) -> None:

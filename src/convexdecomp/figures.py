@@ -116,8 +116,10 @@ def write_figure(figure: Figure, out: Path) -> None:
     atomic_write_bytes(out / f"{figure.name}.png", buffer.getvalue())
 
 
-def write_page(figures: list[Figure], out: Path, title: str, intro: str = "") -> Path:
-    """One static HTML page (no script) showing every figure with its caption and numbers."""
+def write_page(figures: list[Figure], out: Path, title: str, intro: str = "",
+               top: str = "") -> Path:
+    """One static HTML page showing every figure with its caption and numbers (`top`:
+    HTML put before the figures, such as the view's epsilon slider)."""
     parts = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         f"<title>{html.escape(title)}</title>",
@@ -128,6 +130,7 @@ def write_page(figures: list[Figure], out: Path, title: str, intro: str = "") ->
         "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}"
         "figcaption{max-width:900px}.note{color:#a33}</style></head><body>",
         f"<h1>{html.escape(title)}</h1>", f"<p>{html.escape(intro)}</p>" if intro else "",
+        top,
     ]
     for figure in figures:
         parts.append(f'<section id="{figure.name}"><h2>{html.escape(figure.title)}</h2>')
@@ -407,6 +410,7 @@ def make_view(source, out: str | Path, *, epsilons=(0.03, 0.06, 0.10),
     name = name or (Path(source).name if isinstance(source, str | Path) else "shape")
     figure = Figure("view", f"{name}: decomposition at several epsilon values",
                     "Each row: parts and cuts, part hulls (dashed), convex graph.", [], 3)
+    steps = []
     for eps in epsilons:
         try:
             result = decompose(source, epsilon=eps, timeout=timeout)
@@ -415,6 +419,7 @@ def make_view(source, out: str | Path, *, epsilons=(0.03, 0.06, 0.10),
                 raise
             figure.notes.append(f"epsilon {eps:g}: {exc}")
             continue
+        steps.append(result)
         parts = f"{len(result.parts)} parts"
         figure.panels += [
             _panel(result, ("parts", "cuts"), [f"eps = {eps:g} R", parts]),
@@ -424,4 +429,31 @@ def make_view(source, out: str | Path, *, epsilons=(0.03, 0.06, 0.10),
         ]
         figure.numbers.append(_numbers(name, result))
     write_figure(figure, out)
-    return write_page([figure], out, f"convexdecomp view: {name}")
+    return write_page([figure], out, f"convexdecomp view: {name}", top=_slider(steps))
+
+
+def _slider(steps: list[Decomposition]) -> str:
+    """An epsilon slider over precomputed results: one inline picture per step, the one
+    the slider points at shown, with its parts and cut length."""
+    if not steps:
+        return ""
+    start = min(range(len(steps)), key=lambda k: abs(steps[k].epsilon - 0.06))
+    pictures = []
+    for k, result in enumerate(steps):
+        label = (f"epsilon {result.epsilon:.2f} R: {len(result.parts)} parts, cut length "
+                 f"{result.total_cut_length / result.R:.3f} R")
+        svg = result.to_svg(layers=("parts", "cuts", "hulls"), size=480)
+        pictures.append(f'<div class="step" data-label="{html.escape(label)}"'
+                        f'{"" if k == start else " hidden"}>{svg}</div>')
+    return (
+        '<section id="slider"><h2>Epsilon</h2>'
+        f'<input type="range" id="epsilon" min="0" max="{len(steps) - 1}" step="1" '
+        f'value="{start}" style="width:480px"> <span id="epsilon-label"></span>'
+        + "".join(pictures)
+        + "<script>(function () {"
+        "var slider = document.getElementById('epsilon');"
+        "var steps = document.querySelectorAll('.step');"
+        "var label = document.getElementById('epsilon-label');"
+        "function show() { steps.forEach(function (s, k) { s.hidden = k != slider.value; });"
+        " label.textContent = steps[slider.value].dataset.label; }"
+        "slider.addEventListener('input', show); show(); })();</script></section>")
