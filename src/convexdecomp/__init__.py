@@ -7,7 +7,7 @@ mutex pairs and candidate cuts they reveal, and an exact set-cover integer progr
 
 from .api import decompose, load_shape
 from .errors import ConvexDecompError, DecompositionTimeout, InputError, ParameterError
-from .result import Cut, Decomposition
+from .planar.result import Cut, Decomposition
 from .solid import SolidDecomposition, decompose_solid
 
 __all__ = [

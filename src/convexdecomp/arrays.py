@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["groups", "ranges", "cross3"]
+__all__ = ["groups", "ranges", "cross3", "readonly"]
 
 
 def groups(labels: np.ndarray, count: int) -> list[np.ndarray]:
@@ -51,3 +51,16 @@ def cross3(u: np.ndarray, w: np.ndarray) -> np.ndarray:
     out[:, 1] = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
     out[:, 2] = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
     return out
+
+
+def readonly(array) -> np.ndarray:
+    """A float copy of `array` that cannot be written to (results are immutable).
+
+    Examples
+    --------
+    >>> readonly([1, 2]).flags.writeable
+    False
+    """
+    array = np.array(array, dtype=float)
+    array.flags.writeable = False
+    return array

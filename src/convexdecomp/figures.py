@@ -22,7 +22,7 @@ from .api import decompose
 from .errors import ConvexDecompError, InputError
 from .io.readers import geojson_polygonal
 from .io.writers import Drawing, atomic_write_bytes, drawing_of, to_image, to_svg
-from .result import Decomposition
+from .planar.result import Decomposition
 
 __all__ = ["Panel", "Figure", "compose", "make_figures", "make_view", "write_page",
            "mpeg7_classes",

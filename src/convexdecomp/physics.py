@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import ParameterError
-from .result import Decomposition
+from .planar.result import Decomposition
 
 __all__ = ["check_max_vertices", "convex_pieces", "pieces_document",
            "simplify_convex_outward", "split_convex"]

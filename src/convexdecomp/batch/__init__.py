@@ -15,9 +15,10 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, TextIO
 
-from ..api import check_options, decompose
+from ..api import decompose
 from ..errors import ParameterError
 from ..io.writers import OUTPUT_SUFFIXES, PARTIAL_MARK, atomic_write_bytes
+from ..options import check_options
 from .executors import WorkerLost, open_executor
 from .inputs import BatchInput, collect_inputs, sha256_of
 from .jobs import run_job

@@ -14,6 +14,7 @@ import os
 import secrets
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -22,9 +23,10 @@ import shapely
 from ..errors import ParameterError
 
 if TYPE_CHECKING:  # annotations only: result.py imports this module for its pictures
-    from ..result import Decomposition
+    from ..planar.result import Decomposition
 
 __all__ = [
+    "plain", "refuse_existing",
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
     "drawing_of", "to_svg", "to_png", "to_image", "render", "atomic_write_bytes",
     "PARTIAL_MARK", "LAYERS", "DEFAULT_LAYERS", "Drawing", "check_layers",
@@ -361,3 +363,30 @@ def write_output(result: Decomposition, path: str | Path, **drawing) -> None:
 def write_labels(result: Decomposition, path: str | Path) -> None:
     """Write the 16-bit label image of an image input as PNG."""
     atomic_write_bytes(path, render(result, "labels"))
+
+
+def plain(value):
+    """`value` with numpy scalars and arrays, tuples and mappings turned into plain Python
+    (what ``json.dumps`` takes).
+
+    Examples
+    --------
+    >>> plain({"a": np.float64(1.5), "b": (np.arange(2),)})
+    {'a': 1.5, 'b': [[0, 1]]}
+    """
+    if isinstance(value, dict | MappingProxyType):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
+
+
+def refuse_existing(path: str | Path, force: bool) -> None:
+    """Nothing a user has is overwritten without asking: raise if `path` exists and
+    `force` is not given."""
+    if Path(path).exists() and not force:
+        raise ParameterError(f"{str(path)!r} already exists; pass force=True to overwrite it")

@@ -9,13 +9,13 @@ from types import MappingProxyType
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from ..api import check_options
 from ..cells.engine import decompose_cells
 from ..cells.graph import CellGraph
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
+from ..options import check_options
 from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..arrays import groups
-from ..result import _plain
+from ..io.writers import plain, refuse_existing
 
 __all__ = ["SolidDecomposition", "SolidCut", "hull_arrays", "obj_lines"]
 
@@ -109,11 +109,10 @@ class SolidDecomposition:
         """Write the result as `path` names it (.json, .obj, .glb, .npy, .urdf, .xml, or a
         folder ending in /); an existing file is kept unless `force`. Returns the files
         written."""
-        from ..result import _refuse_existing
         from .exports import write_solid_output
 
         if not str(path).endswith("/"):  # a folder checks its own files
-            _refuse_existing(path, force)
+            refuse_existing(path, force)
         return write_solid_output(self, path, force=force)
 
     @property
@@ -167,8 +166,8 @@ class SolidDecomposition:
             "hulls": hulls,
             "grid": {"origin": np.asarray(self.origin).tolist(), "cell_size": self.cell_size,
                      "shape": list(self.grid_shape)},
-            "solver": _plain(dict(self.solver)),
-            "metadata": _plain(dict(self.metadata)),
+            "solver": plain(dict(self.solver)),
+            "metadata": plain(dict(self.metadata)),
         }
 
     def to_obj(self) -> str:

@@ -12,16 +12,11 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiLineString, MultiPolygon, Polygon, mapping
 
-from .metrics import hull_excess
+from ..arrays import readonly
+from ..io.writers import plain, refuse_existing
+from ..metrics import hull_excess
 
-__all__ = ["Cut", "Decomposition", "readonly"]
-
-
-def readonly(array) -> np.ndarray:
-    """A float copy of `array` that cannot be written to (results are immutable)."""
-    array = np.array(array, dtype=float)
-    array.flags.writeable = False
-    return array
+__all__ = ["Cut", "Decomposition"]
 
 
 @dataclass(frozen=True)
@@ -104,9 +99,9 @@ class Decomposition:
         the dip two same-height points of the part must take to meet inside it
         (:func:`convexdecomp.mutex.directional_concavity`). Computed on first use.
         """
-        from .directions import half_circle_directions
-        from .mutex import directional_concavity
-        from .planar.shape import PlanarShape
+        from ..directions import half_circle_directions
+        from ..mutex import directional_concavity
+        from .shape import PlanarShape
 
         directions = half_circle_directions(int(self.solver.get("base_directions", 16)))
         values = []
@@ -153,8 +148,8 @@ class Decomposition:
         -------
         list of :class:`convexdecomp.planar.reeb.ReebGraph`
         """
-        from .planar.reeb import reeb_graph
-        from .planar.shape import sweepable_pieces
+        from .reeb import reeb_graph
+        from .shape import sweepable_pieces
 
         if direction is None:
             direction = 90.0
@@ -177,7 +172,7 @@ class Decomposition:
         >>> svg.count('class="part"'), svg.count('class="hull"')
         (1, 1)
         """
-        from .io.writers import drawing_of, to_svg
+        from ..io.writers import drawing_of, to_svg
 
         return to_svg(drawing_of(self, layers=layers, reeb_direction=reeb_direction,
                                  size=size))
@@ -185,7 +180,7 @@ class Decomposition:
     def to_png(self, path, *, layers=("parts", "cuts"), reeb_direction=None,
                size: int = 480) -> None:
         """Write the same picture as :meth:`to_svg` as PNG (a path or a binary file)."""
-        from .io.writers import drawing_of, to_png
+        from ..io.writers import drawing_of, to_png
 
         to_png(drawing_of(self, layers=layers, reeb_direction=reeb_direction, size=size), path)
 
@@ -217,9 +212,9 @@ class Decomposition:
         >>> path.stat().st_size > 0
         True
         """
-        from .io.writers import write_output
+        from ..io.writers import write_output
 
-        _refuse_existing(path, force)
+        refuse_existing(path, force)
         write_output(self, path, **drawing)
 
     def to_dict(self) -> dict[str, Any]:
@@ -252,8 +247,8 @@ class Decomposition:
                 for i, c in enumerate(self.cuts)
             ],
             "graph": {"edges": [list(e) for e in self.graph_edges]},
-            "solver": _plain(dict(self.solver)),
-            **({"metadata": _plain(dict(self.metadata))} if self.metadata else {}),
+            "solver": plain(dict(self.solver)),
+            **({"metadata": plain(dict(self.metadata))} if self.metadata else {}),
         }
 
     def to_geojson(self) -> dict[str, Any]:
@@ -279,25 +274,3 @@ class Decomposition:
 
 def _geojson(polygon) -> dict:
     return mapping(shapely.orient_polygons(polygon))
-
-
-def _plain(value):
-    if isinstance(value, dict | MappingProxyType):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return value
-
-
-def _refuse_existing(path, force: bool) -> None:
-    """Nothing a user has is overwritten without asking."""
-    from pathlib import Path
-
-    from .errors import ParameterError
-
-    if Path(path).exists() and not force:
-        raise ParameterError(f"{str(path)!r} already exists; pass force=True to overwrite it")

@@ -1,0 +1,48 @@
+"""Checking the options of a decomposition before any work starts (both engines and the
+batch runner use it)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .costs import check_cost
+from .cover import METHODS
+from .errors import ParameterError
+from .memory import parse_memory
+
+__all__ = ["check_options"]
+
+
+def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
+                  directions: int | None = 16, method: str = "ilp", time_limit: float = 2.0,
+                  timeout: float | None = None, cost: str = "length",
+                  max_memory: int | str | None = None) -> None:
+    """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
+
+    Lets a caller (the batch runner) refuse bad options before any work starts.
+
+    Examples
+    --------
+    >>> check_options(epsilon=0.1)
+    >>> check_options(epsilon=-1)
+    Traceback (most recent call last):
+    ...
+    convexdecomp.errors.ParameterError: epsilon must be a positive number, got -1
+    """
+    if epsilon is not None and epsilon_abs is not None:
+        raise ParameterError("give epsilon (a fraction of R) or epsilon_abs, not both")
+    for name, value in (("epsilon", epsilon), ("epsilon_abs", epsilon_abs)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise ParameterError(f"{name} must be a positive number, got {value!r}")
+    if directions is not None and (not isinstance(directions, int | np.integer)
+                                   or directions < 2):
+        raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
+    if method not in METHODS:
+        raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
+    if not time_limit > 0:
+        raise ParameterError(f"time_limit must be positive, got {time_limit!r}")
+    if timeout is not None and not timeout > 0:
+        raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    check_cost(cost)
+    if max_memory is not None:
+        parse_memory(max_memory)
