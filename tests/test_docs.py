@@ -13,12 +13,15 @@ ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 
-def command_lines(page: Path) -> list[str]:
-    """`convexdecomp ...` lines inside the page's code blocks, without placeholders."""
+def command_lines(page: Path, *, runnable: bool = False) -> list[str]:
+    """`convexdecomp ...` lines inside the page's code blocks, without placeholders; with
+    `runnable`, also without those marked ``# needs: ...`` (a cluster to talk to)."""
     lines, inside = [], False
     for line in page.read_text().splitlines():
         if line.startswith("```"):
             inside = not inside
+            continue
+        if runnable and "# needs:" in line:
             continue
         line = line.split(" # ")[0].strip()
         command = re.match(r"convexdecomp (decompose|figures|view|batch) ", line)
@@ -51,3 +54,19 @@ def test_documented_commands_parse():
             parser.parse_args(shlex.split(command)[1:])
         except SystemExit:
             pytest.fail(f"the CLI refuses a documented command: {command}")
+
+
+def test_documented_commands_run_from_a_fresh_clone(tmp_path, monkeypatch, capsys):
+    """Each command, run where a user who cloned the repository stands (its files beside
+    them, nothing else), succeeds: exit status 0."""
+    from convexdecomp.cli import main
+
+    (tmp_path / "src").symlink_to(ROOT / "src")
+    monkeypatch.chdir(tmp_path)
+    commands = [c for page in PAGES for c in command_lines(page, runnable=True)]
+    assert len(commands) >= 10
+    for command in commands:
+        argv = shlex.split(command)[1:] + ["--force"]  # every command has --force
+        if argv[0] == "view":
+            argv.append("--no-open")
+        assert main(argv) == 0, (command, capsys.readouterr().err[-500:])
