@@ -8,6 +8,7 @@ nav:
   - 2D usage: usage.md
   - 3D, point sets, n-D grids: 3d.md
   - Whole datasets: batch.md
+  - File formats: formats.md
   - Benchmarks: benchmarks.md
   - How it works: design.md
   - Known limitations: limitations.md

@@ -33,8 +33,8 @@ def command_lines(page: Path, *, runnable: bool = False) -> list[str]:
 def test_front_page_is_short_and_links_to_the_docs():
     readme = (ROOT / "README.md").read_text()
     assert len(readme.encode()) <= 12_000
-    for page in ("usage.md", "3d.md", "batch.md", "benchmarks.md", "design.md",
-                 "limitations.md"):
+    for page in ("usage.md", "3d.md", "batch.md", "formats.md", "benchmarks.md", "design.md",
+                 "limitations.md", "api.md"):
         assert f"docs/{page}" in readme
 
 
