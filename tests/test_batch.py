@@ -1,12 +1,16 @@
 """convexdecomp batch: outputs, manifest, resume after SIGKILL, bad inputs, Dask parity."""
 
+import glob
 import io
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
+from importlib.resources import files
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -288,3 +292,88 @@ def test_progress_is_a_live_bar_on_a_terminal_and_lines_elsewhere():
     assert "3/3 (100 %), 1 failed" in log.getvalue()
     summary = lines.summary()
     assert "failed" in summary and "done" in summary
+
+
+def mixed_folder(folder):
+    """An image, a mesh and a boolean grid (in a subfolder): 2D and 3D in one batch."""
+    from conftest import u_grid
+
+    (folder / "sub").mkdir(parents=True)
+    examples = files("convexdecomp") / "examples"
+    (folder / "fork-1.gif").write_bytes((examples / "fork-1.gif").read_bytes())
+    (folder / "fuze.obj").write_bytes((examples / "fuze.obj").read_bytes())
+    np.save(folder / "sub" / "u.npy", u_grid((24, 6, 18), base=6, arm=6))
+    return folder
+
+
+def test_a_folder_of_images_meshes_and_grids_in_one_batch(tmp_path, capsys):
+    inputs = mixed_folder(tmp_path / "in")
+    out = tmp_path / "out"
+    argv = ["batch", str(inputs), "--out", str(out), "-f", "json", "-f", "obj", "-f", "urdf",
+            "-f", "svg", "--epsilon", "0.1", "--workers", "2"]
+    assert main(argv) == 0
+    entries = {e["key"]: e for e in manifest_lines(out)}
+    assert {k: e["status"] for k, e in entries.items()} == {
+        "fork-1": "done", "fuze": "done", "sub/u": "done"}
+    # Each input in the asked-for formats its kind has.
+    assert sorted(entries["fork-1"]["outputs"]) == ["fork-1.json", "fork-1.svg"]
+    for key in ("fuze", "sub/u"):
+        names = set(entries[key]["outputs"])
+        assert {f"{key}.json", f"{key}.hulls.obj", f"{key}.urdf"} <= names
+        document = json.loads((out / f"{key}.json").read_text())
+        assert len(document["hulls"]) == entries[key]["parts"] >= 1
+        urdf = (out / f"{key}.urdf").read_text()
+        stem = key.split("/")[-1]
+        for i in range(entries[key]["parts"]):  # the URDF's meshes are beside it
+            assert f'filename="{stem}_meshes/hull_{i}.obj"' in urdf
+            assert (out / f"{key}_meshes" / f"hull_{i}.obj").is_file()
+    grid = json.loads((out / "sub" / "u.json").read_text())
+    assert grid["dimension"] == 3 and len(grid["hulls"]) == 3  # the U: base and two arms
+    assert "peak memory of a worker" in capsys.readouterr().out
+    assert main(argv) == 0  # run again: everything is done already
+    assert re.search(r"skipped \(already done\)\s+3\n", capsys.readouterr().out)
+
+
+def test_formats_a_kind_does_not_have_fail_that_input_only(tmp_path):
+    inputs = mixed_folder(tmp_path / "in")
+    summary = run_batch([str(inputs)], tmp_path / "out", formats=("svg",), workers=1,
+                        stream=io.StringIO())
+    assert summary.counts == {"done": 1, "failed": 2, "timeout": 0}
+    errors = dict(summary.failures)
+    assert "none of the formats svg is one a 3D input has" in errors[str(inputs / "fuze.obj")]
+
+
+def children_of(pid: int) -> list[int]:
+    found = []
+    for stat in glob.glob("/proc/[0-9]*/stat"):
+        try:
+            fields = Path(stat).read_text().rsplit(")", 1)[1].split()
+        except OSError:  # the process ended meanwhile
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.split("/")[2]))
+    return found
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="finds the worker through /proc")
+def test_a_worker_killed_mid_mesh_costs_a_retry_not_the_mesh(tmp_path):
+    inputs = tmp_path / "in"
+    inputs.mkdir()
+    (inputs / "fuze.obj").write_bytes((files("convexdecomp") / "examples" /
+                                       "fuze.obj").read_bytes())  # about 4 s of work
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "convexdecomp.cli", "batch", str(inputs), "--out",
+               str(out), "--workers", "1", "--epsilon-coacd", "0.05", "-f", "json"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    workers = []
+    while not workers and time.monotonic() < deadline:
+        workers = children_of(process.pid)  # the pool starts its worker with the job
+        time.sleep(0.05)
+    assert workers, "no worker started"
+    time.sleep(1.5)  # loading the mesh and voxelising it
+    os.kill(workers[0], signal.SIGKILL)
+    assert process.wait(timeout=120) == 0
+    (entry,) = manifest_lines(out)
+    assert entry["status"] == "done" and entry["attempts"] == 2  # retried alone, finished
+    assert json.loads((out / "fuze.json").read_text())["hulls"]

@@ -124,7 +124,6 @@ def _decompose_solid(source, *, planar: dict, directions, **options):
     if given:
         raise ParameterError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} for "
                              "2D inputs (images, polygons), not for this 3D one")
-    return decompose_solid(source, directions=33 if directions is None else directions,
-                           **options)
+    return decompose_solid(source, directions=directions, **options)
 
 

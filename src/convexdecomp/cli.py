@@ -95,15 +95,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser(
         "batch", help="decompose many inputs; resumable, on a process pool or Dask",
-        description="Decompose every input into OUT, keeping each input's relative path. "
+        description="Decompose every input (images, polygons, meshes, grids, point sets; a "
+        "folder may mix them) into OUT, keeping each input's relative path; each input is "
+        "written in the asked-for formats its kind has (2D: json geojson svg png labels; "
+        "3D: json obj glb npy urdf xml hulls). "
         "OUT/manifest.jsonl records each input; running the same command again skips what "
         "is done. Exit status 0: all done; 1: some input failed or timed out; 2: bad options.")
     b.add_argument("inputs", nargs="+", metavar="INPUT",
                    help="files, folders (searched recursively) or glob patterns")
     b.add_argument("--out", required=True, help="output folder")
     b.add_argument("-f", "--format", action="append", choices=FORMATS, default=None,
+                   metavar="FORMAT",
                    help="output format per input, may be repeated (default json)")
-    _add_shape_options(b)
+    _add_shape_options(b, solid=True)
     b.add_argument("--workers", type=int, default=None,
                    help="worker processes (default: the number of cores)")
     b.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -355,9 +359,12 @@ def _open_in_browser(page: Path) -> None:
 
 
 def _batch(args: argparse.Namespace) -> int:
+    options = {**_shape_options(args), "epsilon_coacd": args.epsilon_coacd,
+               "resolution": args.resolution, "cell_size": args.cell_size,
+               "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices}
     try:
         summary = run_batch(
-            args.inputs, args.out, options=_shape_options(args),
+            args.inputs, args.out, options=options,
             formats=tuple(args.format or ["json"]), workers=args.workers,
             scheduler=args.scheduler, timeout=args.timeout, force=args.force,
         )

@@ -15,32 +15,19 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, TextIO
 
-from ..api import decompose
 from ..errors import ParameterError
-from ..io.writers import OUTPUT_SUFFIXES, PARTIAL_MARK, atomic_write_bytes
+from ..io.writers import PARTIAL_MARK, atomic_write_bytes
 from ..options import check_options
 from .executors import WorkerLost, open_executor
+from .formats import FORMATS, output_name
 from .inputs import BatchInput, collect_inputs, sha256_of
-from .jobs import run_job
+from .jobs import option_names, run_job
 from .manifest import DONE, FAILED, TIMEOUT, Manifest
 from .progress import Progress
 
 __all__ = ["run_batch", "BatchSummary", "FORMATS", "output_name"]
 
-#: Formats ``batch`` can write per input ("labels" is the 16-bit label PNG of an image).
-FORMATS = tuple(s.lstrip(".") for s in OUTPUT_SUFFIXES) + ("labels",)
 MANIFEST = "manifest.jsonl"
-
-
-def output_name(key: str, fmt: str) -> str:
-    """Relative output path of input `key` in format `fmt` ("json", "svg", ..., "labels").
-
-    Examples
-    --------
-    >>> output_name("camel/camel-1", "svg"), output_name("camel/camel-1", "labels")
-    ('camel/camel-1.svg', 'camel/camel-1.labels.png')
-    """
-    return f"{key}.labels.png" if fmt == "labels" else f"{key}.{fmt}"
 
 
 @dataclass
@@ -83,7 +70,8 @@ def run_batch(
     options : dict
         Keyword arguments of :func:`convexdecomp.decompose` (epsilon, directions, ...).
     formats : tuple of str
-        Among ``FORMATS``.
+        Among ``FORMATS`` (:mod:`convexdecomp.batch.formats`); each input is written in
+        those its kind has (2D or 3D), so one batch can take a folder of both.
     workers : int, optional
         Worker processes (default: the number of cores); with ``scheduler="local"`` the
         LocalCluster's workers.
@@ -174,14 +162,12 @@ def run_batch(
 
 
 def _full_options(options: dict[str, Any]) -> dict[str, Any]:
-    """`options` with every other option of decompose() at its default, so the same run
-    asked for in two ways (API or CLI, default given or not) has the same parameters."""
-    signature = inspect.signature(decompose)
-    full = {name: p.default for name, p in signature.parameters.items()
-            if p.kind is p.KEYWORD_ONLY and name != "timeout"}
+    """`options` with every other option of the two engines at its default, so the same
+    run asked for in two ways (API or CLI, default given or not) has the same parameters."""
+    full = option_names()
     unknown = sorted(set(options) - set(full))
     if unknown:
-        raise ParameterError(f"unknown option {unknown[0]!r}; decompose() takes "
+        raise ParameterError(f"unknown option {unknown[0]!r}; a batch takes "
                              f"{', '.join(sorted(full))}")
     full.update(options)
     return full
@@ -248,8 +234,8 @@ def _record(item: BatchInput, record: dict, attempts: int, params: dict, out: Pa
     from .. import __version__
 
     written = []
-    for fmt, data in record.get("outputs", {}).items():
-        name = output_name(item.key, fmt)
+    for suffix, data in record.get("outputs", {}).items():
+        name = item.key + suffix
         try:
             atomic_write_bytes(out / name, data)
         except OSError as exc:

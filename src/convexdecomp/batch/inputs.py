@@ -8,13 +8,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from ..io.readers import IMAGE_SUFFIXES, VECTOR_SUFFIXES
+from ..io.readers import IMAGE_SUFFIXES, SOLID_SUFFIXES, VECTOR_SUFFIXES
 
 __all__ = ["BatchInput", "collect_inputs", "sha256_of", "INPUT_SUFFIXES"]
 
 #: Suffixes a folder is searched for (files named directly are taken whatever they end in,
 #: so a wrong one is reported as a failed input rather than silently skipped).
-INPUT_SUFFIXES = tuple(IMAGE_SUFFIXES) + tuple(VECTOR_SUFFIXES)
+INPUT_SUFFIXES = tuple(IMAGE_SUFFIXES) + tuple(VECTOR_SUFFIXES) + tuple(SOLID_SUFFIXES)
 
 
 @dataclass(frozen=True)

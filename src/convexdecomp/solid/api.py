@@ -38,7 +38,7 @@ def decompose_solid(
     epsilon_coacd: float | None = None,
     resolution: int | None = None,
     cell_size: float = 1.0,
-    directions: int = 33,
+    directions: int | None = 33,
     method: str = "ilp",
     time_limit: float = 2.0,
     timeout: float | None = None,
@@ -71,8 +71,9 @@ def decompose_solid(
         becoming one (``metadata["pool"]``), and the result's cells are the pooled ones.
     cell_size : float
         Side of a grid cell (boolean arrays).
-    directions : int
-        Height-function directions on the half sphere (33 in 3D, as in the paper).
+    directions : int, optional
+        Height-function directions on the half sphere (33 in 3D, as in the paper; None:
+        the same).
     method, time_limit, timeout, max_memory
         As in :func:`convexdecomp.decompose`.
     max_hulls : int, optional
@@ -91,6 +92,7 @@ def decompose_solid(
     >>> result.n_parts, bool(result.max_concavity * result.R <= 2.0)
     (3, True)
     """
+    directions = 33 if directions is None else directions
     given = [v for v in (epsilon, epsilon_abs, epsilon_coacd) if v is not None]
     if len(given) > 1:
         raise ParameterError("give one of epsilon, epsilon_abs and epsilon_coacd")
