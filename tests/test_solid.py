@@ -217,3 +217,29 @@ def test_every_shared_mesh_runs(name):
     # Every surface sample is inside some hull or within a cell of one.
     inside = points_in_hulls(samples, result.hulls, tolerance=result.cell_size)
     assert inside.mean() > 0.99
+
+
+def test_open_mesh_is_filled_by_the_winding_number():
+    from convexdecomp.solid.voxels import voxelize
+
+    box = trimesh.creation.box((4.0, 2.0, 2.0))
+    closed = voxelize(box, 0.25)
+    lid = np.argmax(box.face_normals[:, 2])  # take one triangle of the top face away
+    open_box = trimesh.Trimesh(box.vertices, np.delete(box.faces, lid, axis=0))
+    flipped = open_box.copy()
+    flipped.faces = flipped.faces[:, ::-1]  # inside-out counts as well
+    for mesh in (open_box, flipped):
+        grid = voxelize(mesh, 0.25)
+        assert grid.inside_test == "not watertight: generalised winding number"
+        kept = (grid.mask & closed.mask).sum() / closed.mask.sum()  # less at the hole
+        extra = (grid.mask & ~closed.mask).sum() / closed.mask.sum()  # surface samples
+        assert kept > 0.9 and extra < 0.02, (kept, extra)
+    assert closed.inside_test.startswith("watertight")
+    # Two closed boxes overlapping: parity would leave the overlap empty (two crossings).
+    pieces = trimesh.util.concatenate([box, box.copy().apply_translation((1.0, 0, 0))])
+    union = voxelize(trimesh.creation.box((5.0, 2.0, 2.0)).apply_translation((0.5, 0, 0)),
+                     0.25)
+    both = voxelize(pieces, 0.25)
+    assert both.inside_test == "watertight pieces: generalised winding number"
+    assert both.mask.shape == union.mask.shape
+    assert (both.mask & union.mask).sum() / union.mask.sum() > 0.99

@@ -151,7 +151,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             h, rule = extent / resolution, f"resolution {resolution} (given)"
         else:
             h, rule = cell_size_rule(sides, eps_abs)
-        grid = voxelize(mesh, h, watertight)
+        grid = voxelize(mesh, h, (watertight, wound))
         graph = CellGraph.from_mask(grid.mask, h, grid.origin)
         origin, shape = grid.origin, grid.mask.shape
         slack = SLACK_CELLS * h

@@ -1,12 +1,15 @@
 """Triangle meshes in, solid voxel grids out (DESIGN.md section 2, cell-graph backend).
 
-The inside test is ray parity along the three axes, one ray per cell column, voted: a
-cell is solid when at least two of its three rays have crossed the surface an odd number
-of times below it. For a watertight mesh the three agree (it is an exact fill); for a
-mesh with holes or overlapping pieces, where one ray leaks, the vote outvotes it, which a
-flood fill from outside cannot do (one hole and the whole inside floods). Cells that the
-surface passes through are solid too, so thin shells and open sheets keep their cells and
-the union of part hulls can cover the whole surface.
+Inside is what the generalised winding number says (|w| > 1/2 at the cell centre), the
+test the hulls are judged by (:mod:`convexdecomp.solid.measure`), so that parts, hulls
+and the measure agree on open scans and non-manifold models too. For a closed surface it
+equals ray parity, which is cheaper and needs no orientation: one ray per cell column
+along each of the three axes, voted (two of three); that is used for one closed piece
+(closed pieces that overlap would leave their overlap empty). Other meshes get their faces turned
+to agree (trimesh's fix_winding, on a copy) and the winding number at every cell centre
+(libigl's fast winding number: a tree of dipole expansions). Cells that the surface
+passes through are solid too, so thin shells and open sheets keep their cells and the
+union of part hulls can cover the whole surface.
 
 Rays are written by hand: each triangle is rasterised onto the column grid of an axis
 (barycentric test of the column centres in its bounding box), and a running sum along the
@@ -160,10 +163,10 @@ def surface_samples(mesh, spacing: float) -> np.ndarray:
     return np.concatenate([mesh.vertices, points])
 
 
-def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGrid:
+def voxelize(mesh, cell_size: float, closed: tuple[bool, bool] | None = None) -> SolidGrid:
     """The solid of `mesh` on a grid of cells of side `cell_size` (one empty cell around);
-    `watertight` (:func:`closed_surface`) only names the inside test used, and is found
-    if not given.
+    `closed` is :func:`closed_surface` of the mesh (found if not given), which picks the
+    inside test.
 
     Examples
     --------
@@ -179,6 +182,25 @@ def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGri
     check_memory(16.0 * float(np.prod(np.asarray(shape, dtype=float))),
                  f"the voxel grid ({' x '.join(map(str, shape))} cells)",
                  "raise epsilon or lower --resolution")
+    watertight, wound = closed_surface(mesh) if closed is None else closed
+    if watertight and mesh.body_count == 1:
+        # One closed surface: parity needs no orientation (right even for inconsistent
+        # winding). Closed pieces that overlap would leave their overlap empty.
+        solid, test = _parity_fill(mesh, origin, h, shape), "watertight: ray parity fill"
+    else:
+        solid = _winding_fill(mesh if wound else _consistently_wound(mesh), origin, h, shape)
+        test = ("not watertight: generalised winding number" if not watertight else
+                "watertight pieces: generalised winding number")
+    samples = surface_samples(mesh, h / 2)
+    cells = np.floor((samples - origin) / h).astype(np.int64)
+    cells = np.clip(cells, 0, np.array(shape) - 1)
+    solid[tuple(cells.T)] = True
+    return SolidGrid(solid, origin, h, test, samples)
+
+
+def _parity_fill(mesh, origin, h: float, shape) -> np.ndarray:
+    """Cells whose rays along the three axes cross the surface an odd number of times
+    below their centre, two votes of three."""
     votes = np.zeros(shape, dtype=np.uint8)
     triangles = (mesh.triangles - origin) / h  # in cell units
     # Bounding boxes by pairwise minima of the corners: far faster than a reduction
@@ -187,16 +209,41 @@ def voxelize(mesh, cell_size: float, watertight: bool | None = None) -> SolidGri
     high = np.maximum(np.maximum(triangles[:, 0], triangles[:, 1]), triangles[:, 2])
     for axis in range(3):
         votes += _parity(triangles, shape, axis, low, high)
-    solid = votes >= 2
-    samples = surface_samples(mesh, h / 2)
-    cells = np.floor((samples - origin) / h).astype(np.int64)
-    cells = np.clip(cells, 0, np.array(shape) - 1)
-    solid[tuple(cells.T)] = True
-    if watertight is None:
-        watertight = closed_surface(mesh)[0]
-    test = ("watertight: ray parity fill" if watertight
-            else "not watertight: ray parity voted over 3 axes")
-    return SolidGrid(solid, origin, h, test, samples)
+    return votes >= 2
+
+
+#: Cell centres per call of the fast winding number (bounded memory).
+WINDING_BLOCK = 2_000_000
+
+
+def _consistently_wound(mesh):
+    """A copy of `mesh` with each connected piece's faces turned to agree (the winding
+    number of a mesh whose faces disagree means little)."""
+    import trimesh
+
+    copy = mesh.copy()
+    trimesh.repair.fix_winding(copy)
+    return copy
+
+
+def _winding_fill(mesh, origin, h: float, shape) -> np.ndarray:
+    """Cells whose centre has a generalised winding number above 1/2 in magnitude (an
+    inside-out mesh counts as well as an outward one)."""
+    import igl
+
+    vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(shape)]
+    inside = np.empty(int(np.prod(shape)), dtype=bool)
+    rows = int(np.prod(shape[1:]))
+    ij = np.stack(np.meshgrid(axes[1], axes[2], indexing="ij"), axis=-1).reshape(-1, 2)
+    step = max(1, WINDING_BLOCK // rows)
+    for start in range(0, shape[0], step):
+        xs = axes[0][start:start + step]
+        centres = np.column_stack([np.repeat(xs, rows), np.tile(ij, (len(xs), 1))])
+        w = igl.fast_winding_number(vertices, faces, centres)
+        inside[start * rows:start * rows + len(centres)] = np.abs(w) > 0.5
+    return inside.reshape(shape)
 
 
 # Rays run through column centres moved by this much (in cells), so that no ray meets a
