@@ -243,3 +243,15 @@ def test_open_mesh_is_filled_by_the_winding_number():
     assert both.inside_test == "watertight pieces: generalised winding number"
     assert both.mask.shape == union.mask.shape
     assert (both.mask & union.mask).sum() / union.mask.sum() > 0.99
+
+
+def test_an_epsilon_finer_than_the_lattice_says_so(tmp_path, capsys):
+    from convexdecomp.cli import main
+
+    fine = decompose_solid(np.ones((6, 6, 6), bool), epsilon_abs=0.5)  # half a cell
+    assert "0.5 cells of concavity" in fine.metadata["warning"]
+    assert "warning" not in decompose_solid(np.ones((6, 6, 6), bool), epsilon_abs=3.0).metadata
+    np.save(tmp_path / "cube.npy", np.ones((6, 6, 6), bool))
+    assert main(["decompose", str(tmp_path / "cube.npy"), "--epsilon-abs", "0.5", "-o",
+                 str(tmp_path / "cube.json")]) == 0
+    assert "convexdecomp: warning: epsilon leaves 0.5 cells" in capsys.readouterr().err

@@ -283,6 +283,8 @@ def _decompose_solid(args: argparse.Namespace) -> int:
         written.update(write_solid_output(result, out, visual=visual, force=args.force,
                                           written=written))
     vertices = max((len(h.vertices) for h in result.hulls), default=0)
+    if "warning" in result.metadata:
+        print(f"convexdecomp: warning: {result.metadata['warning']}", file=sys.stderr)
     print(f"{Path(args.input).name}: {result.n_parts} hulls (at most {vertices} vertices "
           f"each), {len(result.cuts)} cuts, max concavity {result.max_concavity:.4f} R "
           f"(epsilon {result.epsilon:.4f}), {result.seconds:.2f} s")

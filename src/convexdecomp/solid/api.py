@@ -23,6 +23,9 @@ from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
 __all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES"]
 
+#: Below this many cells of concavity left to a part on the lattice, the result says
+#: that epsilon is too fine for it (the lattice measures concavity to about half a cell).
+LATTICE_WARNING_CELLS = 1.5
 #: Meshes: a part must be within epsilon with this many cells to spare. The solid's cells
 #: include those the surface passes through, whose centres lie up to about a cell
 #: outside it, so the lattice sees each hull up to about a cell closer to the part than
@@ -174,6 +177,12 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         origin, shape = lattice.origin, lattice.mask.shape
         meta.update(spacing=lattice.spacing, points=len(data))
     meta.update(cell_size=h, cell_size_rule=rule, cells=int(len(graph.points)))
+    free = (eps_abs - slack) / h  # cells of concavity a part may have on the lattice
+    if free < LATTICE_WARNING_CELLS:
+        meta["warning"] = (
+            f"epsilon leaves {free:.1f} cells of concavity on this lattice (cell size "
+            f"{h:.4g}: {rule}); finer concavity cannot be seen, so expect many small parts; "
+            "raise epsilon or the resolution")
     dirs = half_sphere_directions(graph.dim, int(directions))
     try:
         cells = decompose_cells(graph, eps_abs, dirs, method=method, time_limit=time_limit,
