@@ -25,11 +25,11 @@ from scipy.spatial import cKDTree
 from ..memory import check_memory
 
 __all__ = ["CELLS_PER_EPSILON", "MAX_LATTICE_CELLS", "cell_size_rule", "pool_grid",
-           "PointLattice", "point_lattice"]
+           "PointLattice", "point_lattice", "grid_extent", "sample_spacing"]
 
 #: Cells per epsilon: a concavity under about 3 cells can be neither seen nor cut.
 CELLS_PER_EPSILON = 3.0
-#: Most cells in the bounding box when the cell size follows epsilon (120^3 in 3D).
+#: Most cells in a cube whose side is the longest of the bounding box (120 a side in 3D).
 MAX_LATTICE_CELLS = 120**3
 #: A point set's cells are at least this many times its sample spacing.
 POINT_SPACINGS_PER_CELL = 3.0
