@@ -377,3 +377,11 @@ def test_a_worker_killed_mid_mesh_costs_a_retry_not_the_mesh(tmp_path):
     (entry,) = manifest_lines(out)
     assert entry["status"] == "done" and entry["attempts"] == 2  # retried alone, finished
     assert json.loads((out / "fuze.json").read_text())["hulls"]
+
+
+def test_batch_refuses_a_bad_3d_option_before_any_work(tmp_path, capsys):
+    inputs = mixed_folder(tmp_path / "in")
+    assert main(["batch", str(inputs), "--out", str(tmp_path / "out"),
+                 "--max-hull-vertices", "4"]) == 2
+    assert "--max-hull-vertices must be at least 8" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

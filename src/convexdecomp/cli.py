@@ -261,9 +261,7 @@ def _decompose_solid(args: argparse.Namespace) -> int:
     kinds = [check_output_path(o) for o in args.output]
     _refuse_existing([Path(o) for o, k in zip(args.output, kinds, strict=True)
                       if k != "folder"], args.force)
-    if args.max_hull_vertices is not None and args.max_hull_vertices < 8:
-        raise ConvexDecompError(f"--max-hull-vertices must be at least 8, got "
-                                f"{args.max_hull_vertices}")
+    _check_max_hull_vertices(args)
     options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
                "epsilon_coacd": args.epsilon_coacd, "resolution": args.resolution,
                "cell_size": args.cell_size, "method": args.method,
@@ -360,11 +358,18 @@ def _open_in_browser(page: Path) -> None:
     print("no browser to open here; open the file above in one", file=sys.stderr)
 
 
+def _check_max_hull_vertices(args: argparse.Namespace) -> None:
+    if args.max_hull_vertices is not None and args.max_hull_vertices < 8:
+        raise ConvexDecompError(f"--max-hull-vertices must be at least 8, got "
+                                f"{args.max_hull_vertices}")
+
+
 def _batch(args: argparse.Namespace) -> int:
     options = {**_shape_options(args), "epsilon_coacd": args.epsilon_coacd,
                "resolution": args.resolution, "cell_size": args.cell_size,
                "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices}
     try:
+        _check_max_hull_vertices(args)
         summary = run_batch(
             args.inputs, args.out, options=options,
             formats=tuple(args.format or ["json"]), workers=args.workers,
