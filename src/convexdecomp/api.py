@@ -4,6 +4,7 @@ dimensions and point sets to the cell engine (:mod:`convexdecomp.solid`)."""
 
 from __future__ import annotations
 
+import inspect
 from typing import TYPE_CHECKING
 
 from .errors import ParameterError
@@ -118,9 +119,9 @@ def _decompose_solid(source, *, planar: dict, directions, **options):
     """decompose() of a 3D / n-D input: refuse the options only 2D has."""
     from .solid import decompose_solid
 
-    defaults = {"invert": False, "simplify": None, "cost": "length",
-                "max_pixels": DEFAULT_MAX_PIXELS}
-    given = sorted(k for k, v in planar.items() if v != defaults[k])
+    # The 2D-only options at anything but decompose_planar's own defaults.
+    defaults = inspect.signature(decompose_planar).parameters
+    given = sorted(k for k, v in planar.items() if v != defaults[k].default)
     if given:
         raise ParameterError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} for "
                              "2D inputs (images, polygons), not for this 3D one")

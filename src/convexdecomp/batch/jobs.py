@@ -111,7 +111,7 @@ def _own(options: dict[str, Any], function) -> dict[str, Any]:
     return {k: v for k, v in options.items() if k in taken and k != "timeout"}
 
 
-def _formats_of(path: Path, formats, kind_formats, kind: str) -> list[str]:
+def _formats_of(formats, kind_formats, kind: str) -> list[str]:
     mine = [f for f in formats if f in kind_formats]
     if not mine:
         raise ParameterError(f"none of the formats {', '.join(formats)} is one a {kind} "
@@ -123,7 +123,7 @@ def _planar(path: Path, options, formats, timeout):
     from ..io.writers import render
     from ..planar.api import decompose_planar
 
-    mine = _formats_of(path, formats, PLANAR_FORMATS, "2D")
+    mine = _formats_of(formats, PLANAR_FORMATS, "2D")
     result = decompose_planar(path, timeout=timeout, **_own(options, decompose_planar))
     # render() names formats by suffix (".json"), and the label image "labels"
     outputs = {SUFFIX[fmt]: render(result, fmt if fmt == "labels" else f".{fmt}")
@@ -140,7 +140,7 @@ def _solid(path: Path, options, formats, timeout):
     from ..solid.exports import simplify_hull, write_solid_output
     from ..solid.voxels import load_mesh
 
-    mine = _formats_of(path, formats, SOLID_FORMATS, "3D")
+    mine = _formats_of(formats, SOLID_FORMATS, "3D")
     mesh = load_mesh(path) if path.suffix.lower() in MESH_SUFFIXES else None
     result = decompose_solid(path if mesh is None else mesh, timeout=timeout,
                              **_own(options, decompose_solid))
