@@ -23,7 +23,8 @@ floor); human against human, leave-one-out (the ceiling; at most 60 annotations 
 shape are used for it, which only matters for the 4 gold-standard shapes).
 
     python benchmarks/shape_structure.py [--data ../shared/data/shape-structure]
-        [--every 1] [--eps 0.03 0.06 0.10] [--cost length minima] [--workers 2]
+        [--every 1] [--eps 0.03 0.06 0.10] [--cost length minima]
+        [--modes raw refined perceptual] [--workers 2]
         [--out rows.jsonl]
     python benchmarks/shape_structure.py --summarise rows.jsonl
 """
@@ -52,6 +53,7 @@ from convexdecomp.agreement import (
 )
 from convexdecomp.memory import peak_memory_mb
 from convexdecomp.metrics import shape_radius
+from convexdecomp.mutex import MARGIN
 
 QUALITY = 0.858
 CEILING_CAP = 60
@@ -145,14 +147,19 @@ def ends_on_contour(ring, xy: np.ndarray) -> np.ndarray:
     return shapely.line_locate_point(ring, shapely.points(xy)) if len(xy) else np.empty(0)
 
 
-def run_ours(polygon, ring, centroids, eps, cost):
+#: What each of our rows runs: decompose()'s refine and parts options.
+MODES = {"raw": {"refine": False}, "refined": {"refine": True},
+         "perceptual": {"refine": True, "parts": "perceptual"}}
+
+
+def run_ours(polygon, ring, centroids, eps, cost, mode):
     start = time.perf_counter()
-    result = decompose(polygon, epsilon=eps, cost=cost, timeout=TIMEOUT)
+    result = decompose(polygon, epsilon=eps, cost=cost, timeout=TIMEOUT, **MODES[mode])
     seconds = time.perf_counter() - start
     labels = assign_triangles(list(result.parts), centroids)
     ends = np.array([p for c in result.cuts for p in c.segment]).reshape(-1, 2)
     positions = np.unique(np.round(ends_on_contour(ring, ends), 9))
-    return labels, positions, len(result.parts), seconds, result.max_depth
+    return labels, positions, len(result.parts), seconds, result.max_depth, result.solver
 
 
 def run_pymunk(polygon, ring, centroids, eps):
@@ -178,7 +185,7 @@ def run_pymunk(polygon, ring, centroids, eps):
 
 def evaluate(args) -> dict:
     """All rows of one shape (run in a worker process)."""
-    data, name, teams, epsilons, costs, with_pymunk = args
+    data, name, teams, epsilons, costs, modes, with_pymunk = args
     record = prepare(Path(data), name, teams)
     if record is None:
         return {"name": name, "skipped": True}
@@ -220,13 +227,18 @@ def evaluate(args) -> dict:
                                                    "f1": float(np.mean(f1))}
     for eps in epsilons:
         for cost in costs:
-            try:
-                labels, ends, parts, seconds, depth = run_ours(polygon, ring, centroids, eps,
-                                                               cost)
-                add("convexdecomp", eps, cost, labels, ends, parts, seconds, max_depth=depth)
-            except ConvexDecompError as exc:
-                out["rows"].append({"method": "convexdecomp", "eps": eps, "cost": cost,
-                                    "error": str(exc).splitlines()[0]})
+            for mode in modes:
+                method = f"cd {mode}"
+                try:
+                    labels, ends, parts, seconds, depth, solver = run_ours(
+                        polygon, ring, centroids, eps, cost, mode)
+                    refine_s = dict(solver.get("seconds", {})).get("refine", 0.0)
+                    add(method, eps, cost, labels, ends, parts, seconds, max_depth=depth,
+                        refine_seconds=refine_s, cuts_refined=solver.get("cuts_refined", 0),
+                        joined=solver.get("perceptual_joins", 0))
+                except ConvexDecompError as exc:
+                    out["rows"].append({"method": method, "eps": eps, "cost": cost,
+                                        "error": str(exc).splitlines()[0]})
         if with_pymunk:
             labels, ends, parts, seconds = run_pymunk(polygon, ring, centroids, eps)
             add("pymunk", eps, None, labels, ends, parts, seconds)
@@ -246,24 +258,34 @@ def summarise(results: list[dict]) -> str:
             else:
                 groups.setdefault(key, []).append(row)
     lines = [f"{len(shapes)} shapes, {sum(r['annotations'] for r in shapes)} annotations "
-             f"(quality > {QUALITY}); mean over shapes of the mean over annotations",
+             f"(quality > {QUALITY}); mean over shapes of the mean over annotations; "
+             "'in eps': shapes whose every part is within epsilon; 'refine': refinement's "
+             "share of the decomposition time (sum over shapes)",
              f"{'method':<14}{'eps':>5} {'cost':<7}{'shapes':>7}{'fail':>5}{'parts':>7}"
-             f"{'RI coarse':>10}{'F1 coarse':>10}{'RI fine':>9}{'F1 fine':>9}{'t50 ms':>8}"]
+             f"{'RI coarse':>10}{'F1 coarse':>10}{'RI fine':>9}{'F1 fine':>9}{'t50 ms':>8}"
+             f"{'in eps':>8}{'refine':>8}"]
 
-    def line(name, eps, cost, n, fail, parts, ric, f1c, rif, f1f, t):
+    def line(name, eps, cost, n, fail, parts, ric, f1c, rif, f1f, t, held="-", share="-"):
         eps_text = f"{eps:.2f}" if eps is not None else "-"
         return (f"{name:<14}{eps_text:>5} {cost or '-':<7}{n:>7}{fail:>5}{parts:>7}"
-                f"{ric:>10.3f}{f1c:>10.3f}{rif:>9.3f}{f1f:>9.3f}{t:>8}")
+                f"{ric:>10.3f}{f1c:>10.3f}{rif:>9.3f}{f1f:>9.3f}{t:>8}{held:>8}{share:>8}")
 
-    for key in sorted(groups, key=lambda k: (k[0] != "one part", k[0], k[1] or 0, k[2] or "")):
+    for key in sorted(groups, key=lambda k: (k[0] != "one part", k[1] or 0, k[2] or "",
+                                             k[0])):
         rows = groups[key]
         mean = {m: statistics.fmean(r[m] for r in rows) for m in (
             "coarse_rand", "coarse_f1", "fine_rand", "fine_f1", "parts")}
         t = statistics.median(r["seconds"] for r in rows) * 1000
+        held = share = "-"
+        if "max_depth" in rows[0]:
+            inside = sum(r["max_depth"] <= r["eps"] * (1 + MARGIN) for r in rows)
+            held = f"{100 * inside / len(rows):.0f}%"
+            total = sum(r["seconds"] for r in rows)
+            share = f"{100 * sum(r.get('refine_seconds', 0.0) for r in rows) / total:.1f}%"
         lines.append(line(key[0], key[1], key[2], len(rows), failures.get(key, 0),
                           f"{mean['parts']:.2f}", mean["coarse_rand"], mean["coarse_f1"],
                           mean["fine_rand"], mean["fine_f1"],
-                          f"{t:.0f}" if key[0] != "one part" else "-"))
+                          f"{t:.0f}" if key[0] != "one part" else "-", held, share))
     humans = [r["human"] for r in shapes if "human" in r and len(r["human"]) == 2]
     if humans:
         lines.append(line("human (LOO)", None, None, len(humans), 0, "-",
@@ -282,6 +304,9 @@ def main() -> None:
     parser.add_argument("--every", type=int, default=1)
     parser.add_argument("--eps", type=float, nargs="+", default=[0.03, 0.06, 0.10])
     parser.add_argument("--cost", nargs="+", default=["length", "minima"])
+    parser.add_argument("--modes", nargs="+", choices=list(MODES), default=list(MODES),
+                        help="our rows: raw (the paper's cuts), refined (default of "
+                        "decompose) and perceptual (parts='perceptual')")
     parser.add_argument("--no-pymunk", action="store_true")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", default=None, help="append per-shape results (JSON lines)")
@@ -302,7 +327,8 @@ def main() -> None:
     data = Path(args.data)
     teams = json.loads((data / "annotation_teams.json").read_text())
     names = sorted(p.stem for p in (data / "JSON" / "Shapes").glob("*.json"))[:: args.every]
-    jobs = [(str(data), n, {n: teams.get(n, {})}, args.eps, args.cost, not args.no_pymunk)
+    jobs = [(str(data), n, {n: teams.get(n, {})}, args.eps, args.cost, args.modes,
+             not args.no_pymunk)
             for n in names]
     results = []
     out = open(args.out, "a") if args.out else None  # noqa: SIM115

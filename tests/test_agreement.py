@@ -14,7 +14,7 @@ from convexdecomp.agreement import (
     parts_from_labels,
     rand_index,
 )
-from convexdecomp.costs import COSTS, boundary_concavity, cut_cost
+from convexdecomp.costs import COSTS, MINIMA_STRENGTH, boundary_concavity, cut_cost
 from convexdecomp.errors import ParameterError
 
 # A fan of 6 triangles over a hexagon-ish contour: vertex 0 is the apex.
@@ -78,7 +78,7 @@ def test_minima_cost_discounts_cuts_between_concave_ends():
     cost = cut_cost("minima", ring, edges, 0.1)
     across = np.array([[[1, 1], [2, 1]]], float)  # joins the two notch corners
     flat = np.array([[[0, 2], [1, 2]]], float)  # flat wall to flat wall
-    assert cost(across, np.array([1.0]))[0] == pytest.approx(0.4)
+    assert cost(across, np.array([1.0]))[0] == pytest.approx(1 - MINIMA_STRENGTH)
     assert cost(flat, np.array([1.0]))[0] == pytest.approx(1.0)
 
 

@@ -31,6 +31,8 @@ def decompose(
     simplify: float | None = None,
     timeout: float | None = None,
     cost: str = "length",
+    refine: bool = True,
+    parts: str = "epsilon",
     max_pixels: int | None = DEFAULT_MAX_PIXELS,
     max_memory: int | str | None = None,
     **solid_options,
@@ -73,6 +75,16 @@ def decompose(
         What a cut costs: its length (the paper), or its length discounted where its ends
         sit in concave boundary (minima rule with the short-cut rule; see
         :mod:`convexdecomp.costs`). The epsilon guarantee is the same for both.
+    refine : bool
+        2D: after the cover, slide and turn each cut towards the concave extremes near
+        its ends (the minima rule) while both parts it bounds stay within epsilon
+        (:mod:`convexdecomp.planar.refine`; default). False gives the paper's cuts.
+        ``solver["cuts_refined"]`` counts the cuts moved.
+    parts : {"epsilon", "perceptual"}
+        2D: ``"epsilon"`` (default) keeps every part within epsilon. ``"perceptual"``
+        then joins neighbours across cuts that people would not make (see
+        :mod:`convexdecomp.planar.perceptual`); the joined parts may exceed epsilon and
+        ``part_depth`` says by how much.
     timeout : float, optional
         Seconds allowed to the whole decomposition. It is checked at the end of every
         stage of the solve-verify loop and between blocks of the long ones (mutex pairs,
@@ -104,6 +116,7 @@ def decompose(
                                 directions=directions, method=method, time_limit=time_limit,
                                 timeout=timeout, max_memory=max_memory, planar={
                                     "invert": invert, "simplify": simplify, "cost": cost,
+                                    "refine": refine, "parts": parts,
                                     "max_pixels": max_pixels}, **solid_options)
     if solid_options:
         names = sorted(solid_options)
@@ -112,7 +125,8 @@ def decompose(
     return decompose_planar(source, epsilon=epsilon, epsilon_abs=epsilon_abs,
                             directions=directions, method=method, time_limit=time_limit,
                             invert=invert, simplify=simplify, timeout=timeout, cost=cost,
-                            max_pixels=max_pixels, max_memory=max_memory)
+                            refine=refine, parts=parts, max_pixels=max_pixels,
+                            max_memory=max_memory)
 
 
 def _decompose_solid(source, *, planar: dict, directions, **options):

@@ -23,6 +23,7 @@ from .io.writers import (
     write_labels,
     write_output,
 )
+from .options import PART_MODES
 from .physics import check_max_vertices, convex_pieces, pieces_document
 from .solid.exports import SOLID_OUTPUTS
 
@@ -150,6 +151,13 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
     parser.add_argument("--cost", choices=COSTS, default="length",
                         help="what a cut costs: its length (the paper, default) or 'minima': "
                         "length discounted at concave boundary (minima + short-cut rules)")
+    parser.add_argument("--no-refine", dest="refine", action="store_false",
+                        help="2D: keep the cover's cuts where they are (default: slide each "
+                        "to the concave corners near its ends while its parts hold)")
+    parser.add_argument("--parts", choices=PART_MODES, default="epsilon",
+                        help="2D: 'epsilon' (default) keeps every part within epsilon; "
+                        "'perceptual' joins parts across cuts people would not make "
+                        "(joined parts may exceed epsilon, reported)")
     parser.add_argument("--time-limit", type=float, default=2.0,
                         help="seconds allowed to each MILP block (default 2)")
     parser.add_argument("--invert", action="store_true",
@@ -168,7 +176,8 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
 def _shape_options(args: argparse.Namespace) -> dict:
     options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
                "method": args.method, "time_limit": args.time_limit, "invert": args.invert,
-               "simplify": args.simplify, "cost": args.cost, "max_pixels": args.max_pixels,
+               "simplify": args.simplify, "cost": args.cost, "refine": args.refine,
+               "parts": args.parts, "max_pixels": args.max_pixels,
                "max_memory": args.max_memory}
     if args.directions is not None:
         options["directions"] = args.directions

@@ -24,11 +24,14 @@ from scipy.spatial import cKDTree
 
 from .errors import ParameterError
 
-__all__ = ["COSTS", "MINIMA_STRENGTH", "cut_cost", "boundary_concavity"]
+__all__ = ["COSTS", "MINIMA_STRENGTH", "cut_cost", "boundary_concavity", "concave_extremes",
+           "end_concavity"]
 
 COSTS = ("length", "minima")
 #: How much cheaper a cut between two fully concave ends is (0: plain length).
-MINIMA_STRENGTH = 0.6
+MINIMA_STRENGTH = 0.8
+#: Least concavity k of a concave extreme (a quarter of a right angle of net turning).
+EXTREME_LEAST = 0.25
 
 
 def check_cost(cost: str) -> str:
@@ -56,27 +59,9 @@ def boundary_concavity(vertices: np.ndarray, edges: np.ndarray, radius: float) -
     >>> boundary_concavity(square_notch, edges, 0.1).round(2).tolist()  # (2, 1) is reflex
     [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
     """
-    nxt = edges[:, 1]
-    prv = np.empty_like(nxt)
-    prv[nxt] = edges[:, 0]
-    incoming = vertices - vertices[prv]
-    outgoing = vertices[nxt] - vertices
-    turn = np.arctan2(incoming[:, 0] * outgoing[:, 1] - incoming[:, 1] * outgoing[:, 0],
-                      (incoming * outgoing).sum(axis=1))  # > 0 convex, < 0 reflex
-    step = np.linalg.norm(outgoing, axis=1)
+    turn, arc = _turning(vertices, edges)
     concavity = np.zeros(len(vertices))
-    # Rings are the cycles of `nxt`; walk each once to get its order and arc length.
-    seen = np.zeros(len(vertices), dtype=bool)
-    for start in range(len(vertices)):
-        if seen[start]:
-            continue
-        order = [start]
-        while nxt[order[-1]] != start:
-            order.append(nxt[order[-1]])
-        order = np.array(order)
-        seen[order] = True
-        s = np.concatenate([[0.0], np.cumsum(step[order])])  # arc length at each vertex
-        length, s = s[-1], s[:-1]
+    for order, s, length in _rings(edges, arc):
         # Three copies of the ring so that every window is one contiguous run.
         s3 = np.concatenate([s - length, s, s + length])
         cumulative = np.concatenate([[0.0], np.cumsum(np.tile(turn[order], 3))])
@@ -85,6 +70,76 @@ def boundary_concavity(vertices: np.ndarray, edges: np.ndarray, radius: float) -
         net = cumulative[hi] - cumulative[lo]
         concavity[order] = np.clip(-net / (np.pi / 2), 0.0, 1.0)
     return concavity
+
+
+def concave_extremes(vertices: np.ndarray, edges: np.ndarray, radius: float,
+                     least: float = EXTREME_LEAST) -> np.ndarray:
+    """Indices of the vertices at the boundary's concave extremes: where the concavity
+    k (:func:`boundary_concavity`, over `radius`) is largest within `radius` along the
+    boundary and at least `least`; of a run of vertices sharing the largest value, the
+    middle one (a traced pixel outline has such plateaus). These are the negative
+    curvature minima of the smoothed outline, where the minima rule places part ends.
+
+    Examples
+    --------
+    >>> notch = np.array([[0, 0], [3, 0], [3, 1], [2, 1], [2, 3], [0, 3]], float)
+    >>> edges = np.column_stack([np.arange(6), (np.arange(6) + 1) % 6])
+    >>> concave_extremes(notch, edges, 0.1).tolist()
+    [3]
+    """
+    concavity = boundary_concavity(vertices, edges, radius)
+    _, arc = _turning(vertices, edges)
+    found = []
+    for order, s, length in _rings(edges, arc):
+        k = concavity[order]
+        n = len(order)
+        s3 = np.concatenate([s - length, s, s + length])
+        k3 = np.tile(k, 3)
+        lo = np.searchsorted(s3, s - radius, side="left")
+        hi = np.searchsorted(s3, s + radius, side="right")
+        # Largest k over each window [lo, hi) at once (a sentinel closes the last one).
+        bounds = np.column_stack([lo, hi]).ravel()
+        peak = np.maximum.reduceat(np.append(k3, 0.0), bounds)[::2]
+        top = np.nonzero((k >= peak - 1e-12) & (k >= least))[0]
+        if len(top) == 0:
+            continue
+        # Runs of consecutive top vertices (around the ring): keep each run's middle.
+        breaks = np.nonzero(np.diff(top) != 1)[0]
+        runs = np.split(top, breaks + 1)
+        if len(runs) > 1 and runs[0][0] == 0 and runs[-1][-1] == n - 1:
+            runs = [np.concatenate([runs[-1] - n, runs[0]]), *runs[1:-1]]
+        found += [order[run[len(run) // 2] % n] for run in runs]
+    return np.sort(np.array(found, dtype=int))
+
+
+def _turning(vertices: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Turning angle at each vertex (> 0 convex, < 0 reflex) and its outgoing edge's
+    length."""
+    nxt = edges[:, 1]
+    prv = np.empty_like(nxt)
+    prv[nxt] = edges[:, 0]
+    incoming = vertices - vertices[prv]
+    outgoing = vertices[nxt] - vertices
+    turn = np.arctan2(incoming[:, 0] * outgoing[:, 1] - incoming[:, 1] * outgoing[:, 0],
+                      (incoming * outgoing).sum(axis=1))
+    return turn, np.linalg.norm(outgoing, axis=1)
+
+
+def _rings(edges: np.ndarray, step: np.ndarray):
+    """Each ring (a cycle of the edges) once: its vertices in order, the arc length at
+    each, and its length."""
+    nxt = edges[:, 1]
+    seen = np.zeros(len(nxt), dtype=bool)
+    for start in range(len(nxt)):
+        if seen[start]:
+            continue
+        order = [start]
+        while nxt[order[-1]] != start:
+            order.append(nxt[order[-1]])
+        order = np.array(order)
+        seen[order] = True
+        s = np.concatenate([[0.0], np.cumsum(step[order])])
+        yield order, s[:-1], s[-1]
 
 
 def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
@@ -108,11 +163,26 @@ def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
     def minima(segments: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         if len(lengths) == 0:
             return np.asarray(lengths, dtype=float)
-        distance, nearest = tree.query(np.asarray(segments).reshape(-1, 2))
         # An end in the middle of a long edge is on straight boundary, whatever the
         # edge's corners are.
-        ends = np.where(distance <= eps_abs, concavity[nearest], 0.0)
+        ends = end_concavity(np.asarray(segments).reshape(-1, 2), tree, concavity, eps_abs)
         ends = ends.reshape(-1, 2).mean(axis=1)
         return np.asarray(lengths, dtype=float) * (1.0 - MINIMA_STRENGTH * ends)
 
     return minima
+
+
+def end_concavity(points: np.ndarray, tree: cKDTree, concavity: np.ndarray,
+                  within: float) -> np.ndarray:
+    """Concavity k of the boundary at each point: that of the nearest vertex (a
+    ``cKDTree`` of the vertices), if one is within `within`, else 0.
+
+    Examples
+    --------
+    >>> tree = cKDTree(np.array([[0.0, 0.0], [1.0, 0.0]]))
+    >>> end_concavity(np.array([[0.0, 0.1], [0.5, 0.0]]), tree, np.array([1.0, 0.5]),
+    ...               0.2).tolist()
+    [1.0, 0.0]
+    """
+    distance, nearest = tree.query(np.asarray(points, dtype=float).reshape(-1, 2))
+    return np.where(distance <= within, concavity[nearest], 0.0)

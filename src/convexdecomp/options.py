@@ -10,13 +10,16 @@ from .cover import METHODS
 from .errors import ParameterError
 from .memory import parse_memory
 
-__all__ = ["check_options"]
+__all__ = ["check_options", "PART_MODES"]
+
+#: What the parts promise: every part within epsilon, or joined where people would not cut.
+PART_MODES = ("epsilon", "perceptual")
 
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
                   directions: int | None = 16, method: str = "ilp", time_limit: float = 2.0,
                   timeout: float | None = None, cost: str = "length",
-                  max_memory: int | str | None = None) -> None:
+                  parts: str = "epsilon", max_memory: int | str | None = None) -> None:
     """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
 
     Lets a caller (the batch runner) refuse bad options before any work starts.
@@ -44,5 +47,8 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
     if timeout is not None and not timeout > 0:
         raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
     check_cost(cost)
+    if parts not in PART_MODES:
+        raise ParameterError(f"parts {parts!r} is not known, must be one of "
+                             f"{', '.join(PART_MODES)}")
     if max_memory is not None:
         parse_memory(max_memory)

@@ -138,6 +138,8 @@ def decompose_planar(
     simplify: float | None = None,
     timeout: float | None = None,
     cost: str = "length",
+    refine: bool = True,
+    parts: str = "epsilon",
     max_pixels: int | None = DEFAULT_MAX_PIXELS,
     max_memory: int | str | None = None,
 ) -> Decomposition:
@@ -155,7 +157,7 @@ def decompose_planar(
     directions = 16 if directions is None else directions
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
                   method=method, time_limit=time_limit, timeout=timeout, cost=cost,
-                  max_memory=max_memory)
+                  parts=parts, max_memory=max_memory)
     budget = None if max_memory is None else parse_memory(max_memory)
     if epsilon_abs is None and epsilon is None:
         epsilon = 0.06
@@ -163,11 +165,11 @@ def decompose_planar(
         shape, meta = load_shape(source, invert=invert, simplify=simplify,
                                  max_pixels=max_pixels)
         return _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method,
-                                time_limit, simplify, timeout, cost)
+                                time_limit, simplify, timeout, cost, refine, parts)
 
 
 def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, time_limit,
-                     simplify, timeout, cost) -> Decomposition:
+                     simplify, timeout, cost, refine, parts_mode) -> Decomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     radius = shape_radius(shape)
@@ -184,7 +186,8 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, time
     for component in sweepable_pieces(shape, radius):
         try:
             piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
-                                      time_limit=time_limit, deadline=deadline, cost=cost)
+                                      time_limit=time_limit, deadline=deadline, cost=cost,
+                                      refine=refine, parts_mode=parts_mode)
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(
                 f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "
@@ -227,8 +230,8 @@ def _merge_stats(stats: list[dict], base_directions: int) -> dict:
                 times = merged.setdefault("seconds", {})
                 for stage, t in value.items():
                     times[stage] = times.get(stage, 0.0) + t
-            elif key == "gap":
-                merged["gap"] = max(merged.get("gap", 0.0), value)
+            elif key in ("gap", "refine_shift"):
+                merged[key] = max(merged.get(key, 0.0), value)
             elif key == "optimal":
                 merged["optimal"] = merged.get("optimal", True) and value
             else:

@@ -36,6 +36,8 @@ from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import chord_sides, part_index, split_polygon
 from .holes import SLIT_WIDTH, opening_chords, slit_open
 from .merging import merge_parts
+from .perceptual import join_limits
+from .refine import refine_cuts
 from .shape import PlanarShape, sweepable_pieces
 from .sweep import Sweep, SweepError
 
@@ -266,6 +268,8 @@ def decompose_polygon(
     max_rounds: int | None = None,
     deadline: float | None = None,
     cost: str = "length",
+    refine: bool = True,
+    parts_mode: str = "epsilon",
 ) -> PolygonDecomposition:
     """Decompose one connected polygon into parts of depth concavity at most `eps_abs`.
 
@@ -286,6 +290,12 @@ def decompose_polygon(
     cost : {"length", "minima"}
         What a cut costs the cover (:mod:`convexdecomp.costs`); rows and verification
         do not depend on it.
+    refine : bool
+        Move the chosen cuts towards concave extremes while every part holds
+        (:mod:`convexdecomp.planar.refine`); False keeps the cover's cuts.
+    parts_mode : {"epsilon", "perceptual"}
+        "perceptual" then joins parts across weak cuts
+        (:mod:`convexdecomp.planar.perceptual`); the joined parts may exceed epsilon.
     deadline : float, optional
         A ``time.perf_counter()`` value; past it the run raises
         :class:`~convexdecomp.errors.DecompositionTimeout` at the end of the current stage.
@@ -345,6 +355,21 @@ def decompose_polygon(
         parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
         limit=bound)
     clock.lap("merge")
+    if refine:
+        refined = refine_cuts(shape.polygon, parts, part_depths, segments, lengths, cut_dirs,
+                              vertices=shape.vertices, edges=shape.edges, eps_abs=eps_abs,
+                              spacing=spacing, limit=bound, scale=scale)
+        parts, part_depths = refined.parts, refined.depths
+        segments, lengths, cut_dirs = refined.segments, refined.lengths, refined.directions
+        stats.update(cuts_refined=refined.moved, refine_shift=refined.shift / scale)
+        clock.lap("refine")
+    if parts_mode == "perceptual":
+        limits = join_limits(segments, shape.vertices, shape.edges, eps_abs, bound,
+                             1e-6 * scale)
+        parts, part_depths, stats["perceptual_joins"] = merge_parts(
+            parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
+            limit=limits)
+        clock.lap("merge")
     # Keep only chords that really separate two parts.
     side_a, side_b = chord_sides(segments, 1e-6 * scale)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)

@@ -22,7 +22,7 @@ __all__ = ["merge_parts"]
 
 def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
                 lengths: np.ndarray, *, offset: float, spacing: float,
-                limit: float) -> tuple[list[Polygon], np.ndarray, int]:
+                limit: float | np.ndarray) -> tuple[list[Polygon], np.ndarray, int]:
     """Join the two parts on either side of a cut while their union is within `limit`.
 
     Parameters
@@ -37,8 +37,9 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
         How far beside a chord's midpoint to look for the parts it separates.
     spacing : float
         Boundary sampling step of the depth measure.
-    limit : float
-        Largest depth a joined part may have.
+    limit : float or (K,) float
+        Largest depth a part joined across each cut may have (one for all, or one per
+        cut: the perceptual mode allows more across weak cuts).
 
     Returns
     -------
@@ -61,6 +62,7 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
         return parts, depths, 0
     side_a, side_b = chord_sides(segments, offset)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
+    limits = np.broadcast_to(np.asarray(limit, dtype=float), (len(segments),))
     root = list(range(len(parts)))
 
     def find(i: int) -> int:
@@ -70,7 +72,7 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
         return i
 
     version = [0] * len(parts)
-    failed: set[tuple[int, int, int, int]] = set()
+    failed: set[tuple[int, int, int, int, float]] = set()
     joined = 0
     order = np.argsort(-lengths, kind="stable")
     changed = True
@@ -83,7 +85,7 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
             if a == b:
                 continue
             a, b = min(a, b), max(a, b)
-            key = (a, b, version[a], version[b])
+            key = (a, b, version[a], version[b], float(limits[k]))
             if key in failed:
                 continue
             union = shapely.union(parts[a], parts[b])
@@ -91,7 +93,7 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
                 failed.add(key)
                 continue
             depth = depth_concavity(union, spacing)[0]
-            if depth > limit:
+            if depth > limits[k]:
                 failed.add(key)
                 continue
             parts[a], depths[a] = shapely.orient_polygons(union), depth

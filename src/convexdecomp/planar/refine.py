@@ -1,0 +1,204 @@
+"""Cut refinement: move each chosen cut to where people would put it, keeping the bound.
+
+The paper leaves this out (section 3.3, end: "we can adjust their positions according to
+the local structure of the shape"). The cover picks cuts among level lines of a few
+height functions; a level line that starts at a concave corner ends wherever it meets
+the far side, not at the opposite concave corner where people end the cut. Here each
+cut's ends slide along the boundary to the concave extremes near them (the minima rule,
+:func:`convexdecomp.costs.concave_extremes`), which also turns the cut, and the cut is
+moved to the candidate of least *minima cost* (length times one less 0.8 of its ends'
+mean concavity, :mod:`convexdecomp.costs`: shorter, and ending at concave extremes)
+that
+
+- lies inside the union of the two parts it separates and cuts it in exactly two, and
+- leaves both new parts within the bound, measured exactly as every part is measured.
+
+One cut at a time, each judged on the parts as they stand after the moves before it.
+Ends that lie on another cut (T-junctions), and cuts another cut ends on, stay where
+they are, so the other cuts remain valid. A local search: it never adds or removes a
+part, and every part it leaves was verified.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from scipy.spatial import cKDTree
+from shapely.geometry import LineString, Polygon
+
+from ..costs import MINIMA_STRENGTH, boundary_concavity, concave_extremes, end_concavity
+from ..metrics import depth_concavity
+from .cutting import chord_sides, part_index, split_polygon
+
+__all__ = ["RefinedCuts", "refine_cuts"]
+
+#: How far along the boundary (straight-line distance) an end may slide, as a fraction
+#: of the cut's length, and at least epsilon.
+SLIDE_FRACTION = 0.75
+#: A move must lower the minima cost by at least this fraction.
+GAIN = 1e-3
+
+
+@dataclass
+class RefinedCuts:
+    """Parts and cuts after refinement, and what moved."""
+
+    parts: list[Polygon]
+    depths: np.ndarray
+    segments: np.ndarray
+    lengths: np.ndarray
+    directions: np.ndarray
+    moved: int
+    shift: float  # largest distance an end moved, input units
+    tried: int  # candidate cuts whose parts were measured
+
+
+def refine_cuts(
+    polygon: Polygon, parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
+    lengths: np.ndarray, directions: np.ndarray, *, vertices: np.ndarray,
+    edges: np.ndarray, eps_abs: float, spacing: float, limit: float, scale: float,
+) -> RefinedCuts:
+    """Slide and turn each cut towards concave extremes while its parts stay within
+    `limit` (see the module notes).
+
+    Parameters
+    ----------
+    polygon : shapely.Polygon
+        The polygon `parts` partition.
+    parts, depths
+        The parts and their depth concavity (input units).
+    segments, lengths, directions
+        The cuts: (K, 2, 2), (K,), (K, 2).
+    vertices, edges
+        The polygon's boundary (:class:`~convexdecomp.planar.shape.PlanarShape`).
+    eps_abs : float
+        Epsilon in input units: the radius over which boundary concavity is measured.
+    spacing, limit
+        The depth measure's sampling step and the bound every part must keep.
+    scale : float
+        R of the shape (for tolerances).
+
+    Examples
+    --------
+    A bar with a notch in each side, cut beside the notches: the cut moves to join them.
+
+    >>> from shapely.geometry import Polygon
+    >>> from convexdecomp.planar.shape import PlanarShape
+    >>> bar = Polygon([(0, 0), (4, 0), (4.5, 0.5), (5, 0), (9, 0), (9, 2), (5, 2),
+    ...                (4.5, 1.5), (4, 2), (0, 2)])
+    >>> cut = np.array([[[5.2, 0.0], [5.2, 2.0]]])
+    >>> parts = split_polygon(bar, cut, 9.0)
+    >>> shape = PlanarShape(bar)
+    >>> depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
+    >>> out = refine_cuts(bar, parts, depths, cut, np.array([2.0]), np.array([[1.0, 0]]),
+    ...                   vertices=shape.vertices, edges=shape.edges, eps_abs=0.6,
+    ...                   spacing=0.01, limit=0.6, scale=9.0)
+    >>> out.moved, out.segments[0].tolist()
+    (1, [[4.5, 0.5], [4.5, 1.5]])
+    """
+    segments = np.array(segments, dtype=float).reshape(-1, 2, 2)
+    lengths = np.array(lengths, dtype=float)
+    directions = np.array(directions, dtype=float).reshape(-1, 2)
+    parts, depths = list(parts), np.array(depths, dtype=float)
+    out = RefinedCuts(parts, depths, segments, lengths, directions, 0, 0.0, 0)
+    if len(segments) == 0:
+        return out
+    tol = 1e-6 * scale
+    concavity = boundary_concavity(vertices, edges, eps_abs)
+    extremes = concave_extremes(vertices, edges, eps_abs)
+    boundary = polygon.boundary
+    on_boundary = shapely.distance(boundary, shapely.points(segments.reshape(-1, 2))) < tol
+    on_boundary = on_boundary.reshape(-1, 2)
+    # A cut that another cut ends on holds that cut up: it stays.
+    lines = shapely.linestrings(segments)
+    ends = shapely.points(segments.reshape(-1, 2))
+    held = np.zeros(len(segments), dtype=bool)
+    for k in range(len(segments)):
+        near = shapely.distance(lines[k], ends) < tol
+        near[2 * k:2 * k + 2] = False
+        # Ends shared with this cut's own ends are a corner both leave from, not a T.
+        own = np.linalg.norm(segments.reshape(-1, 2)[:, None] - segments[k][None],
+                             axis=2).min(axis=1) < tol
+        held[k] = bool(np.any(near & ~own))
+
+    def price(a: np.ndarray, b: np.ndarray, ka: np.ndarray, kb: np.ndarray) -> np.ndarray:
+        length = np.linalg.norm(b - a, axis=-1)
+        return length * (1.0 - MINIMA_STRENGTH * (ka + kb) / 2)
+
+    tree = cKDTree(vertices)
+
+    side_a, side_b = chord_sides(segments, 1e-6 * scale)
+    owner = np.column_stack([part_index(parts, side_a), part_index(parts, side_b)])
+    for k in np.argsort(-lengths, kind="stable").tolist():
+        a, b = (int(i) for i in owner[k])
+        if held[k] or a < 0 or b < 0 or a == b or not on_boundary[k].any():
+            continue
+        union = shapely.union(parts[a], parts[b])
+        if union.geom_type != "Polygon":
+            continue
+        p, q = segments[k]
+        reach = max(SLIDE_FRACTION * lengths[k], eps_abs)
+        union_edge = union.boundary
+        options = []
+        for end, other, free in ((p, q, on_boundary[k, 0]), (q, p, on_boundary[k, 1])):
+            here = [end]
+            if free and len(extremes):
+                v = vertices[extremes]
+                near = (np.linalg.norm(v - end, axis=1) <= reach) & (
+                    np.linalg.norm(v - end, axis=1) < np.linalg.norm(v - other, axis=1))
+                v = v[near]
+                if len(v):
+                    v = v[shapely.distance(union_edge, shapely.points(v)) < tol]
+                here += list(v)
+            options.append(np.array(here))
+        ends_p, ends_q = options
+        pairs_p = np.repeat(ends_p, len(ends_q), axis=0)
+        pairs_q = np.tile(ends_q, (len(ends_p), 1))
+        scores = price(pairs_p, pairs_q, end_concavity(pairs_p, tree, concavity, tol),
+                       end_concavity(pairs_q, tree, concavity, tol))
+        now = scores[0]  # the cut as it is: the first option of each end
+        for i in np.argsort(scores, kind="stable").tolist():
+            if scores[i] >= now * (1 - GAIN):
+                break
+            pa, pb = pairs_p[i], pairs_q[i]
+            pieces = _split_in_two(union, pa, pb, scale, tol)
+            if pieces is None:
+                continue
+            out.tried += 1
+            piece_depths = [depth_concavity(piece, spacing)[0] for piece in pieces]
+            if max(piece_depths) > limit:
+                continue
+            parts[a], parts[b] = pieces
+            depths[a], depths[b] = piece_depths
+            out.shift = max(out.shift, float(np.linalg.norm(pa - p)),
+                            float(np.linalg.norm(pb - q)))
+            segments[k] = (pa, pb)
+            lengths[k] = float(np.linalg.norm(pb - pa))
+            step = (pb - pa) / max(lengths[k], 1e-300)
+            directions[k] = (-step[1], step[0])  # the cut is a level line of its normal
+            out.moved += 1
+            side_a, side_b = chord_sides(segments, 1e-6 * scale)
+            owner = np.column_stack([part_index(parts, side_a), part_index(parts, side_b)])
+            break
+    out.parts, out.depths = parts, depths
+    return out
+
+
+def _split_in_two(union: Polygon, a: np.ndarray, b: np.ndarray, scale: float,
+                  tol: float) -> tuple[Polygon, Polygon] | None:
+    """The two pieces the chord a-b cuts `union` into, or None if it leaves the polygon,
+    runs along its boundary or does not cut it in exactly two."""
+    if np.linalg.norm(b - a) <= tol:
+        return None
+    chord = LineString([a, b])
+    if not union.buffer(tol).covers(chord):
+        return None
+    inner = shapely.line_interpolate_point(chord, [0.25, 0.5, 0.75], normalized=True)
+    if np.any(shapely.distance(union.boundary, inner) < tol):
+        return None
+    pieces = split_polygon(union, np.array([[a, b]]), scale)
+    if len(pieces) != 2:
+        return None
+    return pieces[0], pieces[1]

@@ -1,0 +1,128 @@
+"""Cut refinement (on by default) and the perceptual mode."""
+
+from importlib.resources import files
+
+import numpy as np
+import pytest
+import shapely
+from conftest import assert_decomposition_valid
+from hypothesis import HealthCheck, given, settings
+from shapely.geometry import Polygon
+from test_properties import star_polygons
+
+from convexdecomp import decompose
+from convexdecomp.cli import main
+from convexdecomp.costs import boundary_concavity, concave_extremes
+from convexdecomp.errors import ParameterError
+from convexdecomp.metrics import depth_concavity
+from convexdecomp.planar.cutting import split_polygon
+from convexdecomp.planar.refine import refine_cuts
+from convexdecomp.planar.shape import PlanarShape
+
+CAMEL = str(files("convexdecomp") / "examples" / "camel-1.gif")
+# A bar with a V notch in each long side, at x = 4.5.
+NOTCHED_BAR = Polygon([(0, 0), (4, 0), (4.5, 0.5), (5, 0), (9, 0), (9, 2), (5, 2),
+                       (4.5, 1.5), (4, 2), (0, 2)])
+
+
+def _refine(polygon, cut, eps_abs):
+    parts = split_polygon(polygon, cut, 9.0)
+    shape = PlanarShape(polygon)
+    depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
+    return refine_cuts(polygon, parts, depths, cut, np.linalg.norm(cut[:, 1] - cut[:, 0],
+                                                                   axis=1),
+                       np.array([[1.0, 0.0]]), vertices=shape.vertices, edges=shape.edges,
+                       eps_abs=eps_abs, spacing=0.01, limit=eps_abs, scale=9.0)
+
+
+def test_a_cut_beside_two_notches_moves_to_join_them():
+    out = _refine(NOTCHED_BAR, np.array([[[5.3, 0.0], [5.3, 2.0]]]), 0.6)
+    assert out.moved == 1
+    assert out.segments[0].tolist() == [[4.5, 0.5], [4.5, 1.5]]
+    assert out.shift == pytest.approx(np.hypot(0.8, 0.5))
+    assert sum(p.area for p in out.parts) == pytest.approx(NOTCHED_BAR.area)
+    assert max(out.depths) <= 0.6
+
+
+def test_a_cut_stays_when_moving_it_would_leave_a_part_over_the_bound():
+    # A third notch, 0.4 deep, right of the cut: with the bound at 0.3 the part beyond
+    # the notch-to-notch cut would not hold, so the cut is not moved there.
+    bar = Polygon([(0, 0), (4, 0), (4.5, 0.5), (5, 0), (6.8, 0), (7, 0.4), (7.2, 0),
+                   (9, 0), (9, 2), (5, 2), (4.5, 1.5), (4, 2), (0, 2)])
+    cut = np.array([[[5.3, 0.0], [5.3, 2.0]]])
+    parts = split_polygon(bar, cut, 9.0)
+    shape = PlanarShape(bar)
+    depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
+    for limit, moved in ((0.3, 0), (0.45, 1)):
+        out = refine_cuts(bar, parts, depths, cut, np.array([2.0]), np.array([[1.0, 0.0]]),
+                          vertices=shape.vertices, edges=shape.edges, eps_abs=0.6,
+                          spacing=0.01, limit=limit, scale=9.0)
+        assert out.moved == moved
+        assert out.tried >= 1
+        if moved:
+            assert max(out.depths) <= limit
+
+
+def test_concave_extremes_are_the_notch_corners():
+    shape = PlanarShape(NOTCHED_BAR)
+    found = shape.vertices[concave_extremes(shape.vertices, shape.edges, 0.3)]
+    assert sorted(map(tuple, found.tolist())) == [(4.5, 0.5), (4.5, 1.5)]
+
+
+def _mean_end_concavity(result):
+    shape = PlanarShape(result.shape)
+    k = boundary_concavity(shape.vertices, shape.edges, result.epsilon_abs)
+    ends = np.array([c.segment for c in result.cuts]).reshape(-1, 2)
+    d = np.linalg.norm(shape.vertices[None] - ends[:, None], axis=2)
+    return float(np.where(d.min(axis=1) < 1e-6 * result.R, k[d.argmin(axis=1)], 0).mean())
+
+
+def test_refinement_moves_camel_cuts_to_concave_ends_and_keeps_epsilon():
+    raw = decompose(CAMEL, epsilon=0.06, refine=False)
+    refined = decompose(CAMEL, epsilon=0.06)
+    assert "cuts_refined" not in raw.solver
+    assert refined.solver["cuts_refined"] >= 1
+    assert refined.solver["refine_shift"] > 0
+    assert len(refined.parts) == len(raw.parts)  # refinement neither adds nor removes
+    assert _mean_end_concavity(refined) > _mean_end_concavity(raw)
+    assert_decomposition_valid(refined)
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(star_polygons())
+def test_perceptual_parts_partition_and_report_their_depth(polygon):
+    strict = decompose(polygon, epsilon=0.05)
+    joined = decompose(polygon, epsilon=0.05, parts="perceptual")
+    assert_decomposition_valid(joined, depth_slack=np.inf)  # partition; depth may exceed
+    assert len(joined.parts) <= len(strict.parts)
+    spacing = 0.02 * joined.epsilon_abs
+    measured = [depth_concavity(p, spacing)[0] / joined.R for p in joined.parts]
+    np.testing.assert_allclose(joined.part_depth, measured, rtol=1e-9, atol=1e-12)
+
+
+def test_perceptual_mode_joins_a_bend_the_epsilon_mode_cuts():
+    # A bent tube: no concave corner at either end of the cut across the bend's outer
+    # side, and the union only a little deeper than epsilon.
+    angles = np.linspace(0, np.pi / 3, 30)
+    outer = np.column_stack([np.cos(angles), np.sin(angles)]) * 10
+    inner = np.column_stack([np.cos(angles), np.sin(angles)])[::-1] * 8
+    tube = Polygon(np.vstack([outer, inner]))
+    strict = decompose(tube, epsilon=0.03)
+    joined = decompose(tube, epsilon=0.03, parts="perceptual")
+    assert len(strict.parts) > 1
+    assert len(joined.parts) < len(strict.parts)
+    assert joined.solver["perceptual_joins"] >= 1
+    assert joined.max_depth > joined.epsilon  # honest: the joined part is deeper
+    assert joined.max_depth <= 2 * joined.epsilon * 1.01  # and no more than the slack
+
+
+def test_options_are_checked_and_reach_the_command_line(tmp_path, capsys):
+    with pytest.raises(ParameterError, match="parts 'people' is not known"):
+        decompose(NOTCHED_BAR, parts="people")
+    shape = tmp_path / "bar.wkt"
+    shape.write_text(shapely.to_wkt(NOTCHED_BAR))
+    for flags in (["--no-refine"], ["--parts", "perceptual"]):
+        out = tmp_path / f"out{len(flags)}.json"
+        assert main(["decompose", str(shape), "-o", str(out), "--epsilon", "0.02",
+                     *flags]) == 0
+        assert out.exists()
