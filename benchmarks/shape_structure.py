@@ -318,7 +318,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.figure:
         majority_figure(Path(args.data), args.figure_shapes, Path(args.figure),
-                        args.eps[0], args.cost[0])
+                        args.eps[0], args.cost[0], args.modes)
         return
     if args.summarise:
         results = [json.loads(line) for f in args.summarise for line in open(f)]
@@ -348,11 +348,15 @@ def main() -> None:
 
 
 
-def majority_figure(data: Path, names: list[str], out: Path, eps: float, cost: str) -> None:
-    """Human majority parts (coarse) beside this project's parts, one row per shape."""
+def majority_figure(data: Path, names: list[str], out: Path, eps: float, cost: str,
+                    modes: list[str]) -> None:
+    """Human majority parts (coarse) beside this project's parts in each of `modes`, one
+    row per shape."""
     from convexdecomp.figures import Panel, compose
     from convexdecomp.io.writers import Drawing, Line, Poly, part_colors
 
+    titles = {"raw": "the paper's cuts", "refined": "refined (default)",
+              "perceptual": "perceptual"}
     panels = []
     for name in names:
         points, triangles = read_contour(data, name)
@@ -362,13 +366,14 @@ def majority_figure(data: Path, names: list[str], out: Path, eps: float, cost: s
         polygon = Polygon(points)
         human_parts = [shapely.union_all([Polygon(points[t]) for t in triangles[human == k]])
                        for k in range(human.max() + 1)]
-        result = decompose(polygon, epsilon=eps, cost=cost)
+        rows = [("people (majority, coarse)", human_parts, [])]
+        for mode in modes:
+            result = decompose(polygon, epsilon=eps, cost=cost, **MODES[mode])
+            rows.append((f"{titles[mode]}", list(result.parts),
+                         [np.asarray(c.segment) for c in result.cuts]))
         size = 200
         scale = (size - 20) / max(np.ptp(points, axis=0))
-        for title, parts, cuts in (
-                (f"{name}: people (majority, coarse)", human_parts, []),
-                (f"convexdecomp eps {eps:g}, {cost}", list(result.parts),
-                 [np.asarray(c.segment) for c in result.cuts])):
+        for k, (title, parts, cuts) in enumerate(rows):
             items = [Poly([np.asarray(g.exterior.coords)], color, "#333333", 0.8, "part")
                      for part, color in zip(parts, part_colors(len(parts)), strict=True)
                      for g in shapely.get_parts(part)]
@@ -377,9 +382,8 @@ def majority_figure(data: Path, names: list[str], out: Path, eps: float, cost: s
             height = int(np.ptp(points[:, 1]) * scale) + 20
             drawing = Drawing(width, height, (scale, -10 / scale, -10 / scale, -1.0),
                               [("parts", items), ("cuts", lines)])
-            panels.append(Panel(drawing, [title.split(":")[0] if ":" in title else "",
-                                          title.split(": ")[-1]]))
-    svg, image = compose(panels, 4)
+            panels.append(Panel(drawing, [name if k == 0 else "", title]))
+    svg, image = compose(panels, 1 + len(modes))
     image.save(out)
     out.with_suffix(".svg").write_text(svg)
 

@@ -1,5 +1,6 @@
 """Cut refinement (on by default) and the perceptual mode."""
 
+import json
 from importlib.resources import files
 
 import numpy as np
@@ -100,15 +101,18 @@ def test_perceptual_parts_partition_and_report_their_depth(polygon):
     np.testing.assert_allclose(joined.part_depth, measured, rtol=1e-9, atol=1e-12)
 
 
-def test_perceptual_mode_joins_a_bend_the_epsilon_mode_cuts():
-    # A bent tube: no concave corner at either end of the cut across the bend's outer
-    # side, and the union only a little deeper than epsilon.
+def _bent_tube() -> Polygon:
     angles = np.linspace(0, np.pi / 3, 30)
     outer = np.column_stack([np.cos(angles), np.sin(angles)]) * 10
     inner = np.column_stack([np.cos(angles), np.sin(angles)])[::-1] * 8
-    tube = Polygon(np.vstack([outer, inner]))
-    strict = decompose(tube, epsilon=0.03)
-    joined = decompose(tube, epsilon=0.03, parts="perceptual")
+    return Polygon(np.vstack([outer, inner]))
+
+
+def test_perceptual_mode_joins_a_bend_the_epsilon_mode_cuts():
+    # A bent tube: no concave corner at either end of the cuts across it, and the union
+    # only a little deeper than epsilon.
+    strict = decompose(_bent_tube(), epsilon=0.03)
+    joined = decompose(_bent_tube(), epsilon=0.03, parts="perceptual")
     assert len(strict.parts) > 1
     assert len(joined.parts) < len(strict.parts)
     assert joined.solver["perceptual_joins"] >= 1
@@ -119,10 +123,15 @@ def test_perceptual_mode_joins_a_bend_the_epsilon_mode_cuts():
 def test_options_are_checked_and_reach_the_command_line(tmp_path, capsys):
     with pytest.raises(ParameterError, match="parts 'people' is not known"):
         decompose(NOTCHED_BAR, parts="people")
-    shape = tmp_path / "bar.wkt"
-    shape.write_text(shapely.to_wkt(NOTCHED_BAR))
-    for flags in (["--no-refine"], ["--parts", "perceptual"]):
-        out = tmp_path / f"out{len(flags)}.json"
-        assert main(["decompose", str(shape), "-o", str(out), "--epsilon", "0.02",
-                     *flags]) == 0
-        assert out.exists()
+    bar, tube = tmp_path / "bar.wkt", tmp_path / "tube.wkt"
+    bar.write_text(shapely.to_wkt(NOTCHED_BAR))
+    tube.write_text(shapely.to_wkt(_bent_tube()))
+    assert main(["decompose", str(bar), "-o", str(tmp_path / "raw.json"), "--epsilon",
+                 "0.02", "--no-refine"]) == 0
+    raw = json.loads((tmp_path / "raw.json").read_text())
+    assert "cuts_refined" not in raw["solver"]
+    capsys.readouterr()
+    # Parts deeper than epsilon are what the perceptual mode is for: said, exit 0.
+    assert main(["decompose", str(tube), "-o", str(tmp_path / "p.json"), "--epsilon",
+                 "0.03", "--parts", "perceptual"]) == 0
+    assert "perceptual parts: " in capsys.readouterr().out

@@ -240,7 +240,11 @@ def main(argv: list[str] | None = None) -> int:
           f"max depth {result.max_depth:.4f} R (epsilon {result.epsilon:.4f}), "
           f"{result.seconds:.2f} s")
     deep = result.part_depth > result.epsilon * (1 + 1e-6)
-    if deep.any():
+    if deep.any() and args.parts == "perceptual":
+        print(f"perceptual parts: {result.solver.get('perceptual_joins', 0)} joins across "
+              f"weak cuts; {int(deep.sum())} parts deeper than epsilon (up to "
+              f"{result.part_depth.max():.4f} R)")
+    elif deep.any():
         print(f"convexdecomp: warning: {int(deep.sum())} of {len(result.parts)} parts are "
               f"deeper than epsilon (up to {result.part_depth.max():.4f} R); no cut that "
               "would fix them was found", file=sys.stderr)

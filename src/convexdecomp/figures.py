@@ -174,7 +174,9 @@ class _Runs:
         if key not in self._cache:
             start = time.perf_counter()
             try:
-                self._cache[key] = decompose(source, epsilon=epsilon, timeout=self.timeout)
+                # The paper's figures show the paper's method: its cuts, not refined ones.
+                self._cache[key] = decompose(source, epsilon=epsilon, timeout=self.timeout,
+                                             refine=False)
                 self.log(f"{name} at epsilon {epsilon:g}: {len(self._cache[key].parts)} "
                          f"parts, {time.perf_counter() - start:.1f} s")
             except ConvexDecompError as exc:
