@@ -93,7 +93,7 @@ def critical_levels(structure, eps: float) -> tuple[np.ndarray, np.ndarray]:
 def mutex_node_pairs(
     structure,
     eps: float,
-    representative: Callable[[np.ndarray, float], np.ndarray],
+    representative: Callable[[np.ndarray, np.ndarray], np.ndarray],
     levels: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Representative point pairs that are epsilon-mutex for this height function.
@@ -105,8 +105,8 @@ def mutex_node_pairs(
     eps : float
         Concavity bound, in the structure's height units.
     representative : callable
-        ``representative(nodes, height)`` returns a (K, D) array of points, one inside
-        each node at that height.
+        ``representative(nodes, heights)`` returns a (K, D) array of points, one inside
+        each node at its height.
     levels : (levels, windows), optional
         Heights to test and their cut windows; :func:`critical_levels` by default.
 
@@ -128,7 +128,6 @@ def mutex_node_pairs(
     chord_h = structure.chord_height
     adjacency = structure.adjacency
     n = len(node_lo)
-    points_a, points_b, pair_windows = [], [], []
     if len(levels) == 0:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
     # One components pass for all levels: copy i of the graph keeps the adjacencies
@@ -156,21 +155,19 @@ def mutex_node_pairs(
                        shape=(len(unique), len(unique)))
     _, label = connected_components(graph, directed=False)
     node_label = label[compact[2 * m:]]
-    bounds = np.searchsorted(level_of, np.arange(len(levels) + 1))
-    for i in np.nonzero(np.diff(bounds) >= 2)[0]:
-        at_level = node[bounds[i]:bounds[i + 1]]
-        lab = node_label[bounds[i]:bounds[i + 1]]
-        a, b = np.triu_indices(len(at_level), k=1)
-        apart = lab[a] != lab[b]
-        if not apart.any():
-            continue
-        points = representative(at_level, levels[i])
-        points_a.append(points[a[apart]])
-        points_b.append(points[b[apart]])
-        pair_windows.append(np.repeat(windows[i][None], int(apart.sum()), axis=0))
-    if not points_a:
+    # Every pair of nodes at one level in different band components, all levels at once:
+    # node j pairs with the nodes after it at its level (the order of np.triu_indices,
+    # level by level).
+    level_end = np.searchsorted(level_of, np.arange(len(levels)), side="right")
+    first_of, second_of = ranges(np.arange(len(node)) + 1, level_end[level_of])
+    apart = node_label[first_of] != node_label[second_of]
+    first_of, second_of = first_of[apart], second_of[apart]
+    if not len(first_of):
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
-    return np.concatenate(points_a), np.concatenate(points_b), np.concatenate(pair_windows)
+    used, where = np.unique(np.concatenate([first_of, second_of]), return_inverse=True)
+    points = representative(node[used], levels[level_of[used]])
+    k = len(first_of)
+    return points[where[:k]], points[where[k:]], windows[level_of[first_of]]
 
 
 def directional_concavity(structure) -> float:

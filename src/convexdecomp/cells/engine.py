@@ -51,7 +51,8 @@ MAX_PATH_ROWS = 16
 #: Planes through a deep concavity tried per fallback cut (the least concave result wins).
 PLANE_TRIES = 4
 
-__all__ = ["CellCut", "CellDecomposition", "decompose_cells", "merge_parts", "part_concavity"]
+__all__ = ["CellCut", "CellDecomposition", "decompose_cells", "live_cuts", "merge_parts",
+           "part_concavity"]
 
 
 @dataclass(frozen=True)
@@ -174,7 +175,7 @@ def decompose_cells(
     part_of, concavity = merge_parts(graph, part_of, np.asarray(concavity, dtype=float),
                                      bound, max_parts)
     clock.lap("merge")
-    cuts = _live_cuts(cuts, part_of)
+    cuts = live_cuts(cuts, part_of)
     stats["reeb_cuts"] = sum(c.kind == "reeb" for c in cuts)
     stats["seconds"] = clock.totals
     return CellDecomposition(part_of, cuts, concavity, stats)
@@ -405,7 +406,7 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
         central = _central_cells(piece, s)
         size = np.bincount(s.cell_node, minlength=len(s.node_slab))
 
-        def representative(nodes, height, central=central):
+        def representative(nodes, heights, central=central):
             return central[nodes][:, None].astype(float)
 
         a, b, _ = mutex_node_pairs(s, eps_abs, representative)
@@ -597,7 +598,7 @@ def _number_parts(graph, part_of, concavity):
     return rank[part_of], concavity[order]
 
 
-def _live_cuts(cuts: list[CellCut], part_of: np.ndarray) -> list[CellCut]:
+def live_cuts(cuts: list[CellCut], part_of: np.ndarray) -> list[CellCut]:
     """Each cut keeps the faces that still lie between two parts (a sliver merged back
     across a cut undoes those faces); cuts with none left are dropped."""
     live = []

@@ -94,9 +94,10 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
 
 
 def _midpoints(sweep: Sweep):
-    def representative(nodes: np.ndarray, height: float) -> np.ndarray:
-        interval = sweep.node_interval(nodes, np.full(len(nodes), height))
-        return sweep.to_xy(np.full(len(nodes), height), interval.mean(axis=1))
+    def representative(nodes: np.ndarray, heights: np.ndarray) -> np.ndarray:
+        heights = np.broadcast_to(np.asarray(heights, dtype=float), nodes.shape)
+        interval = sweep.node_interval(nodes, heights)
+        return sweep.to_xy(heights, interval.mean(axis=1))
 
     return representative
 

@@ -9,13 +9,14 @@ from types import MappingProxyType
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from ..cells.engine import decompose_cells
+from ..cells.engine import decompose_cells, live_cuts
 from ..cells.graph import CellGraph
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..options import check_options
+from .hull_merge import merge_hulls
 from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition
@@ -190,12 +191,21 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     except DecompositionTimeout as exc:
         raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
                                    "raise the timeout, epsilon or the cell size") from None
-    part_of = cells.part_of
+    part_of, concavity, cell_cuts = cells.part_of, cells.concavity, cells.cuts
     cell_ids, points = graph.grid_index, graph.points
     if kind == "mesh":
         samples = grid.samples
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
-        hulls = mesh_part_hulls(mesh, samples, sample_cell, part_of, cells.cuts, graph)
+        hulls, part_points = mesh_part_hulls(mesh, samples, sample_cell, part_of,
+                                             cell_cuts, graph, with_points=True)
+        if max_hulls is None and len(hulls) > 1:
+            a, b = part_of[graph.edges[:, 0]], part_of[graph.edges[:, 1]]
+            hulls, concavity, group = merge_hulls(
+                hulls, part_points, concavity, np.column_stack([a, b])[a != b], eps_abs,
+                margin=h / 2)
+            cells.stats["hull_joins"] = int(len(group) - group.max() - 1)
+            part_of = group[part_of]
+            cell_cuts = live_cuts(cell_cuts, part_of)
     elif kind == "grid":
         hulls = cell_part_hulls(graph.points, part_of, h)
     else:  # a point set: the parts and hulls of its own points
@@ -205,7 +215,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         cell_ids, points = np.empty((0, graph.dim), dtype=np.int64), data
         hulls = point_part_hulls(data, part_of)
     cuts = tuple(_solid_cut(c, cuts_part_of if kind == "points" else part_of, graph)
-                 for c in cells.cuts)
+                 for c in cell_cuts)
     edges = tuple((min(c.parts), max(c.parts), k) for k, c in enumerate(cuts))
     solver = {**cells.stats, "directions": int(directions), "peak_memory_mb": peak_memory_mb()}
     return SolidDecomposition(
@@ -213,7 +223,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         seconds=time.perf_counter() - start, cells=cell_ids, points=points, part_of=part_of,
         cell_size=graph.cell_size, origin=np.asarray(origin, dtype=float),
         grid_shape=tuple(shape) if kind != "points" else (), cuts=cuts,
-        part_concavity=cells.concavity / radius, hulls=tuple(hulls), graph_edges=edges,
+        part_concavity=concavity / radius, hulls=tuple(hulls), graph_edges=edges,
         solver=MappingProxyType(solver), metadata=MappingProxyType(meta))
 
 

@@ -32,8 +32,10 @@ def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points,
     return found
 
 
-def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph):
-    """One trimesh hull per part, from mesh points in it and its cuts' cross-sections.
+def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_points=False):
+    """One trimesh hull per part, from mesh points in it and its cuts' cross-sections
+    (with `with_points`, also each part's points: those its hull was built from and the
+    centres of its inner cells that touch another part).
 
     Points in a cell that has a face on another part go to that part's hull too: the
     voxel staircase of a cut strays up to a cell from its plane, and the hulls then
@@ -82,13 +84,24 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph):
             points.append(section[close])
             owner.append(part_of[cut.edges[near[close], side]])
     points, owner = np.concatenate(points), np.concatenate(owner)
-    hulls = []
+    if with_points:
+        # The part's cells that stand for it where it meets another part: those with a
+        # face on another part and none on the outside (a surface cell's centre may lie
+        # outside the mesh; there the mesh samples stand for the part).
+        total = np.bincount(np.concatenate([a, b]), minlength=len(cell_points))
+        inner = part_of[a] == part_of[b]
+        same = np.bincount(np.concatenate([a[inner], b[inner]]), minlength=len(cell_points))
+        rim_cells = (total == 2 * graph.dim) & (same < total)
+    hulls, part_points = [], []
     for mine, cells in zip(groups(owner, n_parts), groups(part_of, n_parts), strict=True):
         hull = _hull_mesh(points[mine])
         if hull is None:  # too few mesh points: use the part's cell corners
             hull = _hull_mesh(cell_corners(cell_points[cells], cell_size))
         hulls.append(hull if hull is not None else trimesh.Trimesh())
-    return hulls
+        if with_points:
+            part_points.append(np.concatenate([points[mine],
+                                               cell_points[cells[rim_cells[cells]]]]))
+    return (hulls, part_points) if with_points else hulls
 
 
 def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:

@@ -1,0 +1,146 @@
+"""The final join, measured on the hulls themselves (CoACD's merge, kept to epsilon).
+
+The cell engine joins parts while the lattice says their union is within epsilon less a
+cell (the lattice's own error, ``SLACK_CELLS``), which leaves a third of epsilon unused
+and many parts whose union is in fact fine (a sliver beside a block, two halves of a
+straight bar cut by slanted staircases). Here, after the mesh hulls are built, the pair of
+touching parts whose joined hull strays least from them is joined, again and again, while
+that stays within epsilon less half a cell (room for what the sampling can miss):
+
+- the joined hull ``H`` of parts P and Q is the hull of their two hulls' vertices;
+- its surface is sampled (about one point per (epsilon / 3)^2 of area, and its
+  vertices); points inside P's or Q's own hull are already within those hulls' bound;
+- each other point's distance to P and Q is taken to the nearest of the points that built
+  their hulls (mesh vertices and surface samples, spaced half a cell, cut sections) and
+  the centres of their inner cells that touch another part: points of the parts, so the
+  distance is never less than the true distance to them.
+
+The joined part's concavity is then the largest of the two parts' and this distance. It is
+what the guarantee promises (the largest distance from a part's hull to the part), so
+every part stays within epsilon.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .measure import points_in_hulls
+
+__all__ = ["merge_hulls", "joined_hull_distance"]
+
+#: Most surface samples of one joined hull.
+MAX_SAMPLES = 4000
+
+
+def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0):
+    """The joined hull of two hulls and the largest distance from its surface, outside
+    both, to the parts (`trees`: a cKDTree of each part's sample points).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> a = trimesh.creation.box((1.0, 1.0, 1.0)).apply_translation((0.5, 0, 0))
+    >>> b = trimesh.creation.box((1.0, 1.0, 1.0)).apply_translation((-0.5, 0, 0))
+    >>> grid = np.stack(np.meshgrid(*[np.linspace(-0.5, 0.5, 11)] * 3), -1).reshape(-1, 3)
+    >>> trees = [cKDTree(grid + (0.5, 0, 0)), cKDTree(grid - (0.5, 0, 0))]
+    >>> hull, distance = joined_hull_distance(a, b, trees, 0.1)
+    >>> round(float(hull.volume), 6), distance  # two halves of a bar: nothing new
+    (2.0, 0.0)
+    """
+    import trimesh
+
+    vertices = np.concatenate([hull_p.vertices, hull_q.vertices])
+    joined = trimesh.convex.convex_hull(vertices)
+    count = int(min(MAX_SAMPLES, max(64, joined.area / (eps_abs / 3) ** 2)))
+    samples, _ = trimesh.sample.sample_surface(joined, count, seed=seed)
+    samples = np.concatenate([samples, joined.vertices])
+    scale = float(np.ptp(vertices, axis=0).max())
+    new = samples[~points_in_hulls(samples, [hull_p, hull_q], tolerance=1e-9 * scale)]
+    if not len(new):
+        return joined, 0.0
+    distance = np.min([tree.query(new)[0] for tree in trees], axis=0)
+    return joined, float(distance.max())
+
+
+def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarray,
+                touching: np.ndarray, eps_abs: float, margin: float = 0.0
+                ) -> tuple[list, np.ndarray, np.ndarray]:
+    """Join touching parts, least stray first, while the joined hull stays within
+    `eps_abs` less `margin` of them (see the module notes).
+
+    Parameters
+    ----------
+    hulls : list of trimesh.Trimesh
+        One convex hull per part.
+    part_points : list of (k, 3) float
+        Sample points of each part (its hull's building points, its cells' centres).
+    concavity : (P,) float
+        Each part's concavity (input units).
+    touching : (E, 2) int
+        Pairs of parts that share a face.
+    eps_abs : float
+    margin : float
+        Room kept for what the joined hull's surface sampling can miss (half a cell).
+
+    Returns
+    -------
+    hulls, concavity, group
+        The hulls and concavities after joining, and for each input part the index of
+        the part it ended in.
+    """
+    n = len(hulls)
+    group = np.arange(n)
+    if n < 2 or not len(touching):
+        return list(hulls), np.asarray(concavity, dtype=float), group
+    hulls = dict(enumerate(hulls))
+    conc = dict(enumerate(np.asarray(concavity, dtype=float).tolist()))
+    trees = {i: cKDTree(p) for i, p in enumerate(part_points)}
+    members = {i: [i] for i in range(n)}
+    neighbours: dict[int, set[int]] = {i: set() for i in range(n)}
+    for p, q in np.unique(np.sort(np.asarray(touching), axis=1), axis=0).tolist():
+        if p != q:
+            neighbours[p].add(q)
+            neighbours[q].add(p)
+    heap: list[tuple[float, int, int]] = []
+    found: dict[tuple[int, int], tuple] = {}
+
+    def consider(p: int, q: int) -> None:
+        p, q = min(p, q), max(p, q)
+        if conc[p] > eps_abs or conc[q] > eps_abs:
+            return
+        joined, stray = joined_hull_distance(hulls[p], hulls[q], [trees[p], trees[q]],
+                                             eps_abs)
+        cost = max(conc[p], conc[q], stray)
+        if cost <= eps_abs - margin:
+            found[(p, q)] = (joined, cost)
+            heapq.heappush(heap, (cost, p, q))
+
+    for p in range(n):
+        for q in sorted(neighbours[p]):
+            if p < q:
+                consider(p, q)
+    next_id = n
+    while heap:
+        cost, p, q = heapq.heappop(heap)
+        if p not in hulls or q not in hulls:
+            continue  # one of them was joined already
+        joined, cost = found.pop((p, q))
+        r = next_id
+        next_id += 1
+        hulls[r], conc[r] = joined, cost
+        members[r] = members.pop(p) + members.pop(q)
+        trees[r] = cKDTree(np.concatenate([trees.pop(p).data, trees.pop(q).data]))
+        neighbours[r] = (neighbours.pop(p) | neighbours.pop(q)) - {p, q}
+        for other in neighbours[r]:
+            neighbours[other] -= {p, q}
+            neighbours[other].add(r)
+        del hulls[p], hulls[q], conc[p], conc[q]
+        for other in sorted(neighbours[r]):
+            consider(r, other)
+    order = sorted(hulls, key=lambda k: min(members[k]))
+    for index, k in enumerate(order):
+        group[members[k]] = index
+    return [hulls[k] for k in order], np.array([conc[k] for k in order]), group
