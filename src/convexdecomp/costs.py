@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 from .errors import ParameterError
 
 __all__ = ["COSTS", "MINIMA_STRENGTH", "cut_cost", "boundary_concavity", "concave_extremes",
-           "end_concavity"]
+           "end_concavity", "minima_price"]
 
 COSTS = ("length", "minima")
 #: How much cheaper a cut between two fully concave ends is (0: plain length).
@@ -62,11 +62,8 @@ def boundary_concavity(vertices: np.ndarray, edges: np.ndarray, radius: float) -
     turn, arc = _turning(vertices, edges)
     concavity = np.zeros(len(vertices))
     for order, s, length in _rings(edges, arc):
-        # Three copies of the ring so that every window is one contiguous run.
-        s3 = np.concatenate([s - length, s, s + length])
+        lo, hi = _windows(s, length, radius)
         cumulative = np.concatenate([[0.0], np.cumsum(np.tile(turn[order], 3))])
-        lo = np.searchsorted(s3, s - radius, side="left")
-        hi = np.searchsorted(s3, s + radius, side="right")
         net = cumulative[hi] - cumulative[lo]
         concavity[order] = np.clip(-net / (np.pi / 2), 0.0, 1.0)
     return concavity
@@ -93,13 +90,10 @@ def concave_extremes(vertices: np.ndarray, edges: np.ndarray, radius: float,
     for order, s, length in _rings(edges, arc):
         k = concavity[order]
         n = len(order)
-        s3 = np.concatenate([s - length, s, s + length])
-        k3 = np.tile(k, 3)
-        lo = np.searchsorted(s3, s - radius, side="left")
-        hi = np.searchsorted(s3, s + radius, side="right")
+        lo, hi = _windows(s, length, radius)
         # Largest k over each window [lo, hi) at once (a sentinel closes the last one).
         bounds = np.column_stack([lo, hi]).ravel()
-        peak = np.maximum.reduceat(np.append(k3, 0.0), bounds)[::2]
+        peak = np.maximum.reduceat(np.append(np.tile(k, 3), 0.0), bounds)[::2]
         top = np.nonzero((k >= peak - 1e-12) & (k >= least))[0]
         if len(top) == 0:
             continue
@@ -110,6 +104,28 @@ def concave_extremes(vertices: np.ndarray, edges: np.ndarray, radius: float,
             runs = [np.concatenate([runs[-1] - n, runs[0]]), *runs[1:-1]]
         found += [order[run[len(run) // 2] % n] for run in runs]
     return np.sort(np.array(found, dtype=int))
+
+
+def _windows(s: np.ndarray, length: float, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """For each vertex of a ring (arc lengths `s`, ring `length`), the index range
+    [lo, hi) of the vertices within `radius` along the ring, in three copies of the ring
+    laid end to end (so that every window is one contiguous run)."""
+    s3 = np.concatenate([s - length, s, s + length])
+    return (np.searchsorted(s3, s - radius, side="left"),
+            np.searchsorted(s3, s + radius, side="right"))
+
+
+def minima_price(lengths: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """The minima cost of cuts: their `lengths` times ``1 - MINIMA_STRENGTH`` times the
+    mean concavity k of their two `ends` ((M, 2) or (2M,), pairs in order).
+
+    Examples
+    --------
+    >>> minima_price(np.array([1.0, 2.0]), np.array([[1.0, 1.0], [0.0, 0.5]])).round(3)
+    array([0.2, 1.6])
+    """
+    mean = np.asarray(ends, dtype=float).reshape(-1, 2).mean(axis=1)
+    return np.asarray(lengths, dtype=float) * (1.0 - MINIMA_STRENGTH * mean)
 
 
 def _turning(vertices: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -166,8 +182,7 @@ def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
         # An end in the middle of a long edge is on straight boundary, whatever the
         # edge's corners are.
         ends = end_concavity(np.asarray(segments).reshape(-1, 2), tree, concavity, eps_abs)
-        ends = ends.reshape(-1, 2).mean(axis=1)
-        return np.asarray(lengths, dtype=float) * (1.0 - MINIMA_STRENGTH * ends)
+        return minima_price(lengths, ends)
 
     return minima
 

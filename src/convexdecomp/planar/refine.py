@@ -28,7 +28,7 @@ import shapely
 from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Polygon
 
-from ..costs import MINIMA_STRENGTH, boundary_concavity, concave_extremes, end_concavity
+from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
 from ..metrics import depth_concavity
 from .cutting import chord_sides, part_index, split_polygon
 
@@ -123,14 +123,15 @@ def refine_cuts(
                              axis=2).min(axis=1) < tol
         held[k] = bool(np.any(near & ~own))
 
-    def price(a: np.ndarray, b: np.ndarray, ka: np.ndarray, kb: np.ndarray) -> np.ndarray:
-        length = np.linalg.norm(b - a, axis=-1)
-        return length * (1.0 - MINIMA_STRENGTH * (ka + kb) / 2)
-
     tree = cKDTree(vertices)
+    extreme_points = vertices[extremes]
 
-    side_a, side_b = chord_sides(segments, 1e-6 * scale)
-    owner = np.column_stack([part_index(parts, side_a), part_index(parts, side_b)])
+    def owners() -> np.ndarray:
+        """(K, 2): the parts on either side of each cut."""
+        side_a, side_b = chord_sides(segments, 1e-6 * scale)
+        return np.column_stack([part_index(parts, side_a), part_index(parts, side_b)])
+
+    owner = owners()
     for k in np.argsort(-lengths, kind="stable").tolist():
         a, b = (int(i) for i in owner[k])
         if held[k] or a < 0 or b < 0 or a == b or not on_boundary[k].any():
@@ -144,11 +145,10 @@ def refine_cuts(
         options = []
         for end, other, free in ((p, q, on_boundary[k, 0]), (q, p, on_boundary[k, 1])):
             here = [end]
-            if free and len(extremes):
-                v = vertices[extremes]
-                near = (np.linalg.norm(v - end, axis=1) <= reach) & (
-                    np.linalg.norm(v - end, axis=1) < np.linalg.norm(v - other, axis=1))
-                v = v[near]
+            if free and len(extreme_points):
+                v = extreme_points
+                to_end = np.linalg.norm(v - end, axis=1)
+                v = v[(to_end <= reach) & (to_end < np.linalg.norm(v - other, axis=1))]
                 if len(v):
                     v = v[shapely.distance(union_edge, shapely.points(v)) < tol]
                 here += list(v)
@@ -156,8 +156,9 @@ def refine_cuts(
         ends_p, ends_q = options
         pairs_p = np.repeat(ends_p, len(ends_q), axis=0)
         pairs_q = np.tile(ends_q, (len(ends_p), 1))
-        scores = price(pairs_p, pairs_q, end_concavity(pairs_p, tree, concavity, tol),
-                       end_concavity(pairs_q, tree, concavity, tol))
+        ends_k = np.column_stack([end_concavity(pairs_p, tree, concavity, tol),
+                                  end_concavity(pairs_q, tree, concavity, tol)])
+        scores = minima_price(np.linalg.norm(pairs_q - pairs_p, axis=1), ends_k)
         now = scores[0]  # the cut as it is: the first option of each end
         for i in np.argsort(scores, kind="stable").tolist():
             if scores[i] >= now * (1 - GAIN):
@@ -179,8 +180,7 @@ def refine_cuts(
             step = (pb - pa) / max(lengths[k], 1e-300)
             directions[k] = (-step[1], step[0])  # the cut is a level line of its normal
             out.moved += 1
-            side_a, side_b = chord_sides(segments, 1e-6 * scale)
-            owner = np.column_stack([part_index(parts, side_a), part_index(parts, side_b)])
+            owner = owners()
             break
     out.parts, out.depths = parts, depths
     return out

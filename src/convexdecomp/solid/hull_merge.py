@@ -76,7 +76,8 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
     hulls : list of trimesh.Trimesh
         One convex hull per part.
     part_points : list of (k, 3) float
-        Sample points of each part (its hull's building points, its cells' centres).
+        Sample points of each part (its hull's building points, the centres of its inner
+        cells that touch another part).
     concavity : (P,) float
         Each part's concavity (input units).
     touching : (E, 2) int
@@ -127,7 +128,7 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
         cost, p, q = heapq.heappop(heap)
         if p not in hulls or q not in hulls:
             continue  # one of them was joined already
-        joined, cost = found.pop((p, q))
+        joined, _ = found.pop((p, q))
         r = next_id
         next_id += 1
         hulls[r], conc[r] = joined, cost
