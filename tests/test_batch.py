@@ -360,10 +360,11 @@ def test_a_worker_killed_mid_mesh_costs_a_retry_not_the_mesh(tmp_path):
     inputs = tmp_path / "in"
     inputs.mkdir()
     (inputs / "fuze.obj").write_bytes((files("convexdecomp") / "examples" /
-                                       "fuze.obj").read_bytes())  # about 4 s of work
+                                       "fuze.obj").read_bytes())  # 4 s of work (the cover)
     out = tmp_path / "out"
     command = [sys.executable, "-m", "convexdecomp.cli", "batch", str(inputs), "--out",
-               str(out), "--workers", "1", "--epsilon-coacd", "0.05", "-f", "json"]
+               str(out), "--workers", "1", "--epsilon-coacd", "0.05", "-f", "json",
+               "--strategy", "reeb"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
     workers = []

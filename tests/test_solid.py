@@ -122,13 +122,14 @@ def test_grid_and_point_set_hulls_export_like_mesh_hulls(tmp_path):
 
 
 def test_point_set_sampled_from_the_u_block_gets_the_solid_parts():
-    # Arms thinner than the base, so the cheapest cuts (the arms' roots) are unique.
+    # Arms thinner than the base, so the cheapest cuts of the paper's cover (the arms'
+    # roots) are unique.
     grid = u_grid((24, 6, 20), base=8, arm=4)
-    solid = decompose_solid(grid, epsilon_abs=3.0)
+    solid = decompose_solid(grid, epsilon_abs=3.0, strategy="reeb")
     rng = np.random.default_rng(3)
     cells = np.argwhere(grid).astype(float)
     points = np.concatenate([cells + rng.uniform(0.05, 0.95, cells.shape) for _ in range(2)])
-    sampled = decompose_solid(points, epsilon_abs=3.0)
+    sampled = decompose_solid(points, epsilon_abs=3.0, strategy="reeb")
     assert solid.n_parts == 3 and sampled.n_parts == 3, (solid, sampled)
     # Each point's part, against the part of the cell it was drawn in.
     cell_part = solid.label_grid()[tuple(np.floor(points).astype(int).T)] - 1
@@ -187,13 +188,14 @@ def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
     status = main(["decompose", str(mesh_path), "--epsilon-abs", "0.8", "-o", str(obj),
                    "-o", str(js), "-o", f"{folder}/"])
     assert status == 0
-    assert "3 hulls" in capsys.readouterr().out
+    count = int(capsys.readouterr().out.split(": ")[1].split(" hulls")[0])
+    assert count >= 3  # arms and base at least
     text = obj.read_text()
-    assert text.count("\no hull_") == 3
+    assert text.count("\no hull_") == count
     data = json.loads(js.read_text())
-    assert len(data["hulls"]) == 3 and data["metadata"]["inside_test"].startswith("water")
-    assert sorted(p.name for p in folder.iterdir()) == ["hull_0.obj", "hull_1.obj",
-                                                         "hull_2.obj"]
+    assert len(data["hulls"]) == count and data["metadata"]["inside_test"].startswith("water")
+    assert all(h["concavity"] <= data["epsilon"] + 1e-9 for h in data["hulls"])
+    assert sorted(p.name for p in folder.iterdir()) == [f"hull_{i}.obj" for i in range(count)]
     again = main(["decompose", str(mesh_path), "--epsilon-abs", "0.8", "-o", str(obj)])
     assert again == 2 and "--force" in capsys.readouterr().err
     bad = main(["decompose", str(mesh_path), "-o", str(tmp_path / "x.svg")])

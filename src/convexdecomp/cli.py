@@ -23,7 +23,7 @@ from .io.writers import (
     write_labels,
     write_output,
 )
-from .options import PART_MODES
+from .options import PART_MODES, SOLID_STRATEGIES
 from .physics import check_max_vertices, convex_pieces, pieces_document
 from .solid.exports import SOLID_OUTPUTS
 
@@ -140,6 +140,10 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
         parser.add_argument("--max-hulls", type=int, default=None,
                             help="3D: join the least concave touching parts until at most "
                             "this many hulls remain")
+        parser.add_argument("--strategy", choices=SOLID_STRATEGIES, default="planes",
+                            help="3D: how a part over epsilon is cut: 'planes' (default) "
+                            "through its deepest pocket, or 'reeb', the paper's mutex-pair "
+                            "cover first")
         parser.add_argument("--max-hull-vertices", type=int, default=None,
                             help="3D: simplify each hull to at most this many vertices, "
                             "conservatively (it still contains its part)")
@@ -279,7 +283,8 @@ def _decompose_solid(args: argparse.Namespace) -> int:
                "epsilon_coacd": args.epsilon_coacd, "resolution": args.resolution,
                "cell_size": args.cell_size, "method": args.method,
                "time_limit": args.time_limit, "max_hulls": args.max_hulls,
-               "timeout": args.timeout, "max_memory": args.max_memory}
+               "timeout": args.timeout, "max_memory": args.max_memory,
+               "strategy": args.strategy}
     if args.directions is not None:
         options["directions"] = args.directions
     # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.
@@ -380,7 +385,8 @@ def _check_max_hull_vertices(args: argparse.Namespace) -> None:
 def _batch(args: argparse.Namespace) -> int:
     options = {**_shape_options(args), "epsilon_coacd": args.epsilon_coacd,
                "resolution": args.resolution, "cell_size": args.cell_size,
-               "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices}
+               "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices,
+               "strategy": args.strategy}
     try:
         _check_max_hull_vertices(args)
         summary = run_batch(

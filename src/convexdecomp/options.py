@@ -10,10 +10,13 @@ from .cover import METHODS
 from .errors import ParameterError
 from .memory import parse_memory
 
-__all__ = ["check_options", "PART_MODES"]
+__all__ = ["check_options", "PART_MODES", "SOLID_STRATEGIES"]
 
 #: What the parts promise: every part within epsilon, or joined where people would not cut.
 PART_MODES = ("epsilon", "perceptual")
+#: How the 3D / n-D engine cuts a piece over the bound: planes through its deepest pocket
+#: first, or the paper's mutex-pair cover first (:func:`convexdecomp.decompose_solid`).
+SOLID_STRATEGIES = ("planes", "reeb")
 
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,

@@ -33,17 +33,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
-from scipy.spatial import ConvexHull, QhullError
 
 from ..arrays import groups
 from ..clock import Clock
 from ..cover import solve_cover
-from ..memory import check_memory
 from ..mutex import mutex_node_pairs, tree_sides
-from .graph import CellGraph, SlabStructure, cell_corners, slab_structure
+from .concavity import part_concavity
+from .dissolve import dissolve_small_parts
+from .graph import CellGraph, SlabStructure, slab_structure
 
 #: Most mutex pairs (rows) and path rows per round.
 MAX_PAIRS = 400
@@ -52,7 +51,7 @@ MAX_PATH_ROWS = 16
 PLANE_TRIES = 4
 
 __all__ = ["CellCut", "CellDecomposition", "decompose_cells", "live_cuts", "merge_parts",
-           "part_concavity"]
+           "moved_cuts", "recut_parts"]
 
 
 @dataclass(frozen=True)
@@ -60,7 +59,8 @@ class CellCut:
     """One chosen cut: the cell faces it removes, on the plane ``x . normal = offset``.
 
     `kind` is ``"reeb"`` for a slab cross-section chosen by the cover, ``"plane"`` for a
-    plane through a deep concavity (verification fallback).
+    plane through a deep concavity, ``"moved"`` for the faces a dissolved part left
+    between two others (:mod:`~convexdecomp.cells.dissolve`; its plane fitted to them).
     """
 
     normal: np.ndarray
@@ -90,6 +90,7 @@ def decompose_cells(
     deadline: float | None = None,
     max_parts: int | None = None,
     slack: float = 0.0,
+    strategy: str = "planes",
 ) -> CellDecomposition:
     """Cut the cells of `graph` into parts whose hull concavity is at most `eps_abs`.
 
@@ -111,6 +112,12 @@ def decompose_cells(
     slack : float
         A piece is final when its lattice concavity is at most ``eps_abs - slack``: room
         for the lattice's own error when the cells stand for a finer shape (a mesh).
+    strategy : {"planes", "reeb"}
+        How a piece over the bound is cut. ``"planes"``: by the plane through its
+        deepest pocket that leaves the least concave pieces (the axis planes, the
+        directions and its hull's facet normal are tried), the mutex-pair cover where no
+        plane splits it. ``"reeb"``: the paper's way first, the cover of the mutex pairs
+        of every direction, and the plane only where the cover finds no pair.
 
     Examples
     --------
@@ -143,23 +150,30 @@ def decompose_cells(
     while pending:
         cells, parent, local = pending.pop()
         stats["rounds"] += 1
-        depth, deepest, normal = part_concavity(parent.subgraph(local, edges=False))
+        found = part_concavity(parent.subgraph(local, edges=False))
+        depth, deepest, normal = found.depth, found.point, found.normal
+        anchors = np.array([found.pocket, found.witness, deepest])
         clock.lap("verify")
         if depth <= bound:
             accepted.append(cells)
             concavity.append(depth)
             continue
         piece = parent.subgraph(local)
-        parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
-                                          time_limit, stats)
+        planes = np.vstack([np.eye(piece.dim), directions, normal])
+        parts, new_cuts = [], []
+        if strategy == "planes":
+            parts, new_cuts = _split_by_plane(piece, anchors, planes,
+                                              min_cells)
+        if len(parts) < 2:
+            parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
+                                              time_limit, stats)
         if len(parts) < 2:
             stats["facet_directions"] += 1
             parts, new_cuts = _split_by_pairs(piece, eps_abs, normal[None], min_cells,
                                               method, time_limit, stats)
-        if len(parts) < 2:
-            parts, new_cuts = _split_by_plane(piece, deepest, np.vstack([directions, normal]),
+        if len(parts) < 2 and strategy == "reeb":
+            parts, new_cuts = _split_by_plane(piece, anchors, planes,
                                               min_cells)
-            stats["plane_cuts"] += len(new_cuts)
         clock.lap("pairs and cover")
         if len(parts) < 2:
             stats["unresolved"] += 1
@@ -168,6 +182,7 @@ def decompose_cells(
             continue
         for cut in new_cuts:
             cuts.append(CellCut(cut.normal, cut.offset, cells[cut.edges], cut.area, cut.kind))
+            stats["plane_cuts"] += cut.kind == "plane"
         pending.extend((cells[p], piece, p) for p in reversed(parts))
     part_of = np.empty(len(graph.points), dtype=np.int64)
     for i, cells in enumerate(accepted):
@@ -175,106 +190,15 @@ def decompose_cells(
     part_of, concavity = merge_parts(graph, part_of, np.asarray(concavity, dtype=float),
                                      bound, max_parts)
     clock.lap("merge")
+    part_of, concavity, dissolved = dissolve_small_parts(graph, part_of, concavity, bound)
+    part_of, concavity = _number_parts(graph, part_of, concavity)
+    stats["dissolved"] = len(dissolved)
+    clock.lap("dissolve")
     cuts = live_cuts(cuts, part_of)
+    cuts += moved_cuts(graph, part_of, cuts)
     stats["reeb_cuts"] = sum(c.kind == "reeb" for c in cuts)
     stats["seconds"] = clock.totals
     return CellDecomposition(part_of, cuts, concavity, stats)
-
-
-def part_concavity(piece: CellGraph) -> tuple[float, np.ndarray, np.ndarray]:
-    """Concavity of a piece, the deepest point of its hull, and that point's hull normal.
-
-    The concavity is the largest distance from a point of the piece's convex hull to the
-    piece (the one-sided Hausdorff distance from hull to piece, as CoACD measures; for a
-    narrow notch that is half its width, while the mutex pairs see its depth), measured
-    on the cell lattice (a hull lattice point's distance to the nearest
-    cell centre, less half a cell), so it is exact to about half a cell.
-
-    Examples
-    --------
-    >>> u = np.zeros((9, 3, 9), bool); u[:, :, :3] = True; u[:3, :, 3:] = True
-    >>> u[6:, :, 3:] = True
-    >>> depth, point, normal = part_concavity(CellGraph.from_mask(u))
-    >>> float(depth), float(point[0])  # mid-notch, 1.5 cells from both arms
-    (1.5, 4.5)
-    """
-    h = piece.cell_size
-    dim = piece.dim
-    if len(piece.points) <= dim:
-        return 0.0, piece.points[0], np.eye(dim)[-1]
-    # The distance transform holds a float and n int32 feature indices per cell.
-    check_memory((10.0 + 4 * dim) * float(np.prod(np.asarray(piece.grid_shape, float))),
-                 f"the distance transform of a part ({' x '.join(map(str, piece.grid_shape))}"
-                 " cells)", "raise epsilon")
-    solid = np.zeros(piece.grid_shape, dtype=bool)
-    solid[tuple(piece.grid_index.T)] = True
-    # Boundary cells (a face on the outside) carry the whole hull.
-    rim = ~ndimage.binary_erosion(solid, border_value=0)[tuple(piece.grid_index.T)]
-    try:
-        hull = ConvexHull(_hull_corners(piece.points[rim], h))
-    except QhullError:  # flat: all cells in one layer (a thin plate is convex)
-        return 0.0, piece.points[0], np.eye(dim)[-1]
-    normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
-    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
-    axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
-    distance = ndimage.distance_transform_edt(~solid, sampling=h)
-    outside = ~solid
-    inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h) & outside
-    if not inside.any():
-        return 0.0, piece.points[0], normals[0]
-    flat = np.flatnonzero(inside)
-    worst = np.unravel_index(flat[np.argmax(distance.ravel()[flat])], inside.shape)
-    depth = max(0.0, float(distance[worst]) - h / 2)
-    point = np.array([a[i] for a, i in zip(axes, worst, strict=True)])
-    facet = np.argmax(point @ normals.T + offsets)  # the nearest facet
-    return depth, point, normals[facet]
-
-
-def _inside_convex(normals, offsets, axes, tolerance: float) -> np.ndarray:
-    """Lattice points (the product of `axes`) with ``normals @ x + offsets <= tolerance``.
-
-    Along each column of the last axis a convex body is one interval, so the facets are
-    evaluated per column (columns x facets), not per lattice point (points x facets).
-    """
-    *across, along = axes
-    columns = np.stack(np.meshgrid(*across, indexing="ij"), axis=-1).reshape(-1, len(across))
-    columns = np.column_stack([columns, np.ones(len(columns))])  # (x, 1): one matmul each
-    across_normals = np.column_stack([normals[:, :-1], offsets - tolerance])
-    slope = normals[:, -1]
-    up, down, level = slope > 1e-12, slope < -1e-12, np.abs(slope) <= 1e-12
-    # Facet f bounds the column at height -(n_f . x + c_f) / slope_f: from above where
-    # the facet faces up, from below where it faces down. As affine maps of the column
-    # position these are one matrix product and one reduction each.
-    top = _reduce(columns, -across_normals[up] / slope[up, None], np.min, np.inf)
-    bottom = _reduce(columns, -across_normals[down] / slope[down, None], np.max, -np.inf)
-    if level.any():
-        blocked = (columns @ across_normals[level].T > 0).any(axis=1)
-        top = np.where(blocked, -np.inf, top)
-    inside = (along[None, :] >= bottom[:, None]) & (along[None, :] <= top[:, None])
-    return inside.reshape([len(a) for a in axes])
-
-
-def _reduce(columns: np.ndarray, maps: np.ndarray, reduce, initial: float) -> np.ndarray:
-    """``reduce(columns @ maps.T, axis=1)`` in blocks of columns (bounded memory)."""
-    out = np.full(len(columns), initial)
-    if not len(maps):
-        return out
-    step = max(1, 4_000_000 // len(maps))
-    for start in range(0, len(columns), step):
-        block = columns[start:start + step] @ maps.T
-        out[start:start + step] = reduce(block, axis=1)
-    return out
-
-
-def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:
-    """Corners of the cells centred at `boundary` that can be vertices of their hull."""
-    # hull(corners) = hull(centres) + cube, so the corners of the centres' hull
-    # vertices are enough: a far smaller hull to build.
-    try:
-        boundary = boundary[ConvexHull(boundary).vertices]
-    except (QhullError, ValueError):  # flat or tiny: keep them all
-        pass
-    return cell_corners(boundary, size)
 
 
 def _central_cells(piece: CellGraph, s: SlabStructure) -> np.ndarray:
@@ -492,37 +416,57 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
     return _pieces(piece, removed, min_cells), cuts
 
 
-def _split_by_plane(piece, point, normals, min_cells, tries: int = PLANE_TRIES):
-    """Split by a plane through `point` (the deepest point of the piece's hull).
+def _split_by_plane(piece, anchors, normals, min_cells, tries: int = PLANE_TRIES,
+                    pockets: int = 2):
+    """Split by a plane through one of `anchors`: the first `pockets` of them the piece's
+    points where a cut should start (:class:`~convexdecomp.cells.concavity.Concavity`),
+    then the deepest point of its hull.
 
-    The `tries` planes normal to `normals` of least cut area per (smaller side's
-    volume)^((n-1)/n) (sparsest cuts: through a neck, not shaving a rim) that leave two
-    pieces of at least `min_cells` cells are tried, and the one whose worst piece is
-    least concave wins (ties: the sparser cut). ([all cells], []) if none splits.
+    The planes normal to the first n of `normals` (the lattice axes) through those
+    points are always tried: they cut the cells without a staircase, and an L's or a
+    box's best cut is one of them. Of the others, the `tries` of least cut area per
+    (smaller side's volume)^((n-1)/n) (sparsest cuts: through a neck, not shaving a rim)
+    are tried. A try must leave two pieces of at least `min_cells` cells; the one whose
+    worst piece is least concave wins (ties: the earlier). ([all cells], []) if none
+    splits.
     """
+    dim = piece.dim
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    above = (piece.points - point) @ normals.T > 0
+    anchors = np.atleast_2d(anchors)
+    offsets = (anchors @ normals.T).ravel()  # plane k: anchor k // t, normal k % t
+    normals = np.tile(normals, (len(anchors), 1))
+    above = piece.points @ normals.T > offsets
     a, b = piece.edges[:, 0], piece.edges[:, 1]
     straddle = (above[a] != above[b]).sum(axis=0)
     count = above.sum(axis=0)
     smaller = np.minimum(count, len(piece.points) - count)
-    area = straddle * piece.cell_size ** (piece.dim - 1) / np.abs(normals).sum(axis=1)
-    score = area / np.maximum(smaller, 1) ** ((piece.dim - 1) / piece.dim)
+    area = straddle * piece.cell_size ** (dim - 1) / np.abs(normals).sum(axis=1)
+    score = area / np.maximum(smaller, 1) ** ((dim - 1) / dim)
     score = np.where(smaller >= min_cells, score, np.inf)
+    t = len(normals) // len(anchors)
+    always = np.zeros(len(score), dtype=bool)
+    always[(np.arange(pockets)[:, None] * t + np.arange(dim)).ravel()] = True
     best = None
-    for k in np.argsort(score, kind="stable"):
-        if not np.isfinite(score[k]) or tries == 0:
+    for k in np.concatenate([np.nonzero(always)[0],
+                             np.nonzero(~always)[0][np.argsort(score[~always],
+                                                              kind="stable")]]):
+        if not np.isfinite(score[k]):
+            continue
+        if not always[k] and tries == 0:
             break
         removed = above[a, k] != above[b, k]
         parts = _pieces(piece, removed, min_cells)
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
-        tries -= 1
-        worst = max(part_concavity(piece.subgraph(c, edges=False))[0] for c in parts)
-        if best is None or worst < best[0]:
-            cut = CellCut(normals[k], float(point @ normals[k]), piece.edges[removed],
+        tries -= not always[k]
+        found = [part_concavity(piece.subgraph(c, edges=False)) for c in parts]
+        # Least concave worst piece (to a cell: the lattice measures no finer), then
+        # least air in the hulls (a torus cut through its hole, not across its ring).
+        key = (max(f.depth for f in found), sum(f.excess for f in found))
+        if best is None or key < best[0]:
+            cut = CellCut(normals[k], float(offsets[k]), piece.edges[removed],
                           float(area[k]), "plane")
-            best = (worst, parts, cut)
+            best = (key, parts, cut)
     if best is None:
         return [np.arange(len(piece.points))], []
     return best[1], [best[2]]
@@ -596,6 +540,74 @@ def _number_parts(graph, part_of, concavity):
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
     return rank[part_of], concavity[order]
+
+
+def recut_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
+                cuts: list[CellCut], which, slack, eps_abs: float, directions: np.ndarray,
+                **options) -> tuple[np.ndarray, np.ndarray, list[CellCut]]:
+    """Cut the parts `which` again, each held to ``eps_abs - slack[i]``: for parts that the
+    lattice measured within the bound but whose hull, measured on the input's geometry,
+    strays further (the lattice's error was larger than the slack it was given).
+
+    `options` go to :func:`decompose_cells`. Returns the new part of every cell
+    (numbered by lowest cell), each part's concavity, and the cuts with the new ones.
+    """
+    part_of = part_of.copy()
+    concavity = list(np.asarray(concavity, dtype=float))
+    cuts = list(cuts)
+    next_id = int(part_of.max()) + 1
+    for part, extra in zip(np.asarray(which).tolist(), np.asarray(slack).tolist(),
+                           strict=True):
+        cells = np.nonzero(part_of == part)[0]
+        again = decompose_cells(graph.subgraph(cells), eps_abs, directions, slack=extra,
+                                **options)
+        pieces = int(again.part_of.max()) + 1
+        if pieces < 2:
+            continue
+        part_of[cells] = np.where(again.part_of == 0, part, next_id + again.part_of - 1)
+        concavity[part] = float(again.concavity[0])
+        concavity.extend(again.concavity[1:].tolist())
+        next_id += pieces - 1
+        cuts.extend(CellCut(c.normal, c.offset, cells[c.edges], c.area, c.kind)
+                    for c in again.cuts)
+    part_of, concavity = _number_parts(graph, part_of, np.asarray(concavity))
+    return part_of, concavity, cuts
+
+
+def moved_cuts(graph: CellGraph, part_of: np.ndarray, cuts: list[CellCut]
+               ) -> list[CellCut]:
+    """The faces between two parts that no cut in `cuts` holds (a dissolved part's cells
+    went to two neighbours): one ``"moved"`` cut per pair of parts, on the plane fitted to
+    the faces' centres (least squares).
+
+    Examples
+    --------
+    >>> graph = CellGraph.from_mask(np.ones((4, 2, 2), bool))
+    >>> [cut] = moved_cuts(graph, np.repeat([0, 1], 8), [])
+    >>> (cut.normal.round(6) + 0.0).tolist(), round(cut.offset, 6), len(cut.edges)
+    ([1.0, 0.0, 0.0], 2.0, 4)
+    """
+    n = len(graph.points)
+    a, b = graph.edges[:, 0], graph.edges[:, 1]
+    loose = part_of[a] != part_of[b]
+    if cuts:
+        held = np.concatenate([c.edges for c in cuts])
+        loose &= ~np.isin(a * n + b, held[:, 0] * n + held[:, 1])
+    if not loose.any():
+        return []
+    edges = graph.edges[loose]
+    sides = np.sort(part_of[edges], axis=1)
+    _, pair = np.unique(sides, axis=0, return_inverse=True)
+    found = []
+    for faces in groups(pair.ravel(), int(pair.max()) + 1):
+        centres = 0.5 * (graph.points[edges[faces, 0]] + graph.points[edges[faces, 1]])
+        middle = centres.mean(axis=0)
+        normal = np.linalg.svd(centres - middle, full_matrices=False)[2][-1]
+        normal *= np.sign(normal[np.argmax(np.abs(normal))])  # one sign, deterministic
+        area = len(faces) * graph.cell_size ** (graph.dim - 1) / np.abs(normal).sum()
+        found.append(CellCut(normal, float(middle @ normal), edges[faces], float(area),
+                             "moved"))
+    return found
 
 
 def live_cuts(cuts: list[CellCut], part_of: np.ndarray) -> list[CellCut]:

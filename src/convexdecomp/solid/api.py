@@ -9,14 +9,14 @@ from types import MappingProxyType
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from ..cells.engine import decompose_cells, live_cuts
+from ..cells.engine import decompose_cells, live_cuts, recut_parts
 from ..cells.graph import CellGraph
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
-from ..options import check_options
-from .hull_merge import merge_hulls
+from ..options import SOLID_STRATEGIES, check_options
+from .hull_merge import check_hulls, merge_hulls
 from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition
@@ -32,6 +32,9 @@ LATTICE_WARNING_CELLS = 1.5
 #: outside it, so the lattice sees each hull up to about a cell closer to the part than
 #: the mesh is.
 SLACK_CELLS = 1.0
+#: Meshes: rounds of cutting again the parts whose hulls, measured on the mesh, stray
+#: further than epsilon although the lattice measured them within it.
+RECUT_ROUNDS = 2
 
 
 def decompose_solid(
@@ -48,6 +51,7 @@ def decompose_solid(
     timeout: float | None = None,
     max_hulls: int | None = None,
     max_memory: int | str | None = None,
+    strategy: str = "planes",
 ) -> SolidDecomposition:
     """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
 
@@ -83,6 +87,11 @@ def decompose_solid(
     max_hulls : int, optional
         Join the touching parts whose union is least concave until at most this many
         remain (the concavity this costs is in ``part_concavity``).
+    strategy : {"planes", "reeb"}
+        How a part over epsilon is cut: ``"planes"`` (default) by the plane through its
+        deepest pocket that leaves the least concave pieces, the paper's cover where no
+        plane splits it; ``"reeb"`` the paper's way first (the cover of the mutex pairs
+        of 33 directions), a plane where it finds no pair.
 
     Returns
     -------
@@ -109,17 +118,20 @@ def decompose_solid(
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
                              f"{resolution!r}")
+    if strategy not in SOLID_STRATEGIES:
+        raise ParameterError(f"strategy {strategy!r} is not valid, must be one of "
+                             f"{SOLID_STRATEGIES}")
     if max_hulls is not None and not (isinstance(max_hulls, int | np.integer)
                                       and max_hulls >= 1):
         raise ParameterError(f"max_hulls must be a positive integer, got {max_hulls!r}")
     with memory_budget(None if max_memory is None else parse_memory(max_memory)):
         return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
                                 cell_size, directions, method, time_limit, timeout,
-                                max_hulls)
+                                max_hulls, strategy)
 
 
 def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
-                     directions, method, time_limit, timeout, max_hulls
+                     directions, method, time_limit, timeout, max_hulls, strategy
                      ) -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
@@ -187,7 +199,8 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     dirs = half_sphere_directions(graph.dim, int(directions))
     try:
         cells = decompose_cells(graph, eps_abs, dirs, method=method, time_limit=time_limit,
-                                deadline=deadline, max_parts=max_hulls, slack=slack)
+                                deadline=deadline, max_parts=max_hulls, slack=slack,
+                                strategy=strategy)
     except DecompositionTimeout as exc:
         raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
                                    "raise the timeout, epsilon or the cell size") from None
@@ -196,8 +209,26 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if kind == "mesh":
         samples = grid.samples
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
-        hulls, part_points = mesh_part_hulls(mesh, samples, sample_cell, part_of,
-                                             cell_cuts, graph, with_points=True)
+        recut = 0
+        for round_ in range(RECUT_ROUNDS + 1):
+            hulls, part_points, part_own = mesh_part_hulls(
+                mesh, samples, sample_cell, part_of, cell_cuts, graph, with_points=True)
+            lattice = concavity
+            hulls, concavity, rebuilt = check_hulls(hulls, part_points, part_own, concavity,
+                                                    eps_abs, margin=h / 2)
+            over = np.nonzero(concavity > eps_abs)[0]
+            if max_hulls is not None or not len(over) or round_ == RECUT_ROUNDS:
+                break
+            # The lattice under-measured these parts: cut them again, held tighter by
+            # the difference it missed (to half of epsilon at most), and at least below
+            # what the lattice measured of them, so that each is cut.
+            recut += len(over)
+            missed = np.minimum(slack + (concavity - lattice)[over], eps_abs / 2)
+            missed = np.maximum(missed, eps_abs - 0.99 * lattice[over])
+            part_of, concavity, cell_cuts = recut_parts(
+                graph, part_of, lattice, cell_cuts, over, missed, eps_abs, dirs, method=method,
+                time_limit=time_limit, deadline=deadline, strategy=strategy)
+        cells.stats.update(hulls_rebuilt=rebuilt, recut_parts=recut)
         if max_hulls is None and len(hulls) > 1:
             a, b = part_of[graph.edges[:, 0]], part_of[graph.edges[:, 1]]
             hulls, concavity, group = merge_hulls(
@@ -216,8 +247,13 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         hulls = point_part_hulls(data, part_of)
     cuts = tuple(_solid_cut(c, cuts_part_of if kind == "points" else part_of, graph)
                  for c in cell_cuts)
-    edges = tuple((min(c.parts), max(c.parts), k) for k, c in enumerate(cuts))
-    solver = {**cells.stats, "directions": int(directions), "peak_memory_mb": peak_memory_mb()}
+    # Every pair of parts a cut lies between (one plane can part a base from two arms).
+    labels = cuts_part_of if kind == "points" else part_of
+    edges = tuple((a, b, k) for k, c in enumerate(cell_cuts)
+                  for a, b in np.unique(np.sort(labels[c.edges], axis=1), axis=0).tolist()
+                  if a != b)
+    solver = {**cells.stats, "directions": int(directions), "strategy": strategy,
+              "peak_memory_mb": peak_memory_mb()}
     return SolidDecomposition(
         epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
         seconds=time.perf_counter() - start, cells=cell_ids, points=points, part_of=part_of,

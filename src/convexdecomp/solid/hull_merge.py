@@ -27,12 +27,39 @@ import heapq
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .hulls import hull_mesh
 from .measure import points_in_hulls
 
-__all__ = ["merge_hulls", "joined_hull_distance"]
+__all__ = ["check_hulls", "merge_hulls", "joined_hull_distance", "surface_stray"]
 
 #: Most surface samples of one joined hull.
 MAX_SAMPLES = 4000
+
+
+def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0) -> float:
+    """The largest distance from `hull`'s surface (sampled about one point per
+    (eps_abs / 3)^2, and its vertices) to the nearest point of `trees` (cKDTrees of
+    points of the parts), leaving out samples inside any hull of `skip`.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> box = trimesh.creation.box((2.0, 2.0, 2.0))
+    >>> centre = cKDTree(np.zeros((1, 3)))
+    >>> round(surface_stray(box, [centre], 0.5), 6)  # its corners, sqrt(3) away
+    1.732051
+    """
+    import trimesh
+
+    count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
+    samples, _ = trimesh.sample.sample_surface(hull, count, seed=seed)
+    samples = np.concatenate([samples, hull.vertices])
+    if skip:
+        scale = float(np.ptp(hull.vertices, axis=0).max())
+        samples = samples[~points_in_hulls(samples, list(skip), tolerance=1e-9 * scale)]
+    if not len(samples):
+        return 0.0
+    return float(np.min([tree.query(samples)[0] for tree in trees], axis=0).max())
 
 
 def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0):
@@ -52,17 +79,45 @@ def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0):
     """
     import trimesh
 
-    vertices = np.concatenate([hull_p.vertices, hull_q.vertices])
-    joined = trimesh.convex.convex_hull(vertices)
-    count = int(min(MAX_SAMPLES, max(64, joined.area / (eps_abs / 3) ** 2)))
-    samples, _ = trimesh.sample.sample_surface(joined, count, seed=seed)
-    samples = np.concatenate([samples, joined.vertices])
-    scale = float(np.ptp(vertices, axis=0).max())
-    new = samples[~points_in_hulls(samples, [hull_p, hull_q], tolerance=1e-9 * scale)]
-    if not len(new):
-        return joined, 0.0
-    distance = np.min([tree.query(new)[0] for tree in trees], axis=0)
-    return joined, float(distance.max())
+    joined = trimesh.convex.convex_hull(np.concatenate([hull_p.vertices, hull_q.vertices]))
+    return joined, surface_stray(joined, trees, eps_abs, skip=(hull_p, hull_q), seed=seed)
+
+
+def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.ndarray],
+                concavity: np.ndarray, eps_abs: float, margin: float = 0.0
+                ) -> tuple[list, np.ndarray, int]:
+    """Measure every part's hull against the part's own points; rebuild the ones that
+    stray past `eps_abs` less `margin` without the points borrowed from neighbours.
+
+    A part's hull takes in the points of the neighbours' cells that touch it (so that
+    hulls overlap rather than leave slits); where the part is thin beside a neighbour
+    (the bars of a chair) that can add air the lattice never saw. The stray is measured
+    as in the join (:func:`surface_stray`, to the part's points), the hull without the
+    borrowed points kept when it strays less, and each part's concavity becomes the
+    larger of its lattice value and its hull's measured stray.
+
+    Returns
+    -------
+    hulls, concavity, rebuilt
+        The hulls, each part's concavity, and how many hulls were rebuilt.
+    """
+    hulls = list(hulls)
+    concavity = np.asarray(concavity, dtype=float).copy()
+    rebuilt = 0
+    for i, (points, own) in enumerate(zip(part_points, part_own, strict=True)):
+        if not len(hulls[i].faces):
+            continue
+        tree = cKDTree(points)
+        stray = surface_stray(hulls[i], [tree], eps_abs)
+        if stray > eps_abs - margin and own.sum() > 3:
+            trimmed = hull_mesh(points[own])  # None when they span no volume
+            if trimmed is not None:
+                trimmed_stray = surface_stray(trimmed, [tree], eps_abs)
+                if trimmed_stray < stray:
+                    hulls[i], stray = trimmed, trimmed_stray
+                    rebuilt += 1
+        concavity[i] = max(concavity[i], stray)
+    return hulls, concavity, rebuilt
 
 
 def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarray,

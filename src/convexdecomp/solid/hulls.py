@@ -15,7 +15,7 @@ from ..arrays import cross3, groups, ranges
 from ..cells.graph import cell_corners
 from .result import hull_arrays
 
-__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup"]
+__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup", "hull_mesh"]
 
 
 def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points,
@@ -35,7 +35,8 @@ def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points,
 def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_points=False):
     """One trimesh hull per part, from mesh points in it and its cuts' cross-sections
     (with `with_points`, also each part's points: those its hull was built from and the
-    centres of its inner cells that touch another part).
+    centres of its inner cells that touch another part, and for each point whether it is
+    the part's own: in its cells or on its cuts, not borrowed from a neighbour's rim).
 
     Points in a cell that has a face on another part go to that part's hull too: the
     voxel staircase of a cut strays up to a cell from its plane, and the hulls then
@@ -72,36 +73,50 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_point
                          np.searchsorted(rim_cell, cell, side="right"))
     points.append(samples[known][which])
     owner.append(rim_part[slot])
+    borrowed = [np.zeros(len(points[0]), dtype=bool), np.ones(len(which), dtype=bool)]
     near_cut = _TrianglesByCell(mesh, graph)
+    total = np.bincount(np.concatenate([a, b]), minlength=len(cell_points))
+    interior = total == 2 * graph.dim  # no face on the outside
     for cut in cuts:
+        faces = 0.5 * (cell_points[cut.edges[:, 0]] + cell_points[cut.edges[:, 1]])
+        # Where the cut runs inside the solid, away from the surface (between earlier
+        # cuts), its section has no mesh points: its faces between interior cells,
+        # moved onto its plane, stand for it there.
+        deep = interior[cut.edges[:, 0]] & interior[cut.edges[:, 1]]
+        on_plane = faces[deep] - np.outer(faces[deep] @ cut.normal - cut.offset, cut.normal)
+        for side in (0, 1):
+            points.append(on_plane)
+            owner.append(part_of[cut.edges[deep, side]])
+            borrowed.append(np.zeros(len(on_plane), dtype=bool))
         section = _section_points(mesh, cut, near_cut(cut.edges))
         if not len(section):
             continue
-        faces = 0.5 * (cell_points[cut.edges[:, 0]] + cell_points[cut.edges[:, 1]])
         dist, near = cKDTree(faces).query(section)
         close = dist <= 1.5 * cell_size
         for side in (0, 1):  # the section belongs to the parts on both sides
             points.append(section[close])
             owner.append(part_of[cut.edges[near[close], side]])
+            borrowed.append(np.zeros(int(close.sum()), dtype=bool))
     points, owner = np.concatenate(points), np.concatenate(owner)
+    borrowed = np.concatenate(borrowed)
     if with_points:
         # The part's cells that stand for it where it meets another part: those with a
         # face on another part and none on the outside (a surface cell's centre may lie
         # outside the mesh; there the mesh samples stand for the part).
-        total = np.bincount(np.concatenate([a, b]), minlength=len(cell_points))
         inner = part_of[a] == part_of[b]
         same = np.bincount(np.concatenate([a[inner], b[inner]]), minlength=len(cell_points))
-        rim_cells = (total == 2 * graph.dim) & (same < total)
-    hulls, part_points = [], []
+        rim_cells = interior & (same < total)
+    hulls, part_points, part_own = [], [], []
     for mine, cells in zip(groups(owner, n_parts), groups(part_of, n_parts), strict=True):
-        hull = _hull_mesh(points[mine])
+        hull = hull_mesh(points[mine])
         if hull is None:  # too few mesh points: use the part's cell corners
-            hull = _hull_mesh(cell_corners(cell_points[cells], cell_size))
+            hull = hull_mesh(cell_corners(cell_points[cells], cell_size))
         hulls.append(hull if hull is not None else trimesh.Trimesh())
         if with_points:
-            part_points.append(np.concatenate([points[mine],
-                                               cell_points[cells[rim_cells[cells]]]]))
-    return (hulls, part_points) if with_points else hulls
+            inner = cell_points[cells[rim_cells[cells]]]
+            part_points.append(np.concatenate([points[mine], inner]))
+            part_own.append(np.concatenate([~borrowed[mine], np.zeros(len(inner), bool)]))
+    return (hulls, part_points, part_own) if with_points else hulls
 
 
 def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:
@@ -112,7 +127,7 @@ def point_part_hulls(points: np.ndarray, part_of: np.ndarray) -> list:
         return [_hull(points[mine]) for mine in parts]
     import trimesh
 
-    meshes = [_hull_mesh(points[mine]) for mine in parts]
+    meshes = [hull_mesh(points[mine]) for mine in parts]
     return [m if m is not None else trimesh.Trimesh() for m in meshes]
 
 
@@ -201,7 +216,7 @@ def _hull(points: np.ndarray):
         return None
 
 
-def _hull_mesh(points: np.ndarray):
+def hull_mesh(points: np.ndarray):
     """The convex hull as a watertight trimesh (outward faces), or None."""
     import trimesh
 
