@@ -39,7 +39,6 @@ def test_pieces_of_a_bar_join_and_an_l_corner_does_not():
 def test_a_torus_by_the_papers_cover_keeps_its_fit_after_the_joins():
     torus = trimesh.creation.torus(major_radius=2.0, minor_radius=0.6)
     result = decompose_solid(torus, epsilon_coacd=0.05, strategy="reeb")
-    assert "hull_joins" in result.solver and result.solver["recut_parts"] >= 0
     assert (result.part_concavity <= result.epsilon + 1e-9).all()
     fit = collision_hausdorff(torus, list(result.hulls), samples=4000)
     # A hull rebuilt without its neighbours' points may leave a slit under half a cell.

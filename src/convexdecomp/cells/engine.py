@@ -47,8 +47,11 @@ from .graph import CellGraph, SlabStructure, slab_structure
 #: Most mutex pairs (rows) and path rows per round.
 MAX_PAIRS = 400
 MAX_PATH_ROWS = 16
-#: Planes through a deep concavity tried per fallback cut (the least concave result wins).
+#: Planes through a deep concavity tried per cut, besides the axis planes through its
+#: pocket (the least concave result wins).
 PLANE_TRIES = 4
+#: Cells and edges on which the candidate planes are ranked (every k-th of a piece's).
+RANK_SAMPLE = 50_000
 
 __all__ = ["CellCut", "CellDecomposition", "decompose_cells", "live_cuts", "merge_parts",
            "moved_cuts", "recut_parts"]
@@ -163,7 +166,7 @@ def decompose_cells(
         parts, new_cuts = [], []
         if strategy == "planes":
             parts, new_cuts = _split_by_plane(piece, anchors, planes,
-                                              min_cells)
+                                              min_cells, depth)
         if len(parts) < 2:
             parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
                                               time_limit, stats)
@@ -173,7 +176,7 @@ def decompose_cells(
                                               method, time_limit, stats)
         if len(parts) < 2 and strategy == "reeb":
             parts, new_cuts = _split_by_plane(piece, anchors, planes,
-                                              min_cells)
+                                              min_cells, depth)
         clock.lap("pairs and cover")
         if len(parts) < 2:
             stats["unresolved"] += 1
@@ -416,8 +419,8 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
     return _pieces(piece, removed, min_cells), cuts
 
 
-def _split_by_plane(piece, anchors, normals, min_cells, tries: int = PLANE_TRIES,
-                    pockets: int = 2):
+def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
+                    tries: int = PLANE_TRIES, pockets: int = 2):
     """Split by a plane through one of `anchors`: the first `pockets` of them the piece's
     points where a cut should start (:class:`~convexdecomp.cells.concavity.Concavity`),
     then the deepest point of its hull.
@@ -427,18 +430,24 @@ def _split_by_plane(piece, anchors, normals, min_cells, tries: int = PLANE_TRIES
     box's best cut is one of them. Of the others, the `tries` of least cut area per
     (smaller side's volume)^((n-1)/n) (sparsest cuts: through a neck, not shaving a rim)
     are tried. A try must leave two pieces of at least `min_cells` cells; the one whose
-    worst piece is least concave wins (ties: the earlier). ([all cells], []) if none
-    splits.
+    worst piece is least concave wins, ties broken as the comments below say (then the
+    earlier). `depth` is the piece's own concavity. ([all cells], []) if none splits.
     """
     dim = piece.dim
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     anchors = np.atleast_2d(anchors)
     offsets = (anchors @ normals.T).ravel()  # plane k: anchor k // t, normal k % t
     normals = np.tile(normals, (len(anchors), 1))
-    above = piece.points @ normals.T > offsets
     a, b = piece.edges[:, 0], piece.edges[:, 1]
-    straddle = (above[a] != above[b]).sum(axis=0)
-    count = above.sum(axis=0)
+    # The planes are ranked on every k-th cell and edge (a ranking, not a measure: a
+    # million cells by a hundred planes would take most of the time here).
+    step_cells = max(1, len(piece.points) // RANK_SAMPLE)
+    step_edges = max(1, len(a) // RANK_SAMPLE)
+    heights = piece.points @ normals.T
+    above = heights[::step_cells] > offsets
+    count = above.sum(axis=0) * step_cells
+    straddle = ((heights[a[::step_edges]] > offsets) != (heights[b[::step_edges]] > offsets)
+                ).sum(axis=0) * step_edges
     smaller = np.minimum(count, len(piece.points) - count)
     area = straddle * piece.cell_size ** (dim - 1) / np.abs(normals).sum(axis=1)
     score = area / np.maximum(smaller, 1) ** ((dim - 1) / dim)
@@ -454,18 +463,30 @@ def _split_by_plane(piece, anchors, normals, min_cells, tries: int = PLANE_TRIES
             continue
         if not always[k] and tries == 0:
             break
-        removed = above[a, k] != above[b, k]
+        side = heights[:, k] > offsets[k]
+        removed = side[a] != side[b]
         parts = _pieces(piece, removed, min_cells)
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
         tries -= not always[k]
-        found = [part_concavity(piece.subgraph(c, edges=False)) for c in parts]
-        # Least concave worst piece (to a cell: the lattice measures no finer), then
-        # least air in the hulls (a torus cut through its hole, not across its ring).
-        key = (max(f.depth for f in found), sum(f.excess for f in found))
+        found = []
+        for c in sorted(parts, key=len, reverse=True):  # the largest is the likely worst
+            found.append(part_concavity(piece.subgraph(c, edges=False)))
+            if best is not None and found[-1].depth > best[0][0]:
+                break
+        worst = max(f.depth for f in found)
+        if best is not None and worst > best[0][0]:
+            continue  # it cannot win: its other pieces were not measured
+        # Least concave worst piece; among equals, least air in the hulls (a torus cut
+        # through its hole, not across its ring) or, where no plane makes the worst
+        # piece any less concave than the piece (a ring must be opened first), the most
+        # even split (not shaving a slab off a wall with a window, one at a time).
+        key = (worst, max(map(len, parts)) if worst >= depth else
+               sum(f.excess for f in found))
         if best is None or key < best[0]:
+            exact = removed.sum() * piece.cell_size ** (dim - 1) / np.abs(normals[k]).sum()
             cut = CellCut(normals[k], float(offsets[k]), piece.edges[removed],
-                          float(area[k]), "plane")
+                          float(exact), "plane")
             best = (key, parts, cut)
     if best is None:
         return [np.arange(len(piece.points))], []
