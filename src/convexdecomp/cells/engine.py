@@ -572,6 +572,18 @@ def recut_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
 
     `options` go to :func:`decompose_cells`. Returns the new part of every cell
     (numbered by lowest cell), each part's concavity, and the cuts with the new ones.
+
+    Examples
+    --------
+    >>> block = np.zeros((12, 4, 12), bool)
+    >>> block[:, :, :4] = True; block[:4, :, 4:] = True  # an L, taken as one part
+    >>> graph = CellGraph.from_mask(block)
+    >>> from convexdecomp.directions import half_sphere_directions
+    >>> part_of, concavity, cuts = recut_parts(
+    ...     graph, np.zeros(len(graph.points), int), np.array([2.0]), [], [0], [1.0], 3.0,
+    ...     half_sphere_directions(3, 9))
+    >>> int(part_of.max()) + 1, bool(concavity.max() <= 2.0), cuts[0].kind
+    (2, True, 'plane')
     """
     part_of = part_of.copy()
     concavity = list(np.asarray(concavity, dtype=float))

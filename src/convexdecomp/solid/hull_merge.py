@@ -100,6 +100,17 @@ def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.nd
     -------
     hulls, concavity, rebuilt
         The hulls, each part's concavity, and how many hulls were rebuilt.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> cube = np.stack(np.meshgrid(*[np.linspace(0, 1, 6)] * 3), -1).reshape(-1, 3)
+    >>> points = np.concatenate([cube, [[0.5, 0.5, 1.5]]])  # one borrowed point above it
+    >>> own = np.arange(len(points)) < len(cube)
+    >>> hull = trimesh.convex.convex_hull(points)
+    >>> hulls, concavity, rebuilt = check_hulls([hull], [points], [own], np.zeros(1), 0.1)
+    >>> rebuilt, round(float(hulls[0].volume), 6)  # the cube's own hull
+    (1, 1.0)
     """
     hulls = list(hulls)
     concavity = np.asarray(concavity, dtype=float).copy()
