@@ -127,7 +127,9 @@ def summarise(rows: list[dict], threshold: float) -> str:
             f"  total hulls {hulls} vs CoACD {coacd_hulls}: ratio {hulls / max(coacd_hulls, 1):.2f}"
             " (target <= 1)",
             f"  total time {ours_s:.0f} s vs CoACD {coacd_s:.0f} s: ratio "
-            f"{ours_s / max(coacd_s, 1e-9):.3f} (target <= 0.1)",
+            f"{ours_s / max(coacd_s, 1e-9):.3f} (target <= 0.2, stretch 0.1)",
+            "  slowest mesh: {} {:.0f} s (target <= 60 s)".format(*max(
+                ((m, by[(m, "ours")]["seconds"]) for m in both), key=lambda t: t[1])),
         ]
     return "\n".join(lines)
 
