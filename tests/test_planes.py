@@ -123,3 +123,12 @@ def test_the_strategy_is_checked_and_reaches_the_cli(tmp_path, capsys):
     with pytest.raises(SystemExit) as refused:  # argparse names the choices
         main(["decompose", str(path), "--strategy", "cuts", "-o", str(out)])
     assert refused.value.code == 2 and "'planes', 'reeb'" in capsys.readouterr().err
+
+
+def test_a_batch_refuses_a_bad_strategy_before_any_work(tmp_path):
+    from convexdecomp.batch import run_batch
+
+    out = tmp_path / "out"
+    with pytest.raises(ParameterError, match="strategy 'cuts' is not valid"):
+        run_batch([str(tmp_path)], str(out), options={"strategy": "cuts"})
+    assert not out.exists()

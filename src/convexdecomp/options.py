@@ -22,7 +22,8 @@ SOLID_STRATEGIES = ("planes", "reeb")
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
                   directions: int | None = 16, method: str = "ilp", time_limit: float = 2.0,
                   timeout: float | None = None, cost: str = "length",
-                  parts: str = "epsilon", max_memory: int | str | None = None) -> None:
+                  parts: str = "epsilon", max_memory: int | str | None = None,
+                  strategy: str = "planes") -> None:
     """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
 
     Lets a caller (the batch runner) refuse bad options before any work starts.
@@ -53,5 +54,8 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
     if parts not in PART_MODES:
         raise ParameterError(f"parts {parts!r} is not known, must be one of "
                              f"{', '.join(PART_MODES)}")
+    if strategy not in SOLID_STRATEGIES:
+        raise ParameterError(f"strategy {strategy!r} is not valid, must be one of "
+                             f"{SOLID_STRATEGIES}")
     if max_memory is not None:
         parse_memory(max_memory)

@@ -61,10 +61,10 @@ def part_concavity(piece: CellGraph) -> Concavity:
     """
     h = piece.cell_size
     dim = piece.dim
-    flat = Concavity(0.0, piece.points[0], np.eye(dim)[-1], piece.points[0],
-                     piece.points[0])
+    convex = Concavity(0.0, piece.points[0], np.eye(dim)[-1], piece.points[0],
+                       piece.points[0])
     if len(piece.points) <= dim:
-        return flat
+        return convex
     # The distance transform holds a float and n int32 feature indices per cell.
     check_memory((10.0 + 4 * dim) * float(np.prod(np.asarray(piece.grid_shape, float))),
                  f"the distance transform of a part ({' x '.join(map(str, piece.grid_shape))}"
@@ -76,25 +76,24 @@ def part_concavity(piece: CellGraph) -> Concavity:
     try:
         hull = ConvexHull(_hull_corners(piece.points[rim], h))
     except QhullError:  # flat: all cells in one layer (a thin plate is convex)
-        return flat
+        return convex
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
     origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
     axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
-    distance, nearest = ndimage.distance_transform_edt(~solid, sampling=h,
-                                                       return_indices=True)
+    excess = max(0.0, float(hull.volume) - len(piece.points) * h ** dim)
     outside = ~solid
+    distance, nearest = ndimage.distance_transform_edt(outside, sampling=h,
+                                                       return_indices=True)
     inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h) & outside
     if not inside.any():
-        return flat._replace(normal=normals[0], excess=max(
-            0.0, float(hull.volume) - len(piece.points) * h ** dim))
+        return convex._replace(normal=normals[0], excess=excess)
     flat = np.flatnonzero(inside)
     worst = np.unravel_index(flat[np.argmax(distance.ravel()[flat])], inside.shape)
     depth = max(0.0, float(distance[worst]) - h / 2)
     point = np.array([a[i] for a, i in zip(axes, worst, strict=True)])
     facet = np.argmax(point @ normals.T + offsets)  # the nearest facet
-    pocket = _first_solid(solid, origin, h, point, -normals[facet])
-    excess = max(0.0, float(hull.volume) - len(piece.points) * h ** dim)
     witness = origin + (nearest[(slice(None), *worst)] + 0.5) * h
+    pocket = _first_solid(solid, origin, h, point, -normals[facet])
     # Each as its cell's corner facing the hull's point: a plane through it along the
     # lattice's axes runs between cells (an L's inner edge), not through a cell row.
     pocket, witness = (c + 0.5 * h * np.sign(point - c) for c in (pocket, witness))
@@ -146,7 +145,6 @@ def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:
     except (QhullError, ValueError):  # flat or tiny: keep them all
         pass
     return cell_corners(boundary, size)
-
 
 
 def _first_solid(solid: np.ndarray, origin: np.ndarray, h: float, start: np.ndarray,

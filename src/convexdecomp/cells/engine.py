@@ -155,13 +155,13 @@ def decompose_cells(
         stats["rounds"] += 1
         found = part_concavity(parent.subgraph(local, edges=False))
         depth, deepest, normal = found.depth, found.point, found.normal
-        anchors = np.array([found.pocket, found.witness, deepest])
         clock.lap("verify")
         if depth <= bound:
             accepted.append(cells)
             concavity.append(depth)
             continue
         piece = parent.subgraph(local)
+        anchors = np.array([found.pocket, found.witness, deepest])
         planes = np.vstack([np.eye(piece.dim), directions, normal])
         parts, new_cuts = [], []
         if strategy == "planes":

@@ -15,7 +15,7 @@ from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
-from ..options import SOLID_STRATEGIES, check_options
+from ..options import check_options
 from .hull_merge import check_hulls, merge_hulls
 from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
@@ -113,14 +113,11 @@ def decompose_solid(
         raise ParameterError(f"epsilon_coacd must be a positive number, got {epsilon_coacd!r}")
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
                   method=method, time_limit=time_limit, timeout=timeout,
-                  max_memory=max_memory)
+                  max_memory=max_memory, strategy=strategy)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
                              f"{resolution!r}")
-    if strategy not in SOLID_STRATEGIES:
-        raise ParameterError(f"strategy {strategy!r} is not valid, must be one of "
-                             f"{SOLID_STRATEGIES}")
     if max_hulls is not None and not (isinstance(max_hulls, int | np.integer)
                                       and max_hulls >= 1):
         raise ParameterError(f"max_hulls must be a positive integer, got {max_hulls!r}")
@@ -245,13 +242,13 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
                                       lattice.point_cell)]
         cell_ids, points = np.empty((0, graph.dim), dtype=np.int64), data
         hulls = point_part_hulls(data, part_of)
-    cuts = tuple(_solid_cut(c, cuts_part_of if kind == "points" else part_of, graph)
-                 for c in cell_cuts)
-    # Every pair of parts a cut lies between (one plane can part a base from two arms).
     labels = cuts_part_of if kind == "points" else part_of
-    edges = tuple((a, b, k) for k, c in enumerate(cell_cuts)
-                  for a, b in np.unique(np.sort(labels[c.edges], axis=1), axis=0).tolist()
-                  if a != b)
+    sides = [_cut_sides(c, labels) for c in cell_cuts]
+    cuts = tuple(_solid_cut(c, pairs, counts, graph)
+                 for c, (pairs, counts) in zip(cell_cuts, sides, strict=True))
+    # Every pair of parts a cut lies between (one plane can part a base from two arms).
+    edges = tuple((a, b, k) for k, (pairs, _) in enumerate(sides)
+                  for a, b in pairs.tolist() if a != b)
     solver = {**cells.stats, "directions": int(directions), "strategy": strategy,
               "peak_memory_mb": peak_memory_mb()}
     return SolidDecomposition(
@@ -326,12 +323,16 @@ def _radius(points: np.ndarray, centre: np.ndarray) -> float:
     return float(np.linalg.norm(points - centre, axis=1).max())
 
 
-def _solid_cut(cut, part_of, graph) -> SolidCut:
-    """The cut's two main parts and, in 3D, its outline in its plane (the convex hull of
-    its cell faces' centres, projected on the plane)."""
-    sides = np.sort(np.column_stack([part_of[cut.edges[:, 0]], part_of[cut.edges[:, 1]]]),
-                    axis=1)
-    pairs, counts = np.unique(sides, axis=0, return_counts=True)
+def _cut_sides(cut, part_of) -> tuple[np.ndarray, np.ndarray]:
+    """The (smaller, larger) part pairs on either side of the cut's faces, and how many
+    faces each pair has."""
+    return np.unique(np.sort(part_of[cut.edges], axis=1), axis=0, return_counts=True)
+
+
+def _solid_cut(cut, pairs, counts, graph) -> SolidCut:
+    """The cut's two main parts (the pair of `pairs` with most faces) and, in 3D, its
+    outline in its plane (the convex hull of its cell faces' centres, projected on the
+    plane)."""
     a, b = pairs[np.argmax(counts)].tolist()
     polygon = np.empty((0, graph.dim))
     if graph.dim == 3:
