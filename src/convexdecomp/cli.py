@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from importlib.resources import files
 from pathlib import Path
 
 from .api import decompose
@@ -46,7 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("decompose", help="decompose one image or polygon file")
     d.add_argument("input", help="binary image (PNG, GIF, BMP, TIFF) or GeoJSON / WKT file; "
                    "a 3D mesh (OBJ, STL, PLY, OFF, GLB, GLTF), a boolean grid or point set "
-                   f"(.npy, .xyz); example:NAME for a bundled example ({', '.join(EXAMPLES)})")
+                   f"(.npy, .xyz); example:NAME for a bundled example ({', '.join(EXAMPLES)}), "
+                   "SET:FILE for a file of a data set (e.g. mpeg7:camel-1.gif)")
     _add_shape_options(d, solid=True)
     d.add_argument("-o", "--output", action="append", default=[], metavar="OUT",
                    help=f"output file, format by suffix (2D: {', '.join(OUTPUT_SUFFIXES)}; "
@@ -118,6 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seconds allowed per input; past it the input is recorded as timed out")
     b.add_argument("--force", action="store_true",
                    help="overwrite files in OUT that no earlier batch wrote")
+    from .data import add_parser as add_data_parser
+
+    add_data_parser(sub)
     return parser
 
 
@@ -195,20 +198,21 @@ def _error(exc: ConvexDecompError) -> int:
 
 
 def resolve_input(name: str) -> str:
-    """A path, or ``example:NAME`` for one of the examples shipped with the package."""
-    if not name.startswith("example:"):
-        return name
-    example = name.removeprefix("example:")
-    if example not in EXAMPLES:
-        raise ConvexDecompError(
-            f"no bundled example {example!r}; choose one of {', '.join(EXAMPLES)}")
-    return str(files("convexdecomp") / "examples" / example)
+    """A path, ``example:NAME`` for one of the examples shipped with the package, or
+    ``SET:FILE`` for a file of a data set (see :func:`convexdecomp.data.resolve`)."""
+    from .data import resolve
+
+    return resolve(name)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input or options)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "data":
+        from .data import run
+
+        return run(args)
     if args.command == "batch":
         return _batch(args)
     if args.command in ("figures", "view"):

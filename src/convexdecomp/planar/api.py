@@ -67,6 +67,10 @@ def load_shape(
     (2.0, 'polygon')
     """
     meta: dict = {}
+    if isinstance(source, str):  # example:NAME or SET:FILE, as on the command line
+        from ..data import resolve
+
+        source = resolve(source)
     if isinstance(source, str | Path):
         path = Path(source)
         suffix = path.suffix.lower()

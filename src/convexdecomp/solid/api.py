@@ -262,6 +262,10 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
 
 def _read(source):
     """('mesh', Trimesh) | ('grid', bool array) | ('points', (N, n) float)."""
+    if isinstance(source, str):  # example:NAME or SET:FILE, as on the command line
+        from ..data import resolve
+
+        source = resolve(source)
     if isinstance(source, str | Path):
         path = Path(str(source))
         suffix = path.suffix.lower()
