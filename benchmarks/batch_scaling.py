@@ -1,7 +1,7 @@
 """Batch throughput: the same inputs with 1 and 2 pool workers and a 2-worker Dask
 LocalCluster, in one run; prints shapes/s, the scaling ratio and the Dask overhead.
 
-    python benchmarks/batch_scaling.py [--data ../shared/data/mpeg7] [--every 1]
+    python benchmarks/batch_scaling.py [--data DIR] [--every 1]
                                        [--timeout 10] [--epsilon 0.06] [--repeat 1]
 
 Every configuration writes JSON for every input into a fresh folder (so nothing is
@@ -20,6 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from convexdecomp import data
 from convexdecomp.batch import run_batch
 
 CONFIGS = (("pool", 1, None), ("pool", 2, None), ("dask LocalCluster", 2, "local"))
@@ -27,13 +28,16 @@ CONFIGS = (("pool", 1, None), ("pool", 2, None), ("dask LocalCluster", 2, "local
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default="../shared/data/mpeg7")
+    parser.add_argument("--data", default=None,
+                        help="folder of the set (default: convexdecomp.data.fetch("
+                        "'mpeg7'), downloaded once into the cache)")
     parser.add_argument("--every", type=int, default=1, help="take every k-th input")
     parser.add_argument("--timeout", type=float, default=10.0)
     parser.add_argument("--epsilon", type=float, default=0.06)
     parser.add_argument("--repeat", type=int, default=1)
     args = parser.parse_args()
-    files = sorted(p for p in Path(args.data).iterdir() if p.suffix.lower() == ".gif")
+    folder = Path(args.data) if args.data else data.fetch("mpeg7")
+    files = sorted(p for p in folder.iterdir() if p.suffix.lower() == ".gif")
     files = files[:: args.every]
     staging = Path(tempfile.mkdtemp(prefix="convexdecomp-bench-"))
     inputs = staging / "inputs"

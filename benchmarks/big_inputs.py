@@ -6,10 +6,10 @@ memory is its own), on inputs written to a temporary folder:
 - broken: a GeoJSON polygon with a NaN coordinate, a mesh with a NaN vertex, a
   20000 x 12000 image (its header: refused before decoding);
 - big: a smooth star with 200,000 vertices, a 300^3 all-true grid, 1,000,000 points in a
-  ball, a 6000 x 6000 disk with a notch, and (with ``--mesh``) a shared mesh subdivided
+  ball, a 6000 x 6000 disk with a notch, and (with ``--mesh``) a mesh subdivided
   to about 3.3 million triangles at ``--epsilon-coacd 0.05``.
 
-    python benchmarks/big_inputs.py [--mesh ../shared/data/meshes/vhacd/teddy.obj]
+    python benchmarks/big_inputs.py [--mesh meshes:vhacd/teddy.obj]
                                     [--only NAME ...] [--keep DIR]
 """
 
@@ -24,6 +24,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from convexdecomp.data import resolve
 
 #: Run inside each child: the command line, then its own peak memory on the last line.
 CHILD = """
@@ -117,8 +119,9 @@ def run_case(folder: Path, name: str) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--mesh", type=Path, default=None,
-                        help="a mesh to subdivide to ~3M triangles (e.g. teddy.obj)")
+    parser.add_argument("--mesh", default=None,
+                        help="a mesh to subdivide to ~3M triangles: a file, or a name such "
+                        "as meshes:vhacd/teddy.obj (fetched by convexdecomp.data)")
     parser.add_argument("--only", nargs="*", default=None, help="cases whose name has these")
     parser.add_argument("--keep", type=Path, default=None, help="write the inputs here")
     args = parser.parse_args()
@@ -127,7 +130,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as scratch:
         folder = args.keep or Path(scratch)
         folder.mkdir(parents=True, exist_ok=True)
-        write_inputs(folder, args.mesh, args.only)
+        mesh = Path(resolve(args.mesh)) if args.mesh else None
+        write_inputs(folder, mesh, args.only)
         print(f"{'case':<16}{'exit':>5}{'wall s':>8}{'peak MB':>9}{'target':>16}  outcome")
         for name in names:
             row = run_case(folder, name)

@@ -13,6 +13,7 @@ import argparse
 import numpy as np
 from PIL import Image, ImageDraw
 
+from convexdecomp.data import resolve
 from convexdecomp.solid import decompose_solid
 from convexdecomp.solid.voxels import load_mesh
 
@@ -59,7 +60,7 @@ def main(argv=None) -> None:
     parser.add_argument("--epsilon-coacd", type=float, default=0.05)
     parser.add_argument("--size", type=int, default=420)
     args = parser.parse_args(argv)
-    mesh = load_mesh(args.mesh)
+    mesh = load_mesh(resolve(args.mesh))  # a file or a name, e.g. meshes:vhacd/teddy.obj
     result = decompose_solid(mesh, epsilon_coacd=args.epsilon_coacd)
     view = view_matrix()
     points = np.concatenate([mesh.vertices] + [h.vertices for h in result.hulls]) @ view.T

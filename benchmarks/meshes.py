@@ -1,14 +1,15 @@
 """3D benchmark: convexdecomp against CoACD and V-HACD on the same meshes, in one run.
 
-For every mesh of ../shared/data/meshes (cleaned once by convexdecomp.solid.voxels.load_mesh
-and handed to all three tools), prints the number of hulls, the most vertices of a hull,
-seconds, and a concavity figure computed the same way for all three
-(convexdecomp.solid.measure.collision_hausdorff: how far the union of hulls sticks out of
-the solid, and how far the mesh surface lies outside every hull, in CoACD's units where
-the longest bounding-box side is 2) and the run's peak resident memory (MB; each run in a
-fresh interpreter, so the figure is its own). Then totals, and the issue's targets.
+For every mesh of the meshes set (``convexdecomp data fetch meshes``; cleaned once by
+convexdecomp.solid.voxels.load_mesh and handed to all three tools), prints the number of
+hulls, the most vertices of a hull, seconds, and a concavity figure computed the same way
+for all three (convexdecomp.solid.measure.collision_hausdorff: how far the union of hulls
+sticks out of the solid, and how far the mesh surface lies outside every hull, in CoACD's
+units where the longest bounding-box side is 2) and the run's peak resident memory (MB;
+each run in a fresh interpreter, so the figure is its own). Then totals, and the issue's
+targets.
 
-    python benchmarks/meshes.py [--data ../shared/data/meshes] [--threshold 0.05]
+    python benchmarks/meshes.py [--data DIR] [--threshold 0.05]
                                 [--tools ours coacd vhacd] [--only NAME ...]
                                 [--out rows.jsonl]
     python benchmarks/meshes.py --summarise rows.jsonl [rows2.jsonl ...]
@@ -27,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from convexdecomp import data
 from convexdecomp.io.readers import MESH_SUFFIXES
 from convexdecomp.memory import peak_memory_mb
 from convexdecomp.solid import decompose_solid
@@ -136,7 +138,9 @@ def summarise(rows: list[dict], threshold: float) -> str:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default="../shared/data/meshes")
+    parser.add_argument("--data", default=None,
+                        help="folder of the set (default: convexdecomp.data.fetch("
+                        "'meshes'), downloaded once into the cache)")
     parser.add_argument("--threshold", type=float, default=0.05)
     parser.add_argument("--tools", nargs="+", choices=TOOLS, default=list(TOOLS))
     parser.add_argument("--only", nargs="+", default=None, help="mesh file names to run")
@@ -148,7 +152,8 @@ def main(argv=None) -> None:
                 for line in Path(f).read_text().splitlines() if line.strip()]
         print(summarise(rows, args.threshold))
         return
-    paths = sorted(p for p in Path(args.data).rglob("*") if p.suffix.lower() in MESH_SUFFIXES)
+    folder = Path(args.data) if args.data else data.fetch("meshes")
+    paths = sorted(p for p in folder.rglob("*") if p.suffix.lower() in MESH_SUFFIXES)
     if args.only:
         paths = [p for p in paths if p.name in args.only]
     rows = []

@@ -5,7 +5,7 @@ share of parts with depth <= epsilon, total cut length / R, time per shape media
 and the same figures for pymunk (a greedy peer returning overlapping hulls) at the same
 tolerance (epsilon * R in pixels), with the time ratio.
 
-    python benchmarks/mpeg7.py [--data ../shared/data/mpeg7] [--eps 0.03 0.06 0.10]
+    python benchmarks/mpeg7.py [--data DIR] [--eps 0.03 0.06 0.10]
                                [--every 1] [--out results.jsonl]
     python benchmarks/mpeg7.py --summarise results.jsonl
 
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from convexdecomp import decompose, load_shape
+from convexdecomp import data, decompose, load_shape
 from convexdecomp.memory import peak_memory_mb
 from convexdecomp.metrics import depth_concavity, shape_radius
 
@@ -94,7 +94,9 @@ def summarise(rows: list[dict], key: str) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default="../shared/data/mpeg7")
+    parser.add_argument("--data", default=None,
+                        help="folder of the set (default: convexdecomp.data.fetch("
+                        "'mpeg7'), downloaded once into the cache)")
     parser.add_argument("--eps", type=float, nargs="+", default=[0.03, 0.06, 0.10])
     parser.add_argument("--every", type=int, default=1, help="take every k-th shape")
     parser.add_argument("--out", default=None, help="also append per-shape rows (JSONL)")
@@ -104,7 +106,8 @@ def main() -> None:
     if args.summarise:
         saved = [json.loads(line) for f in args.summarise for line in open(f)]
         args.eps = sorted({r["eps"] for r in saved})
-    files = sorted(Path(args.data).glob("*.gif"))[:: args.every]
+    folder = Path(args.data) if args.data else data.fetch("mpeg7")
+    files = sorted(folder.glob("*.gif"))[:: args.every]
     header = (f"{'method':<14}{'eps':>5}{'shapes':>7}{'fail':>5}{'parts':>7}{'med':>5}"
               f"{'depth50':>8}{'depth90':>8}{'ok%':>7}{'cut/R':>7}{'t50 ms':>8}{'t95 ms':>8}"
               f"{'peak MB':>8}")

@@ -1,11 +1,12 @@
-"""Polygons with holes: every shared polygon (DejaVu glyphs, earcut fixtures, countries).
+"""Polygons with holes: every polygon of the polygons set (DejaVu glyphs, earcut fixtures,
+countries; shipped in the package).
 
 Prints, per polygon: holes, parts, cuts opened for holes, largest part depth / R, share
 of parts within epsilon, bisections (parts the solve-verify loop left too deep) and
 seconds, and the process's peak resident memory so far (MB). Invalid fixtures are
 repaired by the same reader the library uses.
 
-    python benchmarks/polygons.py [--data ../shared/data/polygons] [--eps 0.06]
+    python benchmarks/polygons.py [--data DIR] [--eps 0.06]
                                   [--timeout 60] [--only NAME ...]
 """
 
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import shape
 
-from convexdecomp import decompose
+from convexdecomp import data, decompose
 from convexdecomp.io.readers import as_polygonal
 
 
@@ -34,7 +35,9 @@ def polygons(folder: Path):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default="../shared/data/polygons")
+    parser.add_argument("--data", default=None,
+                        help="folder of the set (default: convexdecomp.data.fetch("
+                        "'polygons'), downloaded once into the cache)")
     parser.add_argument("--eps", type=float, default=0.06)
     parser.add_argument("--timeout", type=float, default=60.0)
     parser.add_argument("--only", nargs="*", default=None, help="names containing these")
@@ -42,7 +45,7 @@ def main() -> None:
     print(f"{'polygon':<44}{'holes':>6}{'parts':>6}{'opened':>7}{'depth':>8}{'ok%':>6}"
           f"{'bisect':>7}{'s':>8}{'peak MB':>8}")
     seconds = []
-    for name, polygon in polygons(Path(args.data)):
+    for name, polygon in polygons(Path(args.data) if args.data else data.fetch("polygons")):
         if args.only and not any(o in name for o in args.only):
             continue
         holes = sum(len(g.interiors) for g in getattr(polygon, "geoms", [polygon]))

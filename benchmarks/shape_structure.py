@@ -1,6 +1,7 @@
 """Agreement with people: parts scored against the 2D Shape Structure Dataset's annotations.
 
-Every contour of ``../shared/data/shape-structure`` is decomposed directly as a polygon
+Every contour of the shape-structure set (``convexdecomp data fetch shape-structure``) is
+decomposed directly as a polygon
 (its own coordinates) and scored against every valid human annotation of that shape:
 
 - area-weighted Rand index over the dataset's triangles (each triangle goes to the part
@@ -22,7 +23,7 @@ centroid, cut ends are hull vertices where the hull leaves the contour); one par
 floor); human against human, leave-one-out (the ceiling; at most 60 annotations of a
 shape are used for it, which only matters for the 4 gold-standard shapes).
 
-    python benchmarks/shape_structure.py [--data ../shared/data/shape-structure]
+    python benchmarks/shape_structure.py [--data DIR]
         [--every 1] [--eps 0.03 0.06 0.10] [--cost length minima]
         [--modes raw refined perceptual] [--workers 2]
         [--out rows.jsonl]
@@ -44,6 +45,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from convexdecomp import ConvexDecompError, decompose
+from convexdecomp import data as datasets
 from convexdecomp.agreement import (
     coarse_parts,
     cut_vertices,
@@ -298,9 +300,37 @@ def summarise(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def annotation_teams(data: Path) -> dict:
+    """``{shape: {"team": [...], "score": [...]}}``: the participant and quality score of
+    each annotation row, in row order (null score: a participant who annotated no
+    gold-standard shape).
+
+    Read from ``annotation_teams.json`` when the folder has it, else derived from the
+    dataset's ``dataset.mat`` (its ``triplets`` rows, (participant, shape, annotation), are
+    in annotation order) and ``QualityScores.mat``, as the fetched set has them.
+    """
+    derived = data / "annotation_teams.json"
+    if derived.is_file():
+        return json.loads(derived.read_text())
+    from scipy.io import loadmat
+
+    mat = loadmat(data / "dataset.mat")
+    scores = loadmat(data / "QualityScores.mat")["scores"].ravel()
+    names = [str(row[1][0]).removesuffix(".json") for row in mat["shape"]]
+    teams: dict = {}
+    for team, shape, _ in mat["triplets"].tolist():
+        entry = teams.setdefault(names[shape - 1], {"team": [], "score": []})
+        entry["team"].append(team)
+        score = scores[team - 1]
+        entry["score"].append(None if np.isnan(score) else float(score))
+    return teams
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default="../shared/data/shape-structure")
+    parser.add_argument("--data", default=None,
+                        help="folder of the set (default: convexdecomp.data.fetch("
+                        "'shape-structure'), downloaded once into the cache)")
     parser.add_argument("--every", type=int, default=1)
     parser.add_argument("--eps", type=float, nargs="+", default=[0.03, 0.06, 0.10])
     parser.add_argument("--cost", nargs="+", default=["length", "minima"])
@@ -316,16 +346,16 @@ def main() -> None:
     parser.add_argument("--figure-shapes", nargs="+",
                         default=["camel-1", "elephant-1", "bird-1", "horse-1"])
     args = parser.parse_args()
-    if args.figure:
-        majority_figure(Path(args.data), args.figure_shapes, Path(args.figure),
-                        args.eps[0], args.cost[0], args.modes)
-        return
     if args.summarise:
         results = [json.loads(line) for f in args.summarise for line in open(f)]
         print(summarise(results))
         return
-    data = Path(args.data)
-    teams = json.loads((data / "annotation_teams.json").read_text())
+    data = Path(args.data) if args.data else datasets.fetch("shape-structure")
+    if args.figure:
+        majority_figure(data, args.figure_shapes, Path(args.figure),
+                        args.eps[0], args.cost[0], args.modes)
+        return
+    teams = annotation_teams(data)
     names = sorted(p.stem for p in (data / "JSON" / "Shapes").glob("*.json"))[:: args.every]
     jobs = [(str(data), n, {n: teams.get(n, {})}, args.eps, args.cost, args.modes,
              not args.no_pymunk)

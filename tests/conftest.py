@@ -1,13 +1,16 @@
 """Shared test shapes and the decomposition validity check."""
 
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
-import pytest
 import shapely
 from shapely.geometry import Polygon, box
 
-SHARED = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+#: Small fixtures kept in the repository (the trimesh meshes the tests use, MIT).
+DATA = Path(__file__).resolve().parent / "data"
+#: The polygons with holes shipped in the package (glyphs, earcut fixtures, countries).
+POLYGONS = Path(str(files("convexdecomp") / "data" / "polygons"))
 
 U_SHAPE = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
 L_SHAPE = Polygon([(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)])
@@ -34,10 +37,3 @@ def assert_decomposition_valid(result, *, depth_slack: float = 1.02):
     assert abs(sum(p.area for p in parts) - area) <= 1e-6 * area, "parts overlap"
     assert union.symmetric_difference(result.shape).area <= 1e-6 * area
     assert np.all(result.part_depth <= result.epsilon * depth_slack), result.part_depth
-
-
-def shared_or_skip(*parts) -> Path:
-    path = SHARED.joinpath(*parts)
-    if not path.exists():
-        pytest.skip(f"shared data {path} not present")
-    return path

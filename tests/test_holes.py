@@ -7,7 +7,7 @@ from importlib.resources import files
 import numpy as np
 import pytest
 import shapely
-from conftest import FRAME, assert_decomposition_valid, shared_or_skip
+from conftest import FRAME, POLYGONS, assert_decomposition_valid
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, shape
@@ -80,8 +80,8 @@ def test_bundled_glyph_b_holds():
 
 
 @pytest.mark.parametrize("char", ["8", "9", "@", "%"])
-def test_shared_glyphs_with_holes_hold(char):
-    path = shared_or_skip("polygons", "dejavusans_glyphs.geojson")
+def test_dejavu_glyphs_with_holes_hold(char):
+    path = POLYGONS / "dejavusans_glyphs.geojson"
     features = json.loads(path.read_text())["features"]
     glyph = next(shape(f["geometry"]) for f in features if f["properties"]["char"] == char)
     result = decompose(glyph, epsilon=0.06, timeout=60)

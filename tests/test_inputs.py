@@ -4,7 +4,7 @@ from importlib.resources import files
 import numpy as np
 import pytest
 import shapely
-from conftest import assert_decomposition_valid, shared_or_skip
+from conftest import POLYGONS, assert_decomposition_valid
 from shapely.geometry import shape as geojson_shape
 
 from convexdecomp import InputError, decompose, load_shape
@@ -61,8 +61,8 @@ def test_not_an_image(tmp_path):
 
 @pytest.mark.parametrize("name", ["earcut_water4.geojson", "earcut_touching-holes.geojson",
                                   "earcut_simplified-us-border.geojson"])
-def test_invalid_shared_polygons_are_repaired_or_refused(name):
-    path = shared_or_skip("polygons", name)
+def test_invalid_earcut_polygons_are_repaired_or_refused(name):
+    path = POLYGONS / name
     data = json.loads(path.read_text())
     raw = shapely.union_all([geojson_shape(f["geometry"]) for f in data["features"]])
     assert not raw.is_valid

@@ -134,7 +134,8 @@ def test_figures_command_writes_every_figure(gallery):
     assert main(["figures", "--data", str(gallery), "--out", str(gallery)]) == 2  # no --force
 
 
-def test_figures_without_data_draw_the_bundled_examples(tmp_path, capsys):
+def test_figures_without_data_draw_the_bundled_examples(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("CONVEXDECOMP_DATA_DIR", str(tmp_path / "empty"))  # nothing fetched
     out = tmp_path / "out"
     assert main(["figures", "--out", str(out), "--gallery", "1"]) == 0
     assert "panels in 5 figures" in capsys.readouterr().out
@@ -282,3 +283,21 @@ def test_hull_viewer_draws_turns_and_lists_hulls_in_a_real_browser(tmp_path):
     assert len(rows) == len(scene["hulls"]) >= 2
     for row, hull in zip(rows, scene["hulls"], strict=True):
         assert f"concavity {hull['concavity']:.4f} R, {len(hull['vertices'])} vertices" in row
+
+
+def test_figures_without_data_take_the_fetched_set(tmp_path, capsys, monkeypatch):
+    from convexdecomp import data
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv(data.CACHE_VARIABLE, str(cache))
+    (cache / "mpeg7").mkdir(parents=True)
+    shutil.copy(EXAMPLES / "fork-1.gif", cache / "mpeg7" / "fork-7.gif")
+    # A one-file MPEG-7 set, complete once fork-7.gif is in the cache.
+    entries = {**data._registry(), "mpeg7": (data._File("fork-7.gif", "x", ""),)}
+    monkeypatch.setattr(data, "_registry", lambda: entries)
+    out = tmp_path / "out"
+    assert main(["figures", "--out", str(out), "--gallery", "1"]) == 0
+    table = json.loads((out / "table.json").read_text())
+    assert {row["shape"] for row in table} == {"fork-7"}
+    fig8 = (out / "fig8.svg").read_text()  # the shipped polygons: glyphs, dude, countries
+    assert "South Africa" in fig8 and "earcut_dude" in fig8

@@ -1,12 +1,11 @@
 """3D solids, n-D grids and point sets: the cell-graph engine end to end (issue 3)."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
-from conftest import u_grid
+from conftest import DATA, u_grid
 from shapely.geometry import Polygon
 
 from convexdecomp import decompose, decompose_solid, load_shape
@@ -16,7 +15,9 @@ from convexdecomp.errors import InputError, ParameterError
 from convexdecomp.solid.measure import collision_hausdorff, points_in_hulls
 from convexdecomp.trimesh import decompose as trimesh_decompose
 
-MESHES = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "meshes"
+#: The small meshes of the repository; all 20 of the data set are benchmarks/meshes.py's.
+MESHES = [DATA / "meshes" / name for name in ("angle_block.STL", "plate_holes.STL",
+                                              "rabbit.obj", "wallhole.obj")]
 
 
 def extruded(outline, depth=2.0):
@@ -205,14 +206,10 @@ def test_cli_writes_one_object_per_hull_and_the_json_contract(tmp_path, capsys):
     assert not (tmp_path / "t.obj").exists()
 
 
-@pytest.mark.skipif(not MESHES.is_dir(), reason="needs ../shared/data/meshes")
-@pytest.mark.parametrize("name", sorted(p.relative_to(MESHES).as_posix()
-                                        for p in MESHES.rglob("*")
-                                        if p.suffix.lower() in (".obj", ".stl", ".ply"))
-                         if MESHES.is_dir() else [])
-def test_every_shared_mesh_runs(name):
-    mesh = trimesh.load(MESHES / name, force="mesh")
-    result = decompose_solid(MESHES / name, epsilon_coacd=0.2, resolution=40)
+@pytest.mark.parametrize("path", MESHES, ids=lambda p: p.name)
+def test_small_meshes_run(path):
+    mesh = trimesh.load(path, force="mesh")
+    result = decompose_solid(path, epsilon_coacd=0.2, resolution=40)
     assert result.n_parts >= 1
     assert all(len(h.faces) for h in result.hulls)
     samples, _ = trimesh.sample.sample_surface(mesh, 500, seed=0)

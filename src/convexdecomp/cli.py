@@ -72,9 +72,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Figs. 7, 8, 10, 12 and a table from the MPEG-7 images, "
                        "as SVG and PNG, and OUT/index.html showing them all.")
     f.add_argument("--data", default=None,
-                   help="folder of MPEG-7 images, CLASS-N.gif (default: the bundled examples)")
+                   help="folder of MPEG-7 images, CLASS-N.gif (default: the set of 'convexdecomp "
+                   "data fetch mpeg7' if fetched, else the bundled examples)")
     f.add_argument("--polygons", default=None,
-                   help="folder of polygons with holes for fig. 8 (default DATA/../polygons)")
+                   help="folder of polygons with holes for fig. 8 (default DATA/../polygons, else "
+                   "the polygons shipped in the package)")
     f.add_argument("--out", required=True, help="output folder")
     f.add_argument("--gallery", type=int, default=None,
                    help="fig. 12: number of classes (default all)")

@@ -240,13 +240,16 @@ def make_figures(data: str | Path | None, out: str | Path, *,
         Folder of MPEG-7 images (``camel-1.gif``, ..., any instances); each figure takes
         the lowest-numbered image of the classes it shows. Figures whose classes are
         missing are still written with what is there, and the page says what was left
-        out. None: the examples bundled with the package (a camel and a fork).
+        out. None: the fetched MPEG-7 set (``convexdecomp data fetch mpeg7``, see
+        :mod:`convexdecomp.data`), else the examples bundled with the package (a camel
+        and a fork).
     out : path
         Output folder: fig7, fig8, fig10, fig12 as SVG and PNG, ``table.json``,
         ``index.html``.
     polygons : path, optional
-        Folder of the polygons-with-holes data for fig. 8 (default: ``data/../polygons``;
-        the bundled glyph when `data` is None).
+        Folder of the polygons-with-holes data for fig. 8 (default: ``data/../polygons``
+        if there is one, else the polygons shipped in the package; the bundled glyph when
+        neither `data` is given nor the MPEG-7 set fetched).
     gallery : int, optional
         Fig. 12 shows the first image of this many classes (default: every class).
     timeout : float
@@ -258,12 +261,18 @@ def make_figures(data: str | Path | None, out: str | Path, *,
     -------
     list of Figure
     """
+    from . import data as datasets
+
     bundled = Path(str(files("convexdecomp") / "examples"))
-    data, out = (Path(data) if data is not None else bundled), Path(out)
+    if data is None:
+        data = datasets.path("mpeg7") if datasets.is_fetched("mpeg7") else bundled
+    data, out = Path(data), Path(out)
     if not data.is_dir():
         raise InputError(f"--data {str(data)!r} is not a folder of MPEG-7 images")
-    polygons = Path(polygons) if polygons else (
-        data.parent / "polygons" if data != bundled else bundled)
+    if not polygons:
+        polygons = (bundled if data == bundled else data.parent / "polygons"
+                    if (data.parent / "polygons").is_dir() else datasets.path("polygons"))
+    polygons = Path(polygons)
     runs = _Runs(timeout, log)
     images = mpeg7_classes(data)
     if not images:

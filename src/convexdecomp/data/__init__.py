@@ -99,8 +99,10 @@ def cache_dir() -> Path:
 
     Examples
     --------
-    >>> cache_dir().name in ("convexdecomp", Path(os.environ.get(CACHE_VARIABLE, "x")).name)
-    True
+    >>> os.environ[CACHE_VARIABLE] = "/tmp/convexdecomp-data"
+    >>> cache_dir()
+    PosixPath('/tmp/convexdecomp-data')
+    >>> del os.environ[CACHE_VARIABLE]
     """
     if os.environ.get(CACHE_VARIABLE):
         return Path(os.environ[CACHE_VARIABLE]).expanduser()
