@@ -5,10 +5,10 @@ area (3D, n-D) of the cuts is minimal, from many height functions, their Reeb gr
 mutex pairs and candidate cuts they reveal, and an exact set-cover integer program.
 """
 
-from .api import decompose, load_shape
+from importlib import import_module
+from typing import TYPE_CHECKING
+
 from .errors import ConvexDecompError, DecompositionTimeout, InputError, ParameterError
-from .planar.result import Cut, Decomposition
-from .solid import SolidDecomposition, decompose_solid
 
 __all__ = [
     "decompose", "load_shape", "Decomposition", "Cut", "decompose_solid",
@@ -16,3 +16,31 @@ __all__ = [
     "ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout",
 ]
 __version__ = "0.1.0"
+
+# Start-up budget: ``import convexdecomp`` loads only the errors; each name below is
+# imported on first use (PEP 562), so a 2D user never loads the 3D engine and vice versa.
+_LAZY = {
+    "decompose": ".api", "load_shape": ".planar.api",
+    "Decomposition": ".planar.result", "Cut": ".planar.result",
+    "decompose_solid": ".solid.api", "SolidDecomposition": ".solid.result",
+}
+
+if TYPE_CHECKING:
+    from .api import decompose
+    from .planar.api import load_shape
+    from .planar.result import Cut, Decomposition
+    from .solid.api import decompose_solid
+    from .solid.result import SolidDecomposition
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(_LAZY[name], __name__), name)
+    globals()[name] = value  # later look-ups do not come back here
+    return value
+
+
+def __dir__() -> list[str]:
+    # As if the names were imported eagerly; without the two helpers imported above.
+    return sorted((set(globals()) - {"TYPE_CHECKING", "import_module"}) | set(__all__))

@@ -10,13 +10,22 @@ from typing import TYPE_CHECKING
 from .errors import ParameterError
 from .io.readers import DEFAULT_MAX_PIXELS, is_solid_input
 from .options import check_options
-from .planar.api import ShapeLike, decompose_planar, load_shape
-from .planar.result import Decomposition
 
 if TYPE_CHECKING:
+    from .planar.api import ShapeLike, load_shape
+    from .planar.result import Decomposition
     from .solid.result import SolidDecomposition
 
 __all__ = ["decompose", "load_shape", "check_options"]
+
+
+def __getattr__(name: str):
+    # load_shape lives with the planar engine, imported on first use (start-up budget).
+    if name == "load_shape":
+        from .planar.api import load_shape
+
+        return load_shape
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def decompose(
@@ -118,6 +127,9 @@ def decompose(
                                     "invert": invert, "simplify": simplify, "cost": cost,
                                     "refine": refine, "parts": parts,
                                     "max_pixels": max_pixels}, **solid_options)
+    # Start-up budget: the planar engine (and its scipy) is loaded for 2D inputs only.
+    from .planar.api import decompose_planar
+
     if solid_options:
         names = sorted(solid_options)
         raise ParameterError(f"{', '.join(names)} {'is' if len(names) == 1 else 'are'} for "
@@ -133,8 +145,9 @@ def _decompose_solid(source, *, planar: dict, directions, **options):
     """decompose() of a 3D / n-D input: refuse the options only 2D has."""
     from .solid import decompose_solid
 
-    # The 2D-only options at anything but decompose_planar's own defaults.
-    defaults = inspect.signature(decompose_planar).parameters
+    # The 2D-only options at anything but their defaults (decompose's, which are
+    # decompose_planar's: reading these does not load the planar engine).
+    defaults = inspect.signature(decompose).parameters
     given = sorted(k for k, v in planar.items() if v != defaults[k].default)
     if given:
         raise ParameterError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} for "

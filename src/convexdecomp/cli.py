@@ -8,8 +8,9 @@ import json
 import sys
 from pathlib import Path
 
-from .api import decompose
-from .batch import FORMATS, run_batch
+# Start-up budget: only what the parser needs is imported here (numpy and shapely, no
+# scipy); each command imports its engine, writers and extras inside its function.
+from .batch.formats import FORMATS
 from .costs import COSTS
 from .cover import METHODS
 from .errors import ConvexDecompError
@@ -23,7 +24,6 @@ from .io.writers import (
     write_output,
 )
 from .options import PART_MODES, SOLID_STRATEGIES
-from .physics import check_max_vertices, convex_pieces, pieces_document
 from .solid.exports import SOLID_OUTPUTS
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
@@ -231,16 +231,22 @@ def main(argv: list[str] | None = None) -> int:
                     f"output {out!r}: unknown suffix, must be one of {', '.join(OUTPUT_SUFFIXES)}")
         layers = check_layers([n.strip() for n in args.layers.split(",") if n.strip()])
         if args.pieces:
+            from .physics import check_max_vertices
+
             check_max_vertices(args.max_vertices)
         _refuse_existing(outputs, args.force)
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
+        from .api import decompose
+
         result = decompose(args.input, timeout=args.timeout, **_shape_options(args))
         for out in args.output:
             write_output(result, out, layers=layers, reeb_direction=args.reeb_direction)
         if args.labels:
             write_labels(result, args.labels)
         if args.pieces:
+            from .physics import convex_pieces, pieces_document
+
             document = pieces_document(result, convex_pieces(result, args.max_vertices))
             atomic_write_bytes(args.pieces, json.dumps(document).encode())
     except ConvexDecompError as exc:
@@ -389,6 +395,8 @@ def _check_max_hull_vertices(args: argparse.Namespace) -> None:
 
 
 def _batch(args: argparse.Namespace) -> int:
+    from .batch import run_batch
+
     options = {**_shape_options(args), "epsilon_coacd": args.epsilon_coacd,
                "resolution": args.resolution, "cell_size": args.cell_size,
                "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices,

@@ -18,11 +18,14 @@ epsilon guarantee and the verification loop are the same for every cost.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .errors import ParameterError
+
+if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
 
 __all__ = ["COSTS", "MINIMA_STRENGTH", "cut_cost", "boundary_concavity", "concave_extremes",
            "end_concavity", "minima_price"]
@@ -173,6 +176,10 @@ def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
     check_cost(cost)
     if cost == "length":
         return lambda segments, lengths: np.asarray(lengths, dtype=float)
+    # Start-up budget: the CLI's parser imports this module for COSTS; scipy.spatial is
+    # loaded only when the minima cost is used.
+    from scipy.spatial import cKDTree
+
     concavity = boundary_concavity(vertices, edges, eps_abs)
     tree = cKDTree(vertices)
 
@@ -194,6 +201,7 @@ def end_concavity(points: np.ndarray, tree: cKDTree, concavity: np.ndarray,
 
     Examples
     --------
+    >>> from scipy.spatial import cKDTree
     >>> tree = cKDTree(np.array([[0.0, 0.0], [1.0, 0.0]]))
     >>> end_concavity(np.array([[0.0, 0.1], [0.5, 0.0]]), tree, np.array([1.0, 0.5]),
     ...               0.2).tolist()

@@ -11,7 +11,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import logging
 import os
-from concurrent.futures.process import BrokenProcessPool
 
 from ..errors import ParameterError
 
@@ -23,7 +22,12 @@ class WorkerLost(RuntimeError):
 
 
 class ProcessPool:
-    """A local pool of `workers` processes (concurrent.futures)."""
+    """A local pool of `workers` processes (concurrent.futures).
+
+    A broken pool is caught as ``cf.BrokenExecutor``, the base of ``BrokenProcessPool``:
+    so concurrent.futures.process (and multiprocessing) is loaded when a pool starts, not
+    by every command that imports the batch package (start-up budget).
+    """
 
     def __init__(self, workers: int):
         self.workers = workers
@@ -37,7 +41,7 @@ class ProcessPool:
         if self._pool is not None:
             try:
                 future = self._pool.submit(fn, *args)
-            except BrokenProcessPool:
+            except cf.BrokenExecutor:
                 # A worker died and no outcome() has collected its lost jobs yet: they
                 # come back through outcome() as WorkerLost; new work goes to a new pool.
                 self._pool.shutdown(wait=False)
@@ -54,7 +58,7 @@ class ProcessPool:
     def outcome(self, future):
         try:
             return future.result()
-        except BrokenProcessPool as exc:
+        except cf.BrokenExecutor as exc:
             # Every job of a broken pool fails; a fresh pool runs the retries.
             if self._pool is not None and getattr(future, "pool", None) is self._pool:
                 self._pool.shutdown(wait=False, cancel_futures=True)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.cluster.hierarchy import DisjointSet
 from shapely.geometry import Polygon
 
 from .shape import PlanarShape
@@ -71,6 +70,9 @@ def opening_chords(shape: PlanarShape, directions: np.ndarray, cost=None):
     segments = np.array([f[0] for f in found])
     lengths = np.array([f[1] for f in found])
     price = lengths if cost is None else cost(segments, lengths)
+    # Start-up budget: scipy.cluster is loaded only for shapes with holes.
+    from scipy.cluster.hierarchy import DisjointSet
+
     tree = DisjointSet(range(shape.holes + 1))
     taken: list[int] = []
     for k in np.lexsort((lengths, price)).tolist():

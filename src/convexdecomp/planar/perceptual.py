@@ -13,7 +13,6 @@ is.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..costs import boundary_concavity, end_concavity
 
@@ -41,6 +40,8 @@ def join_limits(segments: np.ndarray, vertices: np.ndarray, edges: np.ndarray,
     """
     segments = np.asarray(segments, dtype=float).reshape(-1, 2, 2)
     concavity = boundary_concavity(vertices, edges, eps_abs)
+    from scipy.spatial import cKDTree  # start-up budget: only for perceptual parts
+
     ends = end_concavity(segments.reshape(-1, 2), cKDTree(vertices), concavity, tolerance)
     weak = ends.reshape(-1, 2).mean(axis=1) <= WEAK_CONCAVITY
     return np.where(weak, WEAK_SLACK * bound, bound)

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Polygon
 
 from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
@@ -122,6 +121,8 @@ def refine_cuts(
         own = np.linalg.norm(segments.reshape(-1, 2)[:, None] - segments[k][None],
                              axis=2).min(axis=1) < tol
         held[k] = bool(np.any(near & ~own))
+
+    from scipy.spatial import cKDTree  # start-up budget: not on import of the engine
 
     tree = cKDTree(vertices)
     extreme_points = vertices[extremes]

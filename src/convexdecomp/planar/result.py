@@ -5,9 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
 import numpy as np
 import shapely
 from shapely.geometry import MultiLineString, MultiPolygon, Polygon, mapping
@@ -15,6 +14,9 @@ from shapely.geometry import MultiLineString, MultiPolygon, Polygon, mapping
 from ..arrays import readonly
 from ..io.writers import plain, refuse_existing
 from ..metrics import hull_excess
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["Cut", "Decomposition"]
 
@@ -84,6 +86,8 @@ class Decomposition:
     @cached_property
     def graph(self) -> nx.Graph:
         """The convex graph: a node per part (with its area), an edge per shared cut."""
+        import networkx as nx  # start-up budget: only for who asks for the graph
+
         g = nx.MultiGraph()
         for i, part in enumerate(self.parts):
             g.add_node(i, area=part.area)

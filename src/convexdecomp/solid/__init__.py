@@ -6,7 +6,29 @@ geometry; :mod:`.exports` writes them for simulators; :mod:`.measure` scores any
 hulls against a mesh the same way (collision-aware two-sided Hausdorff distance).
 """
 
-from .api import decompose_solid, is_solid_input
-from .result import SolidCut, SolidDecomposition
+from importlib import import_module
+from typing import TYPE_CHECKING
 
 __all__ = ["decompose_solid", "is_solid_input", "SolidDecomposition", "SolidCut"]
+
+# Start-up budget: importing a submodule (the CLI's ``solid.exports``) must not load the
+# cell engine, scipy.ndimage and the hull code; these names are imported on first use.
+_LAZY = {"decompose_solid": ".api", "is_solid_input": ".api",
+         "SolidDecomposition": ".result", "SolidCut": ".result"}
+
+if TYPE_CHECKING:
+    from .api import decompose_solid, is_solid_input
+    from .result import SolidCut, SolidDecomposition
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(_LAZY[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    # As if the names were imported eagerly; without the two helpers imported above.
+    return sorted((set(globals()) - {"TYPE_CHECKING", "import_module"}) | set(__all__))
