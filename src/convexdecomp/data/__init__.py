@@ -307,6 +307,9 @@ def _download(folder: Path, entries, bar) -> None:
             reason = _reason(exc)
             raise DataError(f"cannot download {urls[entry.local]} ({reason}); {where}") from None
 
+    # pooch makes a file's folder when it is missing: racing threads would collide on it.
+    for folder_of in {(folder / e.local).parent for e in entries}:
+        folder_of.mkdir(parents=True, exist_ok=True)
     logger = pooch.get_logger()
     level = logger.level
     logger.setLevel("WARNING")  # pooch logs a line per file; the bar says enough
