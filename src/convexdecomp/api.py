@@ -7,6 +7,7 @@ from __future__ import annotations
 import inspect
 from typing import TYPE_CHECKING
 
+from .cover import NODE_LIMIT
 from .errors import ParameterError
 from .io.readers import DEFAULT_MAX_PIXELS, is_solid_input
 from .options import check_options
@@ -35,7 +36,7 @@ def decompose(
     epsilon_abs: float | None = None,
     directions: int | None = None,
     method: str = "ilp",
-    time_limit: float = 2.0,
+    node_limit: int = NODE_LIMIT,
     invert: bool = False,
     simplify: float | None = None,
     timeout: float | None = None,
@@ -70,8 +71,9 @@ def decompose(
         default 16 in 2D, 33 in 3D).
     method : {"ilp", "lp-greedy"}
         Exact set-cover MILP (default) or the paper's LP relaxation then greedy.
-    time_limit : float
-        Seconds allowed to each MILP block.
+    node_limit : int
+        Most branch-and-bound nodes of one set cover (default 20,000): a work limit, so
+        the same input gives the same parts on any machine under any load.
     invert, max_pixels
         See :func:`load_shape`.
     simplify : float, optional
@@ -98,7 +100,7 @@ def decompose(
         Seconds allowed to the whole decomposition. It is checked at the end of every
         stage of the solve-verify loop and between blocks of the long ones (mutex pairs,
         cover rows), so the run may overrun by about a block (a MILP block is capped by
-        `time_limit`); then :class:`~convexdecomp.errors.DecompositionTimeout` is raised.
+        one cover's solve); then :class:`~convexdecomp.errors.DecompositionTimeout` is raised.
     max_memory : int or str, optional
         Memory budget (bytes, or ``"4G"``); arrays larger than it are refused before
         they are built, with :class:`~convexdecomp.memory.MemoryBudgetError`. Default:
@@ -122,7 +124,7 @@ def decompose(
     """
     if is_solid_input(source):
         return _decompose_solid(source, epsilon=epsilon, epsilon_abs=epsilon_abs,
-                                directions=directions, method=method, time_limit=time_limit,
+                                directions=directions, method=method, node_limit=node_limit,
                                 timeout=timeout, max_memory=max_memory, planar={
                                     "invert": invert, "simplify": simplify, "cost": cost,
                                     "refine": refine, "parts": parts,
@@ -135,7 +137,7 @@ def decompose(
         raise ParameterError(f"{', '.join(names)} {'is' if len(names) == 1 else 'are'} for "
                              "3D inputs (meshes, grids, point sets), not for this 2D one")
     return decompose_planar(source, epsilon=epsilon, epsilon_abs=epsilon_abs,
-                            directions=directions, method=method, time_limit=time_limit,
+                            directions=directions, method=method, node_limit=node_limit,
                             invert=invert, simplify=simplify, timeout=timeout, cost=cost,
                             refine=refine, parts=parts, max_pixels=max_pixels,
                             max_memory=max_memory)

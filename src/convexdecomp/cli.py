@@ -12,7 +12,7 @@ from pathlib import Path
 # scipy); each command imports its engine, writers and extras inside its function.
 from .batch.formats import FORMATS
 from .costs import COSTS
-from .cover import METHODS
+from .cover import METHODS, NODE_LIMIT
 from .errors import ConvexDecompError
 from .io.readers import DEFAULT_MAX_PIXELS, MESH_SUFFIXES, is_solid_input
 from .io.writers import (
@@ -167,8 +167,9 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                         help="2D: 'epsilon' (default) keeps every part within epsilon; "
                         "'perceptual' joins parts across cuts people would not make "
                         "(joined parts may exceed epsilon, reported)")
-    parser.add_argument("--time-limit", type=float, default=2.0,
-                        help="seconds allowed to each MILP block (default 2)")
+    parser.add_argument("--node-limit", type=int, default=NODE_LIMIT,
+                        help="most branch-and-bound nodes of one cover (default "
+                        f"{NODE_LIMIT:,}): a work limit, so results do not depend on load")
     parser.add_argument("--invert", action="store_true",
                         help="images: the shape is the dark pixels")
     parser.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS,
@@ -184,7 +185,7 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
 
 def _shape_options(args: argparse.Namespace) -> dict:
     options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
-               "method": args.method, "time_limit": args.time_limit, "invert": args.invert,
+               "method": args.method, "node_limit": args.node_limit, "invert": args.invert,
                "simplify": args.simplify, "cost": args.cost, "refine": args.refine,
                "parts": args.parts, "max_pixels": args.max_pixels,
                "max_memory": args.max_memory}
@@ -294,7 +295,7 @@ def _decompose_solid(args: argparse.Namespace) -> int:
     options = {"epsilon": args.epsilon, "epsilon_abs": args.epsilon_abs,
                "epsilon_coacd": args.epsilon_coacd, "resolution": args.resolution,
                "cell_size": args.cell_size, "method": args.method,
-               "time_limit": args.time_limit, "max_hulls": args.max_hulls,
+               "node_limit": args.node_limit, "max_hulls": args.max_hulls,
                "timeout": args.timeout, "max_memory": args.max_memory,
                "strategy": args.strategy}
     if args.directions is not None:

@@ -13,7 +13,7 @@ class Clock:
     """Accumulates wall time per named stage, and stops the run past its deadline.
 
     Every stage ends with a lap, so checking the deadline here bounds the overrun by the
-    longest single stage (a MILP block is itself capped by `time_limit`).
+    longest single stage (one cover's solve, bounded by its node limit).
     """
 
     def __init__(self, deadline: float | None = None):

@@ -5,35 +5,72 @@ columns are candidate cuts; A[i, j] is True when cut j satisfies requirement i. 
 
     min c.x  subject to  A x >= 1,  x in {0, 1}
 
-after removing what cannot matter: duplicate and dominated rows (a row that contains
-another row is implied by it), duplicate and dominated columns (a column whose rows are a
-subset of a no-more-expensive column's rows is never needed). The reduced matrix is split
-into independent blocks (connected components of the row-column graph) and each block is
-solved on its own: the LP relaxation first, and HiGHS branch-and-bound
-(:func:`scipy.optimize.milp`) only where the LP is fractional, always under a time limit.
-``method="lp-greedy"`` is the paper's rule instead: take cuts in decreasing LP value
-until every row is covered.
+after removing what cannot matter, in the compiled core (``cpp/cover.cpp``): duplicate and
+dominated rows (a row that contains another row is implied by it), empty, duplicate and
+dominated columns (a column whose rows are a subset of a no-more-expensive column's rows is
+never needed), repeated until nothing changes. What is left is one integer program, solved
+by HiGHS through ``highspy`` in one call, its output switched off. The solver stops on a
+*work* limit (branch-and-bound nodes), never on the clock, so one input gives one answer
+on any machine under any load; a greedy cover is the fallback if the limit leaves a worse
+incumbent, and the gap is reported. ``method="lp-greedy"`` is the paper's rule instead:
+take cuts in decreasing LP value until every row is covered.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
-from scipy.optimize import Bounds, LinearConstraint, linprog, milp
-from scipy.sparse import coo_matrix, csr_matrix
-from scipy.sparse.csgraph import connected_components
 
-__all__ = ["CoverSolution", "solve_cover", "METHODS", "RowSource", "DenseRows"]
+from . import _core
+
+__all__ = ["CoverSolution", "BitMatrix", "solve_cover", "METHODS", "NODE_LIMIT"]
 
 METHODS = ("ilp", "lp-greedy")
-#: Rows solved at once; a larger matrix is solved by row generation, this many rows at a
-#: time.
-ROW_BATCH = 48
-#: Above this many entries in A A^T (A^T A), dominated rows (columns) are left to the
-#: MILP presolve.
-MAX_DOMINANCE_WORK = 5e6
+#: Default most branch-and-bound nodes of one cover: a deterministic work limit.
+NODE_LIMIT = 20_000
+
+
+@dataclass(frozen=True)
+class BitMatrix:
+    """A 0/1 matrix packed 64 columns to a word: bit j of row r is
+    ``bits[r, j // 64] >> (j % 64) & 1``.
+
+    Examples
+    --------
+    >>> m = BitMatrix.from_dense(np.array([[1, 0, 1], [0, 1, 0]], dtype=bool))
+    >>> m.shape, m.dense().astype(int).tolist()
+    ((2, 3), [[1, 0, 1], [0, 1, 0]])
+    """
+
+    bits: np.ndarray
+    n_cols: int
+
+    @classmethod
+    def empty(cls, n_rows: int, n_cols: int) -> BitMatrix:
+        """An all-zero matrix."""
+        return cls(np.zeros((n_rows, max(1, -(-n_cols // 64))), dtype=np.uint64), n_cols)
+
+    @classmethod
+    def from_dense(cls, dense: np.ndarray) -> BitMatrix:
+        """Pack a (R, C) boolean array."""
+        dense = np.asarray(dense, dtype=bool)
+        n_rows, n_cols = dense.shape
+        words = max(1, -(-n_cols // 64))
+        padded = np.zeros((n_rows, words * 64), dtype=bool)
+        padded[:, :n_cols] = dense
+        packed = np.packbits(padded, axis=1, bitorder="little")
+        return cls(np.ascontiguousarray(packed).view("<u8").astype(np.uint64), n_cols)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (len(self.bits), self.n_cols)
+
+    def dense(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """The (R, C) boolean array, or only `rows` of it."""
+        bits = self.bits if rows is None else self.bits[rows]
+        as_bytes = np.ascontiguousarray(bits.astype("<u8")).view(np.uint8)
+        return np.unpackbits(as_bytes, axis=1, bitorder="little")[:, :self.n_cols].astype(bool)
 
 
 @dataclass
@@ -59,59 +96,32 @@ class CoverSolution:
         return max(0.0, (self.cost - self.lower_bound) / self.cost)
 
 
-class RowSource(Protocol):
-    """A cover matrix that is built on demand (too large to hold at once): its shape,
-    the number of columns in each row, some of its rows, and some of its columns."""
-
-    shape: tuple[int, int]
-
-    def row_sizes(self) -> np.ndarray: ...
-    def take_rows(self, rows: np.ndarray) -> np.ndarray: ...
-    def take_columns(self, columns: np.ndarray) -> np.ndarray: ...
-
-
-class DenseRows:
-    """A :class:`RowSource` over a matrix held in memory."""
-
-    def __init__(self, matrix: np.ndarray):
-        self.matrix = np.asarray(matrix, dtype=bool)
-        self.shape = self.matrix.shape
-
-    def row_sizes(self) -> np.ndarray:
-        return self.matrix.sum(axis=1)
-
-    def take_rows(self, rows: np.ndarray) -> np.ndarray:
-        return self.matrix[rows]
-
-    def take_columns(self, columns: np.ndarray) -> np.ndarray:
-        return self.matrix[:, columns]
-
-
 def solve_cover(
-    matrix: np.ndarray | RowSource,
+    matrix: np.ndarray | BitMatrix,
     cost: np.ndarray,
     *,
     method: str = "ilp",
-    time_limit: float = 2.0,
+    node_limit: int = NODE_LIMIT,
 ) -> CoverSolution:
     """Solve the set cover ``min cost.x, matrix @ x >= 1, x binary``.
 
     Parameters
     ----------
-    matrix : (R, C) bool, or a :class:`RowSource`
+    matrix : (R, C) bool, or a :class:`BitMatrix`
         Row i is covered by every column j with ``matrix[i, j]``. Rows must be non-empty.
-        A row source is asked only for the rows of the working set and for the chosen
-        columns, so the whole matrix never has to exist at once.
     cost : (C,) float
         Non-negative cost of each column.
     method : {"ilp", "lp-greedy"}
         Exact MILP (default) or the paper's LP relaxation then greedy rounding.
-    time_limit : float
-        Seconds allowed to each block's MILP; the gap is reported if it runs out.
+    node_limit : int
+        Most branch-and-bound nodes; past it the best cover found is returned with its
+        gap. A work limit, so the answer does not depend on the machine or its load.
 
     Returns
     -------
     CoverSolution
+        ``stats["milp_calls"]`` counts the solver calls (0 when the reduction alone
+        decides, as when every remaining row has one column).
 
     Examples
     --------
@@ -119,183 +129,130 @@ def solve_cover(
     >>> solve_cover(a, np.array([1.0, 1.5, 1.0])).chosen.tolist()
     [1]
     """
-    source = matrix if hasattr(matrix, "take_rows") else DenseRows(matrix)
-    cost = np.asarray(cost, dtype=float)
-    n_rows, n_cols = source.shape
+    packed = matrix if isinstance(matrix, BitMatrix) else BitMatrix.from_dense(matrix)
+    cost = np.ascontiguousarray(cost, dtype=float)
+    n_rows, n_cols = packed.shape
     if n_rows == 0:
         return CoverSolution(np.empty(0, int), 0.0, 0.0, 0, n_cols, 0, 0, 0, True,
                              {"milp_calls": 0})
-    size = source.row_sizes()
-    if not (size > 0).all():
+    if not packed.bits.any(axis=1).all():
         raise ValueError("every row needs at least one column")
-    if n_rows <= ROW_BATCH:
-        return _solve_all(source.take_rows(np.arange(n_rows)), cost, method, time_limit)
-    # Row generation: most rows are implied by a few others, so solve over a working set
-    # of rows, most constrained (fewest columns) first, and add the rows its solution
-    # leaves uncovered until none is. The working set's optimum covering every row is
-    # optimal for all of them, and its bound is a bound for all of them.
-    by_size = np.argsort(size, kind="stable")
-    working = np.zeros(n_rows, dtype=bool)
-    working[by_size[:ROW_BATCH]] = True
-    milp_calls = 0
-    while True:
-        solution = _solve_all(source.take_rows(np.nonzero(working)[0]), cost, method,
-                              time_limit)
-        milp_calls += solution.stats["milp_calls"]
-        uncovered = ~source.take_columns(solution.chosen).any(axis=1)
-        if not uncovered.any():
-            break
-        working[by_size[uncovered[by_size]][:ROW_BATCH]] = True
-    solution.rows = n_rows
-    solution.stats = {"milp_calls": milp_calls, "working_rows": int(working.sum())}
-    return solution
-
-
-def _solve_all(matrix: np.ndarray, cost: np.ndarray, method: str,
-               time_limit: float) -> CoverSolution:
-    """Reduce `matrix`, split it into blocks and solve each (every row at once)."""
-    n_rows, n_cols = matrix.shape
-    rows, cols = _reduce(matrix, cost)
-    sub = matrix[np.ix_(rows, cols)]
+    rows, cols = _core.reduce_cover(packed.bits, n_cols, cost)
+    sub = packed.dense(rows)[:, cols]
     sub_cost = cost[cols]
-    n_blocks, row_block, col_block = _blocks(sub)
-    chosen, total, bound, optimal = [], 0.0, 0.0, True
-    milp_calls = 0
-    for b in range(n_blocks):
-        r = np.nonzero(row_block == b)[0]
-        c = np.nonzero(col_block == b)[0]
-        if len(r) == 0:  # a column that no remaining row needs
-            continue
-        block = sub[np.ix_(r, c)]
-        pick, block_bound, block_optimal, used_milp = _solve_block(
-            block, sub_cost[c], method, time_limit
-        )
-        milp_calls += used_milp
-        chosen.extend(cols[c[pick]].tolist())
-        total += float(sub_cost[c[pick]].sum())
-        bound += block_bound
-        optimal &= block_optimal
+    blocks = _count_blocks(sub)
+    if (sub.sum(axis=1) == 1).all():  # the reduction decided: each row has one column
+        pick = np.nonzero(sub.any(axis=0))[0]
+        bound, optimal, calls = float(sub_cost[pick].sum()), True, 0
+    else:
+        pick, bound, optimal, calls = _solve_reduced(sub, sub_cost, method, node_limit)
+    chosen = np.sort(cols[pick])
+    total = float(cost[chosen].sum())
     return CoverSolution(
-        chosen=np.array(sorted(chosen), dtype=int), cost=total, lower_bound=bound,
-        rows=n_rows, cols=n_cols, reduced_rows=len(rows), reduced_cols=len(cols),
-        blocks=n_blocks, optimal=optimal, stats={"milp_calls": milp_calls},
+        chosen=chosen, cost=total, lower_bound=min(bound, total), rows=n_rows, cols=n_cols,
+        reduced_rows=len(rows), reduced_cols=len(cols), blocks=blocks, optimal=optimal,
+        stats={"milp_calls": calls},
     )
 
 
-def _reduce(matrix: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Indices of the rows and columns left after duplicate and dominance removal.
+def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, method: str, node_limit: int):
+    """(picked columns, lower bound, proven optimal, solver calls) of a reduced cover.
 
-    Containment is read off sparse products (A A^T for rows, A^T A for columns): only
-    rows or columns that share an entry are ever compared.
+    The LP relaxation comes first: if it is integral it is optimal (one call). Otherwise
+    its greedy rounding gives an upper bound U, and *reduced-cost fixing* removes every
+    column whose reduced cost d_j exceeds U - z_LP (an integer solution using column j
+    costs at least z_LP + d_j > U, so the optimum never uses it); only the rest goes to
+    branch-and-bound (the second call).
     """
-    cols = np.nonzero(matrix.any(axis=0))[0]
-    # Identical columns: keep the cheapest (lowest index on ties) of each pattern.
-    packed = np.packbits(matrix[:, cols], axis=0).T
-    order = np.lexsort((cols, cost[cols]))
-    _, first = np.unique(packed[order], axis=0, return_index=True)
-    cols = np.sort(cols[order[first]])
-    _, first = np.unique(np.packbits(matrix[:, cols], axis=1), axis=0, return_index=True)
-    rows = np.sort(first)
-    for _ in range(20):
-        sub = csr_matrix(matrix[np.ix_(rows, cols)].astype(np.int32))
-        row_size = np.asarray(sub.sum(axis=1)).ravel()
-        col_size = np.asarray(sub.sum(axis=0)).ravel()
-        if float(np.sum(col_size.astype(float) ** 2)) > MAX_DOMINANCE_WORK:
-            break  # A A^T would be too large: HiGHS' presolve removes dominated rows too
-        overlap = (sub @ sub.T).tocoo()
-        # Row i contains row j (so covering j covers i): drop i; of equal rows keep one.
-        i, j = overlap.row, overlap.col
-        contains = (overlap.data == row_size[j]) & (
-            (row_size[i] > row_size[j]) | ((row_size[i] == row_size[j]) & (i > j)))
-        drop_rows = np.zeros(len(rows), dtype=bool)
-        drop_rows[i[contains]] = True
-        if float(np.sum(row_size.astype(float) ** 2)) > MAX_DOMINANCE_WORK:
-            # A^T A has up to sum(row size^2) entries; HiGHS' presolve removes
-            # dominated columns itself, so past this size we leave them to it.
-            rows = rows[~drop_rows]
-            break
-        shared = (sub.T @ sub).tocoo()
-        j, k = shared.row, shared.col
-        c = cost[cols]
-        cheaper = (c[k] < c[j]) | ((c[k] == c[j]) & (k < j))
-        dominated = (shared.data == col_size[j]) & (j != k) & cheaper
-        drop_cols = np.zeros(len(cols), dtype=bool)
-        drop_cols[j[dominated]] = True
-        if not drop_rows.any() and not drop_cols.any():
-            break
-        rows, cols = rows[~drop_rows], cols[~drop_cols]
-    return rows, cols
-
-
-def _blocks(matrix: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
-    """Connected components of the bipartite row-column graph."""
-    n_rows, n_cols = matrix.shape
-    r, c = np.nonzero(matrix)
-    graph = coo_matrix(
-        (np.ones(len(r)), (r, c + n_rows)), shape=(n_rows + n_cols, n_rows + n_cols)
-    )
-    n, label = connected_components(graph, directed=False)
-    return n, label[:n_rows], label[n_rows:]
-
-
-def _solve_block(block, cost, method, time_limit):
-    """Solve one block; returns (picked columns, lower bound, proven optimal, used MILP).
-
-    The LP relaxation comes first. If it is integral it is optimal. Otherwise its greedy
-    rounding gives an upper bound U, and *reduced-cost fixing* removes every column whose
-    reduced cost d_j exceeds U - z_LP: an integer solution using column j costs at least
-    z_LP + d_j > U, so the optimum never uses it. Only the rest goes to branch-and-bound.
-    """
-    n_rows, n_cols = block.shape
-    if n_cols == 1:
-        return np.array([0]), float(cost[0]), True, False
-    a = csr_matrix(block.astype(float))
-    lp = linprog(cost, A_ub=-a, b_ub=-np.ones(n_rows), bounds=(0, 1), method="highs")
-    if lp.x is None:
-        raise RuntimeError(f"LP relaxation failed: {lp.message}")
-    x, lp_bound = lp.x, float(lp.fun)
+    x, lp_bound, _, reduced_cost = _solve_highs(matrix, cost, integer=False,
+                                                node_limit=node_limit)
     if np.all(np.minimum(x, 1 - x) < 1e-7):
-        return np.nonzero(x > 0.5)[0], lp_bound, True, False
-    greedy = _greedy_round(block, cost, x)
+        return np.nonzero(x > 0.5)[0], lp_bound, True, 1
+    greedy = _greedy(matrix, cost, x)
     if method == "lp-greedy":
-        return greedy, lp_bound, False, False
+        return greedy, lp_bound, False, 1
     upper = float(cost[greedy].sum())
-    reduced_cost = np.asarray(lp.lower.marginals)
     keep = reduced_cost <= upper - lp_bound + 1e-9 * max(1.0, abs(upper))
     keep[greedy] = True
     cols = np.nonzero(keep)[0]
-    sub = csr_matrix(block[:, cols].astype(float))
-    res = milp(
-        cost[cols],
-        constraints=LinearConstraint(sub, lb=np.ones(n_rows), ub=np.full(n_rows, np.inf)),
-        bounds=Bounds(np.zeros(len(cols)), np.ones(len(cols))),
-        integrality=np.ones(len(cols)),
-        options={"time_limit": float(time_limit), "mip_rel_gap": 0.0},
-    )
-    if res.x is None:
-        return greedy, lp_bound, False, True
-    picked = cols[np.nonzero(res.x > 0.5)[0]]
-    if cost[picked].sum() > upper:  # time ran out on a worse incumbent
-        return greedy, lp_bound, False, True
-    bound = float(getattr(res, "mip_dual_bound", None) or lp_bound)
-    return picked, max(bound, lp_bound), res.status == 0, True
+    y, bound, optimal, _ = _solve_highs(matrix[:, cols], cost[cols], integer=True,
+                                        node_limit=node_limit)
+    pick = cols[np.nonzero(y > 0.5)[0]] if y is not None else None
+    if pick is None or not matrix[:, pick].any(axis=1).all() or cost[pick].sum() > upper:
+        return greedy, lp_bound, False, 2  # the node limit left a worse incumbent
+    return pick, max(bound, lp_bound), optimal, 2
 
 
-def _greedy_round(block, cost, x):
-    """The paper's rounding: take columns by decreasing LP value until all rows are covered,
-    then drop any taken column that is no longer needed (most expensive first)."""
-    order = np.lexsort((cost, -x))
-    covered = np.zeros(block.shape[0], dtype=bool)
-    taken = []
-    for j in order:
+def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool, node_limit: int):
+    """(x, lower bound, proven optimal, reduced costs) of the cover program, HiGHS silent
+    and bounded by nodes only."""
+    import highspy  # only when a cover needs the solver (start-up budget)
+
+    n_rows, n_cols = matrix.shape
+    r, c = np.nonzero(matrix.T)  # column-wise: r is the column, c the row
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = n_cols, n_rows
+    lp.col_cost_ = cost
+    lp.col_lower_ = np.zeros(n_cols)
+    lp.col_upper_ = np.ones(n_cols)
+    lp.row_lower_ = np.ones(n_rows)
+    lp.row_upper_ = np.full(n_rows, highspy.kHighsInf)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n_cols))])
+    lp.a_matrix_.index_ = c
+    lp.a_matrix_.value_ = np.ones(len(c))
+    if integer:
+        lp.integrality_ = [highspy.HighsVarType.kInteger] * n_cols
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("threads", 1)
+    h.setOptionValue("random_seed", 0)
+    h.setOptionValue("mip_rel_gap", 0.0)
+    h.setOptionValue("mip_max_nodes", int(node_limit))
+    h.passModel(lp)
+    h.run()
+    status = h.getModelStatus()
+    info = h.getInfo()
+    solved = status == highspy.HighsModelStatus.kOptimal
+    if not integer:
+        if not solved:
+            raise RuntimeError(f"LP relaxation failed: {h.modelStatusToString(status)}")
+        solution = h.getSolution()
+        return (np.asarray(solution.col_value), float(info.objective_function_value), True,
+                np.asarray(solution.col_dual))
+    has_solution = int(info.primal_solution_status) == 2  # kSolutionStatusFeasible
+    x = np.asarray(h.getSolution().col_value) if has_solution else None
+    bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else 0.0
+    return x, bound, solved, None
+
+
+def _count_blocks(matrix: np.ndarray) -> int:
+    """Connected components of the bipartite row-column graph (independent sub-covers)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n_rows, n_cols = matrix.shape
+    r, c = np.nonzero(matrix)
+    n = n_rows + n_cols
+    graph = coo_matrix((np.ones(len(r)), (r, c + n_rows)), shape=(n, n))
+    labels = connected_components(graph, directed=False)[1]
+    return len(np.unique(labels[:n_rows])) if n_rows else 0
+
+
+def _greedy(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The paper's rounding: take columns by decreasing LP value `x` until every row is
+    covered, then drop any taken column no longer needed, most expensive first."""
+    covered = np.zeros(matrix.shape[0], dtype=bool)
+    taken: list[int] = []
+    for j in np.lexsort((np.arange(len(cost)), cost, -x)):
         if covered.all():
             break
-        if (block[:, j] & ~covered).any():
-            taken.append(j)
-            covered |= block[:, j]
-    taken = sorted(taken, key=lambda j: -cost[j])
+        if (matrix[:, j] & ~covered).any():
+            taken.append(int(j))
+            covered |= matrix[:, j]
+    taken.sort(key=lambda j: -cost[j])
     for j in list(taken):
         rest = [k for k in taken if k != j]
-        if rest and block[:, rest].any(axis=1).all():
+        if rest and matrix[:, rest].any(axis=1).all():
             taken = rest
     return np.array(sorted(taken), dtype=int)

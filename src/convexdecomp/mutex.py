@@ -22,9 +22,9 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components, depth_first_order
+from scipy.sparse.csgraph import connected_components
 
-from .arrays import ranges
+from . import _core
 
 __all__ = ["critical_levels", "mutex_node_pairs", "directional_concavity", "tree_sides",
            "MARGIN"]
@@ -119,55 +119,28 @@ def mutex_node_pairs(
 
     Notes
     -----
-    One connected-components pass over L copies of the structure, each keeping the
-    adjacencies inside its level's band: linear in what the bands hold.
+    The compiled core (``cpp/band.cpp``) runs one union-find per level over the
+    adjacencies inside its band and the nodes crossing it: linear in what the bands hold.
     """
     levels, windows = critical_levels(structure, eps) if levels is None else levels
-    levels = np.asarray(levels, dtype=float)
-    node_lo, node_hi = structure.node_lo, structure.node_hi
-    chord_h = structure.chord_height
-    adjacency = structure.adjacency
-    n = len(node_lo)
+    levels = np.ascontiguousarray(levels, dtype=float)
     if len(levels) == 0:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
-    # One components pass for all levels: copy i of the graph keeps the adjacencies
-    # inside band i, so components of copy i are the band components at level i. Only
-    # the adjacencies in a band and the nodes crossing a level are ever built (sorted
-    # searches), so the work is what the bands hold, not levels x nodes.
-    by_height = np.argsort(chord_h, kind="stable")
-    start = np.searchsorted(chord_h[by_height], levels - eps, side="right")
-    stop = np.searchsorted(chord_h[by_height], levels + eps, side="left")
-    copy, edge = ranges(start, stop)
-    edge = by_height[edge]
-    by_low = np.argsort(node_lo, kind="stable")
-    longest = float(np.max(node_hi - node_lo))
-    first = np.searchsorted(node_lo[by_low], levels - longest, side="left")
-    last = np.searchsorted(node_lo[by_low], levels, side="left")
-    level_of, node = ranges(first, last)
-    node = by_low[node]
-    crosses = node_hi[node] > levels[level_of]
-    level_of, node = level_of[crosses], node[crosses]
-    keys = np.concatenate([copy * n + adjacency[edge, 0], copy * n + adjacency[edge, 1],
-                           level_of * n + node])
-    unique, compact = np.unique(keys, return_inverse=True)
-    m = len(edge)
-    graph = coo_matrix((np.ones(m), (compact[:m], compact[m:2 * m])),
-                       shape=(len(unique), len(unique)))
-    _, label = connected_components(graph, directed=False)
-    node_label = label[compact[2 * m:]]
-    # Every pair of nodes at one level in different band components, all levels at once:
-    # node j pairs with the nodes after it at its level (the order of np.triu_indices,
-    # level by level).
-    level_end = np.searchsorted(level_of, np.arange(len(levels)), side="right")
-    first_of, second_of = ranges(np.arange(len(node)) + 1, level_end[level_of])
-    apart = node_label[first_of] != node_label[second_of]
-    first_of, second_of = first_of[apart], second_of[apart]
-    if not len(first_of):
+    level_of, first, second = _core.band_pairs(
+        np.ascontiguousarray(structure.node_lo, dtype=float),
+        np.ascontiguousarray(structure.node_hi, dtype=float),
+        np.ascontiguousarray(structure.chord_height, dtype=float),
+        np.ascontiguousarray(structure.adjacency, dtype=np.int64), levels, float(eps))
+    if not len(first):
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2))
-    used, where = np.unique(np.concatenate([first_of, second_of]), return_inverse=True)
-    points = representative(node[used], levels[level_of[used]])
-    k = len(first_of)
-    return points[where[:k]], points[where[k:]], windows[level_of[first_of]]
+    # One representative per (node, level) that takes part in a pair.
+    keys = np.concatenate([level_of * len(structure.node_lo) + first,
+                           level_of * len(structure.node_lo) + second])
+    used, where = np.unique(keys, return_inverse=True)
+    node, at = used % len(structure.node_lo), used // len(structure.node_lo)
+    points = representative(node, levels[at])
+    k = len(first)
+    return points[where[:k]], points[where[k:]], np.asarray(windows)[level_of]
 
 
 def directional_concavity(structure) -> float:
@@ -229,38 +202,9 @@ def tree_sides(n_nodes: int, lower: np.ndarray, upper: np.ndarray):
     >>> tree_sides(3, np.array([0, 0]), np.array([1, 2]))[3].tolist()
     [True, True]
     """
-    graph = coo_matrix(
-        (np.ones(len(lower)), (lower, upper)), shape=(n_nodes, n_nodes)
-    ).tocsr()
-    order, parent = depth_first_order(graph, 0, directed=False, return_predecessors=True)
-    if len(order) != n_nodes:
+    pos, size, far, bridge = _core.tree_sides(
+        int(n_nodes), np.ascontiguousarray(lower, dtype=np.int64),
+        np.ascontiguousarray(upper, dtype=np.int64))
+    if n_nodes and (pos < 0).any():
         raise ValueError("the level-set graph is not connected")
-    order_list = order.tolist()
-    parent_list = parent.tolist()
-    size = [1] * n_nodes
-    for v in reversed(order_list[1:]):
-        size[parent_list[v]] += size[v]
-    depth = [0] * n_nodes
-    for v in order_list[1:]:
-        depth[v] = depth[parent_list[v]] + 1
-    preorder_pos = np.empty(n_nodes, dtype=np.int64)
-    preorder_pos[order] = np.arange(n_nodes)
-
-    upper_is_child = parent[upper] == lower
-    lower_is_child = parent[lower] == upper
-    is_tree = upper_is_child | lower_is_child
-    far_node = np.where(upper_is_child, upper, lower)
-    is_bridge = is_tree.copy()
-    if not is_tree.all():
-        # Each non-tree adjacency closes a cycle (a hole): walk it up to the common
-        # ancestor and mark the tree adjacencies it passes as non-bridges.
-        on_cycle = set()
-        for a, b in zip(lower[~is_tree].tolist(), upper[~is_tree].tolist(), strict=True):
-            while a != b:
-                if depth[a] < depth[b]:
-                    a, b = b, a
-                on_cycle.add(a)
-                a = parent_list[a]
-        cycle_children = np.fromiter(on_cycle, dtype=np.int64, count=len(on_cycle))
-        is_bridge &= ~np.isin(far_node, cycle_children)
-    return preorder_pos, np.asarray(size, dtype=np.int64), far_node, is_bridge
+    return pos, size, far, bridge.view(bool)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .costs import check_cost
-from .cover import METHODS
+from .cover import METHODS, NODE_LIMIT
 from .errors import ParameterError
 from .memory import parse_memory
 
@@ -20,7 +20,8 @@ SOLID_STRATEGIES = ("planes", "reeb")
 
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
-                  directions: int | None = 16, method: str = "ilp", time_limit: float = 2.0,
+                  directions: int | None = 16, method: str = "ilp",
+                  node_limit: int = NODE_LIMIT,
                   timeout: float | None = None, cost: str = "length",
                   parts: str = "epsilon", max_memory: int | str | None = None,
                   strategy: str = "planes") -> None:
@@ -46,8 +47,9 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
         raise ParameterError(f"directions must be an integer >= 2, got {directions!r}")
     if method not in METHODS:
         raise ParameterError(f"method {method!r} is not valid, must be one of {METHODS}")
-    if not time_limit > 0:
-        raise ParameterError(f"time_limit must be positive, got {time_limit!r}")
+    if not (isinstance(node_limit, int | np.integer) and node_limit > 0):
+        raise ParameterError(f"node_limit must be a positive integer (branch-and-bound "
+                             f"nodes of one cover), got {node_limit!r}")
     if timeout is not None and not timeout > 0:
         raise ParameterError(f"timeout must be a positive number of seconds, got {timeout!r}")
     check_cost(cost)

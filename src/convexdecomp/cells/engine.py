@@ -38,7 +38,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from ..arrays import groups
 from ..clock import Clock
-from ..cover import solve_cover
+from ..cover import NODE_LIMIT, solve_cover
 from ..mutex import mutex_node_pairs, tree_sides
 from .concavity import part_concavity
 from .dissolve import dissolve_small_parts
@@ -89,7 +89,7 @@ def decompose_cells(
     directions: np.ndarray,
     *,
     method: str = "ilp",
-    time_limit: float = 2.0,
+    node_limit: int = NODE_LIMIT,
     deadline: float | None = None,
     max_parts: int | None = None,
     slack: float = 0.0,
@@ -105,7 +105,7 @@ def decompose_cells(
         Concavity bound, in the units of `graph.points`.
     directions : (t, n) float
         Unit directions of the height functions.
-    method, time_limit
+    method, node_limit
         Passed to :func:`~convexdecomp.cover.solve_cover`.
     deadline : float, optional
         A ``time.perf_counter()`` value past which the run stops with
@@ -169,11 +169,11 @@ def decompose_cells(
                                               min_cells, depth)
         if len(parts) < 2:
             parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
-                                              time_limit, stats)
+                                              node_limit, stats)
         if len(parts) < 2:
             stats["facet_directions"] += 1
             parts, new_cuts = _split_by_pairs(piece, eps_abs, normal[None], min_cells,
-                                              method, time_limit, stats)
+                                              method, node_limit, stats)
         if len(parts) < 2 and strategy == "reeb":
             parts, new_cuts = _split_by_plane(piece, anchors, planes,
                                               min_cells, depth)
@@ -325,7 +325,7 @@ def _corner_edges(graph: CellGraph, selected: np.ndarray) -> np.ndarray:
     return np.concatenate(pairs)
 
 
-def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, stats):
+def _split_by_pairs(piece, eps_abs, directions, min_cells, method, node_limit, stats):
     """One round: mutex pairs of every direction, their rows, the cover, the split."""
     structures = [slab_structure(piece, d) for d in directions]
     cell_a, cell_b, weight = [], [], []
@@ -399,7 +399,7 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, time_limit, s
     keep = matrix.any(axis=1)  # a path inside one node of every direction: nothing to cut
     if not keep.any():
         return [np.arange(len(piece.points))], []
-    solution = solve_cover(matrix[keep], costs, method=method, time_limit=time_limit)
+    solution = solve_cover(matrix[keep], costs, method=method, node_limit=node_limit)
     stats["milp_calls"] += solution.stats["milp_calls"]
     stats["optimal"] &= solution.optimal
     stats["gap"] = max(stats["gap"], solution.gap)

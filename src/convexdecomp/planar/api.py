@@ -12,6 +12,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from ..arrays import readonly
+from ..cover import NODE_LIMIT
 from ..directions import half_circle_directions
 from ..errors import DecompositionTimeout, InputError
 from ..io.readers import (
@@ -137,7 +138,7 @@ def decompose_planar(
     epsilon_abs: float | None = None,
     directions: int | None = None,
     method: str = "ilp",
-    time_limit: float = 2.0,
+    node_limit: int = NODE_LIMIT,
     invert: bool = False,
     simplify: float | None = None,
     timeout: float | None = None,
@@ -160,7 +161,7 @@ def decompose_planar(
     """
     directions = 16 if directions is None else directions
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
-                  method=method, time_limit=time_limit, timeout=timeout, cost=cost,
+                  method=method, node_limit=node_limit, timeout=timeout, cost=cost,
                   parts=parts, max_memory=max_memory)
     budget = None if max_memory is None else parse_memory(max_memory)
     if epsilon_abs is None and epsilon is None:
@@ -169,10 +170,10 @@ def decompose_planar(
         shape, meta = load_shape(source, invert=invert, simplify=simplify,
                                  max_pixels=max_pixels)
         return _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method,
-                                time_limit, simplify, timeout, cost, refine, parts)
+                                node_limit, simplify, timeout, cost, refine, parts)
 
 
-def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, time_limit,
+def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node_limit,
                      simplify, timeout, cost, refine, parts_mode) -> Decomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
@@ -190,7 +191,7 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, time
     for component in sweepable_pieces(shape, radius):
         try:
             piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
-                                      time_limit=time_limit, deadline=deadline, cost=cost,
+                                      node_limit=node_limit, deadline=deadline, cost=cost,
                                       refine=refine, parts_mode=parts_mode)
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(

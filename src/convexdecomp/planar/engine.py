@@ -26,9 +26,10 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from .. import _core
 from ..clock import Clock
 from ..costs import cut_cost
-from ..cover import solve_cover
+from ..cover import NODE_LIMIT, BitMatrix, solve_cover
 from ..directions import direction_of_normal
 from ..memory import check_memory
 from ..metrics import deep_pockets, depth_concavity
@@ -130,7 +131,7 @@ class _Candidates:
         self.sweeps.append(sweep)
         self._chord_cost.append(np.asarray(self.cost(sweep.chord_segment, sweep.chord_length),
                                            dtype=float))
-        self._active.append(np.zeros(len(sweep.chord_length), dtype=bool))
+        self._active.append(np.zeros(len(sweep.chord_length), dtype=np.uint8))
         return len(self.sweeps) - 1
 
     def activate_pairs(self, direction_index, points_a, points_b, windows,
@@ -144,29 +145,15 @@ class _Candidates:
         without one cannot be a row).
         """
         separable = np.zeros(len(points_a), dtype=bool)
+        windows = np.ascontiguousarray(windows, dtype=float)
         for k in np.unique(direction_index):
+            check()  # the deadline, between directions
             sweep = self.sweeps[k]
-            everything = np.arange(len(sweep.chord_length))
-            # Pairs x chords matrices, a block of pairs at a time (bounded memory).
-            step = max(1, PAIR_BLOCK_ENTRIES // max(1, len(everything)))
-            pairs_k = np.nonzero(direction_index == k)[0]
-            for mine in (pairs_k[i:i + step] for i in range(0, len(pairs_k), step)):
-                check()  # the deadline, between blocks
-                w = windows[mine]
-                h = sweep.chord_height[None, :]
-                usable = (h >= w[:, :1] - self.tolerance) & (h <= w[:, 1:] + self.tolerance)
-                nodes_a = sweep.locate(points_a[mine])
-                nodes_b = sweep.locate(points_b[mine])
-                beyond_a = sweep.far_side(nodes_a, everything)
-                sep = sweep.separates(nodes_a, nodes_b) & (sweep.chord_length > 0)[None, :]
-                separable[mine] = sep.any(axis=1)
-                in_window = (sep & usable).any(axis=1)
-                sep &= usable | ~in_window[:, None]
-                for branch in (beyond_a, ~beyond_a):
-                    cost = np.where(sep & branch, self._chord_cost[k][None, :], np.inf)
-                    best = cost.argmin(axis=1)
-                    found = np.isfinite(cost[np.arange(len(best)), best])
-                    self._active[k][best[found]] = True
+            mine = np.nonzero(direction_index == k)[0]
+            separable[mine] = _core.activate_pairs(
+                sweep.core, self._chord_cost[k], sweep.locate(points_a[mine]),
+                sweep.locate(points_b[mine]), windows[mine], self.tolerance,
+                self._active[k]).view(bool)
         return separable
 
     def activate_from(self, points: np.ndarray) -> None:
@@ -194,68 +181,32 @@ class _Candidates:
         blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
-    def separation(self, points_a: np.ndarray, points_b: np.ndarray,
-                   rows: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
-        """(len(rows), C) bool: candidate chord c alone separates pair rows[r]; with
-        `columns`, only those candidates (indices into the column order), in their order.
+    def matrix(self, points_a: np.ndarray, points_b: np.ndarray) -> BitMatrix:
+        """The cover's rows (pairs) by columns (the candidates in column order), packed:
+        bit (p, c) is set when candidate c alone separates pair p.
 
         The pair arrays only ever grow by appending, and a sweep never changes, so each
         pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
         """
-        sizes = [len(c) for c in self.columns]
-        offsets = np.concatenate([[0], np.cumsum(sizes)])
-        wanted = np.arange(offsets[-1]) if columns is None else np.asarray(columns, int)
-        out = np.zeros((len(rows), len(wanted)), dtype=bool)
-        direction_of = np.searchsorted(offsets, wanted, side="right") - 1
+        n_cols = sum(len(c) for c in self.columns)
+        check_memory(len(points_a) * (n_cols / 8 + 16),
+                     f"the cover's rows ({len(points_a):,} pairs x {n_cols:,} candidate cuts)",
+                     "raise epsilon")
+        out = BitMatrix.empty(len(points_a), n_cols)
+        rows = np.arange(len(points_a))
+        offset = 0
         for k, (s, c) in enumerate(zip(self.sweeps, self.columns, strict=True)):
-            place = np.nonzero(direction_of == k)[0]
-            if not len(place):
-                continue
             known_a, known_b = self._located.get(k, (np.empty(0, int), np.empty(0, int)))
             if len(known_a) < len(points_a):
                 tail = slice(len(known_a), len(points_a))
                 known_a = np.concatenate([known_a, s.locate(points_a[tail])])
                 known_b = np.concatenate([known_b, s.locate(points_b[tail])])
                 self._located[k] = (known_a, known_b)
-            chords = c[wanted[place] - offsets[k]]
-            out[:, place] = s.separates(known_a[rows], known_b[rows], chords)
+            if len(c):
+                _core.fill_separation(s.core, known_a, known_b, rows, c.astype(np.int64),
+                                      offset, out.bits, n_cols)
+            offset += len(c)
         return out
-
-
-class _PairMatrix:
-    """The cover's rows (mutex pairs) by columns (candidate chords), built on demand a
-    block of rows at a time: a detailed polygon has tens of thousands of pairs and of
-    candidates, whose full matrix would not fit in memory (the cover asks only for its
-    working rows and for the chosen columns)."""
-
-    def __init__(self, candidates: _Candidates, points_a: np.ndarray,
-                 points_b: np.ndarray, check):
-        self.candidates, self.points_a, self.points_b = candidates, points_a, points_b
-        self.shape = (len(points_a), len(candidates.costs))
-        self.step = max(1, PAIR_BLOCK_ENTRIES // max(1, self.shape[1]))
-        self.check = check  # the deadline, between blocks
-
-    def _rows(self, rows: np.ndarray, columns=None):
-        for start in range(0, len(rows), self.step):
-            self.check()
-            yield self.candidates.separation(self.points_a, self.points_b,
-                                             rows[start:start + self.step], columns)
-
-    def row_sizes(self) -> np.ndarray:
-        rows = np.arange(self.shape[0])
-        return np.concatenate([b.sum(axis=1) for b in self._rows(rows)] or [np.zeros(0)])
-
-    def take_rows(self, rows: np.ndarray) -> np.ndarray:
-        check_memory(float(len(rows)) * self.shape[1],
-                     f"the cover's working rows ({len(rows):,} pairs x "
-                     f"{self.shape[1]:,} candidate cuts)", "raise epsilon")
-        return np.concatenate(list(self._rows(np.asarray(rows))) or
-                              [np.zeros((0, self.shape[1]), bool)])
-
-    def take_columns(self, columns: np.ndarray) -> np.ndarray:
-        rows = np.arange(self.shape[0])
-        return np.concatenate(list(self._rows(rows, columns)) or
-                              [np.zeros((0, len(columns)), bool)])
 
 
 def decompose_polygon(
@@ -265,7 +216,7 @@ def decompose_polygon(
     *,
     scale: float,
     method: str = "ilp",
-    time_limit: float = 2.0,
+    node_limit: int = NODE_LIMIT,
     max_rounds: int | None = None,
     deadline: float | None = None,
     cost: str = "length",
@@ -284,7 +235,7 @@ def decompose_polygon(
         Unit directions of the height functions.
     scale : float
         R of the whole object (for tolerances).
-    method, time_limit
+    method, node_limit
         Passed to :func:`convexdecomp.cover.solve_cover`.
     max_rounds : int
         Most solve-verify rounds.
@@ -327,7 +278,7 @@ def decompose_polygon(
         # slit along its edge: hold the former to epsilon less that, so the latter holds.
         limit -= width
         clock.lap("holes")
-    run = _Run(eps_abs, limit, directions, scale, price, method, time_limit,
+    run = _Run(eps_abs, limit, directions, scale, price, method, node_limit,
                max_rounds or MAX_ROUNDS, clock, {"holes_opened": len(opened[0])})
     chosen = [opened]
     for piece in pieces:
@@ -402,7 +353,7 @@ class _Run:
     scale: float
     price: object
     method: str
-    time_limit: float
+    node_limit: int
     rounds: int
     clock: Clock
     stats: dict
@@ -516,11 +467,10 @@ class _Run:
         for round_index in range(rounds):
             self.stats["rounds"] += 1
             candidates.refresh()
-            matrix = _PairMatrix(candidates, pairs_a, pairs_b,
-                                 lambda: clock.check("matrix"))
+            matrix = candidates.matrix(pairs_a, pairs_b)
             clock.lap("matrix")
             solution = solve_cover(matrix, candidates.costs, method=self.method,
-                                   time_limit=self.time_limit)
+                                   node_limit=self.node_limit)
             self.stats["milp_calls"] += solution.stats["milp_calls"]
             picked = solution.chosen
             chosen = (candidates.segments[picked], candidates.lengths[picked],

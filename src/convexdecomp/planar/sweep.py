@@ -18,26 +18,30 @@ ancestor test on that tree. Where it has cycles (holes), chords on a cycle separ
 nothing alone; :attr:`Sweep.chord_is_bridge` says which chords do.
 
 Heights are broken by u where they tie (a symbolic tilt of the direction), so each vertex
-level holds one vertex event. Everything is vectorised over vertices, nodes and queries;
-the only Python loops walk the adjacency tree once (O(nodes)).
+level holds one vertex event. The structure is built, and points located in it, by the
+compiled core (``cpp/sweep.cpp``): crossings are ordered in floating point and, where two
+are too close for that, by the exact orientation of their end points (Shewchuk's adaptive
+predicate); what still cannot be ordered raises :class:`SweepError`, never a wrong node.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from ..mutex import tree_sides
+from .. import _core
+from .._core import SweepError
 
 __all__ = ["Sweep", "build_sweep", "SweepError"]
 
+#: The arrays of a sweep, as the compiled core holds them (read-only views).
+_FIELDS = (
+    "level", "vertex_rank", "edge_h0", "edge_u0", "edge_dh", "edge_du", "edge_rank_lo",
+    "edge_rank_hi", "cross_start", "cross_edge", "node_slab", "node_left", "node_right",
+    "node_start", "adjacency", "chord_level", "chord_segment", "chord_length",
+    "chord_is_bridge", "chord_far_node", "chord_end_edge", "preorder_pos", "subtree_size",
+)
 
-class SweepError(RuntimeError):
-    """Raised when floating-point ties make a sweep inconsistent (odd crossing count)."""
 
-
-@dataclass(frozen=True, eq=False)
 class Sweep:
     """The trapezoid/Reeb structure of one polygon for one direction.
 
@@ -66,30 +70,12 @@ class Sweep:
         The boundary edge each chord end lies on (left end, right end).
     """
 
-    direction: np.ndarray
-    level: np.ndarray
-    vertex_rank: np.ndarray
-    edge_h0: np.ndarray
-    edge_u0: np.ndarray
-    edge_dh: np.ndarray
-    edge_du: np.ndarray
-    edge_rank_lo: np.ndarray
-    edge_rank_hi: np.ndarray
-    cross_start: np.ndarray
-    cross_edge: np.ndarray
-    node_slab: np.ndarray
-    node_left: np.ndarray
-    node_right: np.ndarray
-    node_start: np.ndarray
-    adjacency: np.ndarray
-    chord_level: np.ndarray
-    chord_segment: np.ndarray
-    chord_length: np.ndarray
-    chord_is_bridge: np.ndarray
-    chord_far_node: np.ndarray
-    chord_end_edge: np.ndarray
-    preorder_pos: np.ndarray
-    subtree_size: np.ndarray
+    def __init__(self, core: _core.Sweep, direction: np.ndarray):
+        self.core = core
+        self.direction = direction
+        for name in _FIELDS:
+            setattr(self, name, getattr(core, name))
+        self.chord_is_bridge = self.chord_is_bridge.view(bool)
 
     @property
     def perp(self) -> np.ndarray:
@@ -138,27 +124,11 @@ class Sweep:
     def locate(self, points: np.ndarray) -> np.ndarray:
         """Node containing each point, or -1 for points outside the polygon.
 
-        Binary search on the levels, then a count of the slab's crossings left of the
-        point (odd = inside). O(Q log L + Q * B) for B the most crossings in a slab.
+        Binary search on the levels, then on the slab's crossings (odd count on the left
+        = inside). O(Q log V).
         """
-        points = np.asarray(points, dtype=float).reshape(-1, 2)
-        h = points @ self.direction
-        u = points @ self.perp
-        last = len(self.level) - 2
-        slab = np.searchsorted(self.level, h, side="right") - 1
-        valid = (h >= self.level[0]) & (h <= self.level[-1])
-        slab = np.clip(slab, 0, last)
-        start = self.cross_start[slab]
-        count = self.cross_start[slab + 1] - start
-        width = int(count.max()) if len(count) else 0
-        offsets = np.arange(width)
-        mask = offsets < count[:, None]
-        index = np.where(mask, start[:, None] + offsets, 0)
-        edges = self.cross_edge[index]
-        u_edges = self.edge_u_at(edges, h[:, None], (slab + 0.5)[:, None])
-        left = np.sum((u_edges < u[:, None]) & mask, axis=1)
-        inside = valid & (left % 2 == 1)
-        return np.where(inside, self.node_start[slab] + left // 2, -1)
+        points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
+        return _core.locate(self.core, points)
 
     def chords_at(self, corners: np.ndarray, tolerance: float) -> np.ndarray:
         """(M,) bool: the chords of positive length with an end within `tolerance` of one
@@ -204,96 +174,20 @@ def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) 
     -------
     Sweep
 
+    Raises
+    ------
+    SweepError
+        Where ties make the structure inconsistent (the caller turns the direction).
+
     Notes
     -----
     O(V log V + C) for C the total number of (edge, slab) crossings.
     """
     direction = np.asarray(direction, dtype=float)
-    perp = np.array([-direction[1], direction[0]])
-    h = vertices @ direction
-    u = vertices @ perp
-    order = np.lexsort((u, h))
-    rank = np.empty(len(h), dtype=np.int64)
-    rank[order] = np.arange(len(h))
-    level = h[order]
-
-    rank_a, rank_b = rank[edges[:, 0]], rank[edges[:, 1]]
-    low_vertex = np.where(rank_a < rank_b, edges[:, 0], edges[:, 1])
-    high_vertex = np.where(rank_a < rank_b, edges[:, 1], edges[:, 0])
-    rank_lo, rank_hi = np.minimum(rank_a, rank_b), np.maximum(rank_a, rank_b)
-    h0, u0 = h[low_vertex], u[low_vertex]
-    dh, du = h[high_vertex] - h0, u[high_vertex] - u0
-
-    # Every (edge, slab) pair the edge crosses, ordered by slab then by u at mid-slab.
-    counts = rank_hi - rank_lo
-    cross_edge = np.repeat(np.arange(len(edges)), counts)
-    first = np.repeat(np.cumsum(counts) - counts, counts)
-    cross_slab = rank_lo[cross_edge] + (np.arange(len(cross_edge)) - first)
-    mid = 0.5 * (level[cross_slab] + level[cross_slab + 1])
-    params = (h0, u0, dh, du, rank_lo, rank_hi)
-    u_mid = _edge_u_at(params, cross_edge, mid, cross_slab + 0.5)
-    by_slab = np.lexsort((u_mid, cross_slab))
-    cross_edge, cross_slab = cross_edge[by_slab], cross_slab[by_slab]
-    per_slab = np.bincount(cross_slab, minlength=len(level) - 1)
-    if np.any(per_slab % 2):
-        raise SweepError("odd number of boundary crossings in a slab (degenerate ties)")
-    cross_start = np.concatenate([[0], np.cumsum(per_slab)])
-
-    node_slab = cross_slab[0::2]
-    node_left, node_right = cross_edge[0::2], cross_edge[1::2]
-    node_start = np.concatenate([[0], np.cumsum(per_slab // 2)])
-    n_nodes = len(node_slab)
-
-    # Nodes of slabs k and k+1 touch where they share their left or their right edge:
-    # an edge passing a vertex level keeps its parity, so it bounds the same side.
-    n_edges = len(edges)
-    adjacency = []
-    for side in (node_left, node_right):
-        key = node_slab * n_edges + side
-        order_key = np.argsort(key)
-        sorted_key = key[order_key]
-        target = (node_slab + 1) * n_edges + side
-        at = np.minimum(np.searchsorted(sorted_key, target), n_nodes - 1)
-        hit = sorted_key[at] == target
-        adjacency.append(np.column_stack([np.nonzero(hit)[0], order_key[at[hit]]]))
-    adjacency = np.unique(np.concatenate(adjacency), axis=0)
-    lower, upper = adjacency[:, 0], adjacency[:, 1]
-    chord_level = node_slab[upper]
-
-    chord_h = level[chord_level]
-    pos = chord_level.astype(float)
-    # A chord ends where the inner of the two nodes' bounding edges meets its level.
-    left_lo = _edge_u_at(params, node_left[lower], chord_h, pos)
-    left_up = _edge_u_at(params, node_left[upper], chord_h, pos)
-    right_lo = _edge_u_at(params, node_right[lower], chord_h, pos)
-    right_up = _edge_u_at(params, node_right[upper], chord_h, pos)
-    u_left = np.maximum(left_lo, left_up)
-    u_right = np.maximum(np.minimum(right_lo, right_up), u_left)
-    end_edge = np.column_stack([
-        np.where(left_lo >= left_up, node_left[lower], node_left[upper]),
-        np.where(right_lo <= right_up, node_right[lower], node_right[upper]),
-    ])
-    segment = np.stack(
-        [np.outer(chord_h, direction) + np.outer(u_left, perp),
-         np.outer(chord_h, direction) + np.outer(u_right, perp)],
-        axis=1,
-    )
-
-    try:
-        preorder_pos, subtree_size, far_node, is_bridge = tree_sides(n_nodes, lower, upper)
-    except ValueError as exc:
-        raise SweepError(str(exc)) from None
-    return Sweep(
-        direction=direction, level=level, vertex_rank=rank,
-        edge_h0=h0, edge_u0=u0, edge_dh=dh, edge_du=du,
-        edge_rank_lo=rank_lo, edge_rank_hi=rank_hi,
-        cross_start=cross_start, cross_edge=cross_edge,
-        node_slab=node_slab, node_left=node_left, node_right=node_right,
-        node_start=node_start, adjacency=adjacency, chord_level=chord_level,
-        chord_segment=segment, chord_length=u_right - u_left,
-        chord_is_bridge=is_bridge, chord_far_node=far_node, chord_end_edge=end_edge,
-        preorder_pos=preorder_pos, subtree_size=subtree_size,
-    )
+    core = _core.build_sweep(np.ascontiguousarray(vertices, dtype=float),
+                             np.ascontiguousarray(edges, dtype=np.int64),
+                             float(direction[0]), float(direction[1]))
+    return Sweep(core, direction)
 
 
 def _edge_u_at(params, edges, height, level_pos):

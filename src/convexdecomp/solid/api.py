@@ -11,6 +11,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from ..cells.engine import decompose_cells, live_cuts, recut_parts
 from ..cells.graph import CellGraph
+from ..cover import NODE_LIMIT
 from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
@@ -47,7 +48,7 @@ def decompose_solid(
     cell_size: float = 1.0,
     directions: int | None = 33,
     method: str = "ilp",
-    time_limit: float = 2.0,
+    node_limit: int = NODE_LIMIT,
     timeout: float | None = None,
     max_hulls: int | None = None,
     max_memory: int | str | None = None,
@@ -82,7 +83,7 @@ def decompose_solid(
     directions : int, optional
         Height-function directions on the half sphere (33 in 3D, as in the paper; None:
         the same).
-    method, time_limit, timeout, max_memory
+    method, node_limit, timeout, max_memory
         As in :func:`convexdecomp.decompose`.
     max_hulls : int, optional
         Join the touching parts whose union is least concave until at most this many
@@ -112,7 +113,7 @@ def decompose_solid(
     if epsilon_coacd is not None and not (np.isfinite(epsilon_coacd) and epsilon_coacd > 0):
         raise ParameterError(f"epsilon_coacd must be a positive number, got {epsilon_coacd!r}")
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
-                  method=method, time_limit=time_limit, timeout=timeout,
+                  method=method, node_limit=node_limit, timeout=timeout,
                   max_memory=max_memory, strategy=strategy)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
@@ -123,12 +124,12 @@ def decompose_solid(
         raise ParameterError(f"max_hulls must be a positive integer, got {max_hulls!r}")
     with memory_budget(None if max_memory is None else parse_memory(max_memory)):
         return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
-                                cell_size, directions, method, time_limit, timeout,
+                                cell_size, directions, method, node_limit, timeout,
                                 max_hulls, strategy)
 
 
 def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
-                     directions, method, time_limit, timeout, max_hulls, strategy
+                     directions, method, node_limit, timeout, max_hulls, strategy
                      ) -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
@@ -195,7 +196,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             "raise epsilon or the resolution")
     dirs = half_sphere_directions(graph.dim, int(directions))
     try:
-        cells = decompose_cells(graph, eps_abs, dirs, method=method, time_limit=time_limit,
+        cells = decompose_cells(graph, eps_abs, dirs, method=method, node_limit=node_limit,
                                 deadline=deadline, max_parts=max_hulls, slack=slack,
                                 strategy=strategy)
     except DecompositionTimeout as exc:
@@ -224,7 +225,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             missed = np.maximum(missed, eps_abs - 0.99 * lattice[over])
             part_of, concavity, cell_cuts = recut_parts(
                 graph, part_of, lattice, cell_cuts, over, missed, eps_abs, dirs, method=method,
-                time_limit=time_limit, deadline=deadline, strategy=strategy)
+                node_limit=node_limit, deadline=deadline, strategy=strategy)
         cells.stats.update(hulls_rebuilt=rebuilt, recut_parts=recut)
         if max_hulls is None and len(hulls) > 1:
             a, b = part_of[graph.edges[:, 0]], part_of[graph.edges[:, 1]]

@@ -1,0 +1,220 @@
+// Python bindings of the compiled core (nanobind): convexdecomp._core.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+
+#include "band.hpp"
+#include "core.hpp"
+#include "cover.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+using cd::index_t;
+
+namespace {
+
+template <typename T>
+using In = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
+
+// A numpy array that owns a moved std::vector.
+template <typename T>
+nb::ndarray<nb::numpy, T> owned(std::vector<T>&& v, std::initializer_list<std::size_t> shape) {
+    auto* p = new std::vector<T>(std::move(v));
+    nb::capsule owner(p, [](void* q) noexcept { delete static_cast<std::vector<T>*>(q); });
+    return nb::ndarray<nb::numpy, T>(p->data(), shape, owner);
+}
+
+// A read-only numpy view of a vector held by a bound object (which it keeps alive).
+template <typename T>
+nb::ndarray<nb::numpy, const T> view(const std::vector<T>& v, const cd::Sweep* self,
+                                     std::initializer_list<std::size_t> shape) {
+    return nb::ndarray<nb::numpy, const T>(v.data(), shape, nb::find(const_cast<cd::Sweep*>(self)));
+}
+
+cd::Sides sides_of(const cd::Sweep& s) {
+    return {s.preorder_pos.data(), s.subtree_size.data(), s.chord_far_node.data(),
+            s.chord_is_bridge.data()};
+}
+
+void check_rows(std::size_t got, std::size_t want, const char* what) {
+    if (got != want) throw std::invalid_argument(std::string(what) + ": lengths differ");
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+    m.doc() = "The compiled planar core of convexdecomp (sweeps, mutex pairs, cover rows).";
+    nb::exception<cd::SweepError>(m, "SweepError", PyExc_RuntimeError);
+
+    nb::class_<cd::Sweep>(m, "Sweep")
+        .def_prop_ro("n_nodes", [](const cd::Sweep& s) { return s.node_slab.size(); })
+#define CD_VIEW(name, ...) \
+        .def_prop_ro(#name, [](const cd::Sweep& s) { return view(s.name, &s, {__VA_ARGS__}); })
+        CD_VIEW(level, s.level.size())
+        CD_VIEW(vertex_rank, s.vertex_rank.size())
+        CD_VIEW(edge_h0, s.edge_h0.size())
+        CD_VIEW(edge_u0, s.edge_u0.size())
+        CD_VIEW(edge_dh, s.edge_dh.size())
+        CD_VIEW(edge_du, s.edge_du.size())
+        CD_VIEW(edge_rank_lo, s.edge_rank_lo.size())
+        CD_VIEW(edge_rank_hi, s.edge_rank_hi.size())
+        CD_VIEW(cross_start, s.cross_start.size())
+        CD_VIEW(cross_edge, s.cross_edge.size())
+        CD_VIEW(node_slab, s.node_slab.size())
+        CD_VIEW(node_left, s.node_left.size())
+        CD_VIEW(node_right, s.node_right.size())
+        CD_VIEW(node_start, s.node_start.size())
+        CD_VIEW(adjacency, s.adjacency.size() / 2, 2)
+        CD_VIEW(chord_level, s.chord_level.size())
+        CD_VIEW(chord_segment, s.chord_length.size(), 2, 2)
+        CD_VIEW(chord_length, s.chord_length.size())
+        CD_VIEW(chord_is_bridge, s.chord_is_bridge.size())
+        CD_VIEW(chord_far_node, s.chord_far_node.size())
+        CD_VIEW(chord_end_edge, s.chord_end_edge.size() / 2, 2)
+        CD_VIEW(preorder_pos, s.preorder_pos.size())
+        CD_VIEW(subtree_size, s.subtree_size.size())
+#undef CD_VIEW
+        ;
+
+    m.def("build_sweep",
+          [](In<double> vertices, In<index_t> edges, double dx, double dy) {
+              if (vertices.ndim() != 2 || vertices.shape(1) != 2 || edges.ndim() != 2 ||
+                  edges.shape(1) != 2) {
+                  throw std::invalid_argument("vertices and edges must be (n, 2) arrays");
+              }
+              const index_t nv = static_cast<index_t>(vertices.shape(0));
+              for (std::size_t i = 0; i < 2 * edges.shape(0); ++i) {
+                  if (edges.data()[i] < 0 || edges.data()[i] >= nv) {
+                      throw std::invalid_argument("an edge names a vertex that does not exist");
+                  }
+              }
+              nb::gil_scoped_release release;
+              return cd::build_sweep(vertices.data(), nv, edges.data(),
+                                     static_cast<index_t>(edges.shape(0)), dx, dy);
+          },
+          "vertices"_a, "edges"_a, "dx"_a, "dy"_a,
+          "The trapezoid / Reeb structure of a polygon for the height along (dx, dy).");
+
+    m.def("locate",
+          [](const cd::Sweep& s, In<double> points) {
+              const index_t n = static_cast<index_t>(points.size() / 2);
+              return owned(cd::locate(s, points.data(), n), {static_cast<std::size_t>(n)});
+          },
+          "sweep"_a, "points"_a, "Node of the sweep containing each point, -1 outside.");
+
+    m.def("tree_sides",
+          [](index_t n_nodes, In<index_t> lower, In<index_t> upper) {
+              check_rows(lower.size(), upper.size(), "lower and upper");
+              for (std::size_t i = 0; i < lower.size(); ++i) {
+                  if (lower.data()[i] < 0 || lower.data()[i] >= n_nodes || upper.data()[i] < 0 ||
+                      upper.data()[i] >= n_nodes) {
+                      throw std::invalid_argument("an adjacency names a node that does not exist");
+                  }
+              }
+              cd::TreeSides t = cd::tree_sides(n_nodes, lower.data(), upper.data(),
+                                               static_cast<index_t>(lower.size()));
+              const std::size_t n = static_cast<std::size_t>(n_nodes), k = lower.size();
+              return nb::make_tuple(owned(std::move(t.preorder_pos), {n}),
+                                    owned(std::move(t.subtree_size), {n}),
+                                    owned(std::move(t.far_node), {k}),
+                                    owned(std::move(t.is_bridge), {k}));
+          },
+          "n_nodes"_a, "lower"_a, "upper"_a,
+          "Preorder position and subtree size of each node of a depth-first tree from node "
+          "0, and for each adjacency its far node and whether it is a bridge.");
+
+    m.def("band_pairs",
+          [](In<double> node_lo, In<double> node_hi, In<double> chord_h, In<index_t> adjacency,
+             In<double> levels, double eps) {
+              check_rows(node_lo.size(), node_hi.size(), "node_lo and node_hi");
+              check_rows(2 * chord_h.size(), adjacency.size(), "chord_h and adjacency");
+              cd::BandPairs p;
+              {
+                  nb::gil_scoped_release release;
+                  p = cd::band_pairs(node_lo.data(), node_hi.data(),
+                                     static_cast<index_t>(node_lo.size()), chord_h.data(),
+                                     adjacency.data(), static_cast<index_t>(chord_h.size()),
+                                     levels.data(), static_cast<index_t>(levels.size()), eps);
+              }
+              const std::size_t n = p.a.size();
+              return nb::make_tuple(owned(std::move(p.level), {n}), owned(std::move(p.a), {n}),
+                                    owned(std::move(p.b), {n}));
+          },
+          "node_lo"_a, "node_hi"_a, "chord_h"_a, "adjacency"_a, "levels"_a, "eps"_a,
+          "(level, a, b): node pairs crossing a level in different components of the "
+          "structure clipped to the open band (level - eps, level + eps).");
+
+    m.def("activate_pairs",
+          [](const cd::Sweep& s, In<double> cost, In<index_t> nodes_a, In<index_t> nodes_b,
+             In<double> windows, double tolerance,
+             nb::ndarray<std::uint8_t, nb::c_contig, nb::device::cpu> active) {
+              const std::size_t n_chords = s.chord_length.size();
+              check_rows(cost.size(), n_chords, "cost and chords");
+              check_rows(active.size(), n_chords, "active and chords");
+              check_rows(nodes_a.size(), nodes_b.size(), "nodes_a and nodes_b");
+              check_rows(windows.size(), 2 * nodes_a.size(), "windows and pairs");
+              std::vector<double> chord_h(n_chords);
+              for (std::size_t c = 0; c < n_chords; ++c) chord_h[c] = s.level[s.chord_level[c]];
+              auto separable = cd::activate_pairs(
+                  sides_of(s), chord_h.data(), s.chord_length.data(), cost.data(),
+                  static_cast<index_t>(n_chords), nodes_a.data(), nodes_b.data(), windows.data(),
+                  static_cast<index_t>(nodes_a.size()), tolerance, active.data());
+              return owned(std::move(separable), {nodes_a.size()});
+          },
+          "sweep"_a, "cost"_a, "nodes_a"_a, "nodes_b"_a, "windows"_a, "tolerance"_a,
+          "active"_a,
+          "Marks in `active` the cheapest separating chord on each branch of each pair "
+          "within its window; returns which pairs some chord separates.");
+
+    m.def("fill_separation",
+          [](const cd::Sweep& s, In<index_t> nodes_a, In<index_t> nodes_b, In<index_t> rows,
+             In<index_t> chords, index_t col_offset,
+             nb::ndarray<std::uint64_t, nb::ndim<2>, nb::c_contig, nb::device::cpu> bits,
+             index_t n_cols) {
+              check_rows(nodes_a.size(), nodes_b.size(), "nodes_a and nodes_b");
+              if (bits.shape(0) != rows.size() ||
+                  static_cast<index_t>(bits.shape(1)) * 64 < n_cols ||
+                  col_offset + static_cast<index_t>(chords.size()) > n_cols) {
+                  throw std::invalid_argument("bit matrix too small for these rows and columns");
+              }
+              for (std::size_t j = 0; j < chords.size(); ++j) {
+                  if (chords.data()[j] < 0 ||
+                      chords.data()[j] >= static_cast<index_t>(s.chord_length.size())) {
+                      throw std::invalid_argument("a chord index is out of range");
+                  }
+              }
+              for (std::size_t r = 0; r < rows.size(); ++r) {
+                  if (rows.data()[r] < 0 || rows.data()[r] >= static_cast<index_t>(nodes_a.size())) {
+                      throw std::invalid_argument("a row index is out of range");
+                  }
+              }
+              cd::BitRows out{static_cast<index_t>(bits.shape(0)), n_cols,
+                              static_cast<index_t>(bits.shape(1)), bits.data()};
+              cd::fill_separation(sides_of(s), nodes_a.data(), nodes_b.data(), rows.data(),
+                                  static_cast<index_t>(rows.size()), chords.data(),
+                                  static_cast<index_t>(chords.size()), col_offset, out);
+          },
+          "sweep"_a, "nodes_a"_a, "nodes_b"_a, "rows"_a, "chords"_a, "col_offset"_a, "bits"_a,
+          "n_cols"_a,
+          "Sets bit (r, col_offset + j) where chord chords[j] alone separates pair rows[r].");
+
+    m.def("reduce_cover",
+          [](nb::ndarray<const std::uint64_t, nb::ndim<2>, nb::c_contig, nb::device::cpu> bits,
+             index_t n_cols, In<double> cost) {
+              if (static_cast<index_t>(bits.shape(1)) * 64 < n_cols ||
+                  static_cast<index_t>(cost.size()) != n_cols) {
+                  throw std::invalid_argument("bit matrix and costs do not match");
+              }
+              cd::BitRows in{static_cast<index_t>(bits.shape(0)), n_cols,
+                             static_cast<index_t>(bits.shape(1)),
+                             const_cast<std::uint64_t*>(bits.data())};
+              cd::Reduced r;
+              {
+                  nb::gil_scoped_release release;
+                  r = cd::reduce_cover(in, cost.data());
+              }
+              const std::size_t nr = r.rows.size(), nc = r.cols.size();
+              return nb::make_tuple(owned(std::move(r.rows), {nr}), owned(std::move(r.cols), {nc}));
+          },
+          "bits"_a, "n_cols"_a, "cost"_a,
+          "(rows, cols) left after duplicate and dominance removal of a packed 0/1 matrix.");
+}
