@@ -25,14 +25,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import sys
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
-from urllib.parse import quote
+from typing import NamedTuple
 
 from ..errors import ConvexDecompError, InputError
 
@@ -58,8 +55,7 @@ class DataError(ConvexDecompError):
     """A data set could not be fetched: a host unreachable, a file missing or corrupted."""
 
 
-@dataclass(frozen=True)
-class _File:
+class _File(NamedTuple):
     local: str  # path in the set's folder
     remote: str  # OWNER/REPO/COMMIT/PATH, or "" for a file shipped in the package
     sha256: str  # hexadecimal
@@ -270,6 +266,8 @@ def _mirror() -> tuple[str, bool]:
 
 def _copy_from_folder(url: str, output_file, pooch, check_only: bool = False) -> None:
     """pooch's downloader for a mirror that is a local folder: copy the file."""
+    import shutil
+
     if not Path(url).is_file():
         raise FileNotFoundError(f"no file {url}")
     if hasattr(output_file, "write"):
@@ -279,9 +277,28 @@ def _copy_from_folder(url: str, output_file, pooch, check_only: bool = False) ->
         shutil.copyfile(url, output_file)
 
 
+def _http_download(url: str, output_file, pooch, check_only: bool = False) -> None:
+    """pooch's downloader over HTTP(S); unlike pooch's own it closes the connection of a
+    failed request too (an error status would otherwise leave the socket to the GC)."""
+    import requests
+
+    with requests.get(url, stream=True, timeout=30) as response:
+        response.raise_for_status()
+        out = output_file if hasattr(output_file, "write") else open(output_file, "wb")  # noqa: SIM115
+        try:
+            for chunk in response.iter_content(chunk_size=1 << 16):
+                out.write(chunk)
+        finally:
+            if out is not output_file:
+                out.close()
+
+
 def _download(folder: Path, entries, bar) -> None:
     """Fetch `entries` into `folder` with pooch (kept files are hash-checked, not
     downloaded); stop at the first failure with one line naming the file or URL."""
+    from concurrent.futures import ThreadPoolExecutor
+    from urllib.parse import quote
+
     import pooch
     import requests
 
@@ -290,7 +307,7 @@ def _download(folder: Path, entries, bar) -> None:
     urls = {e.local: f"{base}/{e.remote if local else quote(e.remote)}" for e in entries}
     store = pooch.create(path=folder, base_url="", retry_if_failed=RETRIES,
                          registry={e.local: f"sha256:{e.sha256}" for e in entries}, urls=urls)
-    downloader = _copy_from_folder if local else pooch.HTTPDownloader(progressbar=False)
+    downloader = _copy_from_folder if local else _http_download
     where = f"set {MIRROR_VARIABLE} to a mirror's base URL or a local folder laid out " \
             f"like {UPSTREAM} (OWNER/REPO/COMMIT/PATH)"
 
