@@ -21,8 +21,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from . import _core
 
@@ -174,6 +172,9 @@ def directional_concavity(structure) -> float:
             keep[event] = False
             inner = keep[adjacency[:, 0]] & keep[adjacency[:, 1]]
             pairs = adjacency[inner]
+            from scipy.sparse import coo_matrix  # here: the start-up budget
+            from scipy.sparse.csgraph import connected_components
+
             graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
             _, label = connected_components(graph, directed=False)
             branches = np.unique(label[others[ends == event]])

@@ -136,26 +136,23 @@ class Sweep:
         gap = np.linalg.norm(self.chord_segment[:, None] - corners[None, :, None], axis=3)
         return (gap.min(axis=(1, 2)) <= tolerance) & (self.chord_length > 0)
 
-    def far_side(self, nodes: np.ndarray, chords: np.ndarray) -> np.ndarray:
-        """(Q, K) bool: node q lies on the far side of tree chord k (the subtree beyond it)."""
-        pos = self.preorder_pos[np.maximum(nodes, 0)][:, None]
-        far = self.chord_far_node[chords]
-        lo = self.preorder_pos[far]
-        hi = lo + self.subtree_size[far]
-        return (pos >= lo) & (pos < hi)
-
     def separates(self, nodes_a: np.ndarray, nodes_b: np.ndarray,
                   chords: np.ndarray | None = None) -> np.ndarray:
-        """(P, K) bool: chord k alone puts node a and node b of pair p on different sides.
+        """(P, K) bool: chord k alone puts node a and node b of pair p on different sides
+        (the Euler-interval test of the compiled core, as the cover's rows use it).
 
         `chords` selects the chords to test (all by default).
         """
-        if chords is None:
-            chords = np.arange(len(self.chord_length))
-        sep = self.far_side(nodes_a, chords) ^ self.far_side(nodes_b, chords)
-        sep &= self.chord_is_bridge[chords][None, :]
-        sep[(nodes_a < 0) | (nodes_b < 0)] = False
-        return sep
+        from ..cover import BitMatrix
+
+        chords = np.arange(len(self.chord_length)) if chords is None else chords
+        nodes_a = np.ascontiguousarray(nodes_a, dtype=np.int64)
+        nodes_b = np.ascontiguousarray(nodes_b, dtype=np.int64)
+        out = BitMatrix.empty(len(nodes_a), len(chords))
+        _core.fill_separation(self.core, nodes_a, nodes_b, np.arange(len(nodes_a)),
+                              np.ascontiguousarray(chords, dtype=np.int64), 0, out.bits,
+                              len(chords))
+        return out.dense()
 
 
 def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) -> Sweep:
