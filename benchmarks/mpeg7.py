@@ -32,9 +32,11 @@ from convexdecomp.metrics import depth_concavity, shape_radius
 
 def run_ours(path: Path, eps: float) -> dict:
     start = time.perf_counter()
-    result = decompose(path, epsilon=eps, time_limit=2.0)
+    result = decompose(path, epsilon=eps)
     seconds = time.perf_counter() - start
     return {
+        "rounds": int(result.solver.get("rounds", 0)),
+        "solver_calls": int(result.solver.get("milp_calls", 0)),
         "parts": len(result.parts), "max_depth": result.max_depth,
         "depth_ok": float(np.mean(result.part_depth <= eps * 1.0001)),
         "n_ok": int(np.sum(result.part_depth <= eps * 1.0001)),
@@ -89,6 +91,9 @@ def summarise(rows: list[dict], key: str) -> dict:
         else float("nan"),
         "t_median": float(np.median(seconds)), "t_p95": float(np.percentile(seconds, 95)),
         "peak_mb": max((r.get("peak_mb", float("nan")) for r in ok), default=float("nan")),
+        "t_p99": float(np.percentile(seconds, 99)), "t_max": float(seconds.max()),
+        "calls": [r["solver_calls"] for r in ok if "solver_calls" in r],
+        "rounds": [r["rounds"] for r in ok if "rounds" in r],
     }
 
 
@@ -139,9 +144,19 @@ def main() -> None:
                 f"{1000 * s['t_median']:>8.1f}{1000 * s['t_p95']:>8.1f}{s['peak_mb']:>8.0f}")
         if "t_median" in stats["ours"] and "t_median" in stats["pymunk"]:
             ratio = stats["ours"]["t_median"] / max(stats["pymunk"]["t_median"], 1e-9)
-            lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x")
+            ours = stats["ours"]
+            lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x; "
+                         f"ours p99 {1000 * ours['t_p99']:.0f} ms, max "
+                         f"{1000 * ours['t_max']:.0f} ms")
+            if ours["calls"]:
+                calls, rounds = np.array(ours["calls"]), np.array(ours["rounds"])
+                histogram = ", ".join(f"{k}: {n}" for k, n in
+                                      zip(*np.unique(rounds, return_counts=True), strict=True))
+                lines.append(f"{'solver calls':<14}{eps:>5.2f}  median {np.median(calls):.0f}, "
+                             f"mean {calls.mean():.1f}, max {calls.max()}; rounds "
+                             f"per shape {{{histogram}}}")
         if not args.summarise:
-            print("\n".join(lines[-3:]), flush=True)
+            print("\n".join(lines[-4:]), flush=True)
     print("\n" + "\n".join(lines))
 
 

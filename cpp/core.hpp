@@ -36,12 +36,14 @@ struct Sweep {
     std::vector<index_t> chord_far_node;  // (M,)
     std::vector<index_t> chord_end_edge;  // (M, 2)
     std::vector<index_t> preorder_pos, subtree_size;  // (N,)
+    std::vector<index_t> parent_edge, depth;          // (N,) the depth-first tree
 };
 
 // Euler intervals of a depth-first tree of an undirected graph and its bridges.
 struct TreeSides {
     std::vector<index_t> preorder_pos, subtree_size, far_node;
     std::vector<std::uint8_t> is_bridge;
+    std::vector<index_t> parent_edge, depth;  // per node: the tree edge to its parent (-1)
 };
 
 // Sweep of a connected polygon (vertices (V, 2), edges (E, 2)) along direction d.

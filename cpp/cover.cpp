@@ -9,42 +9,30 @@
 
 namespace cd {
 
-void fill_separation(const Sides& s, const index_t* nodes_a, const index_t* nodes_b,
-                     const index_t* rows, index_t n_rows, const index_t* chords,
-                     index_t n_chords, index_t col_offset, const BitRows& out) {
-    for (index_t r = 0; r < n_rows; ++r) {
-        const index_t a = nodes_a[rows[r]], b = nodes_b[rows[r]];
-        if (a < 0 || b < 0) continue;
-        for (index_t j = 0; j < n_chords; ++j) {
-            if (separates(s, a, b, chords[j])) out.set(r, col_offset + j);
-        }
-    }
-}
-
-std::vector<std::uint8_t> activate_pairs(const Sides& s, const double* chord_h,
-                                         const double* chord_length, const double* cost,
-                                         index_t n_chords, const index_t* nodes_a,
-                                         const index_t* nodes_b, const double* windows,
-                                         index_t n_pairs, double tolerance,
-                                         std::uint8_t* active) {
+std::vector<std::uint8_t> activate_pairs(const Sweep& s, const double* cost,
+                                         const index_t* nodes_a, const index_t* nodes_b,
+                                         const double* windows, index_t n_pairs,
+                                         double tolerance, std::uint8_t* active) {
     std::vector<std::uint8_t> separable(n_pairs, 0);
     const double inf = std::numeric_limits<double>::infinity();
     for (index_t p = 0; p < n_pairs; ++p) {
-        const index_t a = nodes_a[p], b = nodes_b[p];
         const double w0 = windows[2 * p] - tolerance, w1 = windows[2 * p + 1] + tolerance;
-        // best[in window?][branch: beyond a or not]
+        // best[in window?][branch: beyond a or not]; ties keep the lowest chord index.
         double best_cost[2][2] = {{inf, inf}, {inf, inf}};
         index_t best[2][2] = {{-1, -1}, {-1, -1}};
-        for (index_t c = 0; c < n_chords; ++c) {
-            if (!(chord_length[c] > 0) || !separates(s, a, b, c)) continue;
+        walk_separating(s, nodes_a[p], nodes_b[p], [&](index_t c, bool beyond_a) {
+            if (!(s.chord_length[c] > 0)) return;
             separable[p] = 1;
-            const int usable = chord_h[c] >= w0 && chord_h[c] <= w1;
-            const int branch = far_side(s, a, c) ? 0 : 1;
-            if (cost[c] < best_cost[usable][branch]) {
-                best_cost[usable][branch] = cost[c];
-                best[usable][branch] = c;
+            const double h = s.level[s.chord_level[c]];
+            const int usable = h >= w0 && h <= w1;
+            const int branch = beyond_a ? 0 : 1;
+            double& held = best_cost[usable][branch];
+            index_t& at = best[usable][branch];
+            if (cost[c] < held || (cost[c] == held && c < at)) {
+                held = cost[c];
+                at = c;
             }
-        }
+        });
         // Chords in the pair's window when it has any, else any chord of the direction.
         const int pick = best[1][0] >= 0 || best[1][1] >= 0 ? 1 : 0;
         for (int branch = 0; branch < 2; ++branch) {
@@ -54,22 +42,59 @@ std::vector<std::uint8_t> activate_pairs(const Sides& s, const double* chord_h,
     return separable;
 }
 
-Reduced reduce_cover(const BitRows& m, const double* cost) {
-    const index_t R = m.rows, C = m.cols;
+SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
+                      const std::vector<const index_t*>& nodes_a,
+                      const std::vector<const index_t*>& nodes_b,
+                      const std::vector<const index_t*>& column_of, index_t n_pairs,
+                      index_t n_cols) {
+    // Per sweep, the Euler interval [lo, hi) of the far side of each candidate bridge:
+    // chord j separates nodes a and b when exactly one of them lies in it. A row tests
+    // only the candidates (a few hundred a sweep), not every node of its tree path.
+    struct Candidates {
+        std::vector<index_t> lo, hi, column;
+    };
+    std::vector<Candidates> per_sweep(sweeps.size());
+    for (std::size_t k = 0; k < sweeps.size(); ++k) {
+        const Sweep& s = *sweeps[k];
+        for (std::size_t c = 0; c < s.chord_length.size(); ++c) {
+            if (column_of[k][c] < 0 || !s.chord_is_bridge[c]) continue;
+            const index_t far = s.chord_far_node[c];
+            per_sweep[k].lo.push_back(s.preorder_pos[far]);
+            per_sweep[k].hi.push_back(s.preorder_pos[far] + s.subtree_size[far]);
+            per_sweep[k].column.push_back(column_of[k][c]);
+        }
+    }
+    SparseRows out;
+    out.n_cols = n_cols;
+    out.indptr.reserve(n_pairs + 1);
+    std::vector<index_t> row;
+    for (index_t p = 0; p < n_pairs; ++p) {
+        row.clear();
+        for (std::size_t k = 0; k < sweeps.size(); ++k) {
+            const index_t a = nodes_a[k][p], b = nodes_b[k][p];
+            if (a < 0 || b < 0) continue;
+            const index_t pa = sweeps[k]->preorder_pos[a], pb = sweeps[k]->preorder_pos[b];
+            const Candidates& cand = per_sweep[k];
+            for (std::size_t j = 0; j < cand.lo.size(); ++j) {
+                const bool in_a = pa >= cand.lo[j] && pa < cand.hi[j];
+                const bool in_b = pb >= cand.lo[j] && pb < cand.hi[j];
+                if (in_a != in_b) row.push_back(cand.column[j]);
+            }
+        }
+        std::sort(row.begin(), row.end());
+        out.indices.insert(out.indices.end(), row.begin(), row.end());
+        out.indptr.push_back(static_cast<index_t>(out.indices.size()));
+    }
+    return out;
+}
+
+Reduced reduce_cover(const SparseRows& m, const double* cost) {
+    const index_t R = m.rows(), C = m.n_cols;
     // Both orientations as index lists: the columns of each row, the rows of each column.
     std::vector<std::vector<index_t>> row_cols(R), col_rows(C);
     for (index_t r = 0; r < R; ++r) {
-        const std::uint64_t* row = m.data + r * m.words;
-        for (index_t k = 0; k < m.words; ++k) {
-            std::uint64_t word = row[k];
-            while (word) {
-                const index_t c = k * 64 + __builtin_ctzll(word);
-                word &= word - 1;
-                if (c >= C) break;
-                row_cols[r].push_back(c);
-                col_rows[c].push_back(r);
-            }
-        }
+        row_cols[r].assign(m.indices.begin() + m.indptr[r], m.indices.begin() + m.indptr[r + 1]);
+        for (index_t c : row_cols[r]) col_rows[c].push_back(r);
     }
     std::vector<std::uint8_t> row_alive(R, 1), col_alive(C, 0);
     for (index_t c = 0; c < C; ++c) col_alive[c] = !col_rows[c].empty();
@@ -86,7 +111,19 @@ Reduced reduce_cover(const BitRows& m, const double* cost) {
         }
     }
     std::vector<index_t> row_size(R), col_size(C), candidates;
-    auto row_has = [&](index_t r, index_t c) { return m.get(r, c); };
+    // Membership tests by bit rows where they fit in 256 MB, else by binary search.
+    const index_t words = (C + 63) / 64;
+    std::vector<std::uint64_t> bits;
+    if (static_cast<double>(R) * words * 8 <= 256e6) {
+        bits.assign(static_cast<std::size_t>(R) * words, 0);
+        for (index_t r = 0; r < R; ++r) {
+            for (index_t c : row_cols[r]) bits[r * words + c / 64] |= std::uint64_t(1) << (c % 64);
+        }
+    }
+    auto row_has = [&](index_t r, index_t c) {
+        if (!bits.empty()) return ((bits[r * words + c / 64] >> (c % 64)) & 1u) != 0;
+        return std::binary_search(row_cols[r].begin(), row_cols[r].end(), c);
+    };
     for (int round = 0; round < 100; ++round) {
         bool changed = false;
         for (index_t r = 0; r < R; ++r) {

@@ -1,6 +1,9 @@
 // Python bindings of the compiled core (nanobind): convexdecomp._core.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/vector.h>
+
+#include <string>
 
 #include "band.hpp"
 #include "core.hpp"
@@ -30,13 +33,18 @@ nb::ndarray<nb::numpy, const T> view(const std::vector<T>& v, const cd::Sweep* s
     return nb::ndarray<nb::numpy, const T>(v.data(), shape, nb::find(const_cast<cd::Sweep*>(self)));
 }
 
-cd::Sides sides_of(const cd::Sweep& s) {
-    return {s.preorder_pos.data(), s.subtree_size.data(), s.chord_far_node.data(),
-            s.chord_is_bridge.data()};
-}
-
 void check_rows(std::size_t got, std::size_t want, const char* what) {
     if (got != want) throw std::invalid_argument(std::string(what) + ": lengths differ");
+}
+
+// Nodes are -1 (outside) or a node of the sweep.
+void check_nodes(const cd::Sweep& s, const In<index_t>& nodes) {
+    const index_t n = static_cast<index_t>(s.node_slab.size());
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+        if (nodes.data()[i] < -1 || nodes.data()[i] >= n) {
+            throw std::invalid_argument("a node index is out of range");
+        }
+    }
 }
 
 }  // namespace
@@ -152,12 +160,12 @@ NB_MODULE(_core, m) {
               check_rows(active.size(), n_chords, "active and chords");
               check_rows(nodes_a.size(), nodes_b.size(), "nodes_a and nodes_b");
               check_rows(windows.size(), 2 * nodes_a.size(), "windows and pairs");
-              std::vector<double> chord_h(n_chords);
-              for (std::size_t c = 0; c < n_chords; ++c) chord_h[c] = s.level[s.chord_level[c]];
-              auto separable = cd::activate_pairs(
-                  sides_of(s), chord_h.data(), s.chord_length.data(), cost.data(),
-                  static_cast<index_t>(n_chords), nodes_a.data(), nodes_b.data(), windows.data(),
-                  static_cast<index_t>(nodes_a.size()), tolerance, active.data());
+              check_nodes(s, nodes_a);
+              check_nodes(s, nodes_b);
+              auto separable = cd::activate_pairs(s, cost.data(), nodes_a.data(), nodes_b.data(),
+                                                  windows.data(),
+                                                  static_cast<index_t>(nodes_a.size()),
+                                                  tolerance, active.data());
               return owned(std::move(separable), {nodes_a.size()});
           },
           "sweep"_a, "cost"_a, "nodes_a"_a, "nodes_b"_a, "windows"_a, "tolerance"_a,
@@ -165,48 +173,64 @@ NB_MODULE(_core, m) {
           "Marks in `active` the cheapest separating chord on each branch of each pair "
           "within its window; returns which pairs some chord separates.");
 
-    m.def("fill_separation",
-          [](const cd::Sweep& s, In<index_t> nodes_a, In<index_t> nodes_b, In<index_t> rows,
-             In<index_t> chords, index_t col_offset,
-             nb::ndarray<std::uint64_t, nb::ndim<2>, nb::c_contig, nb::device::cpu> bits,
+    m.def("cover_rows",
+          [](std::vector<const cd::Sweep*> sweeps, std::vector<In<index_t>> nodes_a,
+             std::vector<In<index_t>> nodes_b, std::vector<In<index_t>> column_of,
              index_t n_cols) {
-              check_rows(nodes_a.size(), nodes_b.size(), "nodes_a and nodes_b");
-              if (bits.shape(0) != rows.size() ||
-                  static_cast<index_t>(bits.shape(1)) * 64 < n_cols ||
-                  col_offset + static_cast<index_t>(chords.size()) > n_cols) {
-                  throw std::invalid_argument("bit matrix too small for these rows and columns");
+              const std::size_t k = sweeps.size();
+              if (nodes_a.size() != k || nodes_b.size() != k || column_of.size() != k) {
+                  throw std::invalid_argument("one array of nodes and columns per sweep");
               }
-              for (std::size_t j = 0; j < chords.size(); ++j) {
-                  if (chords.data()[j] < 0 ||
-                      chords.data()[j] >= static_cast<index_t>(s.chord_length.size())) {
-                      throw std::invalid_argument("a chord index is out of range");
+              const std::size_t n_pairs = k ? nodes_a[0].size() : 0;
+              std::vector<const index_t*> pa, pb, pc;
+              for (std::size_t i = 0; i < k; ++i) {
+                  check_rows(nodes_a[i].size(), n_pairs, "nodes_a of every sweep");
+                  check_rows(nodes_b[i].size(), n_pairs, "nodes_b of every sweep");
+                  check_rows(column_of[i].size(), sweeps[i]->chord_length.size(),
+                             "column_of and chords");
+                  check_nodes(*sweeps[i], nodes_a[i]);
+                  check_nodes(*sweeps[i], nodes_b[i]);
+                  for (std::size_t c = 0; c < column_of[i].size(); ++c) {
+                      if (column_of[i].data()[c] >= n_cols) {
+                          throw std::invalid_argument("a column index is out of range");
+                      }
                   }
+                  pa.push_back(nodes_a[i].data());
+                  pb.push_back(nodes_b[i].data());
+                  pc.push_back(column_of[i].data());
               }
-              for (std::size_t r = 0; r < rows.size(); ++r) {
-                  if (rows.data()[r] < 0 || rows.data()[r] >= static_cast<index_t>(nodes_a.size())) {
-                      throw std::invalid_argument("a row index is out of range");
-                  }
+              cd::SparseRows rows;
+              {
+                  nb::gil_scoped_release release;
+                  rows = cd::cover_rows(sweeps, pa, pb, pc, static_cast<index_t>(n_pairs), n_cols);
               }
-              cd::BitRows out{static_cast<index_t>(bits.shape(0)), n_cols,
-                              static_cast<index_t>(bits.shape(1)), bits.data()};
-              cd::fill_separation(sides_of(s), nodes_a.data(), nodes_b.data(), rows.data(),
-                                  static_cast<index_t>(rows.size()), chords.data(),
-                                  static_cast<index_t>(chords.size()), col_offset, out);
+              const std::size_t nnz = rows.indices.size();
+              return nb::make_tuple(owned(std::move(rows.indptr), {n_pairs + 1}),
+                                    owned(std::move(rows.indices), {nnz}));
           },
-          "sweep"_a, "nodes_a"_a, "nodes_b"_a, "rows"_a, "chords"_a, "col_offset"_a, "bits"_a,
-          "n_cols"_a,
-          "Sets bit (r, col_offset + j) where chord chords[j] alone separates pair rows[r].");
+          "sweeps"_a, "nodes_a"_a, "nodes_b"_a, "column_of"_a, "n_cols"_a,
+          "(indptr, indices): for each pair, the sorted columns whose chord alone separates "
+          "it, over all sweeps (column_of[k][chord] is -1 for chords that are no column).");
 
     m.def("reduce_cover",
-          [](nb::ndarray<const std::uint64_t, nb::ndim<2>, nb::c_contig, nb::device::cpu> bits,
-             index_t n_cols, In<double> cost) {
-              if (static_cast<index_t>(bits.shape(1)) * 64 < n_cols ||
-                  static_cast<index_t>(cost.size()) != n_cols) {
-                  throw std::invalid_argument("bit matrix and costs do not match");
+          [](In<index_t> indptr, In<index_t> indices, index_t n_cols, In<double> cost) {
+              if (indptr.size() < 1 || static_cast<index_t>(cost.size()) != n_cols ||
+                  indptr.data()[indptr.size() - 1] != static_cast<index_t>(indices.size())) {
+                  throw std::invalid_argument("rows and costs do not match");
               }
-              cd::BitRows in{static_cast<index_t>(bits.shape(0)), n_cols,
-                             static_cast<index_t>(bits.shape(1)),
-                             const_cast<std::uint64_t*>(bits.data())};
+              cd::SparseRows in;
+              in.indptr.assign(indptr.data(), indptr.data() + indptr.size());
+              in.indices.assign(indices.data(), indices.data() + indices.size());
+              in.n_cols = n_cols;
+              for (index_t r = 0; r + 1 < static_cast<index_t>(indptr.size()); ++r) {
+                  for (index_t i = in.indptr[r]; i < in.indptr[r + 1]; ++i) {
+                      if (in.indices[i] < 0 || in.indices[i] >= n_cols ||
+                          (i > in.indptr[r] && in.indices[i] <= in.indices[i - 1])) {
+                          throw std::invalid_argument("row columns must be sorted, unique, "
+                                                      "in range");
+                      }
+                  }
+              }
               cd::Reduced r;
               {
                   nb::gil_scoped_release release;
@@ -215,6 +239,7 @@ NB_MODULE(_core, m) {
               const std::size_t nr = r.rows.size(), nc = r.cols.size();
               return nb::make_tuple(owned(std::move(r.rows), {nr}), owned(std::move(r.cols), {nc}));
           },
-          "bits"_a, "n_cols"_a, "cost"_a,
-          "(rows, cols) left after duplicate and dominance removal of a packed 0/1 matrix.");
+          "indptr"_a, "indices"_a, "n_cols"_a, "cost"_a,
+          "(rows, cols) left after duplicate and dominance removal of a 0/1 matrix given "
+          "as sorted column lists.");
 }

@@ -247,6 +247,8 @@ Sweep build_sweep(const double* xy, index_t n_vertices, const index_t* edges,
     s.subtree_size = std::move(t.subtree_size);
     s.chord_far_node = std::move(t.far_node);
     s.chord_is_bridge = std::move(t.is_bridge);
+    s.parent_edge = std::move(t.parent_edge);
+    s.depth = std::move(t.depth);
     return s;
 }
 
@@ -299,7 +301,7 @@ TreeSides tree_sides(index_t n_nodes, const index_t* lower, const index_t* upper
     t.far_node.assign(n_edges, 0);
     t.is_bridge.assign(n_edges, 0);
     if (n_nodes == 0) return t;
-    std::vector<index_t> parent_edge(n_nodes, -1), low(n_nodes), next(n_nodes);
+    std::vector<index_t> parent_edge(n_nodes, -1), depth(n_nodes, 0), low(n_nodes), next(n_nodes);
     std::vector<index_t> stack;
     stack.reserve(n_nodes);
     index_t counter = 0;
@@ -316,6 +318,7 @@ TreeSides tree_sides(index_t n_nodes, const index_t* lower, const index_t* upper
             if (m == parent_edge[v]) continue;
             if (t.preorder_pos[w] < 0) {
                 parent_edge[w] = m;
+                depth[w] = depth[v] + 1;
                 t.preorder_pos[w] = counter++;
                 low[w] = t.preorder_pos[w];
                 next[w] = start[w];
@@ -339,6 +342,8 @@ TreeSides tree_sides(index_t n_nodes, const index_t* lower, const index_t* upper
         // The far side of a tree adjacency is its child; of any other, its lower node.
         t.far_node[m] = parent_edge[upper[m]] == m ? upper[m] : lower[m];
     }
+    t.parent_edge = std::move(parent_edge);
+    t.depth = std::move(depth);
     return t;
 }
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["CoverSolution", "BitMatrix", "solve_cover", "METHODS", "NODE_LIMIT"]
+__all__ = ["CoverSolution", "CoverRows", "solve_cover", "METHODS", "NODE_LIMIT"]
 
 METHODS = ("ilp", "lp-greedy")
 #: Default most branch-and-bound nodes of one cover: a deterministic work limit.
@@ -32,45 +32,44 @@ NODE_LIMIT = 20_000
 
 
 @dataclass(frozen=True)
-class BitMatrix:
-    """A 0/1 matrix packed 64 columns to a word: bit j of row r is
-    ``bits[r, j // 64] >> (j % 64) & 1``.
+class CoverRows:
+    """A 0/1 matrix as the sorted column list of each row: row r is
+    ``indices[indptr[r]:indptr[r + 1]]`` (CSR without values). The planar engine's rows
+    come straight from the compiled core in this form (a row holds the few chords on one
+    tree path, so a dense matrix of pairs x candidates would be mostly zeros).
 
     Examples
     --------
-    >>> m = BitMatrix.from_dense(np.array([[1, 0, 1], [0, 1, 0]], dtype=bool))
-    >>> m.shape, m.dense().astype(int).tolist()
-    ((2, 3), [[1, 0, 1], [0, 1, 0]])
+    >>> m = CoverRows.from_dense(np.array([[1, 0, 1], [0, 1, 0]], dtype=bool))
+    >>> m.shape, m.indptr.tolist(), m.dense().astype(int).tolist()
+    ((2, 3), [0, 2, 3], [[1, 0, 1], [0, 1, 0]])
     """
 
-    bits: np.ndarray
+    indptr: np.ndarray
+    indices: np.ndarray
     n_cols: int
 
     @classmethod
-    def empty(cls, n_rows: int, n_cols: int) -> BitMatrix:
-        """An all-zero matrix."""
-        return cls(np.zeros((n_rows, max(1, -(-n_cols // 64))), dtype=np.uint64), n_cols)
-
-    @classmethod
-    def from_dense(cls, dense: np.ndarray) -> BitMatrix:
-        """Pack a (R, C) boolean array."""
+    def from_dense(cls, dense: np.ndarray) -> CoverRows:
+        """The rows of a (R, C) boolean array."""
         dense = np.asarray(dense, dtype=bool)
-        n_rows, n_cols = dense.shape
-        words = max(1, -(-n_cols // 64))
-        padded = np.zeros((n_rows, words * 64), dtype=bool)
-        padded[:, :n_cols] = dense
-        packed = np.packbits(padded, axis=1, bitorder="little")
-        return cls(np.ascontiguousarray(packed).view("<u8").astype(np.uint64), n_cols)
+        rows, cols = np.nonzero(dense)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=len(dense)))])
+        return cls(indptr.astype(np.int64), cols.astype(np.int64), dense.shape[1])
 
     @property
     def shape(self) -> tuple[int, int]:
-        return (len(self.bits), self.n_cols)
+        return (len(self.indptr) - 1, self.n_cols)
 
     def dense(self, rows: np.ndarray | None = None) -> np.ndarray:
         """The (R, C) boolean array, or only `rows` of it."""
-        bits = self.bits if rows is None else self.bits[rows]
-        as_bytes = np.ascontiguousarray(bits.astype("<u8")).view(np.uint8)
-        return np.unpackbits(as_bytes, axis=1, bitorder="little")[:, :self.n_cols].astype(bool)
+        rows = np.arange(self.shape[0]) if rows is None else np.asarray(rows)
+        out = np.zeros((len(rows), self.n_cols), dtype=bool)
+        sizes = self.indptr[rows + 1] - self.indptr[rows]
+        owner = np.repeat(np.arange(len(rows)), sizes)
+        start = np.repeat(self.indptr[rows] - np.cumsum(sizes) + sizes, sizes)
+        out[owner, self.indices[start + np.arange(sizes.sum())]] = True
+        return out
 
 
 @dataclass
@@ -97,7 +96,7 @@ class CoverSolution:
 
 
 def solve_cover(
-    matrix: np.ndarray | BitMatrix,
+    matrix: np.ndarray | CoverRows,
     cost: np.ndarray,
     *,
     method: str = "ilp",
@@ -107,7 +106,7 @@ def solve_cover(
 
     Parameters
     ----------
-    matrix : (R, C) bool, or a :class:`BitMatrix`
+    matrix : (R, C) bool, or :class:`CoverRows`
         Row i is covered by every column j with ``matrix[i, j]``. Rows must be non-empty.
     cost : (C,) float
         Non-negative cost of each column.
@@ -129,15 +128,15 @@ def solve_cover(
     >>> solve_cover(a, np.array([1.0, 1.5, 1.0])).chosen.tolist()
     [1]
     """
-    packed = matrix if isinstance(matrix, BitMatrix) else BitMatrix.from_dense(matrix)
+    packed = matrix if isinstance(matrix, CoverRows) else CoverRows.from_dense(matrix)
     cost = np.ascontiguousarray(cost, dtype=float)
     n_rows, n_cols = packed.shape
     if n_rows == 0:
         return CoverSolution(np.empty(0, int), 0.0, 0.0, 0, n_cols, 0, 0, 0, True,
                              {"milp_calls": 0})
-    if not packed.bits.any(axis=1).all():
+    if not (np.diff(packed.indptr) > 0).all():
         raise ValueError("every row needs at least one column")
-    rows, cols = _core.reduce_cover(packed.bits, n_cols, cost)
+    rows, cols = _core.reduce_cover(packed.indptr, packed.indices, n_cols, cost)
     sub = packed.dense(rows)[:, cols]
     sub_cost = cost[cols]
     blocks = _count_blocks(sub)

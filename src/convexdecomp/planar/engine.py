@@ -29,9 +29,8 @@ from shapely.geometry import Polygon
 from .. import _core
 from ..clock import Clock
 from ..costs import cut_cost
-from ..cover import NODE_LIMIT, BitMatrix, solve_cover
+from ..cover import NODE_LIMIT, CoverRows, solve_cover
 from ..directions import direction_of_normal
-from ..memory import check_memory
 from ..metrics import deep_pockets, depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import chord_sides, part_index, split_polygon
@@ -54,9 +53,9 @@ MAX_LOCAL_DEPTH = 12
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
+#: Pairs handed to the compiled core at once (the deadline is checked between blocks).
+PAIR_BLOCK = 20_000
 #: An empty group of chords: (segments, lengths, directions).
-#: Entries of one block of the pairs x chords matrices (about 30 MB of floats and flags).
-PAIR_BLOCK_ENTRIES = 1_000_000
 _NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
 
 
@@ -149,11 +148,14 @@ class _Candidates:
         for k in np.unique(direction_index):
             check()  # the deadline, between directions
             sweep = self.sweeps[k]
-            mine = np.nonzero(direction_index == k)[0]
-            separable[mine] = _core.activate_pairs(
-                sweep.core, self._chord_cost[k], sweep.locate(points_a[mine]),
-                sweep.locate(points_b[mine]), windows[mine], self.tolerance,
-                self._active[k]).view(bool)
+            pairs_k = np.nonzero(direction_index == k)[0]
+            for start in range(0, len(pairs_k), PAIR_BLOCK):
+                check()  # the deadline, between blocks of pairs
+                mine = pairs_k[start:start + PAIR_BLOCK]
+                separable[mine] = _core.activate_pairs(
+                    sweep.core, self._chord_cost[k], sweep.locate(points_a[mine]),
+                    sweep.locate(points_b[mine]), windows[mine], self.tolerance,
+                    self._active[k]).view(bool)
         return separable
 
     def activate_from(self, points: np.ndarray) -> None:
@@ -181,19 +183,15 @@ class _Candidates:
         blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
-    def matrix(self, points_a: np.ndarray, points_b: np.ndarray) -> BitMatrix:
-        """The cover's rows (pairs) by columns (the candidates in column order), packed:
-        bit (p, c) is set when candidate c alone separates pair p.
+    def matrix(self, points_a: np.ndarray, points_b: np.ndarray) -> CoverRows:
+        """The cover's rows (pairs) by columns (the candidates in column order): row p
+        lists the candidates that alone separate pair p (the bridges on its tree path in
+        each candidate's own sweep, found by the compiled core).
 
         The pair arrays only ever grow by appending, and a sweep never changes, so each
         pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
         """
-        n_cols = sum(len(c) for c in self.columns)
-        check_memory(len(points_a) * (n_cols / 8 + 16),
-                     f"the cover's rows ({len(points_a):,} pairs x {n_cols:,} candidate cuts)",
-                     "raise epsilon")
-        out = BitMatrix.empty(len(points_a), n_cols)
-        rows = np.arange(len(points_a))
+        nodes_a, nodes_b, column_of = [], [], []
         offset = 0
         for k, (s, c) in enumerate(zip(self.sweeps, self.columns, strict=True)):
             known_a, known_b = self._located.get(k, (np.empty(0, int), np.empty(0, int)))
@@ -202,11 +200,15 @@ class _Candidates:
                 known_a = np.concatenate([known_a, s.locate(points_a[tail])])
                 known_b = np.concatenate([known_b, s.locate(points_b[tail])])
                 self._located[k] = (known_a, known_b)
-            if len(c):
-                _core.fill_separation(s.core, known_a, known_b, rows, c.astype(np.int64),
-                                      offset, out.bits, n_cols)
+            columns = np.full(len(s.chord_length), -1, dtype=np.int64)
+            columns[c] = offset + np.arange(len(c))
+            nodes_a.append(known_a)
+            nodes_b.append(known_b)
+            column_of.append(columns)
             offset += len(c)
-        return out
+        indptr, indices = _core.cover_rows([s.core for s in self.sweeps], nodes_a, nodes_b,
+                                           column_of, offset)
+        return CoverRows(indptr, indices, offset)
 
 
 def decompose_polygon(

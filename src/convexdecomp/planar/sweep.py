@@ -139,20 +139,19 @@ class Sweep:
     def separates(self, nodes_a: np.ndarray, nodes_b: np.ndarray,
                   chords: np.ndarray | None = None) -> np.ndarray:
         """(P, K) bool: chord k alone puts node a and node b of pair p on different sides
-        (the Euler-interval test of the compiled core, as the cover's rows use it).
+        (a bridge on their tree path, as the compiled core finds the cover's rows).
 
         `chords` selects the chords to test (all by default).
         """
-        from ..cover import BitMatrix
-
-        chords = np.arange(len(self.chord_length)) if chords is None else chords
-        nodes_a = np.ascontiguousarray(nodes_a, dtype=np.int64)
-        nodes_b = np.ascontiguousarray(nodes_b, dtype=np.int64)
-        out = BitMatrix.empty(len(nodes_a), len(chords))
-        _core.fill_separation(self.core, nodes_a, nodes_b, np.arange(len(nodes_a)),
-                              np.ascontiguousarray(chords, dtype=np.int64), 0, out.bits,
-                              len(chords))
-        return out.dense()
+        chords = np.arange(len(self.chord_length)) if chords is None else np.asarray(chords)
+        column_of = np.full(len(self.chord_length), -1, dtype=np.int64)
+        column_of[chords] = np.arange(len(chords))
+        indptr, indices = _core.cover_rows(
+            [self.core], [np.ascontiguousarray(nodes_a, dtype=np.int64)],
+            [np.ascontiguousarray(nodes_b, dtype=np.int64)], [column_of], len(chords))
+        out = np.zeros((len(indptr) - 1, len(chords)), dtype=bool)
+        out[np.repeat(np.arange(len(out)), np.diff(indptr)), indices] = True
+        return out
 
 
 def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) -> Sweep:
