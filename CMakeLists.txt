@@ -13,6 +13,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/sweep.cpp
     cpp/band.cpp
     cpp/cover.cpp
+    cpp/depth.cpp
 )
 target_include_directories(_core PRIVATE cpp)
 # The exact fallback of the orientation predicate needs IEEE double arithmetic with no

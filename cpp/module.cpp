@@ -6,6 +6,7 @@
 #include <string>
 
 #include "band.hpp"
+#include "depth.hpp"
 #include "core.hpp"
 #include "cover.hpp"
 
@@ -242,4 +243,20 @@ NB_MODULE(_core, m) {
           "indptr"_a, "indices"_a, "n_cols"_a, "cost"_a,
           "(rows, cols) left after duplicate and dominance removal of a 0/1 matrix given "
           "as sorted column lists.");
+
+    m.def("hull_depths",
+          [](In<double> points, In<double> ring) {
+              if (points.ndim() != 2 || points.shape(1) != 2 || ring.ndim() != 2 ||
+                  ring.shape(1) != 2 || ring.shape(0) < 2) {
+                  throw std::invalid_argument("points and ring must be (n, 2) arrays, the "
+                                              "ring closed");
+              }
+              cd::HullDepths d = cd::hull_depths(points.data(), static_cast<index_t>(points.shape(0)),
+                                                 ring.data(), static_cast<index_t>(ring.shape(0)));
+              const std::size_t n = points.shape(0);
+              return nb::make_tuple(owned(std::move(d.depth), {n}), owned(std::move(d.edge), {n}));
+          },
+          "points"_a, "ring"_a,
+          "(depth, edge): each point's distance to the nearest edge line of the closed "
+          "convex ring, and that edge.");
 }

@@ -72,7 +72,7 @@ def decompose(
     method : {"ilp", "lp-greedy"}
         Exact set-cover MILP (default) or the paper's LP relaxation then greedy.
     node_limit : int
-        Most branch-and-bound nodes of one set cover (default 20,000): a work limit, so
+        Most branch-and-bound nodes of one set cover (default 1,000): a work limit, so
         the same input gives the same parts on any machine under any load.
     invert, max_pixels
         See :func:`load_shape`.

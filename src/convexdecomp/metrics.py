@@ -13,6 +13,8 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from . import _core
+
 __all__ = ["shape_radius", "depth_concavity", "deep_pockets", "hull_excess"]
 
 
@@ -97,17 +99,15 @@ def _boundary_depths(part: Polygon, spacing: float):
     hull = part.convex_hull
     if hull.geom_type != "Polygon":
         return np.empty(0), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
-    ring = np.asarray(hull.exterior.coords)
-    points = shapely.get_coordinates(shapely.segmentize(part.boundary, spacing))
-    a, b = ring[:-1], ring[1:]
-    edge = b - a
+    ring = np.ascontiguousarray(hull.exterior.coords, dtype=float)
+    points = np.ascontiguousarray(
+        shapely.get_coordinates(shapely.segmentize(part.boundary, spacing)))
+    edge = ring[1:] - ring[:-1]
     normal = np.column_stack([edge[:, 1], -edge[:, 0]])
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     # Inside a convex polygon, the distance to its boundary is the smallest distance
-    # to its edge lines.
-    dist = np.abs(np.einsum("pkd,kd->pk", points[:, None, :] - a[None], normal))
-    nearest = dist.argmin(axis=1)
-    depth = dist[np.arange(len(points)), nearest]
+    # to its edge lines (compiled: samples x hull edges without temporaries).
+    depth, nearest = _core.hull_depths(points, ring)
     return depth, points, normal[nearest], nearest
 
 

@@ -184,9 +184,10 @@ class _Candidates:
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
     def matrix(self, points_a: np.ndarray, points_b: np.ndarray) -> CoverRows:
-        """The cover's rows (pairs) by columns (the candidates in column order): row p
-        lists the candidates that alone separate pair p (the bridges on its tree path in
-        each candidate's own sweep, found by the compiled core).
+        """The cover's rows (pairs) by columns (the candidates in column order): a row
+        lists the candidates that alone separate a pair (the bridges on its tree path in
+        each candidate's own sweep, found by the compiled core); pairs with the same row
+        give it once.
 
         The pair arrays only ever grow by appending, and a sweep never changes, so each
         pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
@@ -206,8 +207,13 @@ class _Candidates:
             nodes_b.append(known_b)
             column_of.append(columns)
             offset += len(c)
-        indptr, indices = _core.cover_rows([s.core for s in self.sweeps], nodes_a, nodes_b,
-                                           column_of, offset)
+        # Pairs in the same two trapezoids of every sweep have the same row (pairs at
+        # neighbouring levels mostly do): build each distinct row once.
+        key = np.column_stack(nodes_a + nodes_b) if nodes_a else np.zeros((0, 0), int)
+        distinct = np.sort(np.unique(key, axis=0, return_index=True)[1])
+        indptr, indices = _core.cover_rows(
+            [s.core for s in self.sweeps], [np.ascontiguousarray(n[distinct]) for n in nodes_a],
+            [np.ascontiguousarray(n[distinct]) for n in nodes_b], column_of, offset)
         return CoverRows(indptr, indices, offset)
 
 

@@ -1,0 +1,44 @@
+// Depth of boundary samples below the convex hull: for a point inside a convex polygon,
+// the distance to its boundary is the smallest distance to its edge lines.
+#include <cmath>
+#include <limits>
+
+#include "depth.hpp"
+
+namespace cd {
+
+HullDepths hull_depths(const double* points, index_t n_points, const double* ring,
+                       index_t n_ring) {
+    // ring: the hull's closed ring (n_ring points, the last equal to the first).
+    const index_t k_edges = n_ring - 1;
+    std::vector<double> ax(k_edges), ay(k_edges), nx(k_edges), ny(k_edges);
+    for (index_t k = 0; k < k_edges; ++k) {
+        const double ex = ring[2 * (k + 1)] - ring[2 * k];
+        const double ey = ring[2 * (k + 1) + 1] - ring[2 * k + 1];
+        const double norm = std::hypot(ex, ey);
+        ax[k] = ring[2 * k];
+        ay[k] = ring[2 * k + 1];
+        nx[k] = norm > 0 ? ey / norm : 0.0;
+        ny[k] = norm > 0 ? -ex / norm : 0.0;
+    }
+    HullDepths out;
+    out.depth.resize(n_points);
+    out.edge.resize(n_points);
+    for (index_t p = 0; p < n_points; ++p) {
+        const double x = points[2 * p], y = points[2 * p + 1];
+        double best = std::numeric_limits<double>::infinity();
+        index_t at = 0;
+        for (index_t k = 0; k < k_edges; ++k) {
+            const double d = std::fabs((x - ax[k]) * nx[k] + (y - ay[k]) * ny[k]);
+            if (d < best) {  // the first of equals, as numpy's argmin
+                best = d;
+                at = k;
+            }
+        }
+        out.depth[p] = best;
+        out.edge[p] = at;
+    }
+    return out;
+}
+
+}  // namespace cd
