@@ -48,8 +48,8 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
                       const std::vector<const index_t*>& column_of, index_t n_pairs,
                       index_t n_cols) {
     // Per sweep, the Euler interval [lo, hi) of the far side of each candidate bridge:
-    // chord j separates nodes a and b when exactly one of them lies in it. A row tests
-    // only the candidates (a few hundred a sweep), not every node of its tree path.
+    // chord j separates nodes a and b when exactly one of them lies in it. A row walks
+    // its tree path where that is shorter than the candidate list, else tests the list.
     struct Candidates {
         std::vector<index_t> lo, hi, column;
     };
@@ -67,18 +67,26 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
     SparseRows out;
     out.n_cols = n_cols;
     out.indptr.reserve(n_pairs + 1);
-    std::vector<index_t> row;
+    std::vector<std::int32_t> row;
     for (index_t p = 0; p < n_pairs; ++p) {
         row.clear();
         for (std::size_t k = 0; k < sweeps.size(); ++k) {
             const index_t a = nodes_a[k][p], b = nodes_b[k][p];
             if (a < 0 || b < 0) continue;
-            const index_t pa = sweeps[k]->preorder_pos[a], pb = sweeps[k]->preorder_pos[b];
+            const Sweep& s = *sweeps[k];
             const Candidates& cand = per_sweep[k];
+            if (static_cast<std::size_t>(s.depth[a] + s.depth[b]) < cand.lo.size()) {
+                // The tree path is shorter than the candidate list: walk it.
+                walk_separating(s, a, b, [&](index_t c, bool) {
+                    if (column_of[k][c] >= 0) row.push_back(static_cast<std::int32_t>(column_of[k][c]));
+                });
+                continue;
+            }
+            const index_t pa = s.preorder_pos[a], pb = s.preorder_pos[b];
             for (std::size_t j = 0; j < cand.lo.size(); ++j) {
                 const bool in_a = pa >= cand.lo[j] && pa < cand.hi[j];
                 const bool in_b = pb >= cand.lo[j] && pb < cand.hi[j];
-                if (in_a != in_b) row.push_back(cand.column[j]);
+                if (in_a != in_b) row.push_back(static_cast<std::int32_t>(cand.column[j]));
             }
         }
         std::sort(row.begin(), row.end());
@@ -88,13 +96,43 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
     return out;
 }
 
-Reduced reduce_cover(const SparseRows& m, const double* cost) {
-    const index_t R = m.rows(), C = m.n_cols;
-    // Both orientations as index lists: the columns of each row, the rows of each column.
-    std::vector<std::vector<index_t>> row_cols(R), col_rows(C);
-    for (index_t r = 0; r < R; ++r) {
-        row_cols[r].assign(m.indices.begin() + m.indptr[r], m.indices.begin() + m.indptr[r + 1]);
-        for (index_t c : row_cols[r]) col_rows[c].push_back(r);
+namespace {
+
+// A row's or a column's sorted entries, in place in a CSR array.
+struct Span {
+    const std::int32_t* first;
+    const std::int32_t* last;
+    const std::int32_t* begin() const { return first; }
+    const std::int32_t* end() const { return last; }
+    bool empty() const { return first == last; }
+    bool operator<(const Span& o) const {
+        return std::lexicographical_compare(first, last, o.first, o.last);
+    }
+    bool operator==(const Span& o) const {
+        return last - first == o.last - o.first && std::equal(first, last, o.first);
+    }
+};
+
+}  // namespace
+
+Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t R,
+                     index_t C, const double* cost) {
+    // Both orientations: the columns of each row (in place), the rows of each column (a
+    // transposed copy, 32-bit).
+    std::vector<Span> row_cols(R), col_rows(C);
+    std::vector<index_t> col_start(C + 1, 0);
+    for (index_t i = 0; i < indptr[R]; ++i) ++col_start[indices[i] + 1];
+    for (index_t c = 0; c < C; ++c) col_start[c + 1] += col_start[c];
+    std::vector<std::int32_t> transposed(indptr[R]);
+    {
+        std::vector<index_t> fill(col_start.begin(), col_start.end() - 1);
+        for (index_t r = 0; r < R; ++r) {
+            row_cols[r] = {indices + indptr[r], indices + indptr[r + 1]};
+            for (std::int32_t c : row_cols[r]) transposed[fill[c]++] = static_cast<std::int32_t>(r);
+        }
+    }
+    for (index_t c = 0; c < C; ++c) {
+        col_rows[c] = {transposed.data() + col_start[c], transposed.data() + col_start[c + 1]};
     }
     std::vector<std::uint8_t> row_alive(R, 1), col_alive(C, 0);
     for (index_t c = 0; c < C; ++c) col_alive[c] = !col_rows[c].empty();
@@ -122,7 +160,8 @@ Reduced reduce_cover(const SparseRows& m, const double* cost) {
     }
     auto row_has = [&](index_t r, index_t c) {
         if (!bits.empty()) return ((bits[r * words + c / 64] >> (c % 64)) & 1u) != 0;
-        return std::binary_search(row_cols[r].begin(), row_cols[r].end(), c);
+        return std::binary_search(row_cols[r].begin(), row_cols[r].end(),
+                                  static_cast<std::int32_t>(c));
     };
     for (int round = 0; round < 100; ++round) {
         bool changed = false;

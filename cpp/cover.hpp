@@ -7,10 +7,11 @@
 namespace cd {
 
 // A 0/1 matrix as the sorted column list of each row (CSR without values).
+// Columns are 32-bit: the rows of a detailed shape hold tens of millions of entries.
 struct SparseRows {
-    std::vector<index_t> indptr{0}, indices;
+    std::vector<index_t> indptr{0};
+    std::vector<std::int32_t> indices;
     index_t n_cols = 0;
-    index_t rows() const { return static_cast<index_t>(indptr.size()) - 1; }
 };
 
 // Calls visit(chord, beyond_a) for every bridge on the tree path between nodes a and b
@@ -50,6 +51,7 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
 struct Reduced {
     std::vector<index_t> rows, cols;
 };
-Reduced reduce_cover(const SparseRows& m, const double* cost);
+Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t n_rows,
+                     index_t n_cols, const double* cost);
 
 }  // namespace cd

@@ -214,19 +214,16 @@ NB_MODULE(_core, m) {
           "it, over all sweeps (column_of[k][chord] is -1 for chords that are no column).");
 
     m.def("reduce_cover",
-          [](In<index_t> indptr, In<index_t> indices, index_t n_cols, In<double> cost) {
+          [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {
+              const std::size_t n_rows = indptr.size() - 1;
               if (indptr.size() < 1 || static_cast<index_t>(cost.size()) != n_cols ||
-                  indptr.data()[indptr.size() - 1] != static_cast<index_t>(indices.size())) {
+                  indptr.data()[n_rows] != static_cast<index_t>(indices.size())) {
                   throw std::invalid_argument("rows and costs do not match");
               }
-              cd::SparseRows in;
-              in.indptr.assign(indptr.data(), indptr.data() + indptr.size());
-              in.indices.assign(indices.data(), indices.data() + indices.size());
-              in.n_cols = n_cols;
-              for (index_t r = 0; r + 1 < static_cast<index_t>(indptr.size()); ++r) {
-                  for (index_t i = in.indptr[r]; i < in.indptr[r + 1]; ++i) {
-                      if (in.indices[i] < 0 || in.indices[i] >= n_cols ||
-                          (i > in.indptr[r] && in.indices[i] <= in.indices[i - 1])) {
+              for (std::size_t r = 0; r < n_rows; ++r) {
+                  for (index_t i = indptr.data()[r]; i < indptr.data()[r + 1]; ++i) {
+                      const std::int32_t c = indices.data()[i];
+                      if (c < 0 || c >= n_cols || (i > indptr.data()[r] && c <= indices.data()[i - 1])) {
                           throw std::invalid_argument("row columns must be sorted, unique, "
                                                       "in range");
                       }
@@ -235,14 +232,15 @@ NB_MODULE(_core, m) {
               cd::Reduced r;
               {
                   nb::gil_scoped_release release;
-                  r = cd::reduce_cover(in, cost.data());
+                  r = cd::reduce_cover(indptr.data(), indices.data(),
+                                       static_cast<index_t>(n_rows), n_cols, cost.data());
               }
               const std::size_t nr = r.rows.size(), nc = r.cols.size();
               return nb::make_tuple(owned(std::move(r.rows), {nr}), owned(std::move(r.cols), {nc}));
           },
           "indptr"_a, "indices"_a, "n_cols"_a, "cost"_a,
           "(rows, cols) left after duplicate and dominance removal of a 0/1 matrix given "
-          "as sorted column lists.");
+          "as sorted column lists (32-bit columns).");
 
     m.def("hull_depths",
           [](In<double> points, In<double> ring) {

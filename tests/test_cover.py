@@ -45,3 +45,28 @@ def test_lp_greedy_is_feasible_and_not_better_than_ilp():
 def test_empty_row_is_an_error():
     with pytest.raises(ValueError, match="at least one column"):
         solve_cover(np.array([[False, False]]), np.ones(2))
+
+
+def test_row_generation_finds_the_same_optimum(monkeypatch):
+    import convexdecomp.cover as cover
+
+    rng = np.random.default_rng(3)
+    matrix = rng.random((400, 60)) < 0.08
+    matrix[np.arange(400), rng.integers(0, 60, 400)] = True
+    cost = rng.integers(1, 6, 60).astype(float)
+    whole = solve_cover(matrix, cost)
+    monkeypatch.setattr(cover, "ROW_GENERATION_ENTRIES", 10)
+    monkeypatch.setattr(cover, "ROW_BATCH", 25)
+    generated = solve_cover(matrix, cost)
+    assert generated.stats["working_rows"] < 400  # it did not need every row
+    assert matrix[:, generated.chosen].any(axis=1).all()
+    assert generated.cost == pytest.approx(whole.cost)
+
+
+def test_cover_rows_take_and_coverage():
+    from convexdecomp.cover import CoverRows
+
+    dense = np.array([[1, 0, 1], [0, 1, 0], [1, 1, 0]], dtype=bool)
+    rows = CoverRows.from_dense(dense)
+    np.testing.assert_array_equal(rows.take(np.array([2, 0])).dense(), dense[[2, 0]])
+    np.testing.assert_array_equal(rows.covered_by(np.array([2])), [True, False, False])

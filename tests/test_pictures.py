@@ -144,14 +144,18 @@ def test_figures_without_data_draw_the_bundled_examples(tmp_path, capsys, monkey
                                                         epsilon=0.06).parts)
 
 
-def test_figures_that_draw_nothing_say_why(tmp_path, capsys):
+def test_figures_that_cannot_be_drawn_say_why(tmp_path, capsys):
     blank = tmp_path / "blank"
     blank.mkdir()
     Image.new("L", (20, 20)).save(blank / "camel-2.png")  # no foreground: nothing to draw
-    assert main(["figures", "--data", str(blank), "--out", str(tmp_path / "o")]) == 1
-    err = capsys.readouterr().err
-    assert "no figure could be drawn" in err and "no foreground" in err
-    assert "no foreground" in (tmp_path / "o" / "index.html").read_text()  # the page says it
+    # The silhouette panels cannot be drawn; fig. 8 (the polygons shipped with the
+    # package) still is, so the run succeeds and the page says what is missing and why.
+    assert main(["figures", "--data", str(blank), "--out", str(tmp_path / "o")]) == 0
+    page = (tmp_path / "o" / "index.html").read_text()
+    assert "camel-2 at epsilon 0.06: the image has no foreground pixels" in page
+    assert (tmp_path / "o" / "fig8.svg").exists()
+    assert not (tmp_path / "o" / "fig10.svg").exists()
+    capsys.readouterr()
     (blank / "camel-2.png").unlink()
     assert main(["figures", "--data", str(blank), "--out", str(tmp_path / "p")]) == 2
     assert "holds no GIF, PNG or BMP image" in capsys.readouterr().err

@@ -29,6 +29,10 @@ __all__ = ["CoverSolution", "CoverRows", "solve_cover", "METHODS", "NODE_LIMIT"]
 METHODS = ("ilp", "lp-greedy")
 #: Default most branch-and-bound nodes of one cover: a deterministic work limit.
 NODE_LIMIT = 1_000
+#: Covers with more entries than this are solved by row generation, this many rows at a
+#: time (the median silhouette's cover has about 100,000 entries).
+ROW_GENERATION_ENTRIES = 5_000_000
+ROW_BATCH = 1_000
 
 
 @dataclass(frozen=True)
@@ -55,11 +59,26 @@ class CoverRows:
         dense = np.asarray(dense, dtype=bool)
         rows, cols = np.nonzero(dense)
         indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=len(dense)))])
-        return cls(indptr.astype(np.int64), cols.astype(np.int64), dense.shape[1])
+        return cls(indptr.astype(np.int64), cols.astype(np.int32), dense.shape[1])
 
     @property
     def shape(self) -> tuple[int, int]:
         return (len(self.indptr) - 1, self.n_cols)
+
+    def take(self, rows: np.ndarray) -> CoverRows:
+        """Only `rows`, in their order."""
+        sizes = self.indptr[rows + 1] - self.indptr[rows]
+        start = np.repeat(self.indptr[rows] - np.cumsum(sizes) + sizes, sizes)
+        indptr = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        return CoverRows(indptr, self.indices[start + np.arange(sizes.sum())], self.n_cols)
+
+    def covered_by(self, columns: np.ndarray) -> np.ndarray:
+        """(R,) bool: the rows that some of `columns` covers."""
+        chosen = np.zeros(self.n_cols + 1, dtype=np.int64)
+        chosen[columns] = 1
+        hits = np.add.reduceat(chosen[self.indices], self.indptr[:-1]) if len(self.indices) \
+            else np.zeros(self.shape[0], dtype=np.int64)
+        return (hits > 0) & (np.diff(self.indptr) > 0)
 
     def dense(self, rows: np.ndarray | None = None) -> np.ndarray:
         """The (R, C) boolean array, or only `rows` of it."""
@@ -136,7 +155,33 @@ def solve_cover(
                              {"milp_calls": 0})
     if not (np.diff(packed.indptr) > 0).all():
         raise ValueError("every row needs at least one column")
-    rows, cols = _core.reduce_cover(packed.indptr, packed.indices, n_cols, cost)
+    if len(packed.indices) <= ROW_GENERATION_ENTRIES:
+        return _solve_all(packed, cost, method, node_limit)
+    # Row generation for the largest covers (tens of millions of entries on a gear-like
+    # silhouette): most rows are implied by a few others, so solve over a working set,
+    # the most constrained rows (fewest columns) first, and add the rows its solution
+    # leaves uncovered until none is. The working set's optimum covering every row is
+    # optimal for all of them, and its bound is a bound for all of them.
+    by_size = np.argsort(np.diff(packed.indptr), kind="stable")
+    working = np.zeros(n_rows, dtype=bool)
+    working[by_size[:ROW_BATCH]] = True
+    calls = 0
+    while True:
+        solution = _solve_all(packed.take(np.nonzero(working)[0]), cost, method, node_limit)
+        calls += solution.stats["milp_calls"]
+        uncovered = ~packed.covered_by(solution.chosen)
+        if not uncovered.any():
+            break
+        working[by_size[uncovered[by_size]][:ROW_BATCH]] = True
+    solution.rows = n_rows
+    solution.stats = {"milp_calls": calls, "working_rows": int(working.sum())}
+    return solution
+
+
+def _solve_all(packed: CoverRows, cost: np.ndarray, method: str,
+               node_limit: int) -> CoverSolution:
+    """Reduce every row of `packed` at once and solve what is left."""
+    rows, cols = _core.reduce_cover(packed.indptr, packed.indices, packed.n_cols, cost)
     sub = packed.dense(rows)[:, cols]
     sub_cost = cost[cols]
     blocks = _count_blocks(sub)
@@ -148,7 +193,8 @@ def solve_cover(
     chosen = np.sort(cols[pick])
     total = float(cost[chosen].sum())
     return CoverSolution(
-        chosen=chosen, cost=total, lower_bound=min(bound, total), rows=n_rows, cols=n_cols,
+        chosen=chosen, cost=total, lower_bound=min(bound, total), rows=packed.shape[0],
+        cols=packed.n_cols,
         reduced_rows=len(rows), reduced_cols=len(cols), blocks=blocks, optimal=optimal,
         stats={"milp_calls": calls},
     )
