@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <string>
 
 #include "cover.hpp"
 
@@ -46,7 +47,7 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
                       const std::vector<const index_t*>& nodes_a,
                       const std::vector<const index_t*>& nodes_b,
                       const std::vector<const index_t*>& column_of, index_t n_pairs,
-                      index_t n_cols) {
+                      index_t n_cols, index_t max_entries) {
     // Per sweep, the Euler interval [lo, hi) of the far side of each candidate bridge:
     // chord j separates nodes a and b when exactly one of them lies in it. A row walks
     // its tree path where that is shorter than the candidate list, else tests the list.
@@ -90,6 +91,11 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
             }
         }
         std::sort(row.begin(), row.end());
+        if (static_cast<index_t>(out.indices.size() + row.size()) > max_entries) {
+            throw CoverTooLarge("the cover's rows exceed " + std::to_string(max_entries) +
+                                " entries (after " + std::to_string(p) + " of " +
+                                std::to_string(n_pairs) + " pairs)");
+        }
         out.indices.insert(out.indices.end(), row.begin(), row.end());
         out.indptr.push_back(static_cast<index_t>(out.indices.size()));
     }

@@ -39,11 +39,16 @@ std::vector<std::uint8_t> activate_pairs(const Sweep& s, const double* cost,
 
 // Rows of the cover over several directions: pair p's nodes in direction k are
 // nodes_a[k][p], nodes_b[k][p]; column_of[k][chord] is the chord's column, or -1.
+// Raised when the rows would hold more than max_entries entries (the memory budget).
+struct CoverTooLarge : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
                       const std::vector<const index_t*>& nodes_a,
                       const std::vector<const index_t*>& nodes_b,
                       const std::vector<const index_t*>& column_of, index_t n_pairs,
-                      index_t n_cols);
+                      index_t n_cols, index_t max_entries);
 
 // Rows and columns kept after removing empty columns, duplicate and dominated rows (a row
 // containing another is implied by it) and dominated columns (a column whose rows are a

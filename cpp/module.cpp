@@ -53,6 +53,7 @@ void check_nodes(const cd::Sweep& s, const In<index_t>& nodes) {
 NB_MODULE(_core, m) {
     m.doc() = "The compiled planar core of convexdecomp (sweeps, mutex pairs, cover rows).";
     nb::exception<cd::SweepError>(m, "SweepError", PyExc_RuntimeError);
+    nb::exception<cd::CoverTooLarge>(m, "CoverTooLarge", PyExc_MemoryError);
 
     nb::class_<cd::Sweep>(m, "Sweep")
         .def_prop_ro("n_nodes", [](const cd::Sweep& s) { return s.node_slab.size(); })
@@ -177,7 +178,7 @@ NB_MODULE(_core, m) {
     m.def("cover_rows",
           [](std::vector<const cd::Sweep*> sweeps, std::vector<In<index_t>> nodes_a,
              std::vector<In<index_t>> nodes_b, std::vector<In<index_t>> column_of,
-             index_t n_cols) {
+             index_t n_cols, index_t max_entries) {
               const std::size_t k = sweeps.size();
               if (nodes_a.size() != k || nodes_b.size() != k || column_of.size() != k) {
                   throw std::invalid_argument("one array of nodes and columns per sweep");
@@ -203,15 +204,17 @@ NB_MODULE(_core, m) {
               cd::SparseRows rows;
               {
                   nb::gil_scoped_release release;
-                  rows = cd::cover_rows(sweeps, pa, pb, pc, static_cast<index_t>(n_pairs), n_cols);
+                  rows = cd::cover_rows(sweeps, pa, pb, pc, static_cast<index_t>(n_pairs), n_cols,
+                                        max_entries);
               }
               const std::size_t nnz = rows.indices.size();
               return nb::make_tuple(owned(std::move(rows.indptr), {n_pairs + 1}),
                                     owned(std::move(rows.indices), {nnz}));
           },
-          "sweeps"_a, "nodes_a"_a, "nodes_b"_a, "column_of"_a, "n_cols"_a,
+          "sweeps"_a, "nodes_a"_a, "nodes_b"_a, "column_of"_a, "n_cols"_a, "max_entries"_a,
           "(indptr, indices): for each pair, the sorted columns whose chord alone separates "
-          "it, over all sweeps (column_of[k][chord] is -1 for chords that are no column).");
+          "it, over all sweeps (column_of[k][chord] is -1 for chords that are no column); "
+          "CoverTooLarge past max_entries entries.");
 
     m.def("reduce_cover",
           [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {

@@ -98,3 +98,13 @@ def test_same_parts_with_the_cores_busy():
             process.kill()
             process.wait()
     assert loaded == quiet
+
+
+def test_cover_rows_past_the_memory_budget_are_refused_by_name():
+    from convexdecomp.memory import MemoryBudgetError
+
+    # 30 teeth: thousands of mutex pairs, each separated by many candidate chords.
+    teeth = [shapely.box(2 * i, 0, 2 * i + 1, 10) for i in range(30)]
+    comb = shapely.union_all([*teeth, shapely.box(0, 0, 59, 1)])
+    with pytest.raises(MemoryBudgetError, match="the cover's rows .* raise epsilon"):
+        decompose(comb, epsilon=0.05, max_memory="4M")

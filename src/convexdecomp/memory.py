@@ -30,7 +30,8 @@ from pathlib import Path
 
 from .errors import ConvexDecompError, ParameterError
 
-__all__ = ["MemoryBudgetError", "memory_budget", "check_memory", "default_budget",
+__all__ = ["MemoryBudgetError", "memory_budget", "check_memory", "current_budget",
+           "default_budget",
            "parse_memory", "peak_memory_mb", "format_bytes", "DEFAULT_FRACTION"]
 
 #: Share of the machine's physical memory a run may plan to use by default.
@@ -67,6 +68,12 @@ def memory_budget(limit: int | None = None) -> Iterator[int]:
         _budget.reset(token)
 
 
+def current_budget() -> int:
+    """The budget in force: the innermost :func:`memory_budget`, else the default."""
+    limit = _budget.get()
+    return default_budget() if limit is None else limit
+
+
 def check_memory(nbytes: float, what: str, remedy: str) -> None:
     """Raise :class:`MemoryBudgetError` if `nbytes` exceed the current budget.
 
@@ -79,9 +86,7 @@ def check_memory(nbytes: float, what: str, remedy: str) -> None:
     remedy : str
         What lowers it ("raise epsilon or lower --resolution").
     """
-    limit = _budget.get()
-    if limit is None:
-        limit = default_budget()
+    limit = current_budget()
     if nbytes > limit:
         raise MemoryBudgetError(
             f"{what} needs about {format_bytes(nbytes)}, more than the memory budget of "

@@ -31,6 +31,7 @@ from ..clock import Clock
 from ..costs import cut_cost
 from ..cover import NODE_LIMIT, CoverRows, solve_cover
 from ..directions import direction_of_normal
+from ..memory import MemoryBudgetError, current_budget, format_bytes
 from ..metrics import deep_pockets, depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import chord_sides, part_index, split_polygon
@@ -53,6 +54,9 @@ MAX_LOCAL_DEPTH = 12
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
+#: Bytes one cover entry costs at its peak: its 32-bit column in the rows, in the rows as
+#: they grow (a vector doubles) and in the reduction's transposed copy.
+COVER_ENTRY_BYTES = 16
 #: Pairs handed to the compiled core at once (the deadline is checked between blocks).
 PAIR_BLOCK = 20_000
 #: An empty group of chords: (segments, lengths, directions).
@@ -211,9 +215,19 @@ class _Candidates:
         # neighbouring levels mostly do): build each distinct row once.
         key = np.column_stack(nodes_a + nodes_b) if nodes_a else np.zeros((0, 0), int)
         distinct = np.sort(np.unique(key, axis=0, return_index=True)[1])
-        indptr, indices = _core.cover_rows(
-            [s.core for s in self.sweeps], [np.ascontiguousarray(n[distinct]) for n in nodes_a],
-            [np.ascontiguousarray(n[distinct]) for n in nodes_b], column_of, offset)
+        # The rows' size is known only as they are built: the core stops at the budget.
+        max_entries = int(current_budget() // COVER_ENTRY_BYTES)
+        try:
+            indptr, indices = _core.cover_rows(
+                [s.core for s in self.sweeps],
+                [np.ascontiguousarray(n[distinct]) for n in nodes_a],
+                [np.ascontiguousarray(n[distinct]) for n in nodes_b], column_of, offset,
+                max_entries)
+        except _core.CoverTooLarge:
+            raise MemoryBudgetError(
+                f"the cover's rows ({len(distinct):,} pairs x {offset:,} candidate cuts) need "
+                f"more than the memory budget of {format_bytes(current_budget())}; raise "
+                "epsilon, or raise the budget (--max-memory, max_memory=)") from None
         return CoverRows(indptr, indices, offset)
 
 
