@@ -148,7 +148,8 @@ class Sweep:
         column_of[chords] = np.arange(len(chords))
         indptr, indices = _core.cover_rows(
             [self.core], [np.ascontiguousarray(nodes_a, dtype=np.int64)],
-            [np.ascontiguousarray(nodes_b, dtype=np.int64)], [column_of], len(chords))
+            [np.ascontiguousarray(nodes_b, dtype=np.int64)], [column_of], len(chords),
+            len(nodes_a) * len(chords))  # at most every entry: no budget to stop at
         out = np.zeros((len(indptr) - 1, len(chords)), dtype=bool)
         out[np.repeat(np.arange(len(out)), np.diff(indptr)), indices] = True
         return out
