@@ -14,6 +14,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/band.cpp
     cpp/cover.cpp
     cpp/depth.cpp
+    cpp/nearest.cpp
 )
 target_include_directories(_core PRIVATE cpp)
 # The exact fallback of the orientation predicate needs IEEE double arithmetic with no

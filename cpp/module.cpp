@@ -7,6 +7,7 @@
 
 #include "band.hpp"
 #include "depth.hpp"
+#include "nearest.hpp"
 #include "core.hpp"
 #include "cover.hpp"
 
@@ -260,4 +261,43 @@ NB_MODULE(_core, m) {
           "points"_a, "ring"_a,
           "(depth, edge): each point's distance to the nearest edge line of the closed "
           "convex ring, and that edge.");
+
+    nb::class_<cd::NearestPoints>(m, "NearestPoints",
+                                  "The nearest of a fixed set of points in the plane.")
+        .def("__init__",
+             [](cd::NearestPoints* self, In<double> points) {
+                 if (points.ndim() != 2 || points.shape(1) != 2) {
+                     throw std::invalid_argument("points must be an (n, 2) array");
+                 }
+                 new (self) cd::NearestPoints(points.data(), static_cast<index_t>(points.shape(0)));
+             },
+             "points"_a)
+        .def("query",
+             [](const cd::NearestPoints& tree, In<double> queries) {
+                 if (queries.size() % 2) throw std::invalid_argument("queries must be (n, 2)");
+                 const std::size_t n = queries.size() / 2;
+                 std::vector<double> distance(n);
+                 std::vector<index_t> nearest(n);
+                 tree.query(queries.data(), static_cast<index_t>(n), distance.data(),
+                            nearest.data());
+                 return nb::make_tuple(owned(std::move(distance), {n}),
+                                       owned(std::move(nearest), {n}));
+             },
+             "queries"_a,
+             "(distance, index) of the nearest point to each query (lowest index on ties).");
+
+    m.def("directional_concavity",
+          [](In<double> node_lo, In<double> node_hi, In<index_t> adjacency) {
+              check_rows(node_lo.size(), node_hi.size(), "node_lo and node_hi");
+              const index_t n = static_cast<index_t>(node_lo.size());
+              for (std::size_t i = 0; i < adjacency.size(); ++i) {
+                  if (adjacency.data()[i] < 0 || adjacency.data()[i] >= n) {
+                      throw std::invalid_argument("an adjacency names a node that does not exist");
+                  }
+              }
+              return cd::directional_concavity(node_lo.data(), node_hi.data(), n, adjacency.data(),
+                                               static_cast<index_t>(adjacency.size() / 2));
+          },
+          "node_lo"_a, "node_hi"_a, "adjacency"_a,
+          "Largest directional concavity over the splits and merges of a Reeb structure.");
 }

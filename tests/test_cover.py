@@ -70,3 +70,12 @@ def test_cover_rows_take_and_coverage():
     rows = CoverRows.from_dense(dense)
     np.testing.assert_array_equal(rows.take(np.array([2, 0])).dense(), dense[[2, 0]])
     np.testing.assert_array_equal(rows.covered_by(np.array([2])), [True, False, False])
+
+
+def test_independent_blocks_are_counted():
+    # Two blocks: rows 0-1 over columns 0-2, row 2 over columns 3-4 (reduction keeps both).
+    matrix = np.array([[1, 1, 0, 0, 0], [0, 1, 1, 0, 0], [0, 0, 0, 1, 1]], dtype=bool)
+    from convexdecomp.cover import _count_blocks
+
+    assert _count_blocks(matrix) == 2
+    assert _count_blocks(np.ones((3, 3), dtype=bool)) == 1

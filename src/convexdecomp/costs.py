@@ -18,14 +18,11 @@ epsilon guarantee and the verification loop are the same for every cost.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._core import NearestPoints
 from .errors import ParameterError
-
-if TYPE_CHECKING:
-    from scipy.spatial import cKDTree
 
 __all__ = ["COSTS", "MINIMA_STRENGTH", "cut_cost", "boundary_concavity", "concave_extremes",
            "end_concavity", "minima_price"]
@@ -176,12 +173,8 @@ def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
     check_cost(cost)
     if cost == "length":
         return lambda segments, lengths: np.asarray(lengths, dtype=float)
-    # Start-up budget: the CLI's parser imports this module for COSTS; scipy.spatial is
-    # loaded only when the minima cost is used.
-    from scipy.spatial import cKDTree
-
     concavity = boundary_concavity(vertices, edges, eps_abs)
-    tree = cKDTree(vertices)
+    tree = NearestPoints(vertices)
 
     def minima(segments: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         if len(lengths) == 0:
@@ -194,15 +187,15 @@ def cut_cost(cost: str, vertices: np.ndarray, edges: np.ndarray,
     return minima
 
 
-def end_concavity(points: np.ndarray, tree: cKDTree, concavity: np.ndarray,
+def end_concavity(points: np.ndarray, tree: NearestPoints, concavity: np.ndarray,
                   within: float) -> np.ndarray:
-    """Concavity k of the boundary at each point: that of the nearest vertex (a
-    ``cKDTree`` of the vertices), if one is within `within`, else 0.
+    """Concavity k of the boundary at each point: that of the nearest vertex (`tree`, a
+    :class:`~convexdecomp._core.NearestPoints` of the vertices), if one is within
+    `within`, else 0.
 
     Examples
     --------
-    >>> from scipy.spatial import cKDTree
-    >>> tree = cKDTree(np.array([[0.0, 0.0], [1.0, 0.0]]))
+    >>> tree = NearestPoints(np.array([[0.0, 0.0], [1.0, 0.0]]))
     >>> end_concavity(np.array([[0.0, 0.1], [0.5, 0.0]]), tree, np.array([1.0, 0.5]),
     ...               0.2).tolist()
     [1.0, 0.0]

@@ -278,16 +278,22 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool, node_li
 
 
 def _count_blocks(matrix: np.ndarray) -> int:
-    """Connected components of the bipartite row-column graph (independent sub-covers)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    n_rows, n_cols = matrix.shape
-    r, c = np.nonzero(matrix)
-    n = n_rows + n_cols
-    graph = coo_matrix((np.ones(len(r)), (r, c + n_rows)), shape=(n, n))
-    labels = connected_components(graph, directed=False)[1]
-    return len(np.unique(labels[:n_rows])) if n_rows else 0
+    """Connected components of the bipartite row-column graph (independent sub-covers),
+    by propagating the smallest row label through shared columns until it settles (the
+    reduced matrix is small; no graph library on the start-up path)."""
+    rows, cols = np.nonzero(matrix)
+    if not len(rows):
+        return 0
+    label = np.arange(matrix.shape[0])
+    while True:
+        col_label = np.full(matrix.shape[1], matrix.shape[0])
+        np.minimum.at(col_label, cols, label[rows])
+        new = label.copy()
+        np.minimum.at(new, rows, col_label[cols])
+        if np.array_equal(new, label):
+            break
+        label = new
+    return len(np.unique(label[np.unique(rows)]))
 
 
 def _greedy(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -158,33 +158,10 @@ def directional_concavity(structure) -> float:
     >>> directional_concavity(u)
     1.0
     """
-    adjacency = structure.adjacency
-    lo, hi = structure.node_lo, structure.node_hi
-    n = len(lo)
-    worst = 0.0
-    for side, (ends, others, level, reach) in enumerate(
-        ((adjacency[:, 0], adjacency[:, 1], hi, hi), (adjacency[:, 1], adjacency[:, 0], lo, lo))
-    ):
-        counts = np.bincount(ends, minlength=n)
-        for event in np.nonzero(counts >= 2)[0]:
-            h = level[event]
-            keep = lo >= h if side == 0 else hi <= h
-            keep[event] = False
-            inner = keep[adjacency[:, 0]] & keep[adjacency[:, 1]]
-            pairs = adjacency[inner]
-            from scipy.sparse import coo_matrix  # here: the start-up budget
-            from scipy.sparse.csgraph import connected_components
-
-            graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-            _, label = connected_components(graph, directed=False)
-            branches = np.unique(label[others[ends == event]])
-            if len(branches) < 2:
-                continue
-            extreme = [reach[keep & (label == b)].max() if side == 0
-                       else reach[keep & (label == b)].min() for b in branches]
-            extreme = sorted(extreme, reverse=(side == 0))
-            worst = max(worst, abs(extreme[1] - h))
-    return float(worst)
+    return float(_core.directional_concavity(
+        np.ascontiguousarray(structure.node_lo, dtype=float),
+        np.ascontiguousarray(structure.node_hi, dtype=float),
+        np.ascontiguousarray(structure.adjacency, dtype=np.int64).reshape(-1, 2)))
 
 
 def tree_sides(n_nodes: int, lower: np.ndarray, upper: np.ndarray):

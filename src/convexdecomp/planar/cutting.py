@@ -7,6 +7,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from .._core import NearestPoints
+
 __all__ = ["split_polygon", "part_index", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
@@ -37,10 +39,8 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     # A half-chord ends at a reflex vertex; computed in floating point it may pass a
     # hair beside it and miss both edges there. Snap such ends onto the vertex exactly,
     # and extend the other ends a hair so that they cross the edge they lie on.
-    from scipy.spatial import cKDTree  # start-up budget: not on import of the engine
-
     corners = shapely.get_coordinates(polygon.boundary)
-    dist, nearest = cKDTree(corners).query(segments.reshape(-1, 2))
+    dist, nearest = NearestPoints(corners).query(segments.reshape(-1, 2))
     snap = (dist < _SNAP * scale).reshape(-1, 2)
     ends = segments.reshape(-1, 2)
     ends[snap.ravel()] = corners[nearest[snap.ravel()]]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._core import NearestPoints
 from ..costs import boundary_concavity, end_concavity
 
 __all__ = ["join_limits", "WEAK_CONCAVITY", "WEAK_SLACK"]
@@ -40,8 +41,7 @@ def join_limits(segments: np.ndarray, vertices: np.ndarray, edges: np.ndarray,
     """
     segments = np.asarray(segments, dtype=float).reshape(-1, 2, 2)
     concavity = boundary_concavity(vertices, edges, eps_abs)
-    from scipy.spatial import cKDTree  # start-up budget: only for perceptual parts
-
-    ends = end_concavity(segments.reshape(-1, 2), cKDTree(vertices), concavity, tolerance)
+    ends = end_concavity(segments.reshape(-1, 2), NearestPoints(vertices), concavity,
+                         tolerance)
     weak = ends.reshape(-1, 2).mean(axis=1) <= WEAK_CONCAVITY
     return np.where(weak, WEAK_SLACK * bound, bound)

@@ -27,6 +27,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
+from .._core import NearestPoints
 from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
 from ..metrics import depth_concavity
 from .cutting import chord_sides, part_index, split_polygon
@@ -122,9 +123,7 @@ def refine_cuts(
                              axis=2).min(axis=1) < tol
         held[k] = bool(np.any(near & ~own))
 
-    from scipy.spatial import cKDTree  # start-up budget: not on import of the engine
-
-    tree = cKDTree(vertices)
+    tree = NearestPoints(vertices)
     extreme_points = vertices[extremes]
 
     def owners() -> np.ndarray:

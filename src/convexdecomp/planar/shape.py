@@ -13,6 +13,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from .._core import NearestPoints
 from .sweep import Sweep, SweepError, build_sweep
 
 __all__ = ["PlanarShape", "sweepable_pieces"]
@@ -77,10 +78,8 @@ class PlanarShape:
 
     def nearest_vertices(self, points: np.ndarray) -> np.ndarray:
         """The polygon vertex nearest to each of `points`, shape (K, 2)."""
-        from scipy.spatial import cKDTree
-
         points = np.asarray(points, dtype=float).reshape(-1, 2)
-        return self.vertices[cKDTree(self.vertices).query(points)[1]]
+        return self.vertices[NearestPoints(self.vertices).query(points)[1]]
 
 
 def sweepable_pieces(shape, radius: float) -> list[Polygon]:
