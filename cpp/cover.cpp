@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 
 #include "cover.hpp"
 
@@ -69,7 +70,24 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
     out.n_cols = n_cols;
     out.indptr.reserve(n_pairs + 1);
     std::vector<std::int32_t> row;
+    // Pairs in the same two nodes of every sweep have the same row (pairs at neighbouring
+    // levels mostly do): each distinct row is built once.
+    std::unordered_map<std::uint64_t, index_t> seen;
+    auto same_nodes = [&](index_t p, index_t q) {
+        for (std::size_t k = 0; k < sweeps.size(); ++k) {
+            if (nodes_a[k][p] != nodes_a[k][q] || nodes_b[k][p] != nodes_b[k][q]) return false;
+        }
+        return true;
+    };
     for (index_t p = 0; p < n_pairs; ++p) {
+        std::uint64_t key = 1469598103934665603ull;  // FNV-1a over the pair's nodes
+        for (std::size_t k = 0; k < sweeps.size(); ++k) {
+            key = (key ^ static_cast<std::uint64_t>(nodes_a[k][p] + 1)) * 1099511628211ull;
+            key = (key ^ static_cast<std::uint64_t>(nodes_b[k][p] + 1)) * 1099511628211ull;
+        }
+        const auto found = seen.find(key);
+        if (found != seen.end() && same_nodes(found->second, p)) continue;
+        if (found == seen.end()) seen.emplace(key, p);
         row.clear();
         for (std::size_t k = 0; k < sweeps.size(); ++k) {
             const index_t a = nodes_a[k][p], b = nodes_b[k][p];

@@ -38,7 +38,8 @@ std::vector<std::uint8_t> activate_pairs(const Sweep& s, const double* cost,
                                          double tolerance, std::uint8_t* active);
 
 // Rows of the cover over several directions: pair p's nodes in direction k are
-// nodes_a[k][p], nodes_b[k][p]; column_of[k][chord] is the chord's column, or -1.
+// nodes_a[k][p], nodes_b[k][p]; column_of[k][chord] is the chord's column, or -1. A pair
+// in the same nodes as an earlier one everywhere gives no second (identical) row.
 // Raised when the rows would hold more than max_entries entries (the memory budget).
 struct CoverTooLarge : std::runtime_error {
     using std::runtime_error::runtime_error;

@@ -112,6 +112,26 @@ NB_MODULE(_core, m) {
           },
           "sweep"_a, "points"_a, "Node of the sweep containing each point, -1 outside.");
 
+    m.def("chords_at",
+          [](const cd::Sweep& s, In<double> corners, double tolerance) {
+              const std::size_t m = s.chord_length.size(), k = corners.size() / 2;
+              std::vector<std::uint8_t> out(m, 0);
+              const double tol2 = tolerance * tolerance;
+              for (std::size_t c = 0; c < m; ++c) {
+                  if (!(s.chord_length[c] > 0)) continue;
+                  for (std::size_t j = 0; j < k && !out[c]; ++j) {
+                      for (int end = 0; end < 2; ++end) {
+                          const double dx = s.chord_segment[4 * c + 2 * end] - corners.data()[2 * j];
+                          const double dy = s.chord_segment[4 * c + 2 * end + 1] - corners.data()[2 * j + 1];
+                          if (dx * dx + dy * dy <= tol2) out[c] = 1;
+                      }
+                  }
+              }
+              return owned(std::move(out), {m});
+          },
+          "sweep"_a, "corners"_a, "tolerance"_a,
+          "Chords of positive length with an end within `tolerance` of one of `corners`.");
+
     m.def("tree_sides",
           [](index_t n_nodes, In<index_t> lower, In<index_t> upper) {
               check_rows(lower.size(), upper.size(), "lower and upper");
@@ -209,7 +229,8 @@ NB_MODULE(_core, m) {
                                         max_entries);
               }
               const std::size_t nnz = rows.indices.size();
-              return nb::make_tuple(owned(std::move(rows.indptr), {n_pairs + 1}),
+              const std::size_t n_rows = rows.indptr.size();
+              return nb::make_tuple(owned(std::move(rows.indptr), {n_rows}),
                                     owned(std::move(rows.indices), {nnz}));
           },
           "sweeps"_a, "nodes_a"_a, "nodes_b"_a, "column_of"_a, "n_cols"_a, "max_entries"_a,

@@ -211,21 +211,15 @@ class _Candidates:
             nodes_b.append(known_b)
             column_of.append(columns)
             offset += len(c)
-        # Pairs in the same two trapezoids of every sweep have the same row (pairs at
-        # neighbouring levels mostly do): build each distinct row once.
-        key = np.column_stack(nodes_a + nodes_b) if nodes_a else np.zeros((0, 0), int)
-        distinct = np.sort(np.unique(key, axis=0, return_index=True)[1])
         # The rows' size is known only as they are built: the core stops at the budget.
         max_entries = int(current_budget() // COVER_ENTRY_BYTES)
         try:
             indptr, indices = _core.cover_rows(
-                [s.core for s in self.sweeps],
-                [np.ascontiguousarray(n[distinct]) for n in nodes_a],
-                [np.ascontiguousarray(n[distinct]) for n in nodes_b], column_of, offset,
-                max_entries)
+                [s.core for s in self.sweeps], [np.ascontiguousarray(n) for n in nodes_a],
+                [np.ascontiguousarray(n) for n in nodes_b], column_of, offset, max_entries)
         except _core.CoverTooLarge:
             raise MemoryBudgetError(
-                f"the cover's rows ({len(distinct):,} pairs x {offset:,} candidate cuts) need "
+                f"the cover's rows ({len(points_a):,} pairs x {offset:,} candidate cuts) need "
                 f"more than the memory budget of {format_bytes(current_budget())}; raise "
                 "epsilon, or raise the budget (--max-memory, max_memory=)") from None
         return CoverRows(indptr, indices, offset)

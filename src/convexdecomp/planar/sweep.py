@@ -133,8 +133,8 @@ class Sweep:
     def chords_at(self, corners: np.ndarray, tolerance: float) -> np.ndarray:
         """(M,) bool: the chords of positive length with an end within `tolerance` of one
         of `corners` (K, 2): the chords out of those vertices."""
-        gap = np.linalg.norm(self.chord_segment[:, None] - corners[None, :, None], axis=3)
-        return (gap.min(axis=(1, 2)) <= tolerance) & (self.chord_length > 0)
+        corners = np.ascontiguousarray(corners, dtype=float).reshape(-1, 2)
+        return _core.chords_at(self.core, corners, float(tolerance)).view(bool)
 
     def separates(self, nodes_a: np.ndarray, nodes_b: np.ndarray,
                   chords: np.ndarray | None = None) -> np.ndarray:
