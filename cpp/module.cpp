@@ -105,6 +105,23 @@ NB_MODULE(_core, m) {
           "vertices"_a, "edges"_a, "dx"_a, "dy"_a,
           "The trapezoid / Reeb structure of a polygon for the height along (dx, dy).");
 
+    m.def("edge_u_at",
+          [](const cd::Sweep& s, In<index_t> edges, In<double> height, In<double> level_pos) {
+              check_rows(height.size(), edges.size(), "edges and heights");
+              check_rows(level_pos.size(), edges.size(), "edges and level positions");
+              const index_t n_edges = static_cast<index_t>(s.edge_dh.size());
+              std::vector<double> u(edges.size());
+              for (std::size_t i = 0; i < edges.size(); ++i) {
+                  const index_t e = edges.data()[i];
+                  if (e < 0 || e >= n_edges) throw std::invalid_argument("an edge index is out of range");
+                  u[i] = cd::edge_u_at(s, e, height.data()[i], level_pos.data()[i]);
+              }
+              return owned(std::move(u), {edges.size()});
+          },
+          "sweep"_a, "edges"_a, "height"_a, "level_pos"_a,
+          "u where each boundary edge meets the level line at its height (edges of no height "
+          "extent: interpolated by rank at the fractional level index).");
+
     m.def("locate",
           [](const cd::Sweep& s, In<double> points) {
               const index_t n = static_cast<index_t>(points.size() / 2);

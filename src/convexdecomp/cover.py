@@ -8,8 +8,9 @@ columns are candidate cuts; A[i, j] is True when cut j satisfies requirement i. 
 after removing what cannot matter, in the compiled core (``cpp/cover.cpp``): duplicate and
 dominated rows (a row that contains another row is implied by it), empty, duplicate and
 dominated columns (a column whose rows are a subset of a no-more-expensive column's rows is
-never needed), repeated until nothing changes. What is left is one integer program, solved
-by HiGHS through ``highspy`` in one call, its output switched off. The solver stops on a
+never needed), repeated until nothing changes. What is left is one integer program for
+HiGHS through ``highspy``, its output switched off: the LP relaxation first, and
+branch-and-bound only when the LP is fractional (one or two calls). The solver stops on a
 *work* limit (branch-and-bound nodes), never on the clock, so one input gives one answer
 on any machine under any load; a greedy cover is the fallback if the limit leaves a worse
 incumbent, and the gap is reported. ``method="lp-greedy"`` is the paper's rule instead:
@@ -82,12 +83,9 @@ class CoverRows:
 
     def dense(self, rows: np.ndarray | None = None) -> np.ndarray:
         """The (R, C) boolean array, or only `rows` of it."""
-        rows = np.arange(self.shape[0]) if rows is None else np.asarray(rows)
-        out = np.zeros((len(rows), self.n_cols), dtype=bool)
-        sizes = self.indptr[rows + 1] - self.indptr[rows]
-        owner = np.repeat(np.arange(len(rows)), sizes)
-        start = np.repeat(self.indptr[rows] - np.cumsum(sizes) + sizes, sizes)
-        out[owner, self.indices[start + np.arange(sizes.sum())]] = True
+        part = self if rows is None else self.take(np.asarray(rows))
+        out = np.zeros(part.shape, dtype=bool)
+        out[np.repeat(np.arange(part.shape[0]), np.diff(part.indptr)), part.indices] = True
         return out
 
 

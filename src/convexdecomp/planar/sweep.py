@@ -103,12 +103,11 @@ class Sweep:
         `level_pos` is the fractional index in ``level`` of that height; it is used only
         for edges of zero height extent (exact ties), whose u is then interpolated by rank.
         """
-        return _edge_u_at(self._edge_params, edges, height, level_pos)
-
-    @property
-    def _edge_params(self):
-        return (self.edge_h0, self.edge_u0, self.edge_dh, self.edge_du,
-                self.edge_rank_lo, self.edge_rank_hi)
+        edges, height, level_pos = np.broadcast_arrays(edges, height, level_pos)
+        u = _core.edge_u_at(self.core, np.ascontiguousarray(edges, dtype=np.int64).ravel(),
+                            np.ascontiguousarray(height, dtype=float).ravel(),
+                            np.ascontiguousarray(level_pos, dtype=float).ravel())
+        return u.reshape(edges.shape)
 
     def node_interval(self, nodes: np.ndarray, height: np.ndarray) -> np.ndarray:
         """Interval (u_left, u_right) of each node's level set at `height`, shape (K, 2)."""
@@ -185,16 +184,3 @@ def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) 
                              np.ascontiguousarray(edges, dtype=np.int64),
                              float(direction[0]), float(direction[1]))
     return Sweep(core, direction)
-
-
-def _edge_u_at(params, edges, height, level_pos):
-    """u of `edges` at `height` (see :meth:`Sweep.edge_u_at`); `params` are the edge arrays."""
-    h0, u0, dh_all, du, rank_lo, rank_hi = params
-    dh = dh_all[edges]
-    flat = dh <= 0.0
-    t = (height - h0[edges]) / np.where(flat, 1.0, dh)
-    if flat.any():
-        lo = rank_lo[edges]
-        span = np.maximum(rank_hi[edges] - lo, 1)
-        t = np.where(flat, (level_pos - lo) / span, t)
-    return u0[edges] + np.clip(t, 0.0, 1.0) * du[edges]
