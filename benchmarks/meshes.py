@@ -11,7 +11,7 @@ targets.
 
     python benchmarks/meshes.py [--data DIR] [--threshold 0.05]
                                 [--tools ours coacd vhacd] [--only NAME ...]
-                                [--out rows.jsonl]
+                                [--samples 100000] [--out rows.jsonl]
     python benchmarks/meshes.py --summarise rows.jsonl [rows2.jsonl ...]
 
 Needs the bench extra: pip install -e ".[bench]" (coacd, vhacdx).
@@ -69,7 +69,11 @@ def run_vhacd(mesh, threshold: float):
 RUNNERS = {"ours": run_ours, "coacd": run_coacd, "vhacd": run_vhacd}
 
 
-def measure(path: Path, tool: str, threshold: float) -> dict:
+#: Surface samples of the judge (at 20,000 it is noisy at about 0.005).
+SAMPLES = 100_000
+
+
+def measure(path: Path, tool: str, threshold: float, samples: int = SAMPLES) -> dict:
     mesh = load_mesh(path)
     row = {"mesh": f"{path.parent.name}/{path.name}", "tool": tool}
     try:
@@ -77,8 +81,8 @@ def measure(path: Path, tool: str, threshold: float) -> dict:
     except Exception as exc:  # a peer's crash is a result too
         return {**row, "error": f"{type(exc).__name__}: {exc}"}
     peak = peak_memory_mb()  # before the measure's own arrays
-    score = collision_hausdorff(mesh, hulls)
-    return {**row, "hulls": len(hulls),
+    score = collision_hausdorff(mesh, hulls, samples=samples)
+    return {**row, "hulls": len(hulls), "samples": samples,
             "max_vertices": max((len(h.vertices) for h in hulls), default=0),
             "seconds": seconds, "peak_mb": peak, **score}
 
@@ -118,6 +122,9 @@ def summarise(rows: list[dict], threshold: float) -> str:
         worse = [(m, by[(m, "ours")]["hausdorff"] - by[(m, "coacd")]["hausdorff"])
                  for m in both]
         over = [(m, d) for m, d in worse if d > 0.01]
+        ratios = [(m, by[(m, "ours")]["hulls"] / max(by[(m, "coacd")]["hulls"], 1))
+                  for m in both]
+        many = [(m, r) for m, r in ratios if r > 1.25]
         hulls = sum(by[(m, "ours")]["hulls"] for m in both)
         coacd_hulls = sum(by[(m, "coacd")]["hulls"] for m in both)
         ours_s = sum(by[(m, "ours")]["seconds"] for m in both)
@@ -127,10 +134,12 @@ def summarise(rows: list[dict], threshold: float) -> str:
             f"  Hausdorff <= CoACD + 0.01 on every mesh: {len(both) - len(over)}/{len(both)}"
             + (" (over: " + ", ".join(f"{m} +{d:.3f}" for m, d in over) + ")" if over else ""),
             f"  total hulls {hulls} vs CoACD {coacd_hulls}: ratio {hulls / max(coacd_hulls, 1):.2f}"
-            " (target <= 1)",
+            " (target <= 0.7)",
+            f"  no mesh over 1.25 x CoACD's hulls: {len(both) - len(many)}/{len(both)}"
+            + (" (over: " + ", ".join(f"{m} {r:.2f}" for m, r in many) + ")" if many else ""),
             f"  total time {ours_s:.0f} s vs CoACD {coacd_s:.0f} s: ratio "
             f"{ours_s / max(coacd_s, 1e-9):.3f} (target <= 0.2, stretch 0.1)",
-            "  slowest mesh: {} {:.0f} s (target <= 60 s)".format(*max(
+            "  slowest mesh: {} {:.0f} s (target <= 30 s)".format(*max(
                 ((m, by[(m, "ours")]["seconds"]) for m in both), key=lambda t: t[1])),
         ]
     return "\n".join(lines)
@@ -144,6 +153,8 @@ def main(argv=None) -> None:
     parser.add_argument("--threshold", type=float, default=0.05)
     parser.add_argument("--tools", nargs="+", choices=TOOLS, default=list(TOOLS))
     parser.add_argument("--only", nargs="+", default=None, help="mesh file names to run")
+    parser.add_argument("--samples", type=int, default=SAMPLES,
+                        help="surface samples of the collision-aware Hausdorff judge")
     parser.add_argument("--out", default=None, help="append one JSON line per run here")
     parser.add_argument("--summarise", nargs="+", default=None, metavar="ROWS")
     args = parser.parse_args(argv)
@@ -161,7 +172,7 @@ def main(argv=None) -> None:
     fresh = ProcessPoolExecutor(1, mp_context=get_context("spawn"), max_tasks_per_child=1)
     for path in paths:
         for tool in args.tools:
-            row = fresh.submit(measure, path, tool, args.threshold).result()
+            row = fresh.submit(measure, path, tool, args.threshold, args.samples).result()
             rows.append(row)
             print(json.dumps(row), flush=True)
             if args.out:
