@@ -254,3 +254,52 @@ def test_an_epsilon_finer_than_the_lattice_says_so(tmp_path, capsys):
     assert main(["decompose", str(tmp_path / "cube.npy"), "--epsilon-abs", "0.5", "-o",
                  str(tmp_path / "cube.json")]) == 0
     assert "convexdecomp: warning: epsilon leaves 0.5 cells" in capsys.readouterr().err
+
+
+class _Terminal:
+    """A stream that says it is a terminal (or not), keeping what is written."""
+
+    def __init__(self, tty: bool):
+        self.tty, self.text = tty, ""
+
+    def isatty(self) -> bool:
+        return self.tty
+
+    def write(self, text: str) -> int:
+        self.text += text
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("tty, quiet", [(True, False), (True, True), (False, False)])
+def test_progress_line_only_on_a_terminal_and_not_with_quiet(tmp_path, monkeypatch, capsys,
+                                                              tty, quiet):
+    mesh_path = tmp_path / "u.stl"
+    extruded(U_BLOCK).export(mesh_path)
+    stream = _Terminal(tty)
+    monkeypatch.setattr("sys.stderr", stream)
+    status = main(["decompose", str(mesh_path), "--epsilon-abs", "0.8", "-o",
+                   str(tmp_path / "h.obj")] + ["--quiet"] * quiet)
+    assert status == 0 and "hulls" in capsys.readouterr().out
+    if not tty or quiet:
+        assert stream.text == ""
+        return
+    # One line rewritten in place: carriage returns, no newline, cleared at the end.
+    assert "\n" not in stream.text and stream.text.endswith("\r\x1b[K")
+    first = stream.text.split("\r")[1]
+    assert first.startswith("u.stl: 0 parts done, 1 to go, worst concavity left ")
+    assert float(first.split("left ")[1].split(" R")[0]) > 0
+
+
+def test_progress_reports_every_piece_and_ends_with_all_parts_done():
+    seen = []
+    result = decompose_solid(extruded(U_BLOCK), epsilon_abs=0.8, progress=seen.append)
+    cutting = [u for u in seen if u.stage == "cutting"]
+    assert cutting[0].parts == 0 and cutting[0].worst > result.epsilon
+    assert [u.parts for u in cutting] == sorted(u.parts for u in cutting)
+    last = cutting[-1]
+    assert last.pending == 0 and last.worst <= result.epsilon + 1e-9
+    assert seen[-1].stage == "hulls" and seen[-1].parts >= result.n_parts
+

@@ -67,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--timeout", type=float, default=None,
                    help="seconds allowed to the decomposition (checked between stages)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
+    d.add_argument("--quiet", action="store_true",
+                   help="3D: no progress line on stderr (it is drawn only on a terminal)")
 
     f = sub.add_parser("figures", help="regenerate the paper's figures and an HTML gallery",
                        description="Figs. 7, 8, 10, 12 and a table from the MPEG-7 images, "
@@ -303,7 +305,12 @@ def _decompose_solid(args: argparse.Namespace) -> int:
     # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.
     visual = (load_mesh(args.input) if Path(args.input).suffix.lower() in MESH_SUFFIXES
               and any(k in (".urdf", ".xml") for k in kinds) else None)
-    result = decompose_solid(args.input if visual is None else visual, **options)
+    line = _ProgressLine(sys.stderr, Path(args.input).name, quiet=args.quiet)
+    try:
+        result = decompose_solid(args.input if visual is None else visual,
+                                 progress=line if line.enabled else None, **options)
+    finally:
+        line.close()
     if args.max_hull_vertices is not None:
         result = result.with_hulls([simplify_hull(h, args.max_hull_vertices)
                                     for h in result.hulls])
@@ -318,6 +325,39 @@ def _decompose_solid(args: argparse.Namespace) -> int:
           f"each), {len(result.cuts)} cuts, max concavity {result.max_concavity:.4f} R "
           f"(epsilon {result.epsilon:.4f}), {result.seconds:.2f} s")
     return 0
+
+
+class _ProgressLine:
+    """One progress line on `stream`, rewritten in place (carriage return), drawn only
+    when the stream is a terminal and not `quiet`, at most every `every` seconds (a
+    display rate: the result does not depend on it)."""
+
+    def __init__(self, stream, label: str, quiet: bool = False, every: float = 0.1):
+        isatty = getattr(stream, "isatty", None)
+        self.enabled = not quiet and bool(isatty and isatty())
+        self.stream, self.label, self.every = stream, label, every
+        self.drawn, self._last = False, None
+
+    def __call__(self, update) -> None:
+        import time
+
+        now = time.monotonic()
+        if self._last is not None and now - self._last < self.every:
+            return
+        self._last = now
+        what = (f"{update.parts} parts done, {update.pending} to go" if update.stage ==
+                "cutting" else f"{update.parts} parts, building and joining hulls")
+        self.stream.write(f"\r{self.label}: {what}, worst concavity left "
+                          f"{update.worst:.4f} R\x1b[K")
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        """Clear the line, if one was drawn."""
+        if self.drawn:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()
+            self.drawn = False
 
 
 def _pictures(args: argparse.Namespace) -> int:

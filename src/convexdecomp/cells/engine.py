@@ -30,6 +30,7 @@ neighbour they share most faces with.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,6 +95,7 @@ def decompose_cells(
     max_parts: int | None = None,
     slack: float = 0.0,
     strategy: str = "planes",
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> CellDecomposition:
     """Cut the cells of `graph` into parts whose hull concavity is at most `eps_abs`.
 
@@ -121,6 +123,10 @@ def decompose_cells(
         directions and its hull's facet normal are tried), the mutex-pair cover where no
         plane splits it. ``"reeb"``: the paper's way first, the cover of the mutex pairs
         of every direction, and the plane only where the cover finds no pair.
+    progress : callable, optional
+        Called after every piece is measured with the parts done, the pieces still to
+        measure and the worst concavity left (the largest of the pieces to go, by their
+        parent's, or of the parts done when none is left; input units).
 
     Examples
     --------
@@ -145,17 +151,24 @@ def decompose_cells(
         directed=False)
     # Each pending piece: its cells, the graph it was cut from and its ids there (a
     # piece's subgraph is taken from its parent's, not from the whole object's).
-    pending = [(cells, graph, cells) for cells in
+    # and the piece's concavity when the split that made it measured it already, else
+    # None; the last is its parent's depth, for the progress report).
+    pending = [(cells, graph, cells, None, np.inf) for cells in
                (np.nonzero(component == c)[0] for c in np.unique(component)[::-1])]
     accepted: list[np.ndarray] = []
     concavity: list[float] = []
     cuts: list[CellCut] = []
     while pending:
-        cells, parent, local = pending.pop()
+        cells, parent, local, found, _ = pending.pop()
         stats["rounds"] += 1
-        found = part_concavity(parent.subgraph(local, edges=False))
+        if found is None:
+            found = part_concavity(parent.subgraph(local, edges=False))
         depth, deepest, normal = found.depth, found.point, found.normal
         clock.lap("verify")
+        if progress is not None:
+            left = [p[4] for p in pending] + ([] if depth <= bound else [depth])
+            progress(len(accepted) + (depth <= bound), len(pending) + (depth > bound),
+                     max(left) if left else max(concavity + [depth]))
         if depth <= bound:
             accepted.append(cells)
             concavity.append(depth)
@@ -163,10 +176,10 @@ def decompose_cells(
         piece = parent.subgraph(local)
         anchors = np.array([found.pocket, found.witness, deepest])
         planes = np.vstack([np.eye(piece.dim), directions, normal])
-        parts, new_cuts = [], []
+        parts, new_cuts, measured = [], [], None
         if strategy == "planes":
-            parts, new_cuts = _split_by_plane(piece, anchors, planes,
-                                              min_cells, depth)
+            parts, new_cuts, measured = _split_by_plane(piece, anchors, planes,
+                                                        min_cells, depth)
         if len(parts) < 2:
             parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
                                               node_limit, stats)
@@ -175,8 +188,8 @@ def decompose_cells(
             parts, new_cuts = _split_by_pairs(piece, eps_abs, normal[None], min_cells,
                                               method, node_limit, stats)
         if len(parts) < 2 and strategy == "reeb":
-            parts, new_cuts = _split_by_plane(piece, anchors, planes,
-                                              min_cells, depth)
+            parts, new_cuts, measured = _split_by_plane(piece, anchors, planes,
+                                                        min_cells, depth)
         clock.lap("pairs and cover")
         if len(parts) < 2:
             stats["unresolved"] += 1
@@ -186,7 +199,10 @@ def decompose_cells(
         for cut in new_cuts:
             cuts.append(CellCut(cut.normal, cut.offset, cells[cut.edges], cut.area, cut.kind))
             stats["plane_cuts"] += cut.kind == "plane"
-        pending.extend((cells[p], piece, p) for p in reversed(parts))
+        if measured is None or len(measured) != len(parts):
+            measured = [None] * len(parts)
+        pending.extend((cells[p], piece, p, f, depth)
+                       for p, f in zip(reversed(parts), reversed(measured), strict=True))
     part_of = np.empty(len(graph.points), dtype=np.int64)
     for i, cells in enumerate(accepted):
         part_of[cells] = i
@@ -431,7 +447,9 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
     (smaller side's volume)^((n-1)/n) (sparsest cuts: through a neck, not shaving a rim)
     are tried. A try must leave two pieces of at least `min_cells` cells; the one whose
     worst piece is least concave wins, ties broken as the comments below say (then the
-    earlier). `depth` is the piece's own concavity. ([all cells], []) if none splits.
+    earlier). `depth` is the piece's own concavity. Returns the pieces, the cut and each
+    piece's :class:`~convexdecomp.cells.concavity.Concavity` (measured to choose the
+    plane); ([all cells], [], None) if none splits.
     """
     dim = piece.dim
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
@@ -469,12 +487,13 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
         tries -= not always[k]
-        found = []
-        for c in sorted(parts, key=len, reverse=True):  # the largest is the likely worst
-            found.append(part_concavity(piece.subgraph(c, edges=False)))
-            if best is not None and found[-1].depth > best[0][0]:
+        found = {}
+        # The largest piece first: it is the likely worst.
+        for i in sorted(range(len(parts)), key=lambda i: -len(parts[i])):
+            found[i] = part_concavity(piece.subgraph(parts[i], edges=False))
+            if best is not None and found[i].depth > best[0][0]:
                 break
-        worst = max(f.depth for f in found)
+        worst = max(f.depth for f in found.values())
         if best is not None and worst > best[0][0]:
             continue  # it cannot win: its other pieces were not measured
         # Least concave worst piece; among equals, least air in the hulls (a torus cut
@@ -482,15 +501,15 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
         # piece any less concave than the piece (a ring must be opened first), the most
         # even split (not shaving a slab off a wall with a window, one at a time).
         key = (worst, max(map(len, parts)) if worst >= depth else
-               sum(f.excess for f in found))
+               sum(f.excess for f in found.values()))
         if best is None or key < best[0]:
             exact = removed.sum() * piece.cell_size ** (dim - 1) / np.abs(normals[k]).sum()
             cut = CellCut(normals[k], float(offsets[k]), piece.edges[removed],
                           float(exact), "plane")
-            best = (key, parts, cut)
+            best = (key, parts, cut, [found[i] for i in range(len(parts))])
     if best is None:
-        return [np.arange(len(piece.points))], []
-    return best[1], [best[2]]
+        return [np.arange(len(piece.points))], [], None
+    return best[1], [best[2]], best[3]
 
 
 def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.ndarray]:

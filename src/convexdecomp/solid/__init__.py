@@ -9,15 +9,16 @@ hulls against a mesh the same way (collision-aware two-sided Hausdorff distance)
 from importlib import import_module
 from typing import TYPE_CHECKING
 
-__all__ = ["decompose_solid", "is_solid_input", "SolidDecomposition", "SolidCut"]
+__all__ = ["decompose_solid", "is_solid_input", "SolidDecomposition", "SolidCut",
+           "SolidProgress"]
 
 # Start-up budget: importing a submodule (the CLI's ``solid.exports``) must not load the
 # cell engine, scipy.ndimage and the hull code; these names are imported on first use.
-_LAZY = {"decompose_solid": ".api", "is_solid_input": ".api",
+_LAZY = {"decompose_solid": ".api", "is_solid_input": ".api", "SolidProgress": ".api",
          "SolidDecomposition": ".result", "SolidCut": ".result"}
 
 if TYPE_CHECKING:
-    from .api import decompose_solid, is_solid_input
+    from .api import SolidProgress, decompose_solid, is_solid_input
     from .result import SolidCut, SolidDecomposition
 
 

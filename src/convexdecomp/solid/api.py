@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import MappingProxyType
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
@@ -23,7 +25,21 @@ from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
-__all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES"]
+__all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES", "SolidProgress"]
+
+
+class SolidProgress(NamedTuple):
+    """Where a :func:`decompose_solid` run is, for its `progress` callback."""
+
+    #: ``"cutting"`` while parts are measured and cut, ``"hulls"`` while the hulls are
+    #: built, checked on the mesh and joined.
+    stage: str
+    #: Parts finished, and pieces still to measure (cutting).
+    parts: int
+    pending: int
+    #: The worst concavity left, as a fraction of R (while cutting: the largest of the
+    #: pieces to go, by their parent's, or of the parts done when none is left).
+    worst: float
 
 #: Below this many cells of concavity left to a part on the lattice, the result says
 #: that epsilon is too fine for it (the lattice measures concavity to about half a cell).
@@ -53,6 +69,7 @@ def decompose_solid(
     max_hulls: int | None = None,
     max_memory: int | str | None = None,
     strategy: str = "planes",
+    progress: Callable[[SolidProgress], None] | None = None,
 ) -> SolidDecomposition:
     """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
 
@@ -93,6 +110,9 @@ def decompose_solid(
         deepest pocket that leaves the least concave pieces, the paper's cover where no
         plane splits it; ``"reeb"`` the paper's way first (the cover of the mutex pairs
         of 33 directions), a plane where it finds no pair.
+    progress : callable, optional
+        Called with a :class:`SolidProgress` after every piece is measured and at each
+        stage after the cutting (the command line draws it as one line on a terminal).
 
     Returns
     -------
@@ -125,12 +145,12 @@ def decompose_solid(
     with memory_budget(None if max_memory is None else parse_memory(max_memory)):
         return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
                                 cell_size, directions, method, node_limit, timeout,
-                                max_hulls, strategy)
+                                max_hulls, strategy, progress)
 
 
 def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
-                     directions, method, node_limit, timeout, max_hulls, strategy
-                     ) -> SolidDecomposition:
+                     directions, method, node_limit, timeout, max_hulls, strategy,
+                     progress) -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     kind, data = _read(source)
@@ -195,10 +215,16 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             f"{h:.4g}: {rule}); finer concavity cannot be seen, so expect many small parts; "
             "raise epsilon or the resolution")
     dirs = half_sphere_directions(graph.dim, int(directions))
+
+    def report(stage: str, parts: int, pending: int, worst: float) -> None:
+        if progress is not None:
+            progress(SolidProgress(stage, parts, pending, worst / radius))
+
     try:
         cells = decompose_cells(graph, eps_abs, dirs, method=method, node_limit=node_limit,
                                 deadline=deadline, max_parts=max_hulls, slack=slack,
-                                strategy=strategy)
+                                strategy=strategy,
+                                progress=lambda *done: report("cutting", *done))
     except DecompositionTimeout as exc:
         raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
                                    "raise the timeout, epsilon or the cell size") from None
@@ -209,6 +235,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
         recut = 0
         for round_ in range(RECUT_ROUNDS + 1):
+            report("hulls", int(part_of.max()) + 1, 0, float(np.max(concavity)))
             hulls, part_points, part_own = mesh_part_hulls(
                 mesh, samples, sample_cell, part_of, cell_cuts, graph, with_points=True)
             lattice = concavity
@@ -228,6 +255,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
                 node_limit=node_limit, deadline=deadline, strategy=strategy)
         cells.stats.update(hulls_rebuilt=rebuilt, recut_parts=recut)
         if max_hulls is None and len(hulls) > 1:
+            report("hulls", len(hulls), 0, float(np.max(concavity)))
             a, b = part_of[graph.edges[:, 0]], part_of[graph.edges[:, 1]]
             hulls, concavity, group = merge_hulls(
                 hulls, part_points, concavity, np.column_stack([a, b])[a != b], eps_abs,
