@@ -303,3 +303,25 @@ def test_progress_reports_every_piece_and_ends_with_all_parts_done():
     assert last.pending == 0 and last.worst <= result.epsilon + 1e-9
     assert seen[-1].stage == "hulls" and seen[-1].parts >= result.n_parts
 
+
+def test_same_hulls_with_the_cores_busy():
+    # No wall-clock limit decides a 3D result (the cover stops on nodes): with two busy
+    # processes on the cores, the hulls are the same, byte for byte.
+    import subprocess
+    import sys
+
+    def hull_bytes() -> bytes:
+        result = decompose_solid(extruded(U_BLOCK), epsilon_abs=0.6)
+        return b"".join(h.vertices.tobytes() + h.faces.tobytes() for h in result.hulls)
+
+    quiet = hull_bytes()
+    spin = [sys.executable, "-c", "import time\nend = time.time() + 60\n"
+            "while time.time() < end: pass"]
+    busy = [subprocess.Popen(spin) for _ in range(2)]
+    try:
+        loaded = hull_bytes()
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
+    assert loaded == quiet and len(quiet) > 0
