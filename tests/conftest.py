@@ -37,3 +37,16 @@ def assert_decomposition_valid(result, *, depth_slack: float = 1.02):
     assert abs(sum(p.area for p in parts) - area) <= 1e-6 * area, "parts overlap"
     assert union.symmetric_difference(result.shape).area <= 1e-6 * area
     assert np.all(result.part_depth <= result.epsilon * depth_slack), result.part_depth
+
+
+def assert_parts_tile_input(result, polygon):
+    """The parts are the user's own polygon cut up: union equal to it (to 1e-9 of its
+    area), no overlap, every input vertex on the boundary of a part."""
+    parts = list(result.parts)
+    area = polygon.area
+    assert shapely.union_all(parts).symmetric_difference(polygon).area <= 1e-9 * area
+    assert abs(sum(p.area for p in parts) - area) <= 1e-9 * area, "parts overlap"
+    assert result.shape.symmetric_difference(polygon).area <= 1e-12 * area
+    vertices = shapely.points(shapely.get_coordinates(polygon))
+    edges = shapely.union_all([p.boundary for p in parts])
+    assert shapely.dwithin(edges, vertices, 1e-9 * result.R).all(), "an input vertex is lost"

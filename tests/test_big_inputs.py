@@ -174,11 +174,12 @@ def test_detailed_polygon_is_simplified_within_a_fraction_of_epsilon():
     assert meta["input_vertices"] == 200_001 and meta["vertices"] < 1000
     assert 0 < meta["simplify_deviation"] <= meta["simplify_tolerance"]
     assert meta["simplify_tolerance"] == pytest.approx(0.01 * result.epsilon_abs, rel=1e-4)
-    assert shapely.hausdorff_distance(result.shape, shape) <= meta["simplify_deviation"] * 1.01
+    # The engine worked on the simplified copy; the parts are carried back onto the input.
+    assert result.shape.symmetric_difference(shape).area <= 1e-12 * shape.area
     assert len(result.parts) == 4  # one per pair of lobes or so: a star of five lobes
     assert_decomposition_valid(result)
     exact = decompose(star(2000), simplify=0)
-    assert "simplify_deviation" not in exact.metadata
+    assert exact.metadata["simplify_deviation"] == 0.0
 
 
 @settings(max_examples=15, deadline=None)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import shapely
-from conftest import assert_decomposition_valid
+from conftest import assert_decomposition_valid, assert_parts_tile_input
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
@@ -59,3 +59,31 @@ def test_small_hole_is_cut():
     result = decompose(pentagon.difference(shapely.box(-0.5, -0.5, 0.5, 0.5)), epsilon=0.1)
     assert len(result.parts) >= 2
     assert_decomposition_valid(result)
+
+
+@st.composite
+def detailed_polygons(draw):
+    """Star polygons, with a hole or without, whose boundary has detail far below
+    epsilon (many vertices wiggling by 1e-4 of the size): the engine works on a
+    simplified copy of them."""
+    polygon = draw(star_polygons(with_hole=draw(st.booleans()))).segmentize(0.05)
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+
+    def wiggle(ring):
+        xy = np.asarray(ring.coords)[:-1]
+        return xy + rng.uniform(-1e-3, 1e-3, xy.shape)
+
+    wiggled = Polygon(wiggle(polygon.exterior), [wiggle(r) for r in polygon.interiors])
+    return shapely.make_valid(wiggled) if not wiggled.is_valid else wiggled
+
+
+@SETTINGS
+@given(detailed_polygons())
+def test_parts_tile_the_input_itself(polygon):
+    if polygon.geom_type != "Polygon":
+        return
+    result = decompose(polygon, epsilon=0.1)
+    assert result.metadata["vertices"] < result.metadata["input_vertices"]  # a copy was used
+    assert_parts_tile_input(result, polygon)
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)

@@ -18,6 +18,11 @@ from . import _core
 __all__ = ["shape_radius", "depth_concavity", "deep_pockets", "hull_excess"]
 
 
+#: Hulls with more vertices than this are measured through a simplification (see
+#: _boundary_depths): brute force is samples x hull edges.
+EXACT_HULL_VERTICES = 1000
+
+
 def shape_radius(shape: Polygon | MultiPolygon) -> float:
     """R: the largest distance from the area centroid to the outer boundary.
 
@@ -99,6 +104,14 @@ def _boundary_depths(part: Polygon, spacing: float):
     hull = part.convex_hull
     if hull.geom_type != "Polygon":
         return np.empty(0), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
+    slack = 0.0
+    if len(hull.exterior.coords) > EXACT_HULL_VERTICES:
+        # A detailed part's hull (an exact input: tens of thousands of vertices) is
+        # measured against its Douglas-Peucker simplification by a quarter of the sample
+        # spacing: a subset of its vertices, so a convex polygon inside it and within
+        # that of it. Adding that to every depth keeps each one an upper bound.
+        slack = spacing / 4
+        hull = shapely.simplify(hull, slack)
     ring = np.ascontiguousarray(hull.exterior.coords, dtype=float)
     points = np.ascontiguousarray(
         shapely.get_coordinates(shapely.segmentize(part.boundary, spacing)))
@@ -108,6 +121,7 @@ def _boundary_depths(part: Polygon, spacing: float):
     # Inside a convex polygon, the distance to its boundary is the smallest distance
     # to its edge lines (compiled: samples x hull edges without temporaries).
     depth, nearest = _core.hull_depths(points, ring)
+    depth += slack
     return depth, points, normal[nearest], nearest
 
 

@@ -28,7 +28,7 @@ from ..io.readers import (
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..metrics import shape_radius
 from ..options import check_options
-from .engine import decompose_polygon
+from .engine import carry_back, decompose_polygon
 from .result import Cut, Decomposition
 from .shape import sweepable_pieces
 from .simplify import EPSILON_FRACTION, simplify_within
@@ -111,18 +111,12 @@ def load_shape(
     )
 
 
-def _follow_epsilon(shape, tolerance: float, meta: dict):
-    """Drop boundary detail below `tolerance` (a fraction of epsilon), noting in `meta`
-    what was done; images were already simplified by half a pixel when read."""
+def _working_tolerance(eps_abs: float, meta: dict) -> float:
+    """How much boundary detail the engine may drop (a fraction of epsilon); images were
+    already simplified by half a pixel when read, so below that nothing more is done."""
     already = 0.5 if meta.get("kind") == "image" else 0.0
-    vertices = int(shapely.get_num_coordinates(shape))
-    if tolerance > already:
-        shape, deviation = simplify_within(shape, tolerance)
-        meta.update(simplify_tolerance=tolerance, simplify_deviation=deviation)
-    else:
-        meta.update(simplify_tolerance=already)
-    meta.update(input_vertices=vertices, vertices=int(shapely.get_num_coordinates(shape)))
-    return shape
+    tolerance = EPSILON_FRACTION * eps_abs
+    return tolerance if tolerance > already else 0.0
 
 
 def _simplified(shape, tolerance: float):
@@ -179,20 +173,34 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
     deadline = None if timeout is None else start + float(timeout)
     radius = shape_radius(shape)
     eps_abs = float(epsilon_abs) if epsilon_abs is not None else float(epsilon) * radius
-    if simplify is None:
-        shape = _follow_epsilon(shape, EPSILON_FRACTION * eps_abs, meta)
-        radius = shape_radius(shape)
-        if epsilon_abs is None:
-            eps_abs = float(epsilon) * radius
     eps_rel = eps_abs / radius
     dirs = half_circle_directions(int(directions))
+    tolerance = _working_tolerance(eps_abs, meta) if simplify is None else 0.0
+    deviations, vertices = [0.0], 0
 
     parts, depth, segments, lengths, cut_dirs, sides, stats = [], [], [], [], [], [], []
-    for component in sweepable_pieces(shape, radius):
+    for component in sorted(shapely.get_parts(shape), key=lambda p: -p.area):
+        # The engine works on a copy without detail far below epsilon and with pinches
+        # opened; its cuts are then carried back onto the component itself, where each
+        # part is measured again (and bisected if the copy's slack was not enough).
+        work, deviation = simplify_within(component, tolerance)
+        pieces = sweepable_pieces(work, radius)
+        deviations.append(deviation)
+        vertices += int(shapely.get_num_coordinates(work))
         try:
-            piece = decompose_polygon(component, eps_abs, dirs, scale=radius, method=method,
-                                      node_limit=node_limit, deadline=deadline, cost=cost,
-                                      refine=refine, parts_mode=parts_mode)
+            found = [decompose_polygon(p, eps_abs, dirs, scale=radius,
+                                       method=method, node_limit=node_limit,
+                                       deadline=deadline, cost=cost, refine=refine,
+                                       parts_mode=parts_mode) for p in pieces]
+            if len(pieces) == 1 and pieces[0] is component:
+                piece = found[0]
+            else:
+                piece = carry_back(component, found, eps_abs, dirs, scale=radius,
+                                   reach=4 * deviation + 1e-6 * radius, deadline=deadline,
+                                   hold=parts_mode == "epsilon")
+                # The pieces' work counts; their deep parts are the carried parts' now.
+                stats += [{k: v for k, v in p.stats.items() if k != "deep_parts_left"}
+                          for p in found]
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(
                 f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "
@@ -204,6 +212,9 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
         lengths.append(piece.cut_lengths)
         cut_dirs.append(piece.cut_directions)
         stats.append(piece.stats)
+    meta.update(simplify_tolerance=max(tolerance, 0.5 if meta.get("kind") == "image" else 0),
+                simplify_deviation=max(deviations),
+                input_vertices=int(shapely.get_num_coordinates(shape)), vertices=vertices)
     segments = np.concatenate(segments)
     lengths = np.concatenate(lengths)
     cut_dirs = np.concatenate(cut_dirs)
@@ -218,6 +229,7 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
         for s, n, d in zip(segments, lengths, cut_dirs, strict=True)
     )
     solver = _merge_stats(stats, int(directions))
+    solver["components"] = int(shapely.get_num_geometries(shape))
     solver["peak_memory_mb"] = peak_memory_mb()
     return Decomposition(
         shape=shape, parts=tuple(parts), cuts=cuts, epsilon=eps_rel, epsilon_abs=eps_abs,

@@ -41,8 +41,9 @@ from .perceptual import join_limits
 from .refine import refine_cuts
 from .shape import PlanarShape, sweepable_pieces
 from .sweep import Sweep, SweepError
+from .transfer import carry_cuts
 
-__all__ = ["PolygonDecomposition", "decompose_polygon", "shape_mutex_pairs"]
+__all__ = ["PolygonDecomposition", "decompose_polygon", "carry_back", "shape_mutex_pairs"]
 
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
@@ -305,20 +306,10 @@ def decompose_polygon(
     parts = split_polygon(shape.polygon, segments, scale, extend=3 * width)
     part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
     clock.lap("split")
-    if np.any(part_depths > run.limit):
-        # A chord that ends on another chord or on a slit can fail to node when the whole
-        # polygon is split at once, leaving a part no stage verified: bisect it here and
-        # keep the pieces exactly as bisection judged them.
-        fixed: list[Polygon] = []
-        for part, part_depth in zip(parts, part_depths, strict=True):
-            if part_depth <= run.limit:
-                fixed.append(part)
-                continue
-            chosen += run.bisect(part, pieces=fixed)
-        segments, lengths, cut_dirs = _stack(chosen)
-        parts = sorted(fixed, key=lambda p: -p.area)
-        part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
-        clock.lap("bisect")
+    # A chord that ends on another chord or on a slit can fail to node when the whole
+    # polygon is split at once, leaving a part no stage verified.
+    parts, part_depths, chosen = run.hold(parts, part_depths, chosen)
+    segments, lengths, cut_dirs = _stack(chosen)
     parts, part_depths, stats["joined"] = merge_parts(
         parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
         limit=bound)
@@ -338,17 +329,63 @@ def decompose_polygon(
             parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
             limit=limits)
         clock.lap("merge")
-    # Keep only chords that really separate two parts.
-    side_a, side_b = chord_sides(segments, 1e-6 * scale)
+    return _finish(parts, part_depths, (segments, lengths, cut_dirs), run, bound)
+
+
+def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: float,
+               directions: np.ndarray, *, scale: float, reach: float,
+               deadline: float | None = None, hold: bool = True) -> PolygonDecomposition:
+    """Parts of `polygon` itself, from the decompositions of its working copy's pieces.
+
+    The cuts are carried onto the boundary of `polygon` along their own lines
+    (:func:`convexdecomp.planar.transfer.carry_cuts`), `polygon` is split along them, and
+    each part's depth is measured on it. The working copy was decomposed with epsilon less
+    twice its deviation, so the parts hold; one that does not (the measure is sampled) is
+    bisected like any deep part. `hold` False (perceptual parts) keeps the parts as split.
+
+    Examples
+    --------
+    >>> from convexdecomp.directions import half_circle_directions
+    >>> u = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+    >>> wiggly = Polygon([(0, 0), (1.5, -1e-4), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1),
+    ...                   (1, 3), (0, 3)])
+    >>> dirs = half_circle_directions(16)
+    >>> copy = decompose_polygon(u, 0.5, dirs, scale=2.5)
+    >>> exact = carry_back(wiggly, [copy], 0.5, dirs, scale=2.5, reach=1e-3)
+    >>> len(exact.parts), abs(sum(p.area for p in exact.parts) - wiggly.area) < 1e-12
+    (3, True)
+    """
+    clock = Clock(deadline)
+    spacing = DEPTH_SPACING * eps_abs
+    bound = eps_abs * (1 + MARGIN)
+    run = _Run(eps_abs, bound, directions, scale, None, "ilp", NODE_LIMIT, MAX_ROUNDS,
+               clock, {})
+    segments, lengths, cut_dirs = _stack(
+        [_NO_CHORDS] + [(p.cut_segments, p.cut_lengths, p.cut_directions) for p in pieces])
+    segments = carry_cuts(segments, polygon, reach)
+    lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
+    parts = split_polygon(polygon, segments, scale)
+    part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+    chosen = [(segments, lengths, cut_dirs)]
+    if hold:
+        parts, part_depths, chosen = run.hold(parts, part_depths, chosen)
+    clock.lap("carry")
+    return _finish(parts, part_depths, _stack(chosen), run, bound)
+
+
+def _finish(parts, part_depths, cuts, run: _Run, bound: float) -> PolygonDecomposition:
+    """The decomposition, with only the cuts that really separate two parts."""
+    segments, lengths, cut_dirs = cuts
+    side_a, side_b = chord_sides(segments, 1e-6 * run.scale)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
     keep = (ia != ib) & (ia >= 0) & (ib >= 0)
-    stats["deep_parts_left"] = int(np.sum(part_depths > bound))
-    clock.lap("split")
-    stats["seconds"] = clock.totals
+    run.stats["deep_parts_left"] = int(np.sum(part_depths > bound))
+    run.clock.lap("split")
+    run.stats["seconds"] = run.clock.totals
     return PolygonDecomposition(
         parts=parts, part_depths=part_depths, cut_segments=segments[keep],
         cut_lengths=lengths[keep], cut_directions=cut_dirs[keep],
-        cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2), stats=stats,
+        cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2), stats=run.stats,
     )
 
 
@@ -397,6 +434,23 @@ class _Run:
                 out += self.bisect(piece)
         self.clock.lap("bisect")
         return out
+
+    def hold(self, parts: list[Polygon], depths: np.ndarray, chosen: list[tuple]):
+        """`parts` with each one deeper than the limit bisected until it holds: the parts
+        (exactly as bisection judged them, largest first), their depths and `chosen` with
+        the bisecting chords added."""
+        if not np.any(depths > self.limit):
+            return parts, depths, chosen
+        kept: list[Polygon] = []
+        for part, part_depth in zip(parts, depths, strict=True):
+            if part_depth <= self.limit:
+                kept.append(part)
+                continue
+            chosen = chosen + self.bisect(part, pieces=kept)
+        kept.sort(key=lambda p: -p.area)
+        spacing = DEPTH_SPACING * self.eps_abs
+        self.clock.lap("bisect")
+        return kept, np.array([depth_concavity(p, spacing)[0] for p in kept]), chosen
 
     def bisect(self, part: Polygon, level: int = 0,
                pieces: list[Polygon] | None = None) -> list[tuple]:
