@@ -41,4 +41,34 @@ HullDepths hull_depths(const double* points, index_t n_points, const double* rin
     return out;
 }
 
+ChainPairs chain_pairs(const double* chain, index_t n, double eps) {
+    ChainPairs out;
+    for (index_t s = 0; s + 2 < n; ++s) {
+        const double sx = chain[2 * s], sy = chain[2 * s + 1];
+        for (index_t t = s + 2; t < n; ++t) {
+            const double ex = chain[2 * t] - sx, ey = chain[2 * t + 1] - sy;
+            const double length = std::hypot(ex, ey);
+            if (length == 0) continue;
+            // |cross| / length is the distance to the segment's line; compare unscaled.
+            const double limit = eps * length;
+            double far = limit;
+            index_t at = -1;
+            for (index_t k = s + 1; k < t; ++k) {
+                const double c = std::fabs((chain[2 * k] - sx) * ey - (chain[2 * k + 1] - sy) * ex);
+                if (c > far) {
+                    far = c;
+                    at = k;
+                }
+            }
+            if (at >= 0) {
+                out.start.push_back(s);
+                out.partner.push_back(t);
+                out.deepest.push_back(at);
+                break;
+            }
+        }
+    }
+    return out;
+}
+
 }  // namespace cd

@@ -13,4 +13,12 @@ struct HullDepths {
 HullDepths hull_depths(const double* points, index_t n_points, const double* ring,
                        index_t n_ring);
 
+struct ChainPairs {
+    std::vector<index_t> start, partner, deepest;
+};
+
+// For each vertex s of an open polyline, the first later vertex t such that some vertex
+// between them lies more than eps from the segment (s, t), and the farthest such vertex.
+ChainPairs chain_pairs(const double* chain, index_t n, double eps);
+
 }  // namespace cd

@@ -50,18 +50,54 @@ def test_frame_is_opened_then_cut_like_a_c():
     assert len(result.parts) == 4 and result.total_cut_length == pytest.approx(4.0, rel=1e-5)
 
 
+def polygon_ring(outer: float, inner: float, sides: int = 256):
+    """An annulus whose circles are regular `sides`-gons (as a user would draw one)."""
+    t = np.linspace(0, 2 * np.pi, sides, endpoint=False)
+    circle = np.column_stack([np.cos(t), np.sin(t)])
+    return shapely.Polygon(outer * circle, [inner * circle[::-1]])
+
+
 RING_SETTINGS = settings(max_examples=6, deadline=None,
                          suppress_health_check=[HealthCheck.too_slow])
 
 
 @RING_SETTINGS
 @given(st.floats(0.45, 0.92), st.floats(0.04, 0.15))
-def test_rings_hold_with_few_parts(inner, eps):
+def test_rings_hold_with_the_fewest_parts_or_one_more(inner, eps):
     result = decompose(ring(inner), epsilon_abs=eps)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
     fewest = fewest_ring_parts(inner, eps)
-    # The target is fewest + 1; measured now: up to about 1.5 x fewest (see docs/limitations.md).
-    assert fewest - 1 <= len(result.parts) <= math.ceil(1.5 * fewest) + 1
+    assert fewest - 1 <= len(result.parts) <= fewest + 1
+
+
+@pytest.mark.parametrize(("outer", "inner", "eps"), [
+    (50, 40, 0.06), (50, 45, 0.03), (50, 25, 0.10), (30, 26, 0.06), (50, 40, 0.03),
+    (50, 30, 0.05), (50, 47, 0.03), (50, 35, 0.08), (50, 20, 0.10)])
+def test_drawn_rings_reach_the_sagitta_minimum(outer, inner, eps):
+    # eps is relative to R = the outer radius; an arc of the inner circle of angle t is
+    # inner * (1 - cos(t / 2)) deep below its chord, which sets the fewest parts.
+    result = decompose(polygon_ring(outer, inner), epsilon=eps)
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
+    fewest = fewest_ring_parts(inner / outer, eps)
+    assert fewest - 1 <= len(result.parts) <= fewest + 1
+
+
+def test_figure_eight_and_comb_with_a_slot():
+    # A figure eight of boxes: the two side bars and three rungs are the fewest convex
+    # parts (5); any part that keeps a hole or a notch of depth 1 exceeds epsilon.
+    eight = shapely.box(0, 0, 3, 5).difference(
+        shapely.union_all([shapely.box(1, 1, 2, 2), shapely.box(1, 3, 2, 4)]))
+    result = decompose(eight, epsilon=0.06)
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
+    assert 5 <= len(result.parts) <= 6
+    # A comb: a spine with a long slot, and four teeth. The spine around the slot needs
+    # four parts (each of its four reflex corners needs its own cut); each tooth one more.
+    spine = shapely.box(0, 0, 9, 2).difference(shapely.box(1, 0.8, 8, 1.2))
+    teeth = shapely.union_all([shapely.box(1 + 2 * k, -3, 2 + 2 * k, 0) for k in range(4)])
+    comb = shapely.union_all([spine, teeth])
+    result = decompose(comb, epsilon=0.06)
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
+    assert 8 <= len(result.parts) <= 9
 
 
 def test_thin_ring_within_epsilon_is_one_part():

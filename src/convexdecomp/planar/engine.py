@@ -38,6 +38,7 @@ from .cutting import chord_sides, part_index, split_polygon
 from .holes import SLIT_WIDTH, opening_chords, slit_open
 from .merging import merge_parts
 from .perceptual import join_limits
+from .pockets import pocket_pairs
 from .refine import refine_cuts
 from .shape import PlanarShape, sweepable_pieces
 from .sweep import Sweep, SweepError
@@ -55,6 +56,9 @@ MAX_LOCAL_DEPTH = 12
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
 VERIFY_FACTOR = 0.85
+#: Pocket pairs (:mod:`convexdecomp.planar.pockets`) are found with this smaller bound:
+#: cuts placed one such sub-arc apart then leave every part a margin below epsilon.
+POCKET_FACTOR = 0.95
 #: Bytes one cover entry costs at its peak: its 32-bit column in the rows, in the rows as
 #: they grow (a vector doubles) and in the reduction's transposed copy.
 COVER_ENTRY_BYTES = 16
@@ -95,6 +99,8 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
         sweep = shape.sweep(d)
         a, b, w = mutex_node_pairs(sweep, eps, _midpoints(sweep))
         found.append((a, b, w, np.full(len(a), k)))
+    if not shape.holes:  # and the pairs along its pockets' arcs, each in its nearest one
+        found.append(pocket_pairs(shape.polygon, eps, np.asarray(directions), POCKET_FACTOR))
     return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
 
 
@@ -114,9 +120,14 @@ class _Candidates:
     each pocket deeper than epsilon (the short cuts; the best cut for a pair seen in one
     direction is often a chord of another, as at the corner of an L)."""
 
-    def __init__(self, shape: PlanarShape, tolerance: float, cost=None):
+    def __init__(self, shape: PlanarShape, tolerance: float, cost=None,
+                 blocked_edges: np.ndarray | None = None):
         self.shape = shape
         self.tolerance = tolerance
+        # Edges no candidate may end on (a slit's walls): (E,) bool over shape.edges.
+        self.blocked_edges = (np.zeros(len(shape.edges), dtype=bool) if blocked_edges is None
+                              else blocked_edges)
+        self._blocked: list[np.ndarray] = []
         # cost(segments, lengths) -> what each chord costs the cover (default: its length)
         self.cost = cost or (lambda segments, lengths: lengths)
         self.sweeps: list[Sweep] = []
@@ -133,8 +144,11 @@ class _Candidates:
                 return k
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
-        self._chord_cost.append(np.asarray(self.cost(sweep.chord_segment, sweep.chord_length),
-                                           dtype=float))
+        blocked = self.blocked_edges[sweep.chord_end_edge].any(axis=1)
+        self._blocked.append(blocked)
+        # A blocked chord costs infinity: the core picks the cheapest chord it may use.
+        cost = np.asarray(self.cost(sweep.chord_segment, sweep.chord_length), dtype=float)
+        self._chord_cost.append(np.where(blocked, np.inf, cost))
         self._active.append(np.zeros(len(sweep.chord_length), dtype=np.uint8))
         return len(self.sweeps) - 1
 
@@ -176,7 +190,8 @@ class _Candidates:
 
     def refresh(self) -> None:
         """Freeze the current candidate list as columns (their order is the column order)."""
-        self.columns = [np.nonzero(a)[0] for a in self._active]
+        self.columns = [np.nonzero(a.view(bool) & ~b)[0]
+                        for a, b in zip(self._active, self._blocked, strict=True)]
         self.segments = self._gather(lambda s: s.chord_segment, (0, 2, 2))
         self.lengths = self._gather(lambda s: s.chord_length, (0,))
         blocks = [w[c] for w, c in zip(self._chord_cost, self.columns, strict=True)]
@@ -223,7 +238,11 @@ class _Candidates:
                 f"the cover's rows ({len(points_a):,} pairs x {offset:,} candidate cuts) need "
                 f"more than the memory budget of {format_bytes(current_budget())}; raise "
                 "epsilon, or raise the budget (--max-memory, max_memory=)") from None
-        return CoverRows(indptr, indices, offset)
+        rows = CoverRows(indptr, indices, offset)
+        # A pair whose only separating chords are blocked has an empty row: no cut of
+        # this polygon can serve it, so it is left to verification.
+        sizes = np.diff(rows.indptr)
+        return rows if sizes.all() else rows.take(np.nonzero(sizes)[0])
 
 
 def decompose_polygon(
@@ -296,7 +315,8 @@ def decompose_polygon(
         limit -= width
         clock.lap("holes")
     run = _Run(eps_abs, limit, directions, scale, price, method, node_limit,
-               max_rounds or MAX_ROUNDS, clock, {"holes_opened": len(opened[0])})
+               max_rounds or MAX_ROUNDS, clock, {"holes_opened": len(opened[0])},
+               walls=opened[0], wall_reach=3 * width)
     chosen = [opened]
     for piece in pieces:
         for simple in sweepable_pieces(piece, scale):
@@ -410,6 +430,10 @@ class _Run:
     rounds: int
     clock: Clock
     stats: dict
+    #: The slits a polygon with holes was opened along, (K, 2, 2), and how near to one an
+    #: edge is one of its walls.
+    walls: np.ndarray = field(default_factory=lambda: _NO_CHORDS[0])
+    wall_reach: float = 0.0
 
     def __post_init__(self):
         for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
@@ -511,13 +535,25 @@ class _Run:
                 out += self.bisect(piece, level + 1, pieces)
         return out
 
+    def _wall_edges(self, shape: PlanarShape) -> np.ndarray:
+        """(E,) bool: the edges of `shape` along a slit's walls. No candidate ends on one:
+        such a cut would end in the middle of an opening chord (its other half across the
+        slit is another candidate), and the cover, finding it cheap, would cut the
+        corners of the slit's ends instead of cutting across the ring as a part needs."""
+        if len(self.walls) == 0:
+            return np.zeros(len(shape.edges), dtype=bool)
+        walls = shapely.union_all(shapely.linestrings(self.walls))
+        near = shapely.dwithin(walls, shapely.points(shape.vertices), self.wall_reach)
+        return near[shape.edges].all(axis=1)
+
     def _solve_verify(self, polygon: Polygon, rounds: int, eps_pairs: float):
         """The paper's loop on one polygon without holes: the chosen chords and the
         parts still deeper than epsilon when it stops."""
         clock, eps_abs, scale = self.clock, self.eps_abs, self.scale
         spacing = DEPTH_SPACING * eps_abs
         shape = PlanarShape(polygon)
-        candidates = _Candidates(shape, tolerance=1e-9 * scale, cost=self.price)
+        candidates = _Candidates(shape, tolerance=1e-9 * scale, cost=self.price,
+                                 blocked_edges=self._wall_edges(shape))
         for d in self.directions:
             candidates.add_direction(d)
         normals, deepest = deep_pockets(polygon, spacing, eps_abs)
