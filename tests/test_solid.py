@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 from conftest import DATA, u_grid
+from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
 from convexdecomp import decompose, decompose_solid, load_shape
@@ -325,3 +326,48 @@ def test_same_hulls_with_the_cores_busy():
             process.kill()
             process.wait()
     assert loaded == quiet and len(quiet) > 0
+
+
+def hollow_box(outer=10.0, wall=1.0):
+    """A closed box with a closed box-shaped cavity inside (two shells, the inner one
+    facing in)."""
+    inside = trimesh.creation.box((outer - 2 * wall,) * 3)
+    inside.invert()
+    return trimesh.util.concatenate([trimesh.creation.box((outer,) * 3), inside])
+
+
+def test_collision_fit_covers_the_solid_and_no_hull_sticks_out():
+    # fit="solid" (meshes' default): the hull of a closed hollow box is the box, which
+    # sticks out of the solid nowhere; each hull of the U sticks out by epsilon at most.
+    box = hollow_box()
+    result = decompose_solid(box, epsilon_abs=1.0)
+    assert result.metadata["fit"] == "solid" and result.n_parts == 1
+    rng = np.random.default_rng(0)
+    wall = rng.uniform(-5, 5, (4000, 3))
+    wall = wall[np.abs(wall).max(axis=1) > 4]  # points of the solid, not of the cavity
+    assert points_in_hulls(wall, result.hulls, tolerance=1e-9).all()
+    for mesh, eps in ((box, 1.0), (extruded(U_BLOCK), 0.8)):
+        result = decompose_solid(mesh, epsilon_abs=eps)
+        scale = 2 / np.ptp(mesh.vertices, axis=0).max()  # the judge's units
+        score = collision_hausdorff(mesh, list(result.hulls), samples=20_000)
+        assert score["protrusion"] <= eps * scale and score["uncovered"] <= 1e-6
+        assert result.max_concavity * result.R <= eps + 1e-9
+
+
+def test_part_fit_holds_every_hull_to_its_own_part():
+    # fit="part" (the paper's; grids' and point sets' default): the hollow box's hull
+    # would hold its cavity, 4 from the walls; cut into walls, each hull within epsilon
+    # (and a cell of sampling) of its own part's cells, not merely of the solid.
+    box = hollow_box()
+    result = decompose_solid(box, epsilon_abs=1.0, fit="part")
+    assert result.metadata["fit"] == "part" and result.n_parts > 1
+    for i, hull in enumerate(result.hulls):
+        cells = result.points[result.part_of == i]
+        samples, _ = trimesh.sample.sample_surface(hull, 3000, seed=0)
+        assert cKDTree(cells).query(samples)[0].max() <= 1.0 + result.cell_size
+    grid = np.zeros((12, 4, 12), bool)
+    grid[:, :, :4] = True
+    grid[:4, :, 4:] = True
+    assert decompose_solid(grid, epsilon_abs=2.0).metadata["fit"] == "part"
+    with pytest.raises(ParameterError, match="fit 'air' is not valid"):
+        decompose_solid(grid, epsilon_abs=2.0, fit="air")

@@ -23,7 +23,7 @@ from .io.writers import (
     write_labels,
     write_output,
 )
-from .options import PART_MODES, SOLID_STRATEGIES
+from .options import PART_MODES, SOLID_FITS, SOLID_STRATEGIES
 from .solid.exports import SOLID_OUTPUTS
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
@@ -151,6 +151,11 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                             help="3D: how a part over epsilon is cut: 'planes' (default) "
                             "through its deepest pocket, or 'reeb', the paper's mutex-pair "
                             "cover first")
+        parser.add_argument("--fit", choices=SOLID_FITS, default=None,
+                            help="3D: what epsilon bounds: 'solid' (default for meshes): no "
+                            "hull sticks out of the solid by more than epsilon and the hulls "
+                            "cover it (collision-aware); 'part' (default for grids and point "
+                            "sets): every hull within epsilon of its own part")
         parser.add_argument("--max-hull-vertices", type=int, default=None,
                             help="3D: simplify each hull to at most this many vertices, "
                             "conservatively (it still contains its part)")
@@ -299,7 +304,7 @@ def _decompose_solid(args: argparse.Namespace) -> int:
                "cell_size": args.cell_size, "method": args.method,
                "node_limit": args.node_limit, "max_hulls": args.max_hulls,
                "timeout": args.timeout, "max_memory": args.max_memory,
-               "strategy": args.strategy}
+               "strategy": args.strategy, "fit": args.fit}
     if args.directions is not None:
         options["directions"] = args.directions
     # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.
@@ -441,7 +446,7 @@ def _batch(args: argparse.Namespace) -> int:
     options = {**_shape_options(args), "epsilon_coacd": args.epsilon_coacd,
                "resolution": args.resolution, "cell_size": args.cell_size,
                "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices,
-               "strategy": args.strategy}
+               "strategy": args.strategy, "fit": args.fit}
     try:
         _check_max_hull_vertices(args)
         summary = run_batch(

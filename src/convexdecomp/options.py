@@ -10,13 +10,16 @@ from .cover import METHODS, NODE_LIMIT
 from .errors import ParameterError
 from .memory import parse_memory
 
-__all__ = ["check_options", "PART_MODES", "SOLID_STRATEGIES"]
+__all__ = ["check_options", "PART_MODES", "SOLID_FITS", "SOLID_STRATEGIES"]
 
 #: What the parts promise: every part within epsilon, or joined where people would not cut.
 PART_MODES = ("epsilon", "perceptual")
 #: How the 3D / n-D engine cuts a piece over the bound: planes through its deepest pocket
 #: first, or the paper's mutex-pair cover first (:func:`convexdecomp.decompose_solid`).
 SOLID_STRATEGIES = ("planes", "reeb")
+#: What epsilon bounds in 3D / n-D: each hull's surface to the whole solid (collision-aware,
+#: the default for meshes) or each hull to its own part (the paper's).
+SOLID_FITS = ("solid", "part")
 
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,
@@ -24,7 +27,7 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
                   node_limit: int = NODE_LIMIT,
                   timeout: float | None = None, cost: str = "length",
                   parts: str = "epsilon", max_memory: int | str | None = None,
-                  strategy: str = "planes") -> None:
+                  strategy: str = "planes", fit: str | None = None) -> None:
     """Raise :class:`ParameterError` naming the first option of :func:`decompose` that is bad.
 
     Lets a caller (the batch runner) refuse bad options before any work starts.
@@ -59,5 +62,7 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
     if strategy not in SOLID_STRATEGIES:
         raise ParameterError(f"strategy {strategy!r} is not valid, must be one of "
                              f"{SOLID_STRATEGIES}")
+    if fit is not None and fit not in SOLID_FITS:
+        raise ParameterError(f"fit {fit!r} is not valid, must be one of {SOLID_FITS}")
     if max_memory is not None:
         parse_memory(max_memory)

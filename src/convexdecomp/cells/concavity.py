@@ -1,8 +1,12 @@
-"""How concave a piece of cells is: the largest distance from its convex hull to it.
+"""How concave a piece of cells is: the largest distance from its convex hull to it, or
+(the collision-aware fit) from its hull's surface to the whole solid.
 
 The measure of the guarantee in 3D and n-D (the one-sided Hausdorff distance from hull to
 piece, as CoACD measures), taken on the cell lattice: a distance transform of the piece's
-bounding box, and the lattice points inside the hull found one column at a time.
+bounding box, and the lattice points inside the hull found one column at a time. With a
+:class:`SolidField` the depth is instead the largest distance from the hull's surface
+(its lattice points within a cell of its boundary) to the solid the piece was cut from:
+how far the hull sticks out of the solid, where it may cover a neighbour's volume.
 """
 
 from __future__ import annotations
@@ -16,7 +20,42 @@ from scipy.spatial import ConvexHull, QhullError
 from ..memory import check_memory
 from .graph import CellGraph, cell_corners
 
-__all__ = ["Concavity", "part_concavity"]
+__all__ = ["Concavity", "SolidField", "part_concavity"]
+
+
+class SolidField(NamedTuple):
+    """Distance from every point of a grid's lattice to the nearest solid cell centre
+    (0 on the solid's cells; input units), for the collision-aware fit."""
+
+    distance: np.ndarray
+    #: The lattice's corner (cell (0, ..., 0) has centre origin + h / 2) and cell size.
+    origin: np.ndarray
+    cell_size: float
+
+    @classmethod
+    def of(cls, graph: CellGraph) -> SolidField:
+        """The field of all of `graph`'s cells (one distance transform of its grid).
+
+        Examples
+        --------
+        >>> field = SolidField.of(CellGraph.from_mask(np.ones((3, 1, 1), bool)))
+        >>> field.distance.shape, float(field.distance.max())
+        ((3, 1, 1), 0.0)
+        """
+        h = graph.cell_size
+        check_memory(16.0 * float(np.prod(np.asarray(graph.grid_shape, float))),
+                     f"the solid's distance transform ({' x '.join(map(str, graph.grid_shape))}"
+                     " cells)", "raise epsilon")
+        solid = np.zeros(graph.grid_shape, dtype=bool)
+        solid[tuple(graph.grid_index.T)] = True
+        distance = ndimage.distance_transform_edt(~solid, sampling=h).astype(np.float32)
+        origin = graph.points[0] - (graph.grid_index[0] + 0.5) * h
+        return cls(distance, origin, float(h))
+
+    def window(self, origin: np.ndarray, shape) -> np.ndarray:
+        """The distances on a box of the same lattice with corner `origin`."""
+        start = np.rint((origin - self.origin) / self.cell_size).astype(np.int64)
+        return self.distance[tuple(slice(a, a + n) for a, n in zip(start, shape, strict=True))]
 
 
 class Concavity(NamedTuple):
@@ -40,7 +79,7 @@ class Concavity(NamedTuple):
     excess: float = 0.0
 
 
-def part_concavity(piece: CellGraph) -> Concavity:
+def part_concavity(piece: CellGraph, field: SolidField | None = None) -> Concavity:
     """Concavity of a piece, the deepest point of its hull and of its boundary.
 
     The concavity is the largest distance from a point of the piece's convex hull to the
@@ -48,6 +87,11 @@ def part_concavity(piece: CellGraph) -> Concavity:
     narrow notch that is half its width, while the mutex pairs see its depth), measured
     on the cell lattice (a hull lattice point's distance to the nearest
     cell centre, less half a cell), so it is exact to about half a cell.
+
+    With `field` (the collision-aware fit) the depth is the largest distance from the
+    hull's surface to the solid instead (its lattice points within a cell of the hull's
+    boundary, to the nearest solid cell centre, less half a cell), and `point` is where
+    that is reached: a hull may cover the solid's other cells at no cost.
 
     Examples
     --------
@@ -58,6 +102,10 @@ def part_concavity(piece: CellGraph) -> Concavity:
     (1.5, 4.5)
     >>> found.pocket[[0, 2]].tolist()  # a slot, open in y: the arm's face beside it
     [3.0, 4.5]
+    >>> filled = u.copy(); filled[3:6, :, 3:] = True  # the notch is solid, not this piece
+    >>> float(part_concavity(CellGraph.from_mask(u), SolidField.of(
+    ...     CellGraph.from_mask(filled))).depth)
+    0.0
     """
     h = piece.cell_size
     dim = piece.dim
@@ -71,20 +119,23 @@ def part_concavity(piece: CellGraph) -> Concavity:
                  " cells)", "raise epsilon")
     solid = np.zeros(piece.grid_shape, dtype=bool)
     solid[tuple(piece.grid_index.T)] = True
-    # Boundary cells (a face on the outside) carry the whole hull.
-    rim = ~ndimage.binary_erosion(solid, border_value=0)[tuple(piece.grid_index.T)]
+    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
     try:
-        hull = ConvexHull(_hull_corners(piece.points[rim], h))
+        hull = ConvexHull(_hull_corners(origin + (_column_ends(solid) + 0.5) * h, h))
     except QhullError:  # flat: all cells in one layer (a thin plate is convex)
         return convex
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
-    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
     axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
     excess = max(0.0, float(hull.volume) - len(piece.points) * h ** dim)
-    outside = ~solid
-    distance, nearest = ndimage.distance_transform_edt(outside, sampling=h,
-                                                       return_indices=True)
-    inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h) & outside
+    inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h)
+    if field is None:
+        distance, nearest = ndimage.distance_transform_edt(~solid, sampling=h,
+                                                           return_indices=True)
+        inside &= ~solid
+    else:  # the hull's surface, measured to the whole solid: no transform of the piece
+        distance = field.window(origin, piece.grid_shape)
+        inside &= ~_inside_convex(normals, offsets, axes, tolerance=-h)
+        inside &= distance > 0
     if not inside.any():
         return convex._replace(normal=normals[0], excess=excess)
     flat = np.flatnonzero(inside)
@@ -92,7 +143,10 @@ def part_concavity(piece: CellGraph) -> Concavity:
     depth = max(0.0, float(distance[worst]) - h / 2)
     point = np.array([a[i] for a, i in zip(axes, worst, strict=True)])
     facet = np.argmax(point @ normals.T + offsets)  # the nearest facet
-    witness = origin + (nearest[(slice(None), *worst)] + 0.5) * h
+    if field is None:
+        witness = origin + (nearest[(slice(None), *worst)] + 0.5) * h
+    else:  # the piece's cell nearest the point (lowest id among equals)
+        witness = piece.points[np.argmin(((piece.points - point) ** 2).sum(axis=1))]
     pocket = _first_solid(solid, origin, h, point, -normals[facet])
     # Each as its cell's corner facing the hull's point: a plane through it along the
     # lattice's axes runs between cells (an L's inner edge), not through a cell row.
@@ -134,6 +188,28 @@ def _reduce(columns: np.ndarray, maps: np.ndarray, reduce, initial: float) -> np
         block = columns[start:start + step] @ maps.T
         out[start:start + step] = reduce(block, axis=1)
     return out
+
+
+def _column_ends(solid: np.ndarray) -> np.ndarray:
+    """(K, n) indices of the cells that are the first or the last of their column along
+    every axis: the only cells whose centres can be vertices of the cells' hull (a cell
+    between two others of one column is on the segment between them).
+
+    Examples
+    --------
+    >>> _column_ends(np.ones((3, 3), bool)).tolist()  # a square's four corners
+    [[0, 0], [0, 2], [2, 0], [2, 2]]
+    """
+    keep = solid.copy()
+    for axis, n in enumerate(solid.shape):
+        filled = solid.any(axis=axis, keepdims=True)
+        first = np.argmax(solid, axis=axis, keepdims=True)
+        last = n - 1 - np.argmax(np.flip(solid, axis=axis), axis=axis, keepdims=True)
+        end = np.zeros_like(solid)
+        np.put_along_axis(end, first, filled, axis=axis)
+        np.put_along_axis(end, last, filled, axis=axis)
+        keep &= end
+    return np.argwhere(keep)
 
 
 def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:

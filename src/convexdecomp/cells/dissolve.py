@@ -17,7 +17,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from .concavity import part_concavity
+from .concavity import SolidField, part_concavity
 from .graph import CellGraph
 
 __all__ = ["dissolve_small_parts"]
@@ -28,7 +28,8 @@ SMALL_SHARE = 0.5
 
 
 def dissolve_small_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
-                         bound: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                         bound: float, field: SolidField | None = None
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hand the cells of small parts to their neighbours while those stay within `bound`.
 
     Parts are tried once each, smallest first (ties by id).
@@ -42,6 +43,8 @@ def dissolve_small_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.nd
         Each part's concavity (:func:`part_concavity`).
     bound : float
         Most concavity a grown part may have.
+    field : SolidField, optional
+        Measure it to this solid (the collision-aware fit), not to the part.
 
     Returns
     -------
@@ -82,7 +85,7 @@ def dissolve_small_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.nd
         grown = {}
         for other in np.unique(gained).tolist():
             cells = np.union1d(np.nonzero(part_of == other)[0], region[gained == other])
-            grown[other] = part_concavity(graph.subgraph(cells, edges=False)).depth
+            grown[other] = part_concavity(graph.subgraph(cells, edges=False), field).depth
             if grown[other] > bound:
                 break
         else:

@@ -41,7 +41,7 @@ from ..arrays import groups
 from ..clock import Clock
 from ..cover import NODE_LIMIT, solve_cover
 from ..mutex import mutex_node_pairs, tree_sides
-from .concavity import part_concavity
+from .concavity import SolidField, part_concavity
 from .dissolve import dissolve_small_parts
 from .graph import CellGraph, SlabStructure, slab_structure
 
@@ -96,6 +96,7 @@ def decompose_cells(
     slack: float = 0.0,
     strategy: str = "planes",
     progress: Callable[[int, int, float], None] | None = None,
+    field: SolidField | None = None,
 ) -> CellDecomposition:
     """Cut the cells of `graph` into parts whose hull concavity is at most `eps_abs`.
 
@@ -127,6 +128,11 @@ def decompose_cells(
         Called after every piece is measured with the parts done, the pieces still to
         measure and the worst concavity left (the largest of the pieces to go, by their
         parent's, or of the parts done when none is left; input units).
+    field : SolidField, optional
+        The collision-aware fit: a part is within the bound when its hull's surface is
+        within it of this solid (the whole object, of which `graph` may be a piece),
+        not of the part itself; the splits and joins are judged the same way. None: the
+        paper's per-part measure.
 
     Examples
     --------
@@ -162,7 +168,7 @@ def decompose_cells(
         cells, parent, local, found, _ = pending.pop()
         stats["rounds"] += 1
         if found is None:
-            found = part_concavity(parent.subgraph(local, edges=False))
+            found = part_concavity(parent.subgraph(local, edges=False), field)
         depth, deepest, normal = found.depth, found.point, found.normal
         clock.lap("verify")
         if progress is not None:
@@ -179,7 +185,7 @@ def decompose_cells(
         parts, new_cuts, measured = [], [], None
         if strategy == "planes":
             parts, new_cuts, measured = _split_by_plane(piece, anchors, planes,
-                                                        min_cells, depth)
+                                                        min_cells, depth, field)
         if len(parts) < 2:
             parts, new_cuts = _split_by_pairs(piece, eps_abs, directions, min_cells, method,
                                               node_limit, stats)
@@ -189,7 +195,7 @@ def decompose_cells(
                                               method, node_limit, stats)
         if len(parts) < 2 and strategy == "reeb":
             parts, new_cuts, measured = _split_by_plane(piece, anchors, planes,
-                                                        min_cells, depth)
+                                                        min_cells, depth, field)
         clock.lap("pairs and cover")
         if len(parts) < 2:
             stats["unresolved"] += 1
@@ -207,9 +213,10 @@ def decompose_cells(
     for i, cells in enumerate(accepted):
         part_of[cells] = i
     part_of, concavity = merge_parts(graph, part_of, np.asarray(concavity, dtype=float),
-                                     bound, max_parts)
+                                     bound, max_parts, field)
     clock.lap("merge")
-    part_of, concavity, dissolved = dissolve_small_parts(graph, part_of, concavity, bound)
+    part_of, concavity, dissolved = dissolve_small_parts(graph, part_of, concavity, bound,
+                                                         field)
     part_of, concavity = _number_parts(graph, part_of, concavity)
     stats["dissolved"] = len(dissolved)
     clock.lap("dissolve")
@@ -237,8 +244,8 @@ def _central_cells(piece: CellGraph, s: SlabStructure) -> np.ndarray:
 
 
 def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
-                eps_abs: float, max_parts: int | None = None
-                ) -> tuple[np.ndarray, np.ndarray]:
+                eps_abs: float, max_parts: int | None = None,
+                field: SolidField | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Join touching parts while their union stays within `eps_abs`, widest contact
     first; then, if `max_parts` is given, keep joining the touching pair whose union has
     the least concavity until at most `max_parts` remain.
@@ -248,7 +255,7 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     cut and a hull at no cost to the guarantee.
 
     Returns the new part of every cell (numbered by lowest cell) and each part's
-    concavity.
+    concavity (to `field`'s solid when given: the collision-aware fit).
 
     Examples
     --------
@@ -279,7 +286,7 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
         key = (min(p, q), max(p, q))
         if key not in known:
             both = np.sort(np.concatenate([cells[p], cells[q]]))
-            known[key] = part_concavity(graph.subgraph(both, edges=False))[0]
+            known[key] = part_concavity(graph.subgraph(both, edges=False), field)[0]
         return known[key]
 
     while len(concavity) > 1:
@@ -435,7 +442,7 @@ def _split_by_pairs(piece, eps_abs, directions, min_cells, method, node_limit, s
     return _pieces(piece, removed, min_cells), cuts
 
 
-def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
+def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None,
                     tries: int = PLANE_TRIES, pockets: int = 2):
     """Split by a plane through one of `anchors`: the first `pockets` of them the piece's
     points where a cut should start (:class:`~convexdecomp.cells.concavity.Concavity`),
@@ -447,9 +454,10 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
     (smaller side's volume)^((n-1)/n) (sparsest cuts: through a neck, not shaving a rim)
     are tried. A try must leave two pieces of at least `min_cells` cells; the one whose
     worst piece is least concave wins, ties broken as the comments below say (then the
-    earlier). `depth` is the piece's own concavity. Returns the pieces, the cut and each
-    piece's :class:`~convexdecomp.cells.concavity.Concavity` (measured to choose the
-    plane); ([all cells], [], None) if none splits.
+    earlier). `depth` is the piece's own concavity, `field` the solid the pieces' hulls
+    are measured to (:func:`~convexdecomp.cells.concavity.part_concavity`). Returns the
+    pieces, the cut and each piece's :class:`~convexdecomp.cells.concavity.Concavity`
+    (measured to choose the plane); ([all cells], [], None) if none splits.
     """
     dim = piece.dim
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
@@ -461,10 +469,10 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
     # million cells by a hundred planes would take most of the time here).
     step_cells = max(1, len(piece.points) // RANK_SAMPLE)
     step_edges = max(1, len(a) // RANK_SAMPLE)
-    heights = piece.points @ normals.T
-    above = heights[::step_cells] > offsets
-    count = above.sum(axis=0) * step_cells
-    straddle = ((heights[a[::step_edges]] > offsets) != (heights[b[::step_edges]] > offsets)
+    # Heights of the ranking sample only (all cells by all planes would be N x 111).
+    count = (piece.points[::step_cells] @ normals.T > offsets).sum(axis=0) * step_cells
+    straddle = ((piece.points[a[::step_edges]] @ normals.T > offsets)
+                != (piece.points[b[::step_edges]] @ normals.T > offsets)
                 ).sum(axis=0) * step_edges
     smaller = np.minimum(count, len(piece.points) - count)
     area = straddle * piece.cell_size ** (dim - 1) / np.abs(normals).sum(axis=1)
@@ -481,7 +489,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
             continue
         if not always[k] and tries == 0:
             break
-        side = heights[:, k] > offsets[k]
+        side = piece.points @ normals[k] > offsets[k]
         removed = side[a] != side[b]
         parts = _pieces(piece, removed, min_cells)
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
@@ -490,7 +498,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float,
         found = {}
         # The largest piece first: it is the likely worst.
         for i in sorted(range(len(parts)), key=lambda i: -len(parts[i])):
-            found[i] = part_concavity(piece.subgraph(parts[i], edges=False))
+            found[i] = part_concavity(piece.subgraph(parts[i], edges=False), field)
             if best is not None and found[i].depth > best[0][0]:
                 break
         worst = max(f.depth for f in found.values())

@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from ..cells.concavity import SolidField
 from ..cells.engine import decompose_cells, live_cuts, recut_parts
 from ..cells.graph import CellGraph
 from ..cover import NODE_LIMIT
@@ -19,7 +20,7 @@ from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..options import check_options
-from .hull_merge import check_hulls, merge_hulls
+from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition
@@ -70,6 +71,7 @@ def decompose_solid(
     max_memory: int | str | None = None,
     strategy: str = "planes",
     progress: Callable[[SolidProgress], None] | None = None,
+    fit: str | None = None,
 ) -> SolidDecomposition:
     """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
 
@@ -113,6 +115,12 @@ def decompose_solid(
     progress : callable, optional
         Called with a :class:`SolidProgress` after every piece is measured and at each
         stage after the cutting (the command line draws it as one line on a terminal).
+    fit : {"solid", "part"}, optional
+        What epsilon bounds. ``"solid"`` (the default for meshes; collision-aware): no
+        hull's surface lies more than epsilon from the solid, and the hulls cover the
+        solid; a hull may cover a neighbour's volume. ``"part"`` (the default for grids
+        and point sets; the paper's): every hull is within epsilon of its own part.
+        The joins and the splits are judged by the same measure.
 
     Returns
     -------
@@ -134,7 +142,7 @@ def decompose_solid(
         raise ParameterError(f"epsilon_coacd must be a positive number, got {epsilon_coacd!r}")
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
                   method=method, node_limit=node_limit, timeout=timeout,
-                  max_memory=max_memory, strategy=strategy)
+                  max_memory=max_memory, strategy=strategy, fit=fit)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
@@ -145,16 +153,17 @@ def decompose_solid(
     with memory_budget(None if max_memory is None else parse_memory(max_memory)):
         return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
                                 cell_size, directions, method, node_limit, timeout,
-                                max_hulls, strategy, progress)
+                                max_hulls, strategy, progress, fit)
 
 
 def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
                      directions, method, node_limit, timeout, max_hulls, strategy,
-                     progress) -> SolidDecomposition:
+                     progress, fit) -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     kind, data = _read(source)
-    meta: dict = {"kind": kind}
+    fit = fit or ("solid" if kind == "mesh" else "part")
+    meta: dict = {"kind": kind, "fit": fit}
     if kind == "mesh":
         mesh = data
         sides = np.ptp(mesh.vertices, axis=0)
@@ -215,6 +224,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             f"{h:.4g}: {rule}); finer concavity cannot be seen, so expect many small parts; "
             "raise epsilon or the resolution")
     dirs = half_sphere_directions(graph.dim, int(directions))
+    field = SolidField.of(graph) if fit == "solid" else None
 
     def report(stage: str, parts: int, pending: int, worst: float) -> None:
         if progress is not None:
@@ -223,7 +233,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     try:
         cells = decompose_cells(graph, eps_abs, dirs, method=method, node_limit=node_limit,
                                 deadline=deadline, max_parts=max_hulls, slack=slack,
-                                strategy=strategy,
+                                strategy=strategy, field=field,
                                 progress=lambda *done: report("cutting", *done))
     except DecompositionTimeout as exc:
         raise DecompositionTimeout(f"not finished within timeout={timeout:g} s ({exc}); "
@@ -233,6 +243,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if kind == "mesh":
         samples = grid.samples
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
+        solid = _solid_distance(graph, samples, sample_cell) if fit == "solid" else None
         recut = 0
         for round_ in range(RECUT_ROUNDS + 1):
             report("hulls", int(part_of.max()) + 1, 0, float(np.max(concavity)))
@@ -240,7 +251,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
                 mesh, samples, sample_cell, part_of, cell_cuts, graph, with_points=True)
             lattice = concavity
             hulls, concavity, rebuilt = check_hulls(hulls, part_points, part_own, concavity,
-                                                    eps_abs, margin=h / 2)
+                                                    eps_abs, margin=h / 2, solid=solid)
             over = np.nonzero(concavity > eps_abs)[0]
             if max_hulls is not None or not len(over) or round_ == RECUT_ROUNDS:
                 break
@@ -252,14 +263,14 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             missed = np.maximum(missed, eps_abs - 0.99 * lattice[over])
             part_of, concavity, cell_cuts = recut_parts(
                 graph, part_of, lattice, cell_cuts, over, missed, eps_abs, dirs, method=method,
-                node_limit=node_limit, deadline=deadline, strategy=strategy)
+                node_limit=node_limit, deadline=deadline, strategy=strategy, field=field)
         cells.stats.update(hulls_rebuilt=rebuilt, recut_parts=recut)
         if max_hulls is None and len(hulls) > 1:
             report("hulls", len(hulls), 0, float(np.max(concavity)))
             a, b = part_of[graph.edges[:, 0]], part_of[graph.edges[:, 1]]
             hulls, concavity, group = merge_hulls(
                 hulls, part_points, concavity, np.column_stack([a, b])[a != b], eps_abs,
-                margin=h / 2)
+                margin=h / 2, solid=solid)
             cells.stats["hull_joins"] = int(len(group) - group.max() - 1)
             part_of = group[part_of]
             cell_cuts = live_cuts(cell_cuts, part_of)
@@ -278,7 +289,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     # Every pair of parts a cut lies between (one plane can part a base from two arms).
     edges = tuple((a, b, k) for k, (pairs, _) in enumerate(sides)
                   for a, b in pairs.tolist() if a != b)
-    solver = {**cells.stats, "directions": int(directions), "strategy": strategy,
+    solver = {**cells.stats, "directions": int(directions), "strategy": strategy, "fit": fit,
               "peak_memory_mb": peak_memory_mb()}
     return SolidDecomposition(
         epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
@@ -287,6 +298,19 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         grid_shape=tuple(shape) if kind != "points" else (), cuts=cuts,
         part_concavity=concavity / radius, hulls=tuple(hulls), graph_edges=edges,
         solver=MappingProxyType(solver), metadata=MappingProxyType(meta))
+
+
+def _solid_distance(graph: CellGraph, samples: np.ndarray, sample_cell: np.ndarray
+                    ) -> SolidDistance:
+    """The mesh's solid for the collision-aware checks: its surface samples, and the
+    cells the surface does not pass through (every face on a solid cell, no sample)."""
+    faces = np.bincount(graph.edges.ravel(), minlength=len(graph.points))
+    inner = faces == 2 * graph.dim
+    inner[sample_cell[sample_cell >= 0]] = False
+    inside = np.zeros(graph.grid_shape, dtype=bool)
+    inside[tuple(graph.grid_index[inner].T)] = True
+    origin = graph.points[0] - (graph.grid_index[0] + 0.5) * graph.cell_size
+    return SolidDistance(samples, inside, origin, graph.cell_size)
 
 
 def _read(source):

@@ -18,6 +18,10 @@ that stays within epsilon less half a cell (room for what the sampling can miss)
 The joined part's concavity is then the largest of the two parts' and this distance. It is
 what the guarantee promises (the largest distance from a part's hull to the part), so
 every part stays within epsilon.
+
+With the collision-aware fit (``fit="solid"``, the default for meshes) every distance is
+taken to the whole solid instead (:class:`SolidDistance`): a joined hull may cover the
+neighbours' volume, and only how far its surface sticks out of the solid counts.
 """
 
 from __future__ import annotations
@@ -30,10 +34,44 @@ from scipy.spatial import cKDTree
 from .hulls import hull_mesh
 from .measure import points_in_hulls
 
-__all__ = ["check_hulls", "merge_hulls", "joined_hull_distance", "surface_stray"]
+__all__ = ["SolidDistance", "check_hulls", "merge_hulls", "joined_hull_distance",
+           "surface_stray"]
 
 #: Most surface samples of one joined hull.
 MAX_SAMPLES = 4000
+
+
+class SolidDistance:
+    """An upper bound of the distance from any point to a mesh's solid, queried like a
+    cKDTree (``query(points)[0]``).
+
+    0 in a cell that is `inside` (solid, every face on a solid cell and no surface
+    sample in it: the surface does not pass through it, so all of it is in the solid);
+    elsewhere the distance to the nearest of `samples` (the mesh's vertices and surface
+    samples), which is at least the distance to the surface and so to the solid for a
+    point outside it, and more than 0 for one inside.
+
+    Examples
+    --------
+    >>> inside = np.zeros((3, 3, 3), bool); inside[1, 1, 1] = True
+    >>> solid = SolidDistance(np.array([[0.0, 0, 0]]), inside, np.zeros(3), 1.0)
+    >>> solid.query(np.array([[1.5, 1.5, 1.5], [3.0, 4.0, 0.0]]))[0].tolist()
+    [0.0, 5.0]
+    """
+
+    def __init__(self, samples: np.ndarray, inside: np.ndarray, origin: np.ndarray,
+                 cell_size: float):
+        self.tree = cKDTree(samples)
+        self.inside, self.origin, self.cell_size = inside, np.asarray(origin), cell_size
+
+    def query(self, points: np.ndarray) -> tuple[np.ndarray, None]:
+        index = np.floor((points - self.origin) / self.cell_size).astype(np.int64)
+        known = ((index >= 0) & (index < self.inside.shape)).all(axis=1)
+        known[known] = self.inside[tuple(index[known].T)]
+        distance = np.zeros(len(points))
+        if (~known).any():
+            distance[~known] = self.tree.query(points[~known])[0]
+        return distance, None
 
 
 def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0) -> float:
@@ -84,8 +122,8 @@ def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0):
 
 
 def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.ndarray],
-                concavity: np.ndarray, eps_abs: float, margin: float = 0.0
-                ) -> tuple[list, np.ndarray, int]:
+                concavity: np.ndarray, eps_abs: float, margin: float = 0.0,
+                solid: SolidDistance | None = None) -> tuple[list, np.ndarray, int]:
     """Measure every part's hull against the part's own points; rebuild the ones that
     stray past `eps_abs` less `margin` without the points borrowed from neighbours.
 
@@ -94,7 +132,8 @@ def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.nd
     (the bars of a chair) that can add air the lattice never saw. The stray is measured
     as in the join (:func:`surface_stray`, to the part's points), the hull without the
     borrowed points kept when it strays less, and each part's concavity becomes the
-    larger of its lattice value and its hull's measured stray.
+    larger of its lattice value and its hull's measured stray. With `solid` (the
+    collision-aware fit) the stray is measured to the solid, not to the part's points.
 
     Returns
     -------
@@ -118,7 +157,7 @@ def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.nd
     for i, (points, own) in enumerate(zip(part_points, part_own, strict=True)):
         if not len(hulls[i].faces):
             continue
-        tree = cKDTree(points)
+        tree = cKDTree(points) if solid is None else solid
         stray = surface_stray(hulls[i], [tree], eps_abs)
         if stray > eps_abs - margin and own.sum() > 3:
             trimmed = hull_mesh(points[own])  # None when they span no volume
@@ -132,8 +171,8 @@ def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.nd
 
 
 def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarray,
-                touching: np.ndarray, eps_abs: float, margin: float = 0.0
-                ) -> tuple[list, np.ndarray, np.ndarray]:
+                touching: np.ndarray, eps_abs: float, margin: float = 0.0,
+                solid: SolidDistance | None = None) -> tuple[list, np.ndarray, np.ndarray]:
     """Join touching parts, least stray first, while the joined hull stays within
     `eps_abs` less `margin` of them (see the module notes).
 
@@ -151,6 +190,9 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
     eps_abs : float
     margin : float
         Room kept for what the joined hull's surface sampling can miss (half a cell).
+    solid : SolidDistance, optional
+        The collision-aware fit: the joined hull's stray is measured to the solid (it
+        may cover other parts' volume), not to the two parts' points.
 
     Returns
     -------
@@ -164,7 +206,7 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
         return list(hulls), np.asarray(concavity, dtype=float), group
     hulls = dict(enumerate(hulls))
     conc = dict(enumerate(np.asarray(concavity, dtype=float).tolist()))
-    trees = {i: cKDTree(p) for i, p in enumerate(part_points)}
+    trees = {i: cKDTree(p) if solid is None else solid for i, p in enumerate(part_points)}
     members = {i: [i] for i in range(n)}
     neighbours: dict[int, set[int]] = {i: set() for i in range(n)}
     for p, q in np.unique(np.sort(np.asarray(touching), axis=1), axis=0).tolist():
@@ -178,8 +220,9 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
         p, q = min(p, q), max(p, q)
         if conc[p] > eps_abs or conc[q] > eps_abs:
             return
-        joined, stray = joined_hull_distance(hulls[p], hulls[q], [trees[p], trees[q]],
-                                             eps_abs)
+        joined, stray = joined_hull_distance(
+            hulls[p], hulls[q], [trees[p]] if solid is not None else [trees[p], trees[q]],
+            eps_abs)
         cost = max(conc[p], conc[q], stray)
         if cost <= eps_abs - margin:
             found[(p, q)] = (joined, cost)
@@ -199,7 +242,9 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
         next_id += 1
         hulls[r], conc[r] = joined, cost
         members[r] = members.pop(p) + members.pop(q)
-        trees[r] = cKDTree(np.concatenate([trees.pop(p).data, trees.pop(q).data]))
+        both = trees.pop(p), trees.pop(q)
+        trees[r] = solid if solid is not None else cKDTree(np.concatenate(
+            [tree.data for tree in both]))
         neighbours[r] = (neighbours.pop(p) | neighbours.pop(q)) - {p, q}
         for other in neighbours[r]:
             neighbours[other] -= {p, q}

@@ -48,7 +48,10 @@ class SolidDecomposition:
     grid_shape : tuple
     cuts : tuple of SolidCut
     part_concavity : (P,) float
-        Each part's concavity (largest distance from its hull to it) as a fraction of R.
+        Each part's concavity as a fraction of R: with ``metadata["fit"] == "solid"``
+        (meshes' default) the largest distance from its hull's surface to the solid
+        (how far the hull sticks out of it), with ``"part"`` the largest distance from
+        its hull to the part itself.
     hulls : tuple
         One convex hull per part: a watertight ``trimesh.Trimesh`` in 3D, a
         ``scipy.spatial.ConvexHull`` otherwise.
