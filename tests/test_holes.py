@@ -7,7 +7,7 @@ from importlib.resources import files
 import numpy as np
 import pytest
 import shapely
-from conftest import FRAME, POLYGONS, assert_decomposition_valid
+from conftest import FRAME, POLYGONS, assert_decomposition_valid, assert_parts_tile_input
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, shape
@@ -123,3 +123,13 @@ def test_dejavu_glyphs_with_holes_hold(char):
     result = decompose(glyph, epsilon=0.06, timeout=60)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
     assert result.solver["deep_parts_left"] == 0
+
+
+def test_a_hole_touching_the_outer_ring_is_cut_on_the_polygon_itself():
+    # The engine opens the pinch by 1e-7 R to sweep it; the parts are the polygon itself.
+    pinched = shapely.Polygon([(0, 0), (10, 0), (10, 10), (0, 10)],
+                              [[(5, 0), (7, 4), (3, 4)]])
+    assert pinched.is_valid
+    result = decompose(pinched, epsilon=0.06)
+    assert_parts_tile_input(result, pinched)
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)

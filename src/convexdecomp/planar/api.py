@@ -28,7 +28,7 @@ from ..io.readers import (
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..metrics import shape_radius
 from ..options import check_options
-from .engine import carry_back, decompose_polygon
+from .engine import PINCH_SNAP, carry_back, decompose_polygon
 from .result import Cut, Decomposition
 from .shape import sweepable_pieces
 from .simplify import EPSILON_FRACTION, simplify_within
@@ -196,7 +196,7 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
                 piece = found[0]
             else:
                 piece = carry_back(component, found, eps_abs, dirs, scale=radius,
-                                   reach=4 * deviation + 1e-6 * radius, deadline=deadline,
+                                   reach=4 * deviation + PINCH_SNAP * radius, deadline=deadline,
                                    hold=parts_mode == "epsilon")
                 # The pieces' work counts; their deep parts are the carried parts' now.
                 stats += [{k: v for k, v in p.stats.items() if k != "deep_parts_left"}

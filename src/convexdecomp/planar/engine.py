@@ -59,6 +59,10 @@ VERIFY_FACTOR = 0.85
 #: Pocket pairs (:mod:`convexdecomp.planar.pockets`) are found with this smaller bound:
 #: cuts placed one such sub-arc apart then leave every part a margin below epsilon.
 POCKET_FACTOR = 0.95
+#: A polygon that touches itself is decomposed opened by about 1e-7 R at the pinch
+#: (:func:`convexdecomp.planar.shape.sweepable_pieces`); cut ends this near (in R) to a
+#: vertex of the polygon itself are carried onto it.
+PINCH_SNAP = 1e-6
 #: Bytes one cover entry costs at its peak: its 32-bit column in the rows, in the rows as
 #: they grow (a vector doubles) and in the reduction's transposed copy.
 COVER_ENTRY_BYTES = 16
@@ -121,12 +125,12 @@ class _Candidates:
     direction is often a chord of another, as at the corner of an L)."""
 
     def __init__(self, shape: PlanarShape, tolerance: float, cost=None,
-                 blocked_edges: np.ndarray | None = None):
+                 walls: tuple[np.ndarray, np.ndarray, float] | None = None):
         self.shape = shape
         self.tolerance = tolerance
-        # Edges no candidate may end on (a slit's walls): (E,) bool over shape.edges.
-        self.blocked_edges = (np.zeros(len(shape.edges), dtype=bool) if blocked_edges is None
-                              else blocked_edges)
+        # No candidate may end on a slit's wall (but it may at the slit's ends): the wall
+        # edges, (E,) bool over shape.edges, the slits' end points and how near is at one.
+        self.walls = walls or (np.zeros(len(shape.edges), dtype=bool), np.empty((0, 2)), 0.0)
         self._blocked: list[np.ndarray] = []
         # cost(segments, lengths) -> what each chord costs the cover (default: its length)
         self.cost = cost or (lambda segments, lengths: lengths)
@@ -144,7 +148,13 @@ class _Candidates:
                 return k
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
-        blocked = self.blocked_edges[sweep.chord_end_edge].any(axis=1)
+        wall_edges, wall_ends, reach = self.walls
+        on_wall = wall_edges[sweep.chord_end_edge]  # (M, 2): which ends lie on a wall
+        if len(wall_ends) and on_wall.any():
+            ends = sweep.chord_segment.reshape(-1, 1, 2) - wall_ends[None]
+            at_slit_end = (np.linalg.norm(ends, axis=2).min(axis=1) <= reach).reshape(-1, 2)
+            on_wall &= ~at_slit_end
+        blocked = on_wall.any(axis=1)
         self._blocked.append(blocked)
         # A blocked chord costs infinity: the core picks the cheapest chord it may use.
         cost = np.asarray(self.cost(sweep.chord_segment, sweep.chord_length), dtype=float)
@@ -382,7 +392,7 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
                clock, {})
     segments, lengths, cut_dirs = _stack(
         [_NO_CHORDS] + [(p.cut_segments, p.cut_lengths, p.cut_directions) for p in pieces])
-    segments = carry_cuts(segments, polygon, reach)
+    segments = carry_cuts(segments, polygon, reach, snap=PINCH_SNAP * scale)
     lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
     parts = split_polygon(polygon, segments, scale)
     part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
@@ -531,14 +541,24 @@ class _Run:
                 if pieces is not None:
                     pieces.append(side)
                 continue
-            for piece in sweepable_pieces(side, self.scale):
-                out += self.bisect(piece, level + 1, pieces)
+            work = sweepable_pieces(side, self.scale)
+            if len(work) == 1 and work[0] is side:
+                out += self.bisect(side, level + 1, pieces)
+                continue
+            # A side that touches itself is bisected opened at the pinch (by 1e-7 R);
+            # its pieces are then the side itself split along those chords.
+            found = [c for piece in work for c in self.bisect(piece, level + 1)]
+            out += found
+            if pieces is not None:
+                cuts = _stack([_NO_CHORDS, *found])[0]
+                snap = PINCH_SNAP * self.scale
+                pieces += split_polygon(side, carry_cuts(cuts, side, snap, snap), self.scale)
         return out
 
     def _wall_edges(self, shape: PlanarShape) -> np.ndarray:
-        """(E,) bool: the edges of `shape` along a slit's walls. No candidate ends on one:
-        such a cut would end in the middle of an opening chord (its other half across the
-        slit is another candidate), and the cover, finding it cheap, would cut the
+        """(E,) bool: the edges of `shape` along a slit's walls. No candidate ends on one
+        (except at the slit's ends, vertices of the polygon itself): such a cut would end
+        in the middle of an opening chord, and the cover, finding it cheap, would cut the
         corners of the slit's ends instead of cutting across the ring as a part needs."""
         if len(self.walls) == 0:
             return np.zeros(len(shape.edges), dtype=bool)
@@ -553,7 +573,8 @@ class _Run:
         spacing = DEPTH_SPACING * eps_abs
         shape = PlanarShape(polygon)
         candidates = _Candidates(shape, tolerance=1e-9 * scale, cost=self.price,
-                                 blocked_edges=self._wall_edges(shape))
+                                 walls=(self._wall_edges(shape), self.walls.reshape(-1, 2),
+                                        self.wall_reach))
         for d in self.directions:
             candidates.add_direction(d)
         normals, deepest = deep_pockets(polygon, spacing, eps_abs)

@@ -16,11 +16,13 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from .._core import NearestPoints
+
 __all__ = ["carry_cuts"]
 
 
-def carry_cuts(segments: np.ndarray, polygon: Polygon | MultiPolygon, reach: float
-               ) -> np.ndarray:
+def carry_cuts(segments: np.ndarray, polygon: Polygon | MultiPolygon, reach: float,
+               snap: float = 0.0) -> np.ndarray:
     """Move each cut's ends along its line onto the boundary of `polygon`.
 
     Parameters
@@ -31,6 +33,9 @@ def carry_cuts(segments: np.ndarray, polygon: Polygon | MultiPolygon, reach: flo
     reach : float
         How far past (or short of) an end to look for the boundary: a few times the
         deviation between the two boundaries.
+    snap : float
+        An end that lands this near a vertex of `polygon` is put on the vertex: a cut the
+        copy ended at a pinch (opened there by a hair) ends at the pinch itself.
 
     Returns
     -------
@@ -66,6 +71,11 @@ def carry_cuts(segments: np.ndarray, polygon: Polygon | MultiPolygon, reach: flo
         hit = np.nonzero(side)[0][first]
         near = np.abs(t[hit] - (length[owner[hit]] if end else 0.0)) <= reach
         out[owner[hit[near]], end] = points[hit[near]]
+    if snap > 0:
+        corners = shapely.get_coordinates(polygon)
+        distance, nearest = NearestPoints(corners).query(out.reshape(-1, 2))
+        ends = out.reshape(-1, 2)
+        ends[distance <= snap] = corners[nearest[distance <= snap]]
     return out
 
 
