@@ -91,7 +91,9 @@ def sweepable_pieces(shape, radius: float) -> list[Polygon]:
     the rest of the boundary inwards by 1e-7 R).
     """
     out = []
-    for component in sorted(shapely.get_parts(shape), key=lambda p: -p.area):
+    # A polygon that needs no opening comes back as the same object (callers test it).
+    components = [shape] if isinstance(shape, Polygon) else shapely.get_parts(shape)
+    for component in sorted(components, key=lambda p: -p.area):
         coords = shapely.get_coordinates(component)
         rings = shapely.get_num_interior_rings(component) + 1
         if rings > 1 and len(np.unique(coords, axis=0)) < len(coords) - rings:
