@@ -34,6 +34,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
@@ -491,7 +492,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
             break
         side = piece.points @ normals[k] > offsets[k]
         removed = side[a] != side[b]
-        parts = _pieces(piece, removed, min_cells)
+        parts = _pieces(piece, removed, min_cells, side)
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
         tries -= not always[k]
@@ -520,12 +521,18 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
     return best[1], [best[2]], best[3]
 
 
-def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.ndarray]:
+def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int,
+            side: np.ndarray | None = None) -> list[np.ndarray]:
     """Connected pieces once `removed` edges are gone; slivers under `min_cells` cells are
-    merged into the neighbour they share most removed faces with."""
-    n = len(piece.points)
-    kept = piece.edges[~removed]
-    count, label = connected_components(_edge_graph(n, kept), directed=False)
+    merged into the neighbour they share most removed faces with. When `removed` are the
+    edges between the two sides of a plane (`side`: each cell's), the pieces are labelled
+    on the grid, each side at once."""
+    if side is not None and piece.grid_index is not None:
+        count, label = _side_components(piece, side)
+    else:
+        kept = piece.edges[~removed]
+        count, label = connected_components(_edge_graph(len(piece.points), kept),
+                                            directed=False)
     cut = piece.edges[removed]
     while count > 1:
         sizes = np.bincount(label, minlength=count)
@@ -552,6 +559,32 @@ def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int) -> list[np.nd
         _, label = np.unique(target[label], return_inverse=True)
         count = int(label.max()) + 1
     return [np.nonzero(label == i)[0] for i in range(count)]
+
+
+def _side_components(piece: CellGraph, side: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the cells on each side (face neighbours on the grid, as
+    the cell graph's edges are), numbered by their lowest cell as scipy's graph
+    components are.
+
+    Examples
+    --------
+    >>> bar = CellGraph.from_mask(np.ones((4, 1, 1), bool))
+    >>> _side_components(bar, np.array([True, False, False, True]))[1].tolist()
+    [0, 1, 1, 2]
+    """
+    index = tuple(piece.grid_index.T)
+    raw = np.empty(len(side), dtype=np.int64)
+    count = 0
+    for mine in (side, ~side):
+        grid = np.zeros(piece.grid_shape, dtype=bool)
+        grid[index] = mine
+        labels, found = ndimage.label(grid)
+        raw[mine] = labels[index][mine] + count
+        count += found
+    _, first, inverse = np.unique(raw, return_index=True, return_inverse=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
+    return len(first), rank[inverse.ravel()]
 
 
 def _edge_graph(n: int, edges: np.ndarray):
