@@ -2,8 +2,9 @@
 
 For every mesh of the meshes set (``convexdecomp data fetch meshes``; cleaned once by
 convexdecomp.solid.voxels.load_mesh and handed to all three tools), prints the number of
-hulls, the most vertices of a hull, seconds, and a concavity figure computed the same way
-for all three (convexdecomp.solid.measure.collision_hausdorff: how far the union of hulls
+hulls, the most vertices of a hull, seconds (wall; the rows also have the CPU seconds of
+all the run's threads, steadier on a shared machine), and a concavity figure computed the
+same way for all three (convexdecomp.solid.measure.collision_hausdorff: how far the union of hulls
 sticks out of the solid, and how far the mesh surface lies outside every hull, in CoACD's
 units where the longest bounding-box side is 2) and the run's peak resident memory (MB;
 each run in a fresh interpreter, so the figure is its own). Then totals, and the issue's
@@ -76,13 +77,15 @@ SAMPLES = 100_000
 def measure(path: Path, tool: str, threshold: float, samples: int = SAMPLES) -> dict:
     mesh = load_mesh(path)
     row = {"mesh": f"{path.parent.name}/{path.name}", "tool": tool}
+    cpu = time.process_time()
     try:
         hulls, seconds = RUNNERS[tool](mesh, threshold)
+        cpu = time.process_time() - cpu  # all threads' CPU: steadier than wall time here
     except Exception as exc:  # a peer's crash is a result too
         return {**row, "error": f"{type(exc).__name__}: {exc}"}
     peak = peak_memory_mb()  # before the measure's own arrays
     score = collision_hausdorff(mesh, hulls, samples=samples)
-    return {**row, "hulls": len(hulls), "samples": samples,
+    return {**row, "hulls": len(hulls), "samples": samples, "cpu_seconds": cpu,
             "max_vertices": max((len(h.vertices) for h in hulls), default=0),
             "seconds": seconds, "peak_mb": peak, **score}
 
