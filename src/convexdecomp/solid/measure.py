@@ -57,8 +57,7 @@ def collision_hausdorff(mesh, hulls, *, samples: int = 20_000, seed: int = 0) ->
     outside = ~points_in_hulls(surface, hulls, tolerance=1e-9 / scale)
     uncovered = 0.0
     if outside.any():
-        _, dist, _ = trimesh.proximity.closest_point(union, surface[outside])
-        uncovered = float(dist.max())
+        uncovered = float(_distance(union, surface[outside]).max())
     # Protrusion: points of the union's surface outside the solid, by their distance to
     # the mesh surface.
     areas = np.array([h.area for h in hulls])
@@ -72,7 +71,7 @@ def collision_hausdorff(mesh, hulls, *, samples: int = 20_000, seed: int = 0) ->
             points = points[~points_in_hulls(points, others, tolerance=-1e-9 / scale)]
         if not len(points):
             continue
-        _, dist, _ = trimesh.proximity.closest_point(mesh, points)
+        dist = _distance(mesh, points)
         far = dist > _NEAR * 2.0 / scale
         if far.any():
             out = winding_number(mesh, points[far]) < 0.5
@@ -98,9 +97,9 @@ def points_in_hulls(points: np.ndarray, hulls, tolerance: float = 0.0) -> np.nda
     return inside
 
 
-def winding_number(mesh, points: np.ndarray, chunk: int = 2_000_000) -> np.ndarray:
+def winding_number(mesh, points: np.ndarray) -> np.ndarray:
     """Generalised winding number of `mesh` at each point (1 inside a closed outward
-    surface, 0 outside), by the solid angles of its triangles (Van Oosterom-Strackee).
+    surface, 0 outside): the exact sum of its triangles' solid angles (libigl).
 
     Examples
     --------
@@ -108,18 +107,22 @@ def winding_number(mesh, points: np.ndarray, chunk: int = 2_000_000) -> np.ndarr
     >>> winding_number(trimesh.creation.box(), np.array([[0.0, 0, 0], [2, 0, 0]])).round(6)
     array([1., 0.])
     """
-    triangles = mesh.triangles
-    result = np.zeros(len(points))
-    step = max(1, chunk // max(len(triangles), 1))
-    for start in range(0, len(points), step):
-        p = points[start:start + step]
-        a = triangles[None, :, 0] - p[:, None]
-        b = triangles[None, :, 1] - p[:, None]
-        c = triangles[None, :, 2] - p[:, None]
-        la, lb, lc = (np.linalg.norm(v, axis=2) for v in (a, b, c))
-        numerator = np.einsum("ijk,ijk->ij", a, np.cross(b, c))
-        denominator = (la * lb * lc + np.einsum("ijk,ijk->ij", a, b) * lc
-                       + np.einsum("ijk,ijk->ij", b, c) * la
-                       + np.einsum("ijk,ijk->ij", c, a) * lb)
-        result[start:start + step] = np.arctan2(numerator, denominator).sum(axis=1) / (2 * np.pi)
-    return result
+    import igl
+
+    if not len(points):
+        return np.zeros(0)
+    return np.asarray(igl.winding_number(*_arrays(mesh), np.asarray(points, dtype=float)))
+
+
+def _distance(mesh, points: np.ndarray) -> np.ndarray:
+    """Distance from each point to the nearest point of `mesh`'s triangles (libigl)."""
+    import igl
+
+    squared, _, _ = igl.point_mesh_squared_distance(np.asarray(points, dtype=float),
+                                                    *_arrays(mesh))
+    return np.sqrt(np.maximum(np.asarray(squared), 0.0))
+
+
+def _arrays(mesh) -> tuple[np.ndarray, np.ndarray]:
+    return (np.ascontiguousarray(mesh.vertices, dtype=float),
+            np.ascontiguousarray(mesh.faces, dtype=np.int64))
