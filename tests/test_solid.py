@@ -371,3 +371,17 @@ def test_part_fit_holds_every_hull_to_its_own_part():
     assert decompose_solid(grid, epsilon_abs=2.0).metadata["fit"] == "part"
     with pytest.raises(ParameterError, match="fit 'air' is not valid"):
         decompose_solid(grid, epsilon_abs=2.0, fit="air")
+
+
+def test_cli_fit_flag_picks_the_measure(tmp_path, capsys):
+    path = tmp_path / "hollow.stl"
+    hollow_box().export(path)
+    counts = {}
+    for fit in ("solid", "part"):
+        out = tmp_path / f"{fit}.json"
+        assert main(["decompose", str(path), "--epsilon-abs", "1", "--fit", fit,
+                     "-o", str(out)]) == 0
+        data = json.loads(out.read_text())
+        assert data["metadata"]["fit"] == fit
+        counts[fit] = len(data["hulls"])
+    assert counts["solid"] == 1 < counts["part"]
