@@ -111,7 +111,7 @@ def _boundary_depths(part: Polygon, spacing: float):
         # spacing: a subset of its vertices, so a convex polygon inside it and within
         # that of it. Adding that to every depth keeps each one an upper bound.
         slack = spacing / 4
-        hull = shapely.simplify(hull, slack)
+        hull = shapely.simplify(hull, slack, preserve_topology=False)
     ring = np.ascontiguousarray(hull.exterior.coords, dtype=float)
     points = np.ascontiguousarray(
         shapely.get_coordinates(shapely.segmentize(part.boundary, spacing)))
