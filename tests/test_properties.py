@@ -87,3 +87,10 @@ def test_parts_tile_the_input_itself(polygon):
     assert result.metadata["vertices"] < result.metadata["input_vertices"]  # a copy was used
     assert_parts_tile_input(result, polygon)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
+
+
+def test_image_parts_tile_the_traced_outline():
+    # An image's input is its traced outline (result.shape); the parts partition it.
+    result = decompose("example:camel-1.gif", epsilon=0.06)
+    assert_parts_tile_input(result, result.shape)
+    assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
