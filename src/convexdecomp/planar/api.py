@@ -114,9 +114,13 @@ def load_shape(
 def _working_tolerance(eps_abs: float, meta: dict) -> float:
     """How much boundary detail the engine may drop (a fraction of epsilon); images were
     already simplified by half a pixel when read, so below that nothing more is done."""
-    already = 0.5 if meta.get("kind") == "image" else 0.0
     tolerance = EPSILON_FRACTION * eps_abs
-    return tolerance if tolerance > already else 0.0
+    return tolerance if tolerance > _traced_tolerance(meta) else 0.0
+
+
+def _traced_tolerance(meta: dict) -> float:
+    """The simplification an input had when read: half a pixel for images."""
+    return 0.5 if meta.get("kind") == "image" else 0.0
 
 
 def _simplified(shape, tolerance: float):
@@ -176,6 +180,8 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
     eps_rel = eps_abs / radius
     dirs = half_circle_directions(int(directions))
     tolerance = _working_tolerance(eps_abs, meta) if simplify is None else 0.0
+    options = {"method": method, "node_limit": node_limit, "deadline": deadline,
+               "cost": cost, "refine": refine, "parts_mode": parts_mode}
     deviations, vertices = [0.0], 0
 
     parts, depth, segments, lengths, cut_dirs, sides, stats = [], [], [], [], [], [], []
@@ -184,23 +190,11 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
         # opened; its cuts are then carried back onto the component itself, where each
         # part is measured again (and bisected if the copy's slack was not enough).
         work, deviation = simplify_within(component, tolerance)
-        pieces = sweepable_pieces(work, radius)
         deviations.append(deviation)
         vertices += int(shapely.get_num_coordinates(work))
         try:
-            found = [decompose_polygon(p, eps_abs, dirs, scale=radius,
-                                       method=method, node_limit=node_limit,
-                                       deadline=deadline, cost=cost, refine=refine,
-                                       parts_mode=parts_mode) for p in pieces]
-            if len(pieces) == 1 and pieces[0] is component:
-                piece = found[0]
-            else:
-                piece = carry_back(component, found, eps_abs, dirs, scale=radius,
-                                   reach=4 * deviation + PINCH_SNAP * radius, deadline=deadline,
-                                   hold=parts_mode == "epsilon")
-                # The pieces' work counts; their deep parts are the carried parts' now.
-                stats += [{k: v for k, v in p.stats.items() if k != "deep_parts_left"}
-                          for p in found]
+            piece, work_stats = _decompose_component(component, work, deviation, eps_abs,
+                                                     dirs, radius, options)
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(
                 f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "
@@ -211,8 +205,8 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
         segments.append(piece.cut_segments)
         lengths.append(piece.cut_lengths)
         cut_dirs.append(piece.cut_directions)
-        stats.append(piece.stats)
-    meta.update(simplify_tolerance=max(tolerance, 0.5 if meta.get("kind") == "image" else 0),
+        stats += [*work_stats, piece.stats]
+    meta.update(simplify_tolerance=max(tolerance, _traced_tolerance(meta)),
                 simplify_deviation=max(deviations),
                 input_vertices=int(shapely.get_num_coordinates(shape)), vertices=vertices)
     segments = np.concatenate(segments)
@@ -236,6 +230,23 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
         R=radius, seconds=seconds, solver=MappingProxyType(solver),
         part_depth=readonly(depth), graph_edges=edges, metadata=MappingProxyType(meta),
     )
+
+
+def _decompose_component(component: Polygon, work, deviation: float, eps_abs: float,
+                         dirs: np.ndarray, radius: float, options: dict):
+    """Parts of one connected polygon, from the engine's run on its working copy `work`
+    (simplified by `deviation`; pinches are opened here), and the statistics of the
+    copy's pieces when the cuts had to be carried back (else none)."""
+    pieces = sweepable_pieces(work, radius)
+    found = [decompose_polygon(p, eps_abs, dirs, scale=radius, **options) for p in pieces]
+    if len(pieces) == 1 and pieces[0] is component:
+        return found[0], []
+    piece = carry_back(component, found, eps_abs, dirs, scale=radius,
+                       reach=4 * deviation + PINCH_SNAP * radius, deadline=options["deadline"],
+                       hold=options["parts_mode"] == "epsilon")
+    # The pieces' work counts; their deep parts are the carried parts' now.
+    return piece, [{k: v for k, v in p.stats.items() if k != "deep_parts_left"}
+                   for p in found]
 
 
 def _merge_stats(stats: list[dict], base_directions: int) -> dict:
