@@ -27,6 +27,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .. import _core
+from .._core import NearestPoints
 from ..clock import Clock
 from ..costs import cut_cost
 from ..cover import NODE_LIMIT, CoverRows, solve_cover
@@ -149,12 +150,12 @@ class _Candidates:
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
         wall_edges, wall_ends, reach = self.walls
-        on_wall = wall_edges[sweep.chord_end_edge]  # (M, 2): which ends lie on a wall
+        on_wall = wall_edges[sweep.chord_end_edge].ravel()  # which chord ends lie on a wall
         if len(wall_ends) and on_wall.any():
-            ends = sweep.chord_segment.reshape(-1, 1, 2) - wall_ends[None]
-            at_slit_end = (np.linalg.norm(ends, axis=2).min(axis=1) <= reach).reshape(-1, 2)
-            on_wall &= ~at_slit_end
-        blocked = on_wall.any(axis=1)
+            ends = np.nonzero(on_wall)[0]
+            distance, _ = NearestPoints(wall_ends).query(sweep.chord_segment.reshape(-1, 2)[ends])
+            on_wall[ends[distance <= reach]] = False  # at a slit's end: a polygon vertex
+        blocked = on_wall.reshape(-1, 2).any(axis=1)
         self._blocked.append(blocked)
         # A blocked chord costs infinity: the core picks the cheapest chord it may use.
         cost = np.asarray(self.cost(sweep.chord_segment, sweep.chord_length), dtype=float)
