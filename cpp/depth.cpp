@@ -41,11 +41,11 @@ HullDepths hull_depths(const double* points, index_t n_points, const double* rin
     return out;
 }
 
-ChainPairs chain_pairs(const double* chain, index_t n, double eps) {
+ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_span) {
     ChainPairs out;
     for (index_t s = 0; s + 2 < n; ++s) {
         const double sx = chain[2 * s], sy = chain[2 * s + 1];
-        for (index_t t = s + 2; t < n; ++t) {
+        for (index_t t = s + 2; t < n && t - s <= max_span; ++t) {
             const double ex = chain[2 * t] - sx, ey = chain[2 * t + 1] - sy;
             const double length = std::hypot(ex, ey);
             if (length == 0) continue;

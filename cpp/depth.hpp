@@ -17,8 +17,9 @@ struct ChainPairs {
     std::vector<index_t> start, partner, deepest;
 };
 
-// For each vertex s of an open polyline, the first later vertex t such that some vertex
-// between them lies more than eps from the segment (s, t), and the farthest such vertex.
-ChainPairs chain_pairs(const double* chain, index_t n, double eps);
+// For each vertex s of an open polyline, the first later vertex t (at most max_span
+// further on) such that some vertex between them lies more than eps from the segment
+// (s, t), and the farthest such vertex. The cap bounds the work along straight walls.
+ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_span);
 
 }  // namespace cd

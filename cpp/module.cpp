@@ -301,19 +301,21 @@ NB_MODULE(_core, m) {
           "convex ring, and that edge.");
 
     m.def("chain_pairs",
-          [](In<double> chain, double eps) {
+          [](In<double> chain, double eps, index_t max_span) {
               if (chain.ndim() != 2 || chain.shape(1) != 2) {
                   throw std::invalid_argument("chain must be an (n, 2) array");
               }
-              cd::ChainPairs p = cd::chain_pairs(chain.data(), static_cast<index_t>(chain.shape(0)), eps);
+              cd::ChainPairs p = cd::chain_pairs(chain.data(), static_cast<index_t>(chain.shape(0)),
+                                                 eps, max_span);
               const std::size_t k = p.start.size();
               return nb::make_tuple(owned(std::move(p.start), {k}), owned(std::move(p.partner), {k}),
                                     owned(std::move(p.deepest), {k}));
           },
-          "chain"_a, "eps"_a,
+          "chain"_a, "eps"_a, "max_span"_a,
           "(start, partner, deepest): for each vertex of an open polyline, the first later "
-          "vertex whose segment from it has a vertex between them more than eps away, and "
-          "the farthest such vertex (starts without one are left out).");
+          "vertex (at most max_span on) whose segment from it has a vertex between them "
+          "more than eps away, and the farthest such vertex (starts without one are left "
+          "out).");
 
     nb::class_<cd::NearestPoints>(m, "NearestPoints",
                                   "The nearest of a fixed set of points in the plane.")

@@ -31,6 +31,9 @@ START_SPACING = 0.25
 #: The pair's points are moved into the polygon by this fraction of epsilon (a point on
 #: the boundary has no node of its own).
 INSET = 1e-4
+#: A pair's two points are at most this many samples apart (256 epsilon of boundary): the
+#: scan per start is quadratic in its span, and a pocket's sub-arcs are far shorter.
+MAX_SPAN = 1024
 
 
 def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
@@ -120,7 +123,7 @@ def _chain_pairs(chain: np.ndarray, eps: float):
     vertex, and the chain's vertex farthest from their segment (compiled: a quadratic
     scan per start, short since it stops at the first)."""
     start, partner, deepest = _core.chain_pairs(np.ascontiguousarray(chain, dtype=float),
-                                                float(eps) * (1 + 1e-6))
+                                                float(eps) * (1 + 1e-6), MAX_SPAN)
     return chain[start], chain[partner], chain[deepest]
 
 
