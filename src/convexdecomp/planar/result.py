@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiLineString, MultiPolygon, Polygon, mapping
+from shapely.geometry import MultiLineString, MultiPolygon, Polygon
 
 from ..arrays import readonly
 from ..io.writers import plain, refuse_existing
@@ -101,16 +101,23 @@ class Decomposition:
 
         The largest, over the sampled directions (and those the verification added), of
         the dip two same-height points of the part must take to meet inside it
-        (:func:`convexdecomp.mutex.directional_concavity`). Computed on first use.
+        (:func:`convexdecomp.mutex.directional_concavity`). Computed on first use. The
+        parts of a detailed input are measured on copies simplified as the engine's copy
+        was (by ``metadata["simplify_tolerance"]``, 1 % of epsilon): a 200,000-vertex
+        outline's parts are swept as a few hundred vertices, and each figure is within
+        twice that tolerance of the part's own.
         """
         from ..directions import half_circle_directions
         from ..mutex import directional_concavity
         from .shape import PlanarShape
+        from .simplify import simplify_within
 
         directions = half_circle_directions(int(self.solver.get("base_directions", 16)))
+        simplified = self.metadata.get("simplify_deviation", 0.0) > 0
+        tolerance = self.metadata.get("simplify_tolerance", 0.0) if simplified else 0.0
         values = []
         for part in self.parts:
-            shape = PlanarShape(part)
+            shape = PlanarShape(simplify_within(part, tolerance)[0])
             values.append(max(directional_concavity(shape.sweep(d)) for d in directions))
         return readonly(np.array(values) / self.R)
 
@@ -277,4 +284,9 @@ class Decomposition:
 
 
 def _geojson(polygon) -> dict:
-    return mapping(shapely.orient_polygons(polygon))
+    """GeoJSON of a polygon (rings as coordinate lists, built by numpy: the parts of an
+    exact detailed input hold all its vertices, too many to walk one by one)."""
+    polygon = shapely.orient_polygons(polygon)
+    rings = [polygon.exterior, *polygon.interiors]
+    return {"type": "Polygon",
+            "coordinates": [shapely.get_coordinates(r).tolist() for r in rings]}
