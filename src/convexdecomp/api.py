@@ -107,7 +107,9 @@ def decompose(
         half of the machine's memory. ``solver["peak_memory_mb"]`` reports the process's
         peak.
     **solid_options
-        3D only: ``epsilon_coacd``, ``resolution``, ``cell_size``, ``max_hulls`` (see
+        3D only: ``epsilon_coacd``, ``resolution``, ``cell_size``, ``max_hulls``,
+        ``fit`` (``"solid"``, the collision-aware default for meshes, or ``"part"``) and
+        ``progress`` (a callable receiving each update; see
         :func:`~convexdecomp.decompose_solid`).
 
     Returns
