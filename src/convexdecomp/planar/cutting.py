@@ -9,7 +9,7 @@ from shapely.geometry import Polygon
 
 from .._core import NearestPoints
 
-__all__ = ["split_polygon", "part_index", "chord_sides"]
+__all__ = ["split_polygon", "snap_to_vertices", "part_index", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
 # points computed in floating point reach across the boundary they lie on.
@@ -39,11 +39,7 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     # A half-chord ends at a reflex vertex; computed in floating point it may pass a
     # hair beside it and miss both edges there. Snap such ends onto the vertex exactly,
     # and extend the other ends a hair so that they cross the edge they lie on.
-    corners = shapely.get_coordinates(polygon.boundary)
-    dist, nearest = NearestPoints(corners).query(segments.reshape(-1, 2))
-    snap = (dist < _SNAP * scale).reshape(-1, 2)
-    ends = segments.reshape(-1, 2)
-    ends[snap.ravel()] = corners[nearest[snap.ravel()]]
+    snap = snap_to_vertices(segments, polygon, _SNAP * scale)
     a, b = segments[:, 0], segments[:, 1]
     step = b - a
     length = np.linalg.norm(step, axis=1, keepdims=True)
@@ -57,6 +53,18 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     inside = shapely.contains(polygon, shapely.point_on_surface(faces))
     parts = [shapely.orient_polygons(f) for f in faces[inside]]
     return sorted(parts, key=lambda p: -p.area)
+
+
+def snap_to_vertices(segments: np.ndarray, polygon, tolerance: float) -> np.ndarray:
+    """Put each end of `segments` (K, 2, 2; changed in place) that lies within
+    `tolerance` of a vertex of `polygon` onto that vertex; returns which ends moved,
+    (K, 2) bool."""
+    corners = shapely.get_coordinates(polygon)
+    ends = segments.reshape(-1, 2)
+    distance, nearest = NearestPoints(corners).query(ends)
+    near = distance < tolerance
+    ends[near] = corners[nearest[near]]
+    return near.reshape(-1, 2)
 
 
 def part_index(parts: list[Polygon], points: np.ndarray) -> np.ndarray:

@@ -370,9 +370,10 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
 
     The cuts are carried onto the boundary of `polygon` along their own lines
     (:func:`convexdecomp.planar.transfer.carry_cuts`), `polygon` is split along them, and
-    each part's depth is measured on it. The working copy was decomposed with epsilon less
-    twice its deviation, so the parts hold; one that does not (the measure is sampled) is
-    bisected like any deep part. `hold` False (perceptual parts) keeps the parts as split.
+    each part's depth is measured on it. The copy's parts were held to epsilon and its
+    boundary lies within the copy's deviation (1 % of epsilon) of the input's, so the parts
+    mostly hold with the engine's slack; one that does not is bisected on `polygon` like
+    any deep part. `hold` False (perceptual parts) keeps the parts as split.
 
     Examples
     --------

@@ -110,14 +110,14 @@ class Decomposition:
         from ..directions import half_circle_directions
         from ..mutex import directional_concavity
         from .shape import PlanarShape
-        from .simplify import simplify_within
 
         directions = half_circle_directions(int(self.solver.get("base_directions", 16)))
         simplified = self.metadata.get("simplify_deviation", 0.0) > 0
         tolerance = self.metadata.get("simplify_tolerance", 0.0) if simplified else 0.0
         values = []
         for part in self.parts:
-            shape = PlanarShape(simplify_within(part, tolerance)[0])
+            copy = part.simplify(tolerance, preserve_topology=True) if tolerance else part
+            shape = PlanarShape(copy)
             values.append(max(directional_concavity(shape.sweep(d)) for d in directions))
         return readonly(np.array(values) / self.R)
 

@@ -16,7 +16,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
-from .._core import NearestPoints
+from .cutting import snap_to_vertices
 
 __all__ = ["carry_cuts"]
 
@@ -72,10 +72,7 @@ def carry_cuts(segments: np.ndarray, polygon: Polygon | MultiPolygon, reach: flo
         near = np.abs(t[hit] - (length[owner[hit]] if end else 0.0)) <= reach
         out[owner[hit[near]], end] = points[hit[near]]
     if snap > 0:
-        corners = shapely.get_coordinates(polygon)
-        distance, nearest = NearestPoints(corners).query(out.reshape(-1, 2))
-        ends = out.reshape(-1, 2)
-        ends[distance <= snap] = corners[nearest[distance <= snap]]
+        snap_to_vertices(out, polygon, snap)
     return out
 
 
