@@ -21,7 +21,7 @@ from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..options import check_options
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
-from .hulls import cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
+from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
@@ -245,10 +245,12 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
         solid = _solid_distance(graph, samples, sample_cell) if fit == "solid" else None
         recut = 0
+        near_cut = TrianglesByCell(mesh, graph)  # once for every round: a pass over the mesh
         for round_ in range(RECUT_ROUNDS + 1):
             report("hulls", int(part_of.max()) + 1, 0, float(np.max(concavity)))
             hulls, part_points, part_own = mesh_part_hulls(
-                mesh, samples, sample_cell, part_of, cell_cuts, graph, with_points=True)
+                mesh, samples, sample_cell, part_of, cell_cuts, graph, with_points=True,
+                near_cut=near_cut)
             lattice = concavity
             hulls, concavity, rebuilt = check_hulls(hulls, part_points, part_own, concavity,
                                                     eps_abs, margin=h / 2, solid=solid)

@@ -15,7 +15,8 @@ from ..arrays import cross3, groups, ranges
 from ..cells.graph import cell_corners
 from .result import hull_arrays
 
-__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup", "hull_mesh"]
+__all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup", "hull_mesh",
+           "TrianglesByCell"]
 
 
 def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points,
@@ -32,7 +33,8 @@ def cell_lookup(grid_index: np.ndarray, shape, origin, cell_size, points,
     return found
 
 
-def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_points=False):
+def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_points=False,
+                    near_cut=None):
     """One trimesh hull per part, from mesh points in it and its cuts' cross-sections
     (with `with_points`, also each part's points: those its hull was built from and the
     centres of its inner cells that touch another part, and for each point whether it is
@@ -54,6 +56,10 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_point
     graph : CellGraph
         The cells (a grid): centres for parts without enough mesh points and for
         locating sections, face-adjacency edges.
+    near_cut : TrianglesByCell, optional
+        The mesh's triangles by cell on `graph` (made here if not given; a caller that
+        builds the hulls again on the same mesh and lattice passes one, as it costs a
+        pass over every triangle).
     """
     import trimesh
 
@@ -74,7 +80,7 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_point
     points.append(samples[known][which])
     owner.append(rim_part[slot])
     borrowed = [np.zeros(len(points[0]), dtype=bool), np.ones(len(which), dtype=bool)]
-    near_cut = _TrianglesByCell(mesh, graph)
+    near_cut = TrianglesByCell(mesh, graph) if near_cut is None else near_cut
     total = np.bincount(np.concatenate([a, b]), minlength=len(cell_points))
     interior = total == 2 * graph.dim  # no face on the outside
     for cut in cuts:
@@ -148,7 +154,11 @@ def cell_part_hulls(centres: np.ndarray, part_of: np.ndarray, cell_size: float) 
     return point_part_hulls(np.concatenate(corners), np.concatenate(owner))
 
 
-class _TrianglesByCell:
+#: Triangles per block when indexing them (bounded temporaries on millions of them).
+TRIANGLE_BLOCK = 1 << 18
+
+
+class TrianglesByCell:
     """The triangles that can reach within 1.5 cells of a cut's faces, found through the
     cells their centres lie in (a spatial index on the lattice): on a fine mesh each cut
     looks at its own neighbourhood, not at every triangle. Triangles larger than a cell
@@ -156,10 +166,16 @@ class _TrianglesByCell:
 
     def __init__(self, mesh, graph):
         h = graph.cell_size
-        corners = [mesh.vertices[mesh.faces[:, k]] for k in range(3)]
-        centre = (corners[0] + corners[1] + corners[2]) / 3.0
-        reach_sq = np.maximum.reduce([np.einsum("ij,ij->i", p - centre, p - centre)
-                                      for p in corners])
+        vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+        centre = np.empty((len(faces), 3))
+        reach_sq = np.empty(len(faces))
+        for start in range(0, len(faces), TRIANGLE_BLOCK):
+            block = slice(start, start + TRIANGLE_BLOCK)
+            corners = [vertices[faces[block, k]] for k in range(3)]
+            mid = (corners[0] + corners[1] + corners[2]) / 3.0
+            centre[block] = mid
+            reach_sq[block] = np.maximum.reduce([np.einsum("ij,ij->i", p - mid, p - mid)
+                                                 for p in corners])
         origin = graph.points[0] - (graph.grid_index[0] + 0.5) * h
         cell = np.floor((centre - origin) / h).astype(np.int64)
         shape = np.asarray(graph.grid_shape)
@@ -196,8 +212,14 @@ def _section_points(mesh, cut, faces: np.ndarray) -> np.ndarray:
     if not len(faces):
         return np.empty((0, 3))
     # A mesh of these triangles alone: the plane test then touches their vertices only.
-    used, local = np.unique(mesh.faces[faces], return_inverse=True)
-    piece = trimesh.Trimesh(mesh.vertices[used], local.reshape(-1, 3), process=False)
+    # Their vertices by a mark per mesh vertex (as np.unique would give them, sorted,
+    # without sorting three indices per triangle for every cut).
+    corners = np.asarray(mesh.faces)[faces]
+    mark = np.zeros(len(mesh.vertices), dtype=bool)
+    mark[corners] = True
+    used = np.flatnonzero(mark)
+    local = (np.cumsum(mark) - 1)[corners]
+    piece = trimesh.Trimesh(np.asarray(mesh.vertices)[used], local, process=False)
     try:
         segments = trimesh.intersections.mesh_plane(
             piece, cut.normal, cut.normal * cut.offset)

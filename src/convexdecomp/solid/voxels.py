@@ -89,10 +89,11 @@ def load_mesh(source):
         # A new Trimesh: the caller's mesh is never changed. One merge by position (no
         # texture or normal seams) and the degenerate faces dropped, vectorised: trimesh's
         # process=True and nondegenerate_faces() do the same in several passes each.
-        mesh = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-        mesh.merge_vertices(merge_tex=True, merge_norm=True)
-        mesh.update_faces(_nondegenerate(mesh.vertices, mesh.faces))
-        mesh.remove_unreferenced_vertices()
+        vertices, faces = _merged(np.asarray(mesh.vertices, dtype=np.float64),
+                                  np.asarray(mesh.faces, dtype=np.int64))
+        faces = faces[_nondegenerate(vertices, faces)]
+        vertices, faces = _referenced(vertices, faces)
+        mesh = trimesh.Trimesh(vertices, faces, process=False)
     except Exception as exc:  # faces naming missing vertices, and the like
         raise InputError(f"{name} is malformed ({type(exc).__name__}: {exc})") from None
     if len(mesh.faces) == 0:
@@ -102,16 +103,61 @@ def load_mesh(source):
     return mesh
 
 
-def _nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Faces whose smallest height (twice the area over the longest side) exceeds
-    trimesh's merge tolerance, as trimesh's own test."""
+#: Faces per block of the per-face tests (their temporaries stay some tens of MB).
+FACE_BLOCK = 1 << 18
+
+
+def _merged(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """trimesh's merge_vertices by position alone, with the same result (the referenced
+    vertices rounded to its merge digits, one kept per position in order of first use)
+    from one lexicographic sort of the integer rows: trimesh hashes rows of large
+    integers as bytes, several times slower on millions of vertices."""
     import trimesh
 
-    a, b, c = (vertices[faces[:, k]] for k in range(3))
-    normal = cross3(b - a, c - a)
-    area2_sq = np.einsum("ij,ij->i", normal, normal)  # (twice the area)^2
-    longest_sq = np.maximum.reduce([np.einsum("ij,ij->i", u, u) for u in (b - a, c - b, a - c)])
-    return area2_sq > trimesh.tol.merge**2 * longest_sq
+    referenced = np.zeros(len(vertices), dtype=bool)
+    referenced[faces] = True
+    used = np.flatnonzero(referenced)
+    digits = trimesh.util.decimal_to_digits(trimesh.tol.merge)
+    rows = (vertices[used] * 10.0**digits).round().astype(np.int64)
+    order = np.lexsort(rows.T[::-1])  # stable: a position's first use leads its run
+    ordered = rows[order]
+    start = np.ones(len(order), dtype=bool)
+    start[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
+    group = np.cumsum(start) - 1  # position rank of each sorted row
+    first = order[start]  # first use of each position, in position order
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(first))  # order of first use
+    inverse = np.zeros(len(vertices), dtype=np.int64)
+    inverse[used[order]] = rank[group]
+    return vertices[used[np.sort(first)]], inverse[faces]
+
+
+def _referenced(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices some face uses, in their order, and the faces renumbered to them."""
+    referenced = np.zeros(len(vertices), dtype=bool)
+    referenced[faces] = True
+    if referenced.all():
+        return vertices, faces
+    remap = np.cumsum(referenced) - 1
+    return vertices[referenced], remap[faces]
+
+
+def _nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Faces whose smallest height (twice the area over the longest side) exceeds
+    trimesh's merge tolerance, as trimesh's own test (in blocks of faces: on millions of
+    faces whole-mesh temporaries would cost more memory than the mesh)."""
+    import trimesh
+
+    keep = np.empty(len(faces), dtype=bool)
+    for start in range(0, len(faces), FACE_BLOCK):
+        block = faces[start:start + FACE_BLOCK]
+        a, b, c = (vertices[block[:, k]] for k in range(3))
+        normal = cross3(b - a, c - a)
+        area2_sq = np.einsum("ij,ij->i", normal, normal)  # (twice the area)^2
+        longest_sq = np.maximum.reduce([np.einsum("ij,ij->i", u, u)
+                                        for u in (b - a, c - b, a - c)])
+        keep[start:start + FACE_BLOCK] = area2_sq > trimesh.tol.merge**2 * longest_sq
+    return keep
 
 
 def closed_surface(mesh) -> tuple[bool, bool]:
@@ -155,12 +201,44 @@ def solid_centroid(mesh) -> np.ndarray | None:
 
 
 def surface_samples(mesh, spacing: float) -> np.ndarray:
-    """The mesh's vertices and points on its surface about `spacing` apart (seeded)."""
-    import trimesh
+    """The mesh's vertices and points on its surface about `spacing` apart (seeded).
 
-    count = int(min(MAX_SAMPLES, max(1000, mesh.area / spacing**2)))
-    points, _ = trimesh.sample.sample_surface(mesh, count, seed=0)
-    return np.concatenate([mesh.vertices, points])
+    The points are trimesh's sample_surface(mesh, count, seed=0), drawn the same way
+    from the same numbers, but with the edge vectors of the picked faces only (trimesh
+    makes them, and caches every face's triangle and cross product, for all faces).
+    """
+    vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    area = np.empty(len(faces))
+    for start in range(0, len(faces), FACE_BLOCK):  # trimesh's area_faces, in blocks
+        block = faces[start:start + FACE_BLOCK]
+        a, b, c = (vertices[block[:, k]] for k in range(3))
+        area[start:start + FACE_BLOCK] = np.sqrt((cross3(b - a, c - b) ** 2).sum(axis=1)) / 2.0
+    count = int(min(MAX_SAMPLES, max(1000, area.sum() / spacing**2)))
+    weight_cum = np.cumsum(area)
+    random = np.random.default_rng(0).random
+    face_index = np.searchsorted(weight_cum, random(count) * weight_cum[-1])
+    picked = faces[face_index]
+    origins = vertices[picked[:, 0]]
+    vectors = vertices[picked[:, 1:]] - origins[:, None, :]
+    lengths = random((count, 2, 1))
+    lengths[lengths.sum(axis=1).reshape(-1) > 1.0] -= 1.0
+    lengths = np.abs(lengths)
+    points = (vectors * lengths).sum(axis=1) + origins
+    return np.concatenate([vertices, points])
+
+
+def _body_count(mesh) -> int:
+    """Connected pieces of the vertex graph (trimesh's body_count, without building and
+    caching its sparse edge matrix and labels)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    faces = np.asarray(mesh.faces)
+    n = len(mesh.vertices)
+    rows = faces.ravel()
+    cols = np.roll(faces, -1, axis=1).ravel()  # the edges a-b, b-c, c-a
+    graph = coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(n, n))
+    return int(connected_components(graph, directed=False)[0])
 
 
 def voxelize(mesh, cell_size: float, closed: tuple[bool, bool] | None = None) -> SolidGrid:
@@ -183,7 +261,7 @@ def voxelize(mesh, cell_size: float, closed: tuple[bool, bool] | None = None) ->
                  f"the voxel grid ({' x '.join(map(str, shape))} cells)",
                  "raise epsilon or lower --resolution")
     watertight, wound = closed_surface(mesh) if closed is None else closed
-    if watertight and mesh.body_count == 1:
+    if watertight and _body_count(mesh) == 1:
         # One closed surface: parity needs no orientation (right even for inconsistent
         # winding). Closed pieces that overlap would leave their overlap empty.
         solid, test = _parity_fill(mesh, origin, h, shape), "watertight: ray parity fill"
@@ -202,7 +280,9 @@ def _parity_fill(mesh, origin, h: float, shape) -> np.ndarray:
     """Cells whose rays along the three axes cross the surface an odd number of times
     below their centre, two votes of three."""
     votes = np.zeros(shape, dtype=np.uint8)
-    triangles = (mesh.triangles - origin) / h  # in cell units
+    # In cell units; by vertex, then gathered (the same numbers as from mesh.triangles,
+    # without making and caching a second copy of every triangle).
+    triangles = ((np.asarray(mesh.vertices) - origin) / h)[np.asarray(mesh.faces)]
     # Bounding boxes by pairwise minima of the corners: far faster than a reduction
     # along the short axis of a (triangles, 3, 3) array.
     low = np.minimum(np.minimum(triangles[:, 0], triangles[:, 1]), triangles[:, 2])
