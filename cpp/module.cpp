@@ -7,6 +7,7 @@
 
 #include "band.hpp"
 #include "depth.hpp"
+#include "lattice.hpp"
 #include "nearest.hpp"
 #include "core.hpp"
 #include "cover.hpp"
@@ -47,6 +48,38 @@ void check_nodes(const cd::Sweep& s, const In<index_t>& nodes) {
             throw std::invalid_argument("a node index is out of range");
         }
     }
+}
+
+// hull_band_max for float (the solid's field) and double (a piece's own transform) values.
+template <typename T>
+nb::tuple band_max(In<T> values, In<double> normals, In<double> offsets, In<double> axes,
+                   In<index_t> shape, In<index_t> start, double tol_out, bool inner,
+                   double tol_in) {
+    const std::size_t dim = shape.size();
+    if (dim < 2 || values.ndim() != dim || start.size() != dim ||
+        normals.ndim() != 2 || normals.shape(1) != dim || offsets.size() != normals.shape(0)) {
+        throw std::invalid_argument("hull_band_max: the box, the values and the facets "
+                                    "must have one dimension");
+    }
+    std::vector<index_t> box(shape.data(), shape.data() + dim), at(start.data(), start.data() + dim),
+        full(dim);
+    std::size_t coordinates = 0;
+    for (std::size_t k = 0; k < dim; ++k) {
+        full[k] = static_cast<index_t>(values.shape(k));
+        coordinates += static_cast<std::size_t>(box[k]);
+        if (box[k] < 1 || at[k] < 0 || at[k] + box[k] > full[k]) {
+            throw std::invalid_argument("hull_band_max: the box does not lie in the values");
+        }
+    }
+    check_rows(axes.size(), coordinates, "axes and the box");
+    cd::BandMax best;
+    {
+        nb::gil_scoped_release release;
+        best = cd::hull_band_max(normals.data(), offsets.data(),
+                                 static_cast<index_t>(offsets.size()), axes.data(), box,
+                                 values.data(), full, at, tol_out, inner, tol_in);
+    }
+    return nb::make_tuple(best.value, best.flat);
 }
 
 }  // namespace
@@ -316,6 +349,58 @@ NB_MODULE(_core, m) {
           "vertex (at most max_span on) whose segment from it has a vertex between them "
           "more than eps away, and the farthest such vertex (starts without one are left "
           "out).");
+
+    m.def("column_ends",
+          [](In<std::uint8_t> mask) {
+              std::vector<index_t> shape(mask.ndim());
+              for (std::size_t k = 0; k < mask.ndim(); ++k) shape[k] = static_cast<index_t>(mask.shape(k));
+              std::vector<index_t> out;
+              {
+                  nb::gil_scoped_release release;
+                  out = cd::column_ends(mask.data(), shape);
+              }
+              const std::size_t k = out.size();
+              return owned(std::move(out), {k});
+          },
+          "mask"_a,
+          "Row-major indices of the set cells that are the first or the last set cell of "
+          "their line along every axis (the only possible vertices of their hull).");
+
+    m.def("side_components",
+          [](In<index_t> grid_index, In<index_t> shape, In<std::uint8_t> side) {
+              const std::size_t dim = shape.size();
+              if (grid_index.ndim() != 2 || grid_index.shape(1) != dim) {
+                  throw std::invalid_argument("grid_index must be (n, len(shape))");
+              }
+              const index_t n = static_cast<index_t>(grid_index.shape(0));
+              check_rows(side.size(), static_cast<std::size_t>(n), "side and cells");
+              std::vector<index_t> box(shape.data(), shape.data() + dim);
+              for (index_t i = 0; i < n; ++i) {
+                  for (std::size_t k = 0; k < dim; ++k) {
+                      const index_t at = grid_index.data()[i * dim + k];
+                      if (at < 0 || at >= box[k]) throw std::invalid_argument("a cell lies outside the box");
+                  }
+              }
+              index_t count = 0;
+              std::vector<index_t> label;
+              {
+                  nb::gil_scoped_release release;
+                  label = cd::side_components(grid_index.data(), n, box, side.data(), count);
+              }
+              return nb::make_tuple(count, owned(std::move(label), {static_cast<std::size_t>(n)}));
+          },
+          "grid_index"_a, "shape"_a, "side"_a,
+          "(count, label): components of face-adjacent cells on the same side, numbered by "
+          "their lowest cell.");
+
+    m.def("hull_band_max", &band_max<float>, "values"_a, "normals"_a, "offsets"_a, "axes"_a,
+          "shape"_a, "start"_a, "tol_out"_a, "inner"_a, "tol_in"_a);
+    m.def("hull_band_max", &band_max<double>, "values"_a, "normals"_a, "offsets"_a, "axes"_a,
+          "shape"_a, "start"_a, "tol_out"_a, "inner"_a, "tol_in"_a,
+          "(value, flat): the largest positive value at the lattice points of a box (axes: "
+          "each axis's coordinates in turn; the box at `start` in `values`) inside the "
+          "hull {normals x + offsets <= tol_out} and, with `inner`, not inside "
+          "{... <= tol_in}; flat is its row-major index in the box, -1 if none.");
 
     nb::class_<cd::NearestPoints>(m, "NearestPoints",
                                   "The nearest of a fixed set of points in the plane.")

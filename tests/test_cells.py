@@ -3,7 +3,14 @@
 import numpy as np
 import pytest
 from conftest import u_grid
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import ndimage
+from scipy.spatial import ConvexHull, QhullError
 
+from convexdecomp import _core
+from convexdecomp.cells.concavity import column_ends
+from convexdecomp.cells.engine import _side_components
 from convexdecomp.cells.graph import CellGraph, slab_structure
 from convexdecomp.directions import half_sphere_directions
 from convexdecomp.errors import InputError
@@ -78,3 +85,60 @@ def test_half_sphere_directions_are_spread_and_fixed(dim, count, min_degrees):
     np.fill_diagonal(cosines, 0)
     assert np.degrees(np.arccos(cosines.max())) >= min_degrees  # no two (or antipodes) close
     assert np.array_equal(d, half_sphere_directions(dim, count))
+
+
+# The compiled lattice measure (cpp/lattice.cpp), against brute force on random boxes.
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([(7, 5, 6), (4, 9, 3), (3, 4, 5, 3)]))
+def test_compiled_lattice_measure_matches_brute_force(seed, shape):
+    rng = np.random.default_rng(seed)
+    solid = rng.random(shape) < 0.4
+    if solid.sum() < len(shape) + 2:
+        return
+    # Column ends: set cells first or last of their line along every axis.
+    expected = np.ones(shape, bool)
+    for axis, n in enumerate(shape):
+        index = np.arange(n).reshape([-1 if k == axis else 1 for k in range(len(shape))])
+        run = np.where(solid, index, n)
+        first = run.min(axis=axis, keepdims=True)
+        last = np.where(solid, index, -1).max(axis=axis, keepdims=True)
+        expected &= solid & ((index == first) | (index == last))
+    assert column_ends(solid).tolist() == np.argwhere(expected).tolist()
+    # The band's largest value: points inside the hull, not inside it shrunk by 1.
+    points = np.argwhere(solid) + 0.5
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        return
+    normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
+    axes = [np.arange(n) + 0.5 for n in shape]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(shape))
+    plane = grid @ normals.T + offsets
+    band = (plane <= 1e-9).all(axis=1) & ~(plane <= -1.0).all(axis=1)
+    values = rng.random(shape).astype(np.float32) * (rng.random(shape) < 0.7)
+    found = values.ravel() * band
+    value, flat = _core.hull_band_max(values, np.ascontiguousarray(normals),
+                                      np.ascontiguousarray(offsets), np.concatenate(axes),
+                                      np.array(shape), np.zeros(len(shape), np.int64),
+                                      1e-9, True, -1.0)
+    if found.max() > 0:
+        assert flat == int(np.argmax(found)) and value == pytest.approx(found.max())
+    else:
+        assert flat == -1
+    # Components of each side: scipy's labels, renumbered by lowest cell.
+    graph = CellGraph.from_mask(solid)
+    side = rng.random(len(graph.points)) < 0.5
+    count, label = _side_components(graph, side)
+    raw = np.empty(len(side), np.int64)
+    total = 0
+    for mine in (side, ~side):
+        grid_mask = np.zeros(shape, bool)
+        grid_mask[tuple(graph.grid_index[mine].T)] = True
+        labels, n = ndimage.label(grid_mask)
+        raw[mine] = labels[tuple(graph.grid_index[mine].T)] + total
+        total += n
+    assert count == total
+    # The same partition, numbered in the order of each component's lowest cell.
+    _, first = np.unique(raw, return_index=True)
+    assert label[np.sort(first)].tolist() == list(range(count))
+    assert all(len(set(label[raw == r])) == 1 for r in np.unique(raw))

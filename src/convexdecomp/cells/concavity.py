@@ -17,10 +17,11 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import ConvexHull, QhullError
 
+from .. import _core
 from ..memory import check_memory
 from .graph import CellGraph, cell_corners
 
-__all__ = ["Concavity", "SolidField", "part_concavity"]
+__all__ = ["Concavity", "SolidField", "part_concavity", "with_anchors"]
 
 
 class SolidField(NamedTuple):
@@ -52,10 +53,10 @@ class SolidField(NamedTuple):
         origin = graph.points[0] - (graph.grid_index[0] + 0.5) * h
         return cls(distance, origin, float(h))
 
-    def window(self, origin: np.ndarray, shape) -> np.ndarray:
-        """The distances on a box of the same lattice with corner `origin`."""
-        start = np.rint((origin - self.origin) / self.cell_size).astype(np.int64)
-        return self.distance[tuple(slice(a, a + n) for a, n in zip(start, shape, strict=True))]
+    def start(self, origin: np.ndarray) -> np.ndarray:
+        """The grid index of the cell whose corner is `origin` (a box of the same
+        lattice)."""
+        return np.rint((origin - self.origin) / self.cell_size).astype(np.int64)
 
 
 class Concavity(NamedTuple):
@@ -70,16 +71,18 @@ class Concavity(NamedTuple):
     #: line from it into the hull along the facet's normal (an L's inner corner, a cup's
     #: floor), where a cut should start; the piece's cell nearest the point if the line
     #: meets none (through a hole). This and `witness` are the corner of their cell that
-    #: faces `point`.
-    pocket: np.ndarray
-    #: The piece's cell nearest that point: where the piece stands off its hull most
-    #: (an arm's inner face beside an L's notch, a torus's inner rim).
-    witness: np.ndarray
+    #: faces `point`; both None when measured without them (:func:`with_anchors`).
+    pocket: np.ndarray | None
+    #: The piece's cell nearest that point (lowest id among equals): where the piece
+    #: stands off its hull most (an arm's inner face beside an L's notch, a torus's
+    #: inner rim).
+    witness: np.ndarray | None
     #: The hull's volume less the piece's (its cells'): how much air the hull holds.
     excess: float = 0.0
 
 
-def part_concavity(piece: CellGraph, field: SolidField | None = None) -> Concavity:
+def part_concavity(piece: CellGraph, field: SolidField | None = None,
+                   anchors: bool = True) -> Concavity:
     """Concavity of a piece, the deepest point of its hull and of its boundary.
 
     The concavity is the largest distance from a point of the piece's convex hull to the
@@ -92,6 +95,10 @@ def part_concavity(piece: CellGraph, field: SolidField | None = None) -> Concavi
     hull's surface to the solid instead (its lattice points within a cell of the hull's
     boundary, to the nearest solid cell centre, less half a cell), and `point` is where
     that is reached: a hull may cover the solid's other cells at no cost.
+
+    Without `anchors` the pocket and the witness (where a cut through the piece would
+    start) are left out: a piece measured only to be compared or accepted does not need
+    them, and they cost as much as the measure (:func:`with_anchors` adds them).
 
     Examples
     --------
@@ -113,103 +120,82 @@ def part_concavity(piece: CellGraph, field: SolidField | None = None) -> Concavi
                        piece.points[0])
     if len(piece.points) <= dim:
         return convex
-    # The distance transform holds a float and n int32 feature indices per cell.
-    check_memory((10.0 + 4 * dim) * float(np.prod(np.asarray(piece.grid_shape, float))),
+    # The distance transform holds a float per cell, besides the box's mask.
+    check_memory(10.0 * float(np.prod(np.asarray(piece.grid_shape, float))),
                  f"the distance transform of a part ({' x '.join(map(str, piece.grid_shape))}"
                  " cells)", "raise epsilon")
     solid = np.zeros(piece.grid_shape, dtype=bool)
     solid[tuple(piece.grid_index.T)] = True
     origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
     try:
-        hull = ConvexHull(_hull_corners(origin + (_column_ends(solid) + 0.5) * h, h))
+        hull = ConvexHull(_hull_corners(origin + (column_ends(solid) + 0.5) * h, h))
     except QhullError:  # flat: all cells in one layer (a thin plate is convex)
         return convex
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
     axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
     excess = max(0.0, float(hull.volume) - len(piece.points) * h ** dim)
-    inside = _inside_convex(normals, offsets, axes, tolerance=1e-9 * h)
+    box = np.asarray(piece.grid_shape, dtype=np.int64)
     if field is None:
-        distance, nearest = ndimage.distance_transform_edt(~solid, sampling=h,
-                                                           return_indices=True)
-        inside &= ~solid
-    else:  # the hull's surface, measured to the whole solid: no transform of the piece
-        distance = field.window(origin, piece.grid_shape)
-        inside &= ~_inside_convex(normals, offsets, axes, tolerance=-h)
-        inside &= distance > 0
-    if not inside.any():
+        # The transform is 0 on the piece's cells, so the hull's lattice points off the
+        # piece are those where it is positive.
+        values = ndimage.distance_transform_edt(~solid, sampling=h)
+        start, inner = np.zeros(dim, dtype=np.int64), False
+    else:  # the hull's surface (within a cell of its boundary), measured to the solid
+        values, start, inner = field.distance, field.start(origin), True
+    value, flat = _core.hull_band_max(values, np.ascontiguousarray(normals),
+                                      np.ascontiguousarray(offsets), np.concatenate(axes),
+                                      box, start, 1e-9 * h, inner, -h)
+    if flat < 0:
         return convex._replace(normal=normals[0], excess=excess)
-    flat = np.flatnonzero(inside)
-    worst = np.unravel_index(flat[np.argmax(distance.ravel()[flat])], inside.shape)
-    depth = max(0.0, float(distance[worst]) - h / 2)
+    worst = np.unravel_index(flat, piece.grid_shape)
+    depth = max(0.0, float(value) - h / 2)
     point = np.array([a[i] for a, i in zip(axes, worst, strict=True)])
     facet = np.argmax(point @ normals.T + offsets)  # the nearest facet
-    if field is None:
-        witness = origin + (nearest[(slice(None), *worst)] + 0.5) * h
-    else:  # the piece's cell nearest the point (lowest id among equals)
-        witness = piece.points[np.argmin(((piece.points - point) ** 2).sum(axis=1))]
-    pocket = _first_solid(solid, origin, h, point, -normals[facet])
-    # Each as its cell's corner facing the hull's point: a plane through it along the
-    # lattice's axes runs between cells (an L's inner edge), not through a cell row.
-    pocket, witness = (c + 0.5 * h * np.sign(point - c) for c in (pocket, witness))
-    return Concavity(depth, point, normals[facet], pocket, witness, excess)
+    found = Concavity(depth, point, normals[facet], None, None, excess)
+    return with_anchors(piece, found, solid) if anchors else found
 
 
-def _inside_convex(normals, offsets, axes, tolerance: float) -> np.ndarray:
-    """Lattice points (the product of `axes`) with ``normals @ x + offsets <= tolerance``.
-
-    Along each column of the last axis a convex body is one interval, so the facets are
-    evaluated per column (columns x facets), not per lattice point (points x facets).
-    """
-    *across, along = axes
-    columns = np.stack(np.meshgrid(*across, indexing="ij"), axis=-1).reshape(-1, len(across))
-    columns = np.column_stack([columns, np.ones(len(columns))])  # (x, 1): one matmul each
-    across_normals = np.column_stack([normals[:, :-1], offsets - tolerance])
-    slope = normals[:, -1]
-    up, down, level = slope > 1e-12, slope < -1e-12, np.abs(slope) <= 1e-12
-    # Facet f bounds the column at height -(n_f . x + c_f) / slope_f: from above where
-    # the facet faces up, from below where it faces down. As affine maps of the column
-    # position these are one matrix product and one reduction each.
-    top = _reduce(columns, -across_normals[up] / slope[up, None], np.min, np.inf)
-    bottom = _reduce(columns, -across_normals[down] / slope[down, None], np.max, -np.inf)
-    if level.any():
-        blocked = (columns @ across_normals[level].T > 0).any(axis=1)
-        top = np.where(blocked, -np.inf, top)
-    inside = (along[None, :] >= bottom[:, None]) & (along[None, :] <= top[:, None])
-    return inside.reshape([len(a) for a in axes])
-
-
-def _reduce(columns: np.ndarray, maps: np.ndarray, reduce, initial: float) -> np.ndarray:
-    """``reduce(columns @ maps.T, axis=1)`` in blocks of columns (bounded memory)."""
-    out = np.full(len(columns), initial)
-    if not len(maps):
-        return out
-    step = max(1, 4_000_000 // len(maps))
-    for start in range(0, len(columns), step):
-        block = columns[start:start + step] @ maps.T
-        out[start:start + step] = reduce(block, axis=1)
-    return out
-
-
-def _column_ends(solid: np.ndarray) -> np.ndarray:
-    """(K, n) indices of the cells that are the first or the last of their column along
-    every axis: the only cells whose centres can be vertices of the cells' hull (a cell
-    between two others of one column is on the segment between them).
+def with_anchors(piece: CellGraph, found: Concavity, solid: np.ndarray | None = None
+                 ) -> Concavity:
+    """`found` (a measure of `piece`) with its pocket and witness (`solid`: the piece's
+    cells on its box, if at hand).
 
     Examples
     --------
-    >>> _column_ends(np.ones((3, 3), bool)).tolist()  # a square's four corners
+    >>> l_block = np.zeros((6, 3, 6), bool); l_block[:, :, :2] = True; l_block[:2] = True
+    >>> piece = CellGraph.from_mask(l_block)
+    >>> bare = part_concavity(piece, anchors=False)
+    >>> bare.pocket is None, with_anchors(piece, bare).pocket.tolist()  # the arm's face
+    (True, [2.0, 0.5, 3.5])
+    """
+    if found.pocket is not None:
+        return found
+    h, point = piece.cell_size, found.point
+    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
+    if solid is None:
+        solid = np.zeros(piece.grid_shape, dtype=bool)
+        solid[tuple(piece.grid_index.T)] = True
+    witness = piece.points[np.argmin(((piece.points - point) ** 2).sum(axis=1))]
+    pocket = _first_solid(solid, origin, h, point, -found.normal, witness)
+    # Each as its cell's corner facing the hull's point: a plane through it along the
+    # lattice's axes runs between cells (an L's inner edge), not through a cell row.
+    pocket, witness = (c + 0.5 * h * np.sign(point - c) for c in (pocket, witness))
+    return found._replace(pocket=pocket, witness=witness)
+
+
+def column_ends(solid: np.ndarray) -> np.ndarray:
+    """(K, n) indices of the cells that are the first or the last of their line along
+    every axis: the only cells whose centres can be vertices of the cells' hull (a cell
+    between two others of one line is on the segment between them). Compiled
+    (``_core.column_ends``): one pass per axis over the box.
+
+    Examples
+    --------
+    >>> column_ends(np.ones((3, 3), bool)).tolist()  # a square's four corners
     [[0, 0], [0, 2], [2, 0], [2, 2]]
     """
-    keep = solid.copy()
-    for axis, n in enumerate(solid.shape):
-        filled = solid.any(axis=axis, keepdims=True)
-        first = np.argmax(solid, axis=axis, keepdims=True)
-        last = n - 1 - np.argmax(np.flip(solid, axis=axis), axis=axis, keepdims=True)
-        end = np.zeros_like(solid)
-        np.put_along_axis(end, first, filled, axis=axis)
-        np.put_along_axis(end, last, filled, axis=axis)
-        keep &= end
-    return np.argwhere(keep)
+    flat = _core.column_ends(np.ascontiguousarray(solid).view(np.uint8))
+    return np.column_stack(np.unravel_index(flat, solid.shape)).astype(np.int64)
 
 
 def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:
@@ -224,9 +210,9 @@ def _hull_corners(boundary: np.ndarray, size: float) -> np.ndarray:
 
 
 def _first_solid(solid: np.ndarray, origin: np.ndarray, h: float, start: np.ndarray,
-                 direction: np.ndarray) -> np.ndarray:
+                 direction: np.ndarray, nearest: np.ndarray) -> np.ndarray:
     """Centre of the first solid cell on the ray from `start` along `direction` (steps of
-    half a cell), or of the solid cell nearest `start` if the ray meets none."""
+    half a cell), or `nearest` (the solid cell nearest `start`) if the ray meets none."""
     shape = np.asarray(solid.shape)
     steps = np.arange(1, 2 * int(np.ceil(np.linalg.norm(shape))) + 2) * (h / 2)
     cells = np.floor((start + steps[:, None] * direction - origin) / h).astype(np.int64)
@@ -234,6 +220,4 @@ def _first_solid(solid: np.ndarray, origin: np.ndarray, h: float, start: np.ndar
     hit = np.nonzero(solid[tuple(cells.T)])[0]
     if len(hit):
         return origin + (cells[hit[0]] + 0.5) * h
-    filled = np.argwhere(solid)
-    centres = origin + (filled + 0.5) * h
-    return centres[np.argmin(np.linalg.norm(centres - start, axis=1))]
+    return nearest

@@ -85,7 +85,8 @@ def dissolve_small_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.nd
         grown = {}
         for other in np.unique(gained).tolist():
             cells = np.union1d(np.nonzero(part_of == other)[0], region[gained == other])
-            grown[other] = part_concavity(graph.subgraph(cells, edges=False), field).depth
+            grown[other] = part_concavity(graph.subgraph(cells, edges=False), field,
+                                          anchors=False).depth
             if grown[other] > bound:
                 break
         else:

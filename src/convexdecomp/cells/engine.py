@@ -34,15 +34,15 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
+from .. import _core
 from ..arrays import groups
 from ..clock import Clock
 from ..cover import NODE_LIMIT, solve_cover
 from ..mutex import mutex_node_pairs, tree_sides
-from .concavity import SolidField, part_concavity
+from .concavity import SolidField, part_concavity, with_anchors
 from .dissolve import dissolve_small_parts
 from .graph import CellGraph, SlabStructure, slab_structure
 
@@ -169,7 +169,7 @@ def decompose_cells(
         cells, parent, local, found, _ = pending.pop()
         stats["rounds"] += 1
         if found is None:
-            found = part_concavity(parent.subgraph(local, edges=False), field)
+            found = part_concavity(parent.subgraph(local, edges=False), field, anchors=False)
         depth, deepest, normal = found.depth, found.point, found.normal
         clock.lap("verify")
         if progress is not None:
@@ -181,6 +181,7 @@ def decompose_cells(
             concavity.append(depth)
             continue
         piece = parent.subgraph(local)
+        found = with_anchors(piece, found)  # a split try measured it without them
         anchors = np.array([found.pocket, found.witness, deepest])
         planes = np.vstack([np.eye(piece.dim), directions, normal])
         parts, new_cuts, measured = [], [], None
@@ -287,7 +288,8 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
         key = (min(p, q), max(p, q))
         if key not in known:
             both = np.sort(np.concatenate([cells[p], cells[q]]))
-            known[key] = part_concavity(graph.subgraph(both, edges=False), field)[0]
+            known[key] = part_concavity(graph.subgraph(both, edges=False), field,
+                                         anchors=False).depth
         return known[key]
 
     while len(concavity) > 1:
@@ -483,6 +485,9 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
     always = np.zeros(len(score), dtype=bool)
     always[(np.arange(pockets)[:, None] * t + np.arange(dim)).ravel()] = True
     best = None
+    # Planes that part the cells alike (the axis planes through the pocket and the
+    # witness often share a coordinate) are measured once: whether each split.
+    seen: dict[bytes, bool] = {}
     for k in np.concatenate([np.nonzero(always)[0],
                              np.nonzero(~always)[0][np.argsort(score[~always],
                                                               kind="stable")]]):
@@ -491,15 +496,21 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
         if not always[k] and tries == 0:
             break
         side = piece.points @ normals[k] > offsets[k]
+        key = np.packbits(side ^ side[0]).tobytes()
+        if key in seen:  # it gives the same pieces: it cannot win (the earlier one does)
+            tries -= seen[key] and not always[k]
+            continue
         removed = side[a] != side[b]
         parts = _pieces(piece, removed, min_cells, side)
+        seen[key] = len(parts) >= 2
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
         tries -= not always[k]
         found = {}
         # The largest piece first: it is the likely worst.
         for i in sorted(range(len(parts)), key=lambda i: -len(parts[i])):
-            found[i] = part_concavity(piece.subgraph(parts[i], edges=False), field)
+            found[i] = part_concavity(piece.subgraph(parts[i], edges=False), field,
+                                      anchors=False)
             if best is not None and found[i].depth > best[0][0]:
                 break
         worst = max(f.depth for f in found.values())
@@ -564,7 +575,7 @@ def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int,
 def _side_components(piece: CellGraph, side: np.ndarray) -> tuple[int, np.ndarray]:
     """Connected components of the cells on each side (face neighbours on the grid, as
     the cell graph's edges are), numbered by their lowest cell as scipy's graph
-    components are.
+    components are (compiled: ``_core.side_components``, one pass over the cells).
 
     Examples
     --------
@@ -572,19 +583,10 @@ def _side_components(piece: CellGraph, side: np.ndarray) -> tuple[int, np.ndarra
     >>> _side_components(bar, np.array([True, False, False, True]))[1].tolist()
     [0, 1, 1, 2]
     """
-    index = tuple(piece.grid_index.T)
-    raw = np.empty(len(side), dtype=np.int64)
-    count = 0
-    for mine in (side, ~side):
-        grid = np.zeros(piece.grid_shape, dtype=bool)
-        grid[index] = mine
-        labels, found = ndimage.label(grid)
-        raw[mine] = labels[index][mine] + count
-        count += found
-    _, first, inverse = np.unique(raw, return_index=True, return_inverse=True)
-    rank = np.empty(len(first), dtype=np.int64)
-    rank[np.argsort(first)] = np.arange(len(first))
-    return len(first), rank[inverse.ravel()]
+    count, label = _core.side_components(np.ascontiguousarray(piece.grid_index),
+                                         np.asarray(piece.grid_shape, dtype=np.int64),
+                                         side.view(np.uint8))
+    return int(count), label
 
 
 def _edge_graph(n: int, edges: np.ndarray):
