@@ -463,20 +463,23 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
     (measured to choose the plane); ([all cells], [], None) if none splits.
     """
     dim = piece.dim
-    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    unit = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     anchors = np.atleast_2d(anchors)
-    offsets = (anchors @ normals.T).ravel()  # plane k: anchor k // t, normal k % t
-    normals = np.tile(normals, (len(anchors), 1))
+    planes = anchors @ unit.T  # (anchors, normals): plane k is anchor k // t, normal k % t
+    offsets = planes.ravel()
+    normals = np.tile(unit, (len(anchors), 1))
     a, b = piece.edges[:, 0], piece.edges[:, 1]
     # The planes are ranked on every k-th cell and edge (a ranking, not a measure: a
-    # million cells by a hundred planes would take most of the time here).
+    # million cells by a hundred planes would take most of the time here), the heights
+    # taken once per normal, not per plane.
     step_cells = max(1, len(piece.points) // RANK_SAMPLE)
     step_edges = max(1, len(a) // RANK_SAMPLE)
-    # Heights of the ranking sample only (all cells by all planes would be N x 111).
-    count = (piece.points[::step_cells] @ normals.T > offsets).sum(axis=0) * step_cells
-    straddle = ((piece.points[a[::step_edges]] @ normals.T > offsets)
-                != (piece.points[b[::step_edges]] @ normals.T > offsets)
-                ).sum(axis=0) * step_edges
+
+    def above(cells: np.ndarray) -> np.ndarray:  # (cells, planes): above each plane
+        return ((piece.points[cells] @ unit.T)[:, None, :] > planes).reshape(len(cells), -1)
+
+    count = above(np.arange(0, len(piece.points), step_cells)).sum(axis=0) * step_cells
+    straddle = (above(a[::step_edges]) != above(b[::step_edges])).sum(axis=0) * step_edges
     smaller = np.minimum(count, len(piece.points) - count)
     area = straddle * piece.cell_size ** (dim - 1) / np.abs(normals).sum(axis=1)
     score = area / np.maximum(smaller, 1) ** ((dim - 1) / dim)
@@ -500,8 +503,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
         if key in seen:  # it gives the same pieces: it cannot win (the earlier one does)
             tries -= seen[key] and not always[k]
             continue
-        removed = side[a] != side[b]
-        parts = _pieces(piece, removed, min_cells, side)
+        parts = _pieces(piece, None, min_cells, side)
         seen[key] = len(parts) >= 2
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
@@ -523,6 +525,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
         key = (worst, max(map(len, parts)) if worst >= depth else
                sum(f.excess for f in found.values()))
         if best is None or key < best[0]:
+            removed = side[a] != side[b]
             exact = removed.sum() * piece.cell_size ** (dim - 1) / np.abs(normals[k]).sum()
             cut = CellCut(normals[k], float(offsets[k]), piece.edges[removed],
                           float(exact), "plane")
@@ -532,23 +535,32 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
     return best[1], [best[2]], best[3]
 
 
-def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int,
+def _pieces(piece: CellGraph, removed: np.ndarray | None, min_cells: int,
             side: np.ndarray | None = None) -> list[np.ndarray]:
     """Connected pieces once `removed` edges are gone; slivers under `min_cells` cells are
-    merged into the neighbour they share most removed faces with. When `removed` are the
-    edges between the two sides of a plane (`side`: each cell's), the pieces are labelled
-    on the grid, each side at once."""
+    merged into the neighbour they share most removed faces with. When the removed edges
+    are those between the two sides of a plane (`side`: each cell's; `removed` may then
+    be None, found only if there are slivers), the pieces are labelled on the grid."""
     if side is not None and piece.grid_index is not None:
         count, label = _side_components(piece, side)
     else:
         kept = piece.edges[~removed]
         count, label = connected_components(_edge_graph(len(piece.points), kept),
                                             directed=False)
-    cut = piece.edges[removed]
+    if count > 1 and np.bincount(label, minlength=count).min() < min_cells:
+        if removed is None:
+            removed = side[piece.edges[:, 0]] != side[piece.edges[:, 1]]
+        count, label = _merge_slivers(piece.edges[removed], label, count, min_cells)
+    return groups(label, count)
+
+
+def _merge_slivers(cut: np.ndarray, label: np.ndarray, count: int, min_cells: int
+                   ) -> tuple[int, np.ndarray]:
+    """Each piece under `min_cells` cells goes to the neighbour it shares most `cut`
+    faces with (the removed edges), all at once and again until none can; only toward a
+    larger (size, id), so no two slivers swap. Returns the new count and labels."""
     while count > 1:
         sizes = np.bincount(label, minlength=count)
-        # Each sliver goes to the neighbour it shares most cut faces with, all at once;
-        # only toward a larger (size, id), so no two slivers swap.
         la, lb = label[cut[:, 0]], label[cut[:, 1]]
         src, dst = np.concatenate([la, lb]), np.concatenate([lb, la])
         pick = (sizes[src] < min_cells) & (src != dst)
@@ -569,7 +581,7 @@ def _pieces(piece: CellGraph, removed: np.ndarray, min_cells: int,
             target = nxt
         _, label = np.unique(target[label], return_inverse=True)
         count = int(label.max()) + 1
-    return [np.nonzero(label == i)[0] for i in range(count)]
+    return count, label
 
 
 def _side_components(piece: CellGraph, side: np.ndarray) -> tuple[int, np.ndarray]:
