@@ -385,3 +385,39 @@ def test_cli_fit_flag_picks_the_measure(tmp_path, capsys):
         assert data["metadata"]["fit"] == fit
         counts[fit] = len(data["hulls"])
     assert counts["solid"] == 1 < counts["part"]
+
+
+def test_open_mesh_solid_ends_where_the_winding_number_is_one_half():
+    # A box without its lid: across the opening the solid ends where the winding number
+    # is 1/2 (here the lid's plane), far from any surface sample. The collision-aware
+    # checks must count a point just below it as in the solid and one above as the
+    # judge does (as far as the rim), or a hull across a hole is charged the hole's
+    # radius wherever it lies (and so is never mended) or strays unseen.
+    from convexdecomp.cells.graph import CellGraph
+    from convexdecomp.solid.api import _solid_distance
+    from convexdecomp.solid.hulls import cell_lookup
+    from convexdecomp.solid.measure import winding_number
+    from convexdecomp.solid.voxels import voxelize
+
+    box = trimesh.creation.box((2.0, 2.0, 2.0))
+    mesh = trimesh.Trimesh(box.vertices, box.faces[box.face_normals[:, 2] < 0.9])
+    h = 0.1
+    grid = voxelize(mesh, h)
+    graph = CellGraph.from_mask(grid.mask, h, grid.origin)
+    sample_cell = cell_lookup(graph.grid_index, grid.mask.shape, grid.origin, h,
+                              grid.samples)
+    solid = _solid_distance(graph, grid.samples, sample_cell, mesh)
+    assert solid.open
+    z = np.linspace(-0.5, 1.2, 171)
+    axis = np.column_stack([np.full_like(z, 0.013), np.full_like(z, -0.007), z])
+    w = winding_number(mesh, axis)
+    distance = solid.query(axis)[0]
+    assert (w < 0.5).any() and (w > 0.6).any()
+    assert (distance[w > 0.5 + 2 * solid.WINDING_MARGIN] == 0).all()
+    assert (distance[w < 0.5] >= 0.9).all()  # the judge: about 1, to the walls
+    # A closed box keeps the cell test alone.
+    closed = voxelize(box, h)
+    graph = CellGraph.from_mask(closed.mask, h, closed.origin)
+    sample_cell = cell_lookup(graph.grid_index, closed.mask.shape, closed.origin, h,
+                              closed.samples)
+    assert not _solid_distance(graph, closed.samples, sample_cell).open

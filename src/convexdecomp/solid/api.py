@@ -243,7 +243,8 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if kind == "mesh":
         samples = grid.samples
         sample_cell = cell_lookup(graph.grid_index, shape, origin, h, samples)
-        solid = _solid_distance(graph, samples, sample_cell) if fit == "solid" else None
+        solid = (_solid_distance(graph, samples, sample_cell, None if watertight else mesh)
+                 if fit == "solid" else None)
         recut = 0
         near_cut = TrianglesByCell(mesh, graph)  # once for every round: a pass over the mesh
         for round_ in range(RECUT_ROUNDS + 1):
@@ -302,17 +303,59 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         solver=MappingProxyType(solver), metadata=MappingProxyType(meta))
 
 
-def _solid_distance(graph: CellGraph, samples: np.ndarray, sample_cell: np.ndarray
-                    ) -> SolidDistance:
+def _solid_distance(graph: CellGraph, samples: np.ndarray, sample_cell: np.ndarray,
+                    mesh=None) -> SolidDistance:
     """The mesh's solid for the collision-aware checks: its surface samples, and the
-    cells the surface does not pass through (every face on a solid cell, no sample)."""
+    cells the surface does not pass through (every face on a solid cell, no sample).
+
+    With `mesh` (an open one: its solid is what the winding number says), the solid
+    cells without a sample next to a cell outside (any of 26) are decided point by point
+    by the winding number at their corners: across a hole the solid ends at the
+    surface where it is 1/2, which passes through such cells far from any sample, and
+    a hull that crosses it sticks out by about the hole's radius by the benchmark's
+    measure. Cells with every neighbour solid stay inside (a harmonic function has no
+    pocket below 1/2 among points above it), so only the cells along the holes and
+    the solid's other sample-free borders are evaluated.
+    """
+    from scipy.ndimage import binary_dilation
+
     faces = np.bincount(graph.edges.ravel(), minlength=len(graph.points))
     inner = faces == 2 * graph.dim
-    inner[sample_cell[sample_cell >= 0]] = False
+    free = np.ones(len(graph.points), dtype=bool)  # no surface sample in the cell
+    free[sample_cell[sample_cell >= 0]] = False
+    inner &= free
+    origin = graph.points[0] - (graph.grid_index[0] + 0.5) * graph.cell_size
+    corner_cells = winding = None
+    if mesh is not None:
+        solid = np.zeros(graph.grid_shape, dtype=bool)
+        solid[tuple(graph.grid_index.T)] = True
+        beside_air = binary_dilation(~solid, np.ones((3,) * graph.dim, dtype=bool),
+                                     border_value=1)[tuple(graph.grid_index.T)]
+        border = free & beside_air
+        inner &= ~border
+        corner_cells = graph.grid_index[border]
+        if len(corner_cells):
+            winding = _corner_winding(mesh, corner_cells, origin, graph.cell_size)
     inside = np.zeros(graph.grid_shape, dtype=bool)
     inside[tuple(graph.grid_index[inner].T)] = True
-    origin = graph.points[0] - (graph.grid_index[0] + 0.5) * graph.cell_size
-    return SolidDistance(samples, inside, origin, graph.cell_size)
+    return SolidDistance(samples, inside, origin, graph.cell_size, corner_cells, winding)
+
+
+def _corner_winding(mesh, cells: np.ndarray, origin: np.ndarray, h: float) -> np.ndarray:
+    """(k, 2, 2, 2): |winding number| of `mesh` (faces turned to agree) at the corners
+    of `cells`, each shared corner evaluated once (libigl's fast winding number)."""
+    import igl
+
+    from .voxels import _consistently_wound
+
+    wound = _consistently_wound(mesh)
+    offsets = np.stack(np.meshgrid(*[[0, 1]] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+    corners = (cells[:, None, :] + offsets[None]).reshape(-1, 3)
+    unique, where = np.unique(corners, axis=0, return_inverse=True)
+    w = igl.fast_winding_number(np.ascontiguousarray(wound.vertices, dtype=np.float64),
+                                np.ascontiguousarray(wound.faces, dtype=np.int64),
+                                origin + unique * h)
+    return np.abs(np.asarray(w))[where.reshape(-1)].reshape(len(cells), 2, 2, 2)
 
 
 def _read(source):

@@ -34,8 +34,8 @@ from scipy.spatial import cKDTree
 from .hulls import hull_mesh
 from .measure import points_in_hulls
 
-__all__ = ["SolidDistance", "check_hulls", "merge_hulls", "joined_hull_distance",
-           "surface_stray"]
+__all__ = ["SolidDistance", "check_hulls", "clip_strays", "merge_hulls",
+           "joined_hull_distance", "surface_stray"]
 
 #: Most surface samples of one joined hull.
 MAX_SAMPLES = 4000
@@ -51,23 +51,64 @@ class SolidDistance:
     samples), which is at least the distance to the surface and so to the solid for a
     point outside it, and more than 0 for one inside.
 
+    An open mesh's solid ends, across each hole, at the surface where the winding
+    number is 1/2, far from any sample, and a cell may hold both sides of it. There
+    `winding` ((k, 2, 2, 2) float: the winding number at the corners of the `corner_cells`
+    ((k, 3) int), which are then left out of `inside`) decides point by point: a point
+    where its trilinear interpolation exceeds 1/2 by `WINDING_MARGIN` is inside (0), any
+    other keeps its distance to the samples, as the benchmark's measure counts it.
+
     Examples
     --------
     >>> inside = np.zeros((3, 3, 3), bool); inside[1, 1, 1] = True
     >>> solid = SolidDistance(np.array([[0.0, 0, 0]]), inside, np.zeros(3), 1.0)
     >>> solid.query(np.array([[1.5, 1.5, 1.5], [3.0, 4.0, 0.0]]))[0].tolist()
     [0.0, 5.0]
+    >>> w = np.zeros((1, 2, 2, 2)); w[0, 0] = 1.0  # inside below x = 0.5 in cell (0, 0, 0)
+    >>> solid = SolidDistance(np.array([[0.75, 0.5, 3.0]]), inside, np.zeros(3), 1.0,
+    ...                       np.zeros((1, 3), int), w)
+    >>> solid.query(np.array([[0.25, 0.5, 0.5], [0.75, 0.5, 0.5]]))[0].tolist()
+    [0.0, 2.5]
     """
 
+    #: A point counts as inside where the interpolated winding number exceeds 1/2 by
+    #: this much: room for the fast winding number's error and the interpolation's.
+    WINDING_MARGIN = 0.02
+
     def __init__(self, samples: np.ndarray, inside: np.ndarray, origin: np.ndarray,
-                 cell_size: float):
+                 cell_size: float, corner_cells: np.ndarray | None = None,
+                 winding: np.ndarray | None = None):
         self.tree = cKDTree(samples)
         self.inside, self.origin, self.cell_size = inside, np.asarray(origin), cell_size
+        self.corner_of = None  # grid of each cell's row in `winding`, -1 for none
+        self.winding = winding
+        if corner_cells is not None and len(corner_cells):
+            self.corner_of = np.full(inside.shape, -1, dtype=np.int64)
+            self.corner_of[tuple(np.asarray(corner_cells).T)] = np.arange(len(corner_cells))
+
+    @property
+    def open(self) -> bool:
+        """Whether some cells are decided by the winding number (an open mesh's holes)."""
+        return self.corner_of is not None
 
     def query(self, points: np.ndarray) -> tuple[np.ndarray, None]:
-        index = np.floor((points - self.origin) / self.cell_size).astype(np.int64)
+        cell = (points - self.origin) / self.cell_size
+        index = np.floor(cell).astype(np.int64)
         known = ((index >= 0) & (index < self.inside.shape)).all(axis=1)
-        known[known] = self.inside[tuple(index[known].T)]
+        grid = known.copy()
+        known[grid] = self.inside[tuple(index[grid].T)]
+        if self.corner_of is not None:
+            row = np.full(len(points), -1, dtype=np.int64)
+            row[grid] = self.corner_of[tuple(index[grid].T)]
+            near = np.nonzero(row >= 0)[0]
+            if len(near):
+                # Trilinear interpolation of the winding number at the cell's corners.
+                f = cell[near] - index[near]
+                w = self.winding[row[near]]
+                for axis in range(3):
+                    t = f[:, axis].reshape((-1,) + (1,) * (2 - axis))
+                    w = w[:, 0] * (1 - t) + w[:, 1] * t
+                known[near] = w > 0.5 + self.WINDING_MARGIN
         distance = np.zeros(len(points))
         if (~known).any():
             distance[~known] = self.tree.query(points[~known])[0]
@@ -166,8 +207,67 @@ def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.nd
                 if trimmed_stray < stray:
                     hulls[i], stray = trimmed, trimmed_stray
                     rebuilt += 1
+        if stray > eps_abs - margin and solid is not None and solid.open:
+            clipped, clipped_stray = clip_strays(hulls[i], solid, eps_abs, margin)
+            if clipped_stray < stray:
+                hulls[i], stray = clipped, clipped_stray
+                rebuilt += 1
         concavity[i] = max(concavity[i], stray)
     return hulls, concavity, rebuilt
+
+
+#: Depths, in cells, by which :func:`clip_strays` tries moving a hull's straying faces in.
+CLIP_CELLS = (0.25, 0.5, 1.0)
+
+
+def clip_strays(hull, solid: SolidDistance, eps_abs: float, margin: float = 0.0):
+    """`hull` with the planes of its faces that stray past `eps_abs` less `margin` from
+    `solid` moved in, by the least of :data:`CLIP_CELLS` that brings it within, or by
+    the one that strays least; and its stray.
+
+    An open mesh's hull spans each hole it meets from rim to rim, on or just outside the
+    surface where the winding number is 1/2 that ends the solid there, and a point just
+    outside it is as far from the solid as the hole's radius; a fraction of a cell in
+    puts the face inside. The mesh beside the moved faces is left uncovered by that
+    depth at most (a cell: a third of epsilon).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> w = np.zeros((1, 2, 2, 2)); w[0, :, :, 0] = 1.0  # inside below z = 0.5
+    >>> solid = SolidDistance(np.array([[0.5, 0.5, 4.0]]), np.zeros((1, 1, 1), bool),
+    ...                       np.zeros(3), 1.0, np.zeros((1, 3), int), w)
+    >>> box = trimesh.creation.box((0.8, 0.8, 0.5)).apply_translation((0.5, 0.5, 0.25))
+    >>> clipped, stray = clip_strays(box, solid, 1.0)
+    >>> round(float(clipped.bounds[1, 2]), 6), stray  # the top moved in a quarter cell
+    (0.25, 0.0)
+    """
+    import trimesh
+
+    count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
+    samples, face = trimesh.sample.sample_surface(hull, count, seed=0)
+    far = solid.query(samples)[0] > eps_abs - margin
+    # One plane per straying face, coplanar faces once (a hull's facets are triangles).
+    planes = np.unique(np.round(np.column_stack([
+        hull.face_normals[face[far]],
+        np.einsum("ij,ij->i", hull.face_normals[face[far]], samples[far])]), 9), axis=0)
+    best, best_stray = hull, surface_stray(hull, [solid], eps_abs)
+    for depth in CLIP_CELLS:
+        clipped = hull
+        for normal, offset in zip(planes[:, :3], planes[:, 3], strict=True):
+            inward = offset - depth * solid.cell_size
+            clipped = clipped.slice_plane(normal * inward, -normal, cap=True)
+            if not len(clipped.faces):
+                break
+        clipped = hull_mesh(clipped.vertices) if len(clipped.faces) else None
+        if clipped is None:
+            continue
+        stray = surface_stray(clipped, [solid], eps_abs)
+        if stray < best_stray:
+            best, best_stray = clipped, stray
+        if stray <= eps_abs - margin:
+            break
+    return best, best_stray
 
 
 def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarray,
