@@ -91,9 +91,12 @@ def points_in_hulls(points: np.ndarray, hulls, tolerance: float = 0.0) -> np.nda
         low, high = hull.bounds
         box = ((points >= low - abs(tolerance)) & (points <= high + abs(tolerance))).all(axis=1)
         candidates = np.nonzero(box & ~inside)[0]
-        if len(candidates):
-            inside[candidates] = ((points[candidates] @ normals.T + offsets)
-                                  <= tolerance).all(axis=1)
+        # In blocks of about a million point-face products (a hull of thousands of
+        # faces against thousands of points would otherwise take a large array).
+        step = max(1, 1_000_000 // max(len(normals), 1))
+        for start in range(0, len(candidates), step):
+            block = candidates[start:start + step]
+            inside[block] = ((points[block] @ normals.T + offsets) <= tolerance).all(axis=1)
     return inside
 
 
