@@ -326,6 +326,15 @@ def test_same_hulls_with_the_cores_busy():
             process.kill()
             process.wait()
     assert loaded == quiet and len(quiet) > 0
+    # The plane tries run on worker threads; on the calling thread alone, the same.
+    from convexdecomp import threads
+
+    count = threads.THREADS
+    threads.THREADS = 1
+    try:
+        assert hull_bytes() == quiet
+    finally:
+        threads.THREADS = count
 
 
 def hollow_box(outer=10.0, wall=1.0):

@@ -37,7 +37,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from .. import _core
+from .. import _core, threads
 from ..arrays import groups
 from ..clock import Clock
 from ..cover import NODE_LIMIT, solve_cover
@@ -487,32 +487,59 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
     t = len(normals) // len(anchors)
     always = np.zeros(len(score), dtype=bool)
     always[(np.arange(pockets)[:, None] * t + np.arange(dim)).ravel()] = True
+    order = [k for k in np.concatenate([np.nonzero(always)[0],
+                                        np.nonzero(~always)[0][np.argsort(score[~always],
+                                                                         kind="stable")]])
+             if np.isfinite(score[k])]
+
+    def side_of(k: int) -> tuple[np.ndarray, bytes]:
+        side = piece.points @ normals[k] > offsets[k]
+        return side, np.packbits(side ^ side[0]).tobytes()
+
+    def largest_first(parts: list[np.ndarray]) -> list[int]:  # the likely worst first
+        return sorted(range(len(parts)), key=lambda i: -len(parts[i]))
+
+    def split(side: np.ndarray):  # a try's pieces, and its largest piece's measure
+        parts = _pieces(piece, None, min_cells, side)
+        if len(parts) < 2:
+            return parts, None
+        return parts, part_concavity(piece.subgraph(parts[largest_first(parts)[0]],
+                                                    edges=False), field, anchors=False)
+
+    # The tries the loop below is likely to make (the axis planes through the pockets,
+    # the first ranked planes and two to spare) are split, and their largest pieces
+    # measured, on the worker threads first. Each try depends on the piece alone, so
+    # the loop's choice is the same; only its work is done ahead.
+    ahead = {}
+    if threads.THREADS > 1:
+        first = [k for k in order if always[k]] + [k for k in order if not always[k]][
+            :tries + 2]
+        keys = set()
+        for k in first:
+            side, key = side_of(k)
+            if key not in keys:
+                keys.add(key)
+                ahead[k] = threads.workers().submit(split, side)
     best = None
     # Planes that part the cells alike (the axis planes through the pocket and the
     # witness often share a coordinate) are measured once: whether each split.
     seen: dict[bytes, bool] = {}
-    for k in np.concatenate([np.nonzero(always)[0],
-                             np.nonzero(~always)[0][np.argsort(score[~always],
-                                                              kind="stable")]]):
-        if not np.isfinite(score[k]):
-            continue
+    for k in order:
         if not always[k] and tries == 0:
             break
-        side = piece.points @ normals[k] > offsets[k]
-        key = np.packbits(side ^ side[0]).tobytes()
+        side, key = side_of(k)
         if key in seen:  # it gives the same pieces: it cannot win (the earlier one does)
             tries -= seen[key] and not always[k]
             continue
-        parts = _pieces(piece, None, min_cells, side)
+        parts, measured = ahead[k].result() if k in ahead else split(side)
         seen[key] = len(parts) >= 2
         if len(parts) < 2:  # a plane that only grazes thin walls into slivers
             continue
         tries -= not always[k]
         found = {}
-        # The largest piece first: it is the likely worst.
-        for i in sorted(range(len(parts)), key=lambda i: -len(parts[i])):
-            found[i] = part_concavity(piece.subgraph(parts[i], edges=False), field,
-                                      anchors=False)
+        for n, i in enumerate(largest_first(parts)):
+            found[i] = measured if n == 0 else part_concavity(
+                piece.subgraph(parts[i], edges=False), field, anchors=False)
             if best is not None and found[i].depth > best[0][0]:
                 break
         worst = max(f.depth for f in found.values())
@@ -530,6 +557,8 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
             cut = CellCut(normals[k], float(offsets[k]), piece.edges[removed],
                           float(exact), "plane")
             best = (key, parts, cut, [found[i] for i in range(len(parts))])
+    for future in ahead.values():  # tries the loop did not need
+        future.cancel()
     if best is None:
         return [np.arange(len(piece.points))], [], None
     return best[1], [best[2]], best[3]

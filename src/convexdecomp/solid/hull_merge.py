@@ -31,6 +31,7 @@ import heapq
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..threads import thread_map
 from .hulls import hull_mesh
 from .measure import points_in_hulls
 
@@ -192,28 +193,30 @@ def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.nd
     >>> rebuilt, round(float(hulls[0].volume), 6)  # the cube's own hull
     (1, 1.0)
     """
-    hulls = list(hulls)
-    concavity = np.asarray(concavity, dtype=float).copy()
-    rebuilt = 0
-    for i, (points, own) in enumerate(zip(part_points, part_own, strict=True)):
-        if not len(hulls[i].faces):
-            continue
+    def check(i: int) -> tuple:  # (the hull, its stray, how many times it was rebuilt)
+        hull, points, own = hulls[i], part_points[i], part_own[i]
+        if not len(hull.faces):
+            return hull, 0.0, 0
         tree = cKDTree(points) if solid is None else solid
-        stray = surface_stray(hulls[i], [tree], eps_abs)
+        stray = surface_stray(hull, [tree], eps_abs)
+        rebuilt = 0
         if stray > eps_abs - margin and own.sum() > 3:
             trimmed = hull_mesh(points[own])  # None when they span no volume
             if trimmed is not None:
                 trimmed_stray = surface_stray(trimmed, [tree], eps_abs)
                 if trimmed_stray < stray:
-                    hulls[i], stray = trimmed, trimmed_stray
+                    hull, stray = trimmed, trimmed_stray
                     rebuilt += 1
         if stray > eps_abs - margin and solid is not None and solid.open:
-            clipped, clipped_stray = clip_strays(hulls[i], solid, eps_abs, margin)
+            clipped, clipped_stray = clip_strays(hull, solid, eps_abs, margin)
             if clipped_stray < stray:
-                hulls[i], stray = clipped, clipped_stray
+                hull, stray = clipped, clipped_stray
                 rebuilt += 1
-        concavity[i] = max(concavity[i], stray)
-    return hulls, concavity, rebuilt
+        return hull, stray, rebuilt
+
+    checked = thread_map(check, range(len(hulls)))  # each hull on its own
+    concavity = np.maximum(np.asarray(concavity, dtype=float), [c[1] for c in checked])
+    return [c[0] for c in checked], concavity, sum(c[2] for c in checked)
 
 
 #: Depths, in cells, by which :func:`clip_strays` tries moving a hull's straying faces in.
@@ -316,22 +319,23 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
     heap: list[tuple[float, int, int]] = []
     found: dict[tuple[int, int], tuple] = {}
 
-    def consider(p: int, q: int) -> None:
-        p, q = min(p, q), max(p, q)
+    def join(pair: tuple[int, int]):  # (joined hull, its cost), None if over
+        p, q = pair
         if conc[p] > eps_abs or conc[q] > eps_abs:
-            return
+            return None
         joined, stray = joined_hull_distance(
             hulls[p], hulls[q], [trees[p]] if solid is not None else [trees[p], trees[q]],
             eps_abs)
         cost = max(conc[p], conc[q], stray)
-        if cost <= eps_abs - margin:
-            found[(p, q)] = (joined, cost)
-            heapq.heappush(heap, (cost, p, q))
+        return (joined, cost) if cost <= eps_abs - margin else None
 
-    for p in range(n):
-        for q in sorted(neighbours[p]):
-            if p < q:
-                consider(p, q)
+    def consider(pairs: list[tuple[int, int]]) -> None:  # measured on the worker threads
+        for pair, joined in zip(pairs, thread_map(join, pairs), strict=True):
+            if joined is not None:
+                found[pair] = joined
+                heapq.heappush(heap, (joined[1], *pair))
+
+    consider([(p, q) for p in range(n) for q in sorted(neighbours[p]) if p < q])
     next_id = n
     while heap:
         cost, p, q = heapq.heappop(heap)
@@ -350,8 +354,7 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
             neighbours[other] -= {p, q}
             neighbours[other].add(r)
         del hulls[p], hulls[q], conc[p], conc[q]
-        for other in sorted(neighbours[r]):
-            consider(r, other)
+        consider([(min(r, other), max(r, other)) for other in sorted(neighbours[r])])
     order = sorted(hulls, key=lambda k: min(members[k]))
     for index, k in enumerate(order):
         group[members[k]] = index

@@ -13,6 +13,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ..arrays import cross3, groups, ranges
 from ..cells.graph import cell_corners
+from ..threads import thread_map
 from .result import hull_arrays
 
 __all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup", "hull_mesh",
@@ -112,12 +113,17 @@ def mesh_part_hulls(mesh, samples, sample_cell, part_of, cuts, graph, with_point
         inner = part_of[a] == part_of[b]
         same = np.bincount(np.concatenate([a[inner], b[inner]]), minlength=len(cell_points))
         rim_cells = interior & (same < total)
-    hulls, part_points, part_own = [], [], []
-    for mine, cells in zip(groups(owner, n_parts), groups(part_of, n_parts), strict=True):
+    def part_hull(part: tuple[np.ndarray, np.ndarray]):
+        mine, cells = part
         hull = hull_mesh(points[mine])
         if hull is None:  # too few mesh points: use the part's cell corners
             hull = hull_mesh(cell_corners(cell_points[cells], cell_size))
-        hulls.append(hull if hull is not None else trimesh.Trimesh())
+        return hull if hull is not None else trimesh.Trimesh()
+
+    parts = list(zip(groups(owner, n_parts), groups(part_of, n_parts), strict=True))
+    hulls = thread_map(part_hull, parts)  # Qhull per part, on the worker threads
+    part_points, part_own = [], []
+    for mine, cells in parts:
         if with_points:
             inner = cell_points[cells[rim_cells[cells]]]
             part_points.append(np.concatenate([points[mine], inner]))
