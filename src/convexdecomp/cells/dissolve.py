@@ -17,6 +17,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from ..threads import thread_map
 from .concavity import SolidField, part_concavity
 from .graph import CellGraph
 
@@ -82,14 +83,17 @@ def dissolve_small_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.nd
         gained = _nearest_neighbour_part(adjacency, part_of, region)
         if gained is None:
             continue
-        grown = {}
-        for other in np.unique(gained).tolist():
-            cells = np.union1d(np.nonzero(part_of == other)[0], region[gained == other])
-            grown[other] = part_concavity(graph.subgraph(cells, edges=False), field,
-                                          anchors=False).depth
-            if grown[other] > bound:
-                break
-        else:
+
+        def grown_depth(other: int, region=region, gained=gained) -> float:
+            # The neighbour with its share of the region.
+            cells = np.sort(np.concatenate([np.nonzero(part_of == other)[0],
+                                            region[gained == other]]))  # disjoint
+            return part_concavity(graph.subgraph(cells, edges=False), field,
+                                  anchors=False).depth
+
+        others = np.unique(gained).tolist()
+        grown = dict(zip(others, thread_map(grown_depth, others), strict=True))
+        if max(grown.values()) <= bound:
             part_of[region] = gained
             alive[part] = False
             for other, depth in grown.items():

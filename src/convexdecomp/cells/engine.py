@@ -42,6 +42,7 @@ from ..arrays import groups
 from ..clock import Clock
 from ..cover import NODE_LIMIT, solve_cover
 from ..mutex import mutex_node_pairs, tree_sides
+from ..threads import thread_map
 from .concavity import SolidField, part_concavity, with_anchors
 from .dissolve import dissolve_small_parts
 from .graph import CellGraph, SlabStructure, slab_structure
@@ -284,12 +285,14 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     known: dict[tuple[int, int], float] = {}
     next_id = int(part_of.max()) + 1
 
+    def measure(key: tuple[int, int]) -> float:
+        both = np.sort(np.concatenate([cells[key[0]], cells[key[1]]]))
+        return part_concavity(graph.subgraph(both, edges=False), field, anchors=False).depth
+
     def union_depth(p: int, q: int) -> float:
         key = (min(p, q), max(p, q))
         if key not in known:
-            both = np.sort(np.concatenate([cells[p], cells[q]]))
-            known[key] = part_concavity(graph.subgraph(both, edges=False), field,
-                                         anchors=False).depth
+            known[key] = measure(key)
         return known[key]
 
     while len(concavity) > 1:
@@ -298,9 +301,13 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
         if not pairs:
             break
         join = None
-        for _, p, q in pairs:  # widest contact first
+        for at, (_, p, q) in enumerate(pairs):  # widest contact first
             if (p, q) in failed:
                 continue
+            if (p, q) not in known:  # this pair and the next unknown ones, on the threads
+                ahead = [(a, b) for _, a, b in pairs[at:] if (a, b) not in failed
+                         and (a, b) not in known][:threads.THREADS]
+                known.update(zip(ahead, thread_map(measure, ahead), strict=True))
             if union_depth(p, q) <= eps_abs:
                 join = (p, q)
                 break

@@ -40,6 +40,8 @@ __all__ = ["SolidDistance", "check_hulls", "clip_strays", "merge_hulls",
 
 #: Most surface samples of one joined hull.
 MAX_SAMPLES = 4000
+#: Samples measured at a time when a stray past a bound ends the measure (a join).
+STRAY_BLOCK = 256
 
 
 class SolidDistance:
@@ -116,10 +118,15 @@ class SolidDistance:
         return distance, None
 
 
-def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0) -> float:
+def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0,
+                  stop_above: float | None = None) -> float:
     """The largest distance from `hull`'s surface (sampled about one point per
     (eps_abs / 3)^2, and its vertices) to the nearest point of `trees` (cKDTrees of
     points of the parts), leaving out samples inside any hull of `skip`.
+
+    With `stop_above`, the samples are measured in blocks, the hull's vertices (where a
+    hull sticks out most) first, and the first block that strays further returns its
+    stray: a value above `stop_above`, not the largest (a join that fails needs no more).
 
     Examples
     --------
@@ -128,23 +135,35 @@ def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0) -> float:
     >>> centre = cKDTree(np.zeros((1, 3)))
     >>> round(surface_stray(box, [centre], 0.5), 6)  # its corners, sqrt(3) away
     1.732051
+    >>> bool(surface_stray(box, [centre], 0.5, stop_above=1.0) > 1.0)
+    True
     """
     import trimesh
 
     count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
     samples, _ = trimesh.sample.sample_surface(hull, count, seed=seed)
-    samples = np.concatenate([samples, hull.vertices])
+    samples = np.concatenate([hull.vertices, samples])
     if skip:
         scale = float(np.ptp(hull.vertices, axis=0).max())
         samples = samples[~points_in_hulls(samples, list(skip), tolerance=1e-9 * scale)]
     if not len(samples):
         return 0.0
-    return float(np.min([tree.query(samples)[0] for tree in trees], axis=0).max())
+    step = len(samples) if stop_above is None else STRAY_BLOCK
+    stray = 0.0
+    for start in range(0, len(samples), step):
+        block = samples[start:start + step]
+        stray = max(stray, float(np.min([tree.query(block)[0] for tree in trees],
+                                        axis=0).max()))
+        if stop_above is not None and stray > stop_above:
+            break
+    return stray
 
 
-def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0):
+def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0,
+                         stop_above: float | None = None):
     """The joined hull of two hulls and the largest distance from its surface, outside
-    both, to the parts (`trees`: a cKDTree of each part's sample points).
+    both, to the parts (`trees`: a cKDTree of each part's sample points); with
+    `stop_above`, any distance above it once one is found (:func:`surface_stray`).
 
     Examples
     --------
@@ -160,7 +179,8 @@ def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0):
     import trimesh
 
     joined = trimesh.convex.convex_hull(np.concatenate([hull_p.vertices, hull_q.vertices]))
-    return joined, surface_stray(joined, trees, eps_abs, skip=(hull_p, hull_q), seed=seed)
+    return joined, surface_stray(joined, trees, eps_abs, skip=(hull_p, hull_q), seed=seed,
+                                 stop_above=stop_above)
 
 
 def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.ndarray],
@@ -325,7 +345,7 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
             return None
         joined, stray = joined_hull_distance(
             hulls[p], hulls[q], [trees[p]] if solid is not None else [trees[p], trees[q]],
-            eps_abs)
+            eps_abs, stop_above=eps_abs - margin)
         cost = max(conc[p], conc[q], stray)
         return (joined, cost) if cost <= eps_abs - margin else None
 
