@@ -7,6 +7,33 @@
 
 namespace cd {
 
+CellBox cell_box(const index_t* grid_index, index_t dim, const index_t* cells, index_t n_cells) {
+    CellBox box;
+    box.low.assign(dim, std::numeric_limits<index_t>::max());
+    std::vector<index_t> high(dim, std::numeric_limits<index_t>::min());
+    for (index_t i = 0; i < n_cells; ++i) {
+        const index_t* at = grid_index + cells[i] * dim;
+        for (index_t k = 0; k < dim; ++k) {
+            box.low[k] = std::min(box.low[k], at[k]);
+            high[k] = std::max(high[k], at[k]);
+        }
+    }
+    box.shape.resize(dim);
+    index_t total = 1;
+    for (index_t k = 0; k < dim; ++k) {
+        box.shape[k] = n_cells ? high[k] - box.low[k] + 1 : 0;
+        total *= box.shape[k];
+    }
+    box.mask.assign(static_cast<std::size_t>(total), 0);
+    for (index_t i = 0; i < n_cells; ++i) {
+        const index_t* at = grid_index + cells[i] * dim;
+        index_t flat = 0;
+        for (index_t k = 0; k < dim; ++k) flat = flat * box.shape[k] + (at[k] - box.low[k]);
+        box.mask[flat] = 1;
+    }
+    return box;
+}
+
 std::vector<index_t> column_ends(const std::uint8_t* mask, const std::vector<index_t>& shape) {
     const std::size_t dim = shape.size();
     index_t total = 1;

@@ -9,6 +9,14 @@
 
 namespace cd {
 
+// The bounding box of some cells (rows `cells` of `grid_index`, n-D indices): its low
+// corner and shape, and the row-major mask of the cells in it.
+struct CellBox {
+    std::vector<index_t> low, shape;
+    std::vector<std::uint8_t> mask;
+};
+CellBox cell_box(const index_t* grid_index, index_t dim, const index_t* cells, index_t n_cells);
+
 // Flat (row-major) indices, ascending, of the set cells of an n-D mask that are the
 // first or the last set cell of their line along every axis: the only cells whose
 // centres can be vertices of the set cells' convex hull.

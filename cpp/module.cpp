@@ -350,6 +350,34 @@ NB_MODULE(_core, m) {
           "more than eps away, and the farthest such vertex (starts without one are left "
           "out).");
 
+    m.def("cell_box",
+          [](In<index_t> grid_index, In<index_t> cells) {
+              if (grid_index.ndim() != 2) throw std::invalid_argument("grid_index must be (n, dim)");
+              const index_t n = static_cast<index_t>(grid_index.shape(0));
+              const index_t dim = static_cast<index_t>(grid_index.shape(1));
+              for (std::size_t i = 0; i < cells.size(); ++i) {
+                  if (cells.data()[i] < 0 || cells.data()[i] >= n) {
+                      throw std::invalid_argument("a cell index is out of range");
+                  }
+              }
+              if (cells.size() == 0) throw std::invalid_argument("cell_box needs a cell");
+              cd::CellBox box;
+              {
+                  nb::gil_scoped_release release;
+                  box = cd::cell_box(grid_index.data(), dim, cells.data(),
+                                     static_cast<index_t>(cells.size()));
+              }
+              std::vector<std::size_t> shape(box.shape.begin(), box.shape.end());
+              auto* mask = new std::vector<std::uint8_t>(std::move(box.mask));
+              nb::capsule owner(mask, [](void* q) noexcept {
+                  delete static_cast<std::vector<std::uint8_t>*>(q);
+              });
+              nb::ndarray<nb::numpy, bool> array(mask->data(), shape.size(), shape.data(), owner);
+              return nb::make_tuple(array, owned(std::move(box.low), {static_cast<std::size_t>(dim)}));
+          },
+          "grid_index"_a, "cells"_a,
+          "(mask, low): the bool mask of the cells' bounding box and its low corner.");
+
     m.def("column_ends",
           [](In<std::uint8_t> mask) {
               std::vector<index_t> shape(mask.ndim());

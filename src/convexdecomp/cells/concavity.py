@@ -21,7 +21,7 @@ from .. import _core
 from ..memory import check_memory
 from .graph import CellGraph, cell_corners
 
-__all__ = ["Concavity", "SolidField", "part_concavity", "with_anchors"]
+__all__ = ["Concavity", "SolidField", "cells_concavity", "part_concavity", "with_anchors"]
 
 
 class SolidField(NamedTuple):
@@ -65,7 +65,7 @@ class Concavity(NamedTuple):
     #: Largest distance from a point of the hull to the piece.
     depth: float
     #: The hull point where it is reached, and the normal of the hull facet nearest it.
-    point: np.ndarray
+    point: np.ndarray | None
     normal: np.ndarray
     #: The bottom of the pocket under that point: the first cell of the piece on the
     #: line from it into the hull along the facet's normal (an L's inner corner, a cup's
@@ -114,27 +114,59 @@ def part_concavity(piece: CellGraph, field: SolidField | None = None,
     ...     CellGraph.from_mask(filled))).depth)
     0.0
     """
-    h = piece.cell_size
-    dim = piece.dim
-    convex = Concavity(0.0, piece.points[0], np.eye(dim)[-1], piece.points[0],
-                       piece.points[0])
-    if len(piece.points) <= dim:
-        return convex
-    # The distance transform holds a float per cell, besides the box's mask.
-    check_memory(10.0 * float(np.prod(np.asarray(piece.grid_shape, float))),
-                 f"the distance transform of a part ({' x '.join(map(str, piece.grid_shape))}"
-                 " cells)", "raise epsilon")
     solid = np.zeros(piece.grid_shape, dtype=bool)
     solid[tuple(piece.grid_index.T)] = True
-    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
+    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * piece.cell_size
+    found = _box_concavity(solid, origin, piece.cell_size, len(piece.points), field)
+    if found.point is None:  # no hull point off the piece: it is convex
+        first = piece.points[0]
+        return found._replace(point=first, pocket=first, witness=first)
+    return with_anchors(piece, found, solid) if anchors else found
+
+
+def cells_concavity(graph: CellGraph, cells: np.ndarray, field: SolidField | None = None
+                    ) -> Concavity:
+    """``part_concavity(graph.subgraph(cells, edges=False), field, anchors=False)``,
+    without making the subgraph: the cells' box is filled in one compiled pass
+    (``_core.cell_box``).
+
+    Examples
+    --------
+    >>> u = np.zeros((9, 3, 9), bool); u[:, :, :3] = True; u[:3, :, 3:] = True
+    >>> graph = CellGraph.from_mask(u)
+    >>> found = cells_concavity(graph, np.arange(len(graph.points)))
+    >>> float(found.depth), found.depth == part_concavity(graph).depth  # an L's notch
+    (2.5, True)
+    """
+    cells = np.asarray(cells, dtype=np.int64)
+    solid, low = _core.cell_box(graph.grid_index, cells)
+    # The box's corner as part_concavity finds it from the subgraph (the same floats).
+    origin = graph.points[cells[0]] - (graph.grid_index[cells[0]] - low + 0.5) * graph.cell_size
+    found = _box_concavity(solid, origin, graph.cell_size, len(cells), field)
+    return found if found.point is not None else found._replace(point=graph.points[cells[0]])
+
+
+def _box_concavity(solid: np.ndarray, origin: np.ndarray, h: float, count: int,
+                   field: SolidField | None) -> Concavity:
+    """The measure of :func:`part_concavity` on a piece given as the mask of its
+    bounding box (corner `origin`, `count` cells), without the pocket and witness; its
+    point is None when no hull point lies off the piece (depth 0)."""
+    dim = solid.ndim
+    convex = Concavity(0.0, None, np.eye(dim)[-1], None, None)
+    if count <= dim:
+        return convex
+    # The distance transform holds a float per cell, besides the box's mask.
+    check_memory(10.0 * float(solid.size),
+                 f"the distance transform of a part ({' x '.join(map(str, solid.shape))}"
+                 " cells)", "raise epsilon")
     try:
         hull = ConvexHull(_hull_corners(origin + (column_ends(solid) + 0.5) * h, h))
     except QhullError:  # flat: all cells in one layer (a thin plate is convex)
         return convex
     normals, offsets = hull.equations[:, :-1], hull.equations[:, -1]
-    axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(piece.grid_shape)]
-    excess = max(0.0, float(hull.volume) - len(piece.points) * h ** dim)
-    box = np.asarray(piece.grid_shape, dtype=np.int64)
+    axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(solid.shape)]
+    excess = max(0.0, float(hull.volume) - count * h ** dim)
+    box = np.asarray(solid.shape, dtype=np.int64)
     if field is None:
         # The transform is 0 on the piece's cells, so the hull's lattice points off the
         # piece are those where it is positive.
@@ -147,12 +179,11 @@ def part_concavity(piece: CellGraph, field: SolidField | None = None,
                                       box, start, 1e-9 * h, inner, -h)
     if flat < 0:
         return convex._replace(normal=normals[0], excess=excess)
-    worst = np.unravel_index(flat, piece.grid_shape)
+    worst = np.unravel_index(flat, solid.shape)
     depth = max(0.0, float(value) - h / 2)
     point = np.array([a[i] for a, i in zip(axes, worst, strict=True)])
     facet = np.argmax(point @ normals.T + offsets)  # the nearest facet
-    found = Concavity(depth, point, normals[facet], None, None, excess)
-    return with_anchors(piece, found, solid) if anchors else found
+    return Concavity(depth, point, normals[facet], None, None, excess)
 
 
 def with_anchors(piece: CellGraph, found: Concavity, solid: np.ndarray | None = None

@@ -18,7 +18,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from ..threads import thread_map
-from .concavity import SolidField, part_concavity
+from .concavity import SolidField, cells_concavity
 from .graph import CellGraph
 
 __all__ = ["dissolve_small_parts"]
@@ -88,8 +88,7 @@ def dissolve_small_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.nd
             # The neighbour with its share of the region.
             cells = np.sort(np.concatenate([np.nonzero(part_of == other)[0],
                                             region[gained == other]]))  # disjoint
-            return part_concavity(graph.subgraph(cells, edges=False), field,
-                                  anchors=False).depth
+            return cells_concavity(graph, cells, field).depth
 
         others = np.unique(gained).tolist()
         grown = dict(zip(others, thread_map(grown_depth, others), strict=True))

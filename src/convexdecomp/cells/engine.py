@@ -43,7 +43,7 @@ from ..clock import Clock
 from ..cover import NODE_LIMIT, solve_cover
 from ..mutex import mutex_node_pairs, tree_sides
 from ..threads import thread_map
-from .concavity import SolidField, part_concavity, with_anchors
+from .concavity import SolidField, cells_concavity, with_anchors
 from .dissolve import dissolve_small_parts
 from .graph import CellGraph, SlabStructure, slab_structure
 
@@ -170,7 +170,7 @@ def decompose_cells(
         cells, parent, local, found, _ = pending.pop()
         stats["rounds"] += 1
         if found is None:
-            found = part_concavity(parent.subgraph(local, edges=False), field, anchors=False)
+            found = cells_concavity(parent, local, field)
         depth, deepest, normal = found.depth, found.point, found.normal
         clock.lap("verify")
         if progress is not None:
@@ -287,7 +287,7 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
 
     def measure(key: tuple[int, int]) -> float:
         both = np.sort(np.concatenate([cells[key[0]], cells[key[1]]]))
-        return part_concavity(graph.subgraph(both, edges=False), field, anchors=False).depth
+        return cells_concavity(graph, both, field).depth
 
     def union_depth(p: int, q: int) -> float:
         key = (min(p, q), max(p, q))
@@ -510,8 +510,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
         parts = _pieces(piece, None, min_cells, side)
         if len(parts) < 2:
             return parts, None
-        return parts, part_concavity(piece.subgraph(parts[largest_first(parts)[0]],
-                                                    edges=False), field, anchors=False)
+        return parts, cells_concavity(piece, parts[largest_first(parts)[0]], field)
 
     # The tries the loop below is likely to make (the axis planes through the pockets,
     # the first ranked planes and two to spare) are split, and their largest pieces
@@ -545,8 +544,7 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
         tries -= not always[k]
         found = {}
         for n, i in enumerate(largest_first(parts)):
-            found[i] = measured if n == 0 else part_concavity(
-                piece.subgraph(parts[i], edges=False), field, anchors=False)
+            found[i] = measured if n == 0 else cells_concavity(piece, parts[i], field)
             if best is not None and found[i].depth > best[0][0]:
                 break
         worst = max(f.depth for f in found.values())
