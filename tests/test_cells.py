@@ -9,7 +9,7 @@ from scipy import ndimage
 from scipy.spatial import ConvexHull, QhullError
 
 from convexdecomp import _core
-from convexdecomp.cells.concavity import column_ends
+from convexdecomp.cells.concavity import cells_concavity, column_ends, part_concavity
 from convexdecomp.cells.engine import _side_components
 from convexdecomp.cells.graph import CellGraph, slab_structure
 from convexdecomp.directions import half_sphere_directions
@@ -125,8 +125,15 @@ def test_compiled_lattice_measure_matches_brute_force(seed, shape):
         assert flat == int(np.argmax(found)) and value == pytest.approx(found.max())
     else:
         assert flat == -1
-    # Components of each side: scipy's labels, renumbered by lowest cell.
+    # A piece measured from its cells' box is measured as its subgraph is.
     graph = CellGraph.from_mask(solid)
+    cells = np.sort(rng.choice(len(graph.points), max(1, len(graph.points) // 2),
+                               replace=False))
+    boxed = cells_concavity(graph, cells)
+    whole = part_concavity(graph.subgraph(cells, edges=False), anchors=False)
+    assert (boxed.depth, boxed.excess) == (whole.depth, whole.excess)
+    assert np.array_equal(boxed.point, whole.point)
+    # Components of each side: scipy's labels, renumbered by lowest cell.
     side = rng.random(len(graph.points)) < 0.5
     count, label = _side_components(graph, side)
     raw = np.empty(len(side), np.int64)
