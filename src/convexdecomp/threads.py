@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor
 from typing import TypeVar
 
-__all__ = ["THREADS", "thread_map", "workers"]
+__all__ = ["THREADS", "share_cores", "thread_map", "workers"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -46,6 +46,13 @@ def thread_map(function: Callable[[T], R], items: Iterable[T]) -> list[R]:
     if THREADS <= 1 or len(items) <= 1:
         return [function(item) for item in items]
     return list(workers().map(function, items))
+
+
+def share_cores(processes: int) -> None:
+    """In one of `processes` worker processes of a batch: its share of the cores, so
+    that the processes' threads do not outnumber them."""
+    global THREADS
+    THREADS = max(1, THREADS // max(1, processes))
 
 
 def _forget_pool() -> None:

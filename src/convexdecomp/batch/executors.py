@@ -47,7 +47,12 @@ class ProcessPool:
                 self._pool.shutdown(wait=False)
                 self._pool = None
         if self._pool is None:
-            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers)
+            from ..threads import share_cores
+
+            # Each worker runs the 3D engine on its share of the cores, not all of them.
+            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers,
+                                                initializer=share_cores,
+                                                initargs=(self.workers,))
             future = self._pool.submit(fn, *args)
         future.pool = self._pool  # so that only the pool that broke is replaced
         return future
