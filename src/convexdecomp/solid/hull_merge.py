@@ -119,7 +119,8 @@ class SolidDistance:
 
 
 def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0,
-                  stop_above: float | None = None) -> float:
+                  stop_above: float | None = None, on_skip: np.ndarray | None = None
+                  ) -> float:
     """The largest distance from `hull`'s surface (sampled about one point per
     (eps_abs / 3)^2, and its vertices) to the nearest point of `trees` (cKDTrees of
     points of the parts), leaving out samples inside any hull of `skip`.
@@ -127,6 +128,8 @@ def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0,
     With `stop_above`, the samples are measured in blocks, the hull's vertices (where a
     hull sticks out most) first, and the first block that strays further returns its
     stray: a value above `stop_above`, not the largest (a join that fails needs no more).
+    `on_skip` marks the hull's faces known to lie on a hull of `skip` (their samples and
+    the hull's vertices, all of them in those hulls, are left out without a test).
 
     Examples
     --------
@@ -141,9 +144,12 @@ def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0,
     import trimesh
 
     count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
-    samples, _ = trimesh.sample.sample_surface(hull, count, seed=seed)
-    samples = np.concatenate([hull.vertices, samples])
-    if skip:
+    samples, faces = trimesh.sample.sample_surface(hull, count, seed=seed)
+    if on_skip is None:
+        samples = np.concatenate([hull.vertices, samples])
+    else:
+        samples = samples[~on_skip[faces]]
+    if skip and len(samples):
         scale = float(np.ptp(hull.vertices, axis=0).max())
         samples = samples[~points_in_hulls(samples, list(skip), tolerance=1e-9 * scale)]
     if not len(samples):
@@ -179,8 +185,21 @@ def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0,
     import trimesh
 
     joined = trimesh.convex.convex_hull(np.concatenate([hull_p.vertices, hull_q.vertices]))
+    # Every vertex of the joined hull is one of P's or Q's, and a face whose three
+    # vertices are all P's lies on P's hull (its plane supports P): only the faces that
+    # bridge the two hulls need their samples tested against them.
+    on_skip = np.zeros(len(joined.faces), dtype=bool)
+    for hull in (hull_p, hull_q):
+        on_skip |= _rows_in(joined.vertices, hull.vertices)[joined.faces].all(axis=1)
     return joined, surface_stray(joined, trees, eps_abs, skip=(hull_p, hull_q), seed=seed,
-                                 stop_above=stop_above)
+                                 stop_above=stop_above, on_skip=on_skip)
+
+
+def _rows_in(rows: np.ndarray, among: np.ndarray) -> np.ndarray:
+    """(len(rows),) bool: the row occurs, exactly, among the rows of `among`."""
+    as_bytes = np.dtype((np.void, 3 * 8))
+    return np.isin(np.ascontiguousarray(rows, dtype=float).view(as_bytes).ravel(),
+                   np.ascontiguousarray(among, dtype=float).view(as_bytes).ravel())
 
 
 def check_hulls(hulls: list, part_points: list[np.ndarray], part_own: list[np.ndarray],
