@@ -38,13 +38,13 @@ std::vector<index_t> column_ends(const std::uint8_t* mask, const std::vector<ind
     const std::size_t dim = shape.size();
     index_t total = 1;
     for (index_t n : shape) total *= n;
+    if (total == 0) return {};
     // ends[i]: along how many axes cell i is its line's first or last set cell.
     std::vector<std::uint8_t> ends(static_cast<std::size_t>(total), 0);
     index_t stride = total;
     for (std::size_t k = 0; k < dim; ++k) {
         const index_t n = shape[k];
         stride /= n;  // row-major: the stride of axis k is the product of later sizes
-        if (n == 0) return {};
         const index_t block = n * stride;
         for (index_t outer = 0; outer < total; outer += block) {
             for (index_t inner = 0; inner < stride; ++inner) {

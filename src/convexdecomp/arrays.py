@@ -1,10 +1,10 @@
-"""Two vectorised index helpers the engines share."""
+"""Vectorised array helpers the engines share."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["groups", "ranges", "cross3", "readonly"]
+__all__ = ["groups", "ranges", "referenced", "cross3", "readonly"]
 
 
 def groups(labels: np.ndarray, count: int) -> list[np.ndarray]:
@@ -33,6 +33,22 @@ def ranges(start: np.ndarray, stop: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     owner = np.repeat(np.arange(len(start)), count)
     index = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
     return owner, index + np.repeat(start, count)
+
+
+def referenced(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices some face uses, in their order, and the faces renumbered to them.
+
+    Examples
+    --------
+    >>> v, f = referenced(np.arange(8.0).reshape(4, 2), np.array([[3, 1, 3]]))
+    >>> v.tolist(), f.tolist()
+    ([[2.0, 3.0], [6.0, 7.0]], [[1, 0, 1]])
+    """
+    used = np.zeros(len(vertices), dtype=bool)
+    used[faces] = True
+    if used.all():
+        return vertices, faces
+    return vertices[used], (np.cumsum(used) - 1)[faces]
 
 
 def cross3(u: np.ndarray, w: np.ndarray) -> np.ndarray:

@@ -47,11 +47,8 @@ class SolidField(NamedTuple):
         check_memory(16.0 * float(np.prod(np.asarray(graph.grid_shape, float))),
                      f"the solid's distance transform ({' x '.join(map(str, graph.grid_shape))}"
                      " cells)", "raise epsilon")
-        solid = np.zeros(graph.grid_shape, dtype=bool)
-        solid[tuple(graph.grid_index.T)] = True
-        distance = ndimage.distance_transform_edt(~solid, sampling=h).astype(np.float32)
-        origin = graph.points[0] - (graph.grid_index[0] + 0.5) * h
-        return cls(distance, origin, float(h))
+        distance = ndimage.distance_transform_edt(~graph.mask(), sampling=h)
+        return cls(distance.astype(np.float32), graph.corner, float(h))
 
     def start(self, origin: np.ndarray) -> np.ndarray:
         """The grid index of the cell whose corner is `origin` (a box of the same
@@ -114,10 +111,8 @@ def part_concavity(piece: CellGraph, field: SolidField | None = None,
     ...     CellGraph.from_mask(filled))).depth)
     0.0
     """
-    solid = np.zeros(piece.grid_shape, dtype=bool)
-    solid[tuple(piece.grid_index.T)] = True
-    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * piece.cell_size
-    found = _box_concavity(solid, origin, piece.cell_size, len(piece.points), field)
+    solid = piece.mask()
+    found = _box_concavity(solid, piece.corner, piece.cell_size, len(piece.points), field)
     if found.point is None:  # no hull point off the piece: it is convex
         first = piece.points[0]
         return found._replace(point=first, pocket=first, witness=first)
@@ -202,12 +197,9 @@ def with_anchors(piece: CellGraph, found: Concavity, solid: np.ndarray | None = 
     if found.pocket is not None:
         return found
     h, point = piece.cell_size, found.point
-    origin = piece.points[0] - (piece.grid_index[0] + 0.5) * h
-    if solid is None:
-        solid = np.zeros(piece.grid_shape, dtype=bool)
-        solid[tuple(piece.grid_index.T)] = True
+    solid = piece.mask() if solid is None else solid
     witness = piece.points[np.argmin(((piece.points - point) ** 2).sum(axis=1))]
-    pocket = _first_solid(solid, origin, h, point, -found.normal, witness)
+    pocket = _first_solid(solid, piece.corner, h, point, -found.normal, witness)
     # Each as its cell's corner facing the hull's point: a plane through it along the
     # lattice's axes runs between cells (an L's inner edge), not through a cell row.
     pocket, witness = (c + 0.5 * h * np.sign(point - c) for c in (pocket, witness))

@@ -499,9 +499,13 @@ def _split_by_plane(piece, anchors, normals, min_cells, depth: float, field=None
                                                                          kind="stable")]])
              if np.isfinite(score[k])]
 
-    def side_of(k: int) -> tuple[np.ndarray, bytes]:
-        side = piece.points @ normals[k] > offsets[k]
-        return side, np.packbits(side ^ side[0]).tobytes()
+    sides: dict[int, tuple[np.ndarray, bytes]] = {}
+
+    def side_of(k: int) -> tuple[np.ndarray, bytes]:  # each cell's side, and the split's key
+        if k not in sides:
+            side = piece.points @ normals[k] > offsets[k]
+            sides[k] = side, np.packbits(side ^ side[0]).tobytes()
+        return sides[k]
 
     def largest_first(parts: list[np.ndarray]) -> list[int]:  # the likely worst first
         return sorted(range(len(parts)), key=lambda i: -len(parts[i]))

@@ -54,6 +54,30 @@ class CellGraph:
     def dim(self) -> int:
         return self.points.shape[1]
 
+    @property
+    def corner(self) -> np.ndarray:
+        """The grid's corner: cell index i has centre corner + (i + 0.5) * cell_size.
+
+        Examples
+        --------
+        >>> CellGraph.from_mask(np.ones((2, 2), bool), 2.0, np.array([1.0, 0.0])).corner
+        array([1., 0.])
+        """
+        return self.points[0] - (self.grid_index[0] + 0.5) * self.cell_size
+
+    def mask(self, which: np.ndarray | None = None) -> np.ndarray:
+        """The grid with True at the cells (or at the cells `which`: a bool per cell).
+
+        Examples
+        --------
+        >>> CellGraph.from_mask(np.eye(2, dtype=bool)).mask().tolist()
+        [[True, False], [False, True]]
+        """
+        grid = np.zeros(self.grid_shape, dtype=bool)
+        index = self.grid_index if which is None else self.grid_index[which]
+        grid[tuple(index.T)] = True
+        return grid
+
     @classmethod
     def from_mask(cls, mask: np.ndarray, cell_size: float = 1.0,
                   origin: np.ndarray | None = None) -> CellGraph:

@@ -324,38 +324,30 @@ def _solid_distance(graph: CellGraph, samples: np.ndarray, sample_cell: np.ndarr
     free = np.ones(len(graph.points), dtype=bool)  # no surface sample in the cell
     free[sample_cell[sample_cell >= 0]] = False
     inner &= free
-    origin = graph.points[0] - (graph.grid_index[0] + 0.5) * graph.cell_size
+    origin = graph.corner
     corner_cells = winding = None
     if mesh is not None:
-        solid = np.zeros(graph.grid_shape, dtype=bool)
-        solid[tuple(graph.grid_index.T)] = True
-        beside_air = binary_dilation(~solid, np.ones((3,) * graph.dim, dtype=bool),
+        beside_air = binary_dilation(~graph.mask(), np.ones((3,) * graph.dim, dtype=bool),
                                      border_value=1)[tuple(graph.grid_index.T)]
         border = free & beside_air
         inner &= ~border
         corner_cells = graph.grid_index[border]
         if len(corner_cells):
             winding = _corner_winding(mesh, corner_cells, origin, graph.cell_size)
-    inside = np.zeros(graph.grid_shape, dtype=bool)
-    inside[tuple(graph.grid_index[inner].T)] = True
-    return SolidDistance(samples, inside, origin, graph.cell_size, corner_cells, winding)
+    return SolidDistance(samples, graph.mask(inner), origin, graph.cell_size, corner_cells,
+                         winding)
 
 
 def _corner_winding(mesh, cells: np.ndarray, origin: np.ndarray, h: float) -> np.ndarray:
     """(k, 2, 2, 2): |winding number| of `mesh` (faces turned to agree) at the corners
     of `cells`, each shared corner evaluated once (libigl's fast winding number)."""
-    import igl
+    from .voxels import _consistently_wound, winding_magnitude
 
-    from .voxels import _consistently_wound
-
-    wound = _consistently_wound(mesh)
     offsets = np.stack(np.meshgrid(*[[0, 1]] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
     corners = (cells[:, None, :] + offsets[None]).reshape(-1, 3)
     unique, where = np.unique(corners, axis=0, return_inverse=True)
-    w = igl.fast_winding_number(np.ascontiguousarray(wound.vertices, dtype=np.float64),
-                                np.ascontiguousarray(wound.faces, dtype=np.int64),
-                                origin + unique * h)
-    return np.abs(np.asarray(w))[where.reshape(-1)].reshape(len(cells), 2, 2, 2)
+    w = winding_magnitude(_consistently_wound(mesh), origin + unique * h)
+    return w[where.reshape(-1)].reshape(len(cells), 2, 2, 2)
 
 
 def _read(source):

@@ -141,10 +141,7 @@ def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0,
     >>> bool(surface_stray(box, [centre], 0.5, stop_above=1.0) > 1.0)
     True
     """
-    import trimesh
-
-    count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
-    samples, faces = trimesh.sample.sample_surface(hull, count, seed=seed)
+    samples, faces = _surface_samples(hull, eps_abs, seed)
     if on_skip is None:
         samples = np.concatenate([hull.vertices, samples])
     else:
@@ -163,6 +160,15 @@ def surface_stray(hull, trees, eps_abs: float, skip=(), seed: int = 0,
         if stop_above is not None and stray > stop_above:
             break
     return stray
+
+
+def _surface_samples(hull, eps_abs: float, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """About one point per (eps_abs / 3)^2 of `hull`'s surface (64 to MAX_SAMPLES), and
+    the face each lies on (trimesh's seeded sampler)."""
+    import trimesh
+
+    count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
+    return trimesh.sample.sample_surface(hull, count, seed=seed)
 
 
 def joined_hull_distance(hull_p, hull_q, trees, eps_abs: float, seed: int = 0,
@@ -284,10 +290,7 @@ def clip_strays(hull, solid: SolidDistance, eps_abs: float, margin: float = 0.0)
     >>> round(float(clipped.bounds[1, 2]), 6), stray  # the top moved in a quarter cell
     (0.25, 0.0)
     """
-    import trimesh
-
-    count = int(min(MAX_SAMPLES, max(64, hull.area / (eps_abs / 3) ** 2)))
-    samples, face = trimesh.sample.sample_surface(hull, count, seed=0)
+    samples, face = _surface_samples(hull, eps_abs)
     far = solid.query(samples)[0] > eps_abs - margin
     # One plane per straying face, coplanar faces once (a hull's facets are triangles).
     planes = np.unique(np.round(np.column_stack([

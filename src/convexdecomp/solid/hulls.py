@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from ..arrays import cross3, groups, ranges
+from ..arrays import cross3, groups, ranges, referenced
 from ..cells.graph import cell_corners
 from ..threads import thread_map
 from .result import hull_arrays
@@ -182,8 +182,7 @@ class TrianglesByCell:
             centre[block] = mid
             reach_sq[block] = np.maximum.reduce([np.einsum("ij,ij->i", p - mid, p - mid)
                                                  for p in corners])
-        origin = graph.points[0] - (graph.grid_index[0] + 0.5) * h
-        cell = np.floor((centre - origin) / h).astype(np.int64)
+        cell = np.floor((centre - graph.corner) / h).astype(np.int64)
         shape = np.asarray(graph.grid_shape)
         small = (reach_sq <= h * h) & ((cell >= 0) & (cell < shape)).all(axis=1)
         key = np.ravel_multi_index(tuple(cell[small].T), tuple(shape))
@@ -220,12 +219,8 @@ def _section_points(mesh, cut, faces: np.ndarray) -> np.ndarray:
     # A mesh of these triangles alone: the plane test then touches their vertices only.
     # Their vertices by a mark per mesh vertex (as np.unique would give them, sorted,
     # without sorting three indices per triangle for every cut).
-    corners = np.asarray(mesh.faces)[faces]
-    mark = np.zeros(len(mesh.vertices), dtype=bool)
-    mark[corners] = True
-    used = np.flatnonzero(mark)
-    local = (np.cumsum(mark) - 1)[corners]
-    piece = trimesh.Trimesh(np.asarray(mesh.vertices)[used], local, process=False)
+    piece = trimesh.Trimesh(*referenced(np.asarray(mesh.vertices),
+                                        np.asarray(mesh.faces)[faces]), process=False)
     try:
         segments = trimesh.intersections.mesh_plane(
             piece, cut.normal, cut.normal * cut.offset)

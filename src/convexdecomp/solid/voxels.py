@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..arrays import cross3, ranges
+from ..arrays import cross3, ranges, referenced
 from ..errors import InputError
 from ..io.readers import check_finite
 from ..memory import check_memory
@@ -92,7 +92,7 @@ def load_mesh(source):
         vertices, faces = _merged(np.asarray(mesh.vertices, dtype=np.float64),
                                   np.asarray(mesh.faces, dtype=np.int64))
         faces = faces[_nondegenerate(vertices, faces)]
-        vertices, faces = _referenced(vertices, faces)
+        vertices, faces = referenced(vertices, faces)
         mesh = trimesh.Trimesh(vertices, faces, process=False)
     except Exception as exc:  # faces naming missing vertices, and the like
         raise InputError(f"{name} is malformed ({type(exc).__name__}: {exc})") from None
@@ -130,16 +130,6 @@ def _merged(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.nda
     inverse = np.zeros(len(vertices), dtype=np.int64)
     inverse[used[order]] = rank[group]
     return vertices[used[np.sort(first)]], inverse[faces]
-
-
-def _referenced(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The vertices some face uses, in their order, and the faces renumbered to them."""
-    referenced = np.zeros(len(vertices), dtype=bool)
-    referenced[faces] = True
-    if referenced.all():
-        return vertices, faces
-    remap = np.cumsum(referenced) - 1
-    return vertices[referenced], remap[faces]
 
 
 def _nondegenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -306,13 +296,27 @@ def _consistently_wound(mesh):
     return copy
 
 
+def winding_magnitude(mesh, points: np.ndarray) -> np.ndarray:
+    """|generalised winding number| of `mesh` at each point (libigl's fast winding
+    number: a tree of dipole expansions); an inside-out mesh counts as an outward one.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> winding_magnitude(trimesh.creation.box(), np.array([[0.0, 0, 0], [2, 0, 0]])).round(2)
+    array([1., 0.])
+    """
+    import igl
+
+    return np.abs(np.asarray(igl.fast_winding_number(
+        np.ascontiguousarray(mesh.vertices, dtype=np.float64),
+        np.ascontiguousarray(mesh.faces, dtype=np.int64),
+        np.ascontiguousarray(points, dtype=np.float64))))
+
+
 def _winding_fill(mesh, origin, h: float, shape) -> np.ndarray:
     """Cells whose centre has a generalised winding number above 1/2 in magnitude (an
     inside-out mesh counts as well as an outward one)."""
-    import igl
-
-    vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
-    faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
     axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(shape)]
     inside = np.empty(int(np.prod(shape)), dtype=bool)
     rows = int(np.prod(shape[1:]))
@@ -321,8 +325,8 @@ def _winding_fill(mesh, origin, h: float, shape) -> np.ndarray:
     for start in range(0, shape[0], step):
         xs = axes[0][start:start + step]
         centres = np.column_stack([np.repeat(xs, rows), np.tile(ij, (len(xs), 1))])
-        w = igl.fast_winding_number(vertices, faces, centres)
-        inside[start * rows:start * rows + len(centres)] = np.abs(w) > 0.5
+        inside[start * rows:start * rows + len(centres)] = winding_magnitude(mesh,
+                                                                            centres) > 0.5
     return inside.reshape(shape)
 
 
