@@ -114,17 +114,24 @@ def test_compiled_lattice_measure_matches_brute_force(seed, shape):
     axes = [np.arange(n) + 0.5 for n in shape]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(shape))
     plane = grid @ normals.T + offsets
-    band = (plane <= 1e-9).all(axis=1) & ~(plane <= -1.0).all(axis=1)
+
+    def band(slack: float) -> np.ndarray:  # grown by slack (shrunk if negative)
+        return (plane <= 1e-9 + slack).all(axis=1) & ~(plane <= -1.0 - slack).all(axis=1)
+
     values = rng.random(shape).astype(np.float32) * (rng.random(shape) < 0.7)
-    found = values.ravel() * band
     value, flat = _core.hull_band_max(values, np.ascontiguousarray(normals),
                                       np.ascontiguousarray(offsets), np.concatenate(axes),
                                       np.array(shape), np.zeros(len(shape), np.int64),
                                       1e-9, True, -1.0)
-    if found.max() > 0:
-        assert flat == int(np.argmax(found)) and value == pytest.approx(found.max())
+    # Lattice points often lie on a plane of the band exactly; the compiled interval and
+    # this product may round such a tie either way, so the answer is checked between the
+    # band shrunk and grown by a rounding's width: the largest value of the sure points
+    # at most, of the possible points at least, and at a possible point.
+    sure, possible = values.ravel() * band(-1e-9), values.ravel() * band(1e-9)
+    if flat < 0:
+        assert sure.max() == 0
     else:
-        assert flat == -1
+        assert possible[flat] == value > 0 and sure.max() <= value <= possible.max()
     # A piece measured from its cells' box is measured as its subgraph is.
     graph = CellGraph.from_mask(solid)
     cells = np.sort(rng.choice(len(graph.points), max(1, len(graph.points) // 2),
