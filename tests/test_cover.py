@@ -1,4 +1,5 @@
 import itertools
+import time
 
 import numpy as np
 import pytest
@@ -79,3 +80,34 @@ def test_independent_blocks_are_counted():
 
     assert _count_blocks(matrix) == 2
     assert _count_blocks(np.ones((3, 3), dtype=bool)) == 1
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_rounding_is_a_cover_whose_gap_bounds_the_optimum(seed):
+    # exact=False stops after the LP and its roundings: a cover, never cheaper than the
+    # optimum, whose reported bound is below it; started from it the exact solve agrees
+    # with the plain one.
+    rng = np.random.default_rng(seed)
+    matrix = rng.random((60, 80)) < 0.12
+    matrix[np.arange(60), rng.integers(0, 80, 60)] = True
+    cost = rng.random(80) + 0.5
+    exact = solve_cover(matrix, cost)
+    rounded = solve_cover(matrix, cost, exact=False)
+    assert matrix[:, rounded.chosen].any(axis=1).all()
+    assert rounded.cost >= exact.cost - 1e-9
+    assert rounded.lower_bound <= exact.cost + 1e-9
+    assert rounded.stats["milp_calls"] <= 1
+    if rounded.optimal:
+        assert rounded.cost == pytest.approx(exact.cost)
+    started = solve_cover(matrix, cost, start=rounded.chosen)
+    assert started.cost == pytest.approx(exact.cost)
+
+
+def test_a_passed_deadline_stops_the_solver():
+    from convexdecomp.errors import DecompositionTimeout
+
+    rng = np.random.default_rng(3)
+    matrix = rng.random((40, 60)) < 0.2
+    matrix[np.arange(40), rng.integers(0, 60, 40)] = True
+    with pytest.raises(DecompositionTimeout, match="timeout"):
+        solve_cover(matrix, rng.random(60) + 0.5, deadline=time.perf_counter() - 1.0)

@@ -94,3 +94,52 @@ def test_image_parts_tile_the_traced_outline():
     result = decompose("example:camel-1.gif", epsilon=0.06)
     assert_parts_tile_input(result, result.shape)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(star_polygons(), st.integers(-20, 20), st.integers(-2**30, 2**30),
+       st.integers(-2**30, 2**30))
+def test_moved_and_scaled_shapes_get_the_same_parts(polygon, power, dx, dy):
+    # Coordinates on a grid of 2**-20, moved by whole multiples of R (up to 1e9 R) and
+    # scaled by a power of two (1e-6 to 1e6): the moved shape is exactly the same shape,
+    # so its parts must be exactly the same, mapped, and hold there too.
+    polygon = shapely.transform(polygon, lambda xy: np.round(xy * 2**16) / 2**20)
+    scale = 2.0 ** power
+    moved = shapely.transform(polygon, lambda xy: (xy + np.array([dx, dy])) * scale)
+    here, there = decompose(polygon, epsilon=0.1), decompose(moved, epsilon=0.1)
+    assert_decomposition_valid(there)
+    assert_tiles_up_to_rounding(there, moved, np.spacing(2.0**30 * scale) / there.R)
+    assert len(there.parts) == len(here.parts)
+    assert there.total_cut_length / there.R == here.total_cut_length / here.R
+    mapped = [shapely.transform(p, lambda xy: (xy + np.array([dx, dy])) * scale)
+              for p in here.parts]
+    assert all(a.equals_exact(b, 1e-12 * there.R) for a, b in
+               zip(mapped, there.parts, strict=True))
+
+
+def test_shapes_far_from_the_origin_hold_epsilon_at_any_scale():
+    # Not exact moves: the input itself is rounded where it lies (a millionth of R at a
+    # billion R from the origin), so the parts may differ by such roundings, but every
+    # part holds epsilon and the parts tile the input up to the coordinates' own
+    # rounding (the cut ends are rounded there too).
+    angles = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    radii = 0.5 + 0.5 * np.random.default_rng(7).random(40)
+    star = np.column_stack([np.cos(angles), np.sin(angles)]) * radii[:, None]
+    for scale, offset in ((1e-3, 1e6), (1.0, 1e9), (1e6, 0.0), (1e-6, 0.0)):
+        polygon = Polygon(star * scale + offset)
+        result = decompose(polygon, epsilon=0.06)
+        assert_decomposition_valid(result)
+        assert_tiles_up_to_rounding(result, polygon, np.spacing(offset + scale) / scale)
+
+
+def assert_tiles_up_to_rounding(result, polygon, rounding: float):
+    """The parts tile `polygon` up to the rounding of coordinates where it lies (in R):
+    the cut ends are rounded there, so the union may differ by a cut's length times
+    that; every input vertex is on a part's boundary."""
+    union = shapely.union_all(result.parts)
+    assert union.symmetric_difference(polygon).area <= max(10 * rounding, 1e-9) * polygon.area
+    assert abs(sum(p.area for p in result.parts) - polygon.area) <= max(
+        10 * rounding, 1e-9) * polygon.area, "parts overlap"
+    edges = shapely.union_all([p.boundary for p in result.parts])
+    corners = shapely.points(shapely.get_coordinates(polygon))
+    assert shapely.dwithin(edges, corners, 1e-9 * result.R).all(), "an input vertex is lost"

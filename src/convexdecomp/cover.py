@@ -19,11 +19,13 @@ take cuts in decreasing LP value until every row is covered.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core
+from .errors import DecompositionTimeout
 
 __all__ = ["CoverSolution", "CoverRows", "solve_cover", "METHODS", "NODE_LIMIT"]
 
@@ -118,6 +120,9 @@ def solve_cover(
     *,
     method: str = "ilp",
     node_limit: int = NODE_LIMIT,
+    exact: bool = True,
+    start: np.ndarray | None = None,
+    deadline: float | None = None,
 ) -> CoverSolution:
     """Solve the set cover ``min cost.x, matrix @ x >= 1, x binary``.
 
@@ -132,6 +137,17 @@ def solve_cover(
     node_limit : int
         Most branch-and-bound nodes; past it the best cover found is returned with its
         gap. A work limit, so the answer does not depend on the machine or its load.
+    exact : bool
+        False stops after the LP and its roundings (one solver call): a cover within
+        the reported gap, for the rounds of a loop whose cover only has to show which
+        parts are still too deep.
+    start : array of column indices, optional
+        A known cover (say the previous round's); the exact solve starts from it when
+        it covers every row.
+    deadline : float, optional
+        A ``time.perf_counter()`` value: the user's timeout. Past it the solver stops
+        and :class:`~convexdecomp.errors.DecompositionTimeout` is raised (the clock
+        never decides a result, only whether there is one).
 
     Returns
     -------
@@ -153,8 +169,11 @@ def solve_cover(
                              {"milp_calls": 0})
     if not (np.diff(packed.indptr) > 0).all():
         raise ValueError("every row needs at least one column")
+    settings = _Settings(method, node_limit, exact, deadline)
+    if start is not None and not packed.covered_by(np.asarray(start, dtype=np.int64)).all():
+        start = None
     if len(packed.indices) <= ROW_GENERATION_ENTRIES:
-        return _solve_all(packed, cost, method, node_limit)
+        return _solve_all(packed, cost, settings, start)
     # Row generation for the largest covers (tens of millions of entries on a gear-like
     # silhouette): most rows are implied by a few others, so solve over a working set,
     # the most constrained rows (fewest columns) first, and add the rows its solution
@@ -165,19 +184,30 @@ def solve_cover(
     working[by_size[:ROW_BATCH]] = True
     calls = 0
     while True:
-        solution = _solve_all(packed.take(np.nonzero(working)[0]), cost, method, node_limit)
+        solution = _solve_all(packed.take(np.nonzero(working)[0]), cost, settings, start)
         calls += solution.stats["milp_calls"]
         uncovered = ~packed.covered_by(solution.chosen)
         if not uncovered.any():
             break
         working[by_size[uncovered[by_size]][:ROW_BATCH]] = True
     solution.rows = n_rows
-    solution.stats = {"milp_calls": calls, "working_rows": int(working.sum())}
+    solution.stats = {**solution.stats, "milp_calls": calls,
+                      "working_rows": int(working.sum())}
     return solution
 
 
-def _solve_all(packed: CoverRows, cost: np.ndarray, method: str,
-               node_limit: int) -> CoverSolution:
+@dataclass(frozen=True)
+class _Settings:
+    """How one cover is solved (see :func:`solve_cover`)."""
+
+    method: str
+    node_limit: int
+    exact: bool
+    deadline: float | None
+
+
+def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
+               start: np.ndarray | None) -> CoverSolution:
     """Reduce every row of `packed` at once and solve what is left."""
     rows, cols = _core.reduce_cover(packed.indptr, packed.indices, packed.n_cols, cost)
     sub = packed.dense(rows)[:, cols]
@@ -187,48 +217,61 @@ def _solve_all(packed: CoverRows, cost: np.ndarray, method: str,
         pick = np.nonzero(sub.any(axis=0))[0]
         bound, optimal, calls = float(sub_cost[pick].sum()), True, 0
     else:
-        pick, bound, optimal, calls = _solve_reduced(sub, sub_cost, method, node_limit)
+        # The known cover in the reduced columns: a dropped column's rows are a subset
+        # of a kept one's, so the rounding completes it (and the local search prunes).
+        known = None if start is None else np.nonzero(np.isin(cols, start))[0]
+        pick, bound, optimal, calls = _solve_reduced(sub, sub_cost, settings, known)
     chosen = np.sort(cols[pick])
     total = float(cost[chosen].sum())
     return CoverSolution(
         chosen=chosen, cost=total, lower_bound=min(bound, total), rows=packed.shape[0],
         cols=packed.n_cols,
         reduced_rows=len(rows), reduced_cols=len(cols), blocks=blocks, optimal=optimal,
-        stats={"milp_calls": calls},
+        stats={"milp_calls": calls, "reduced_entries": int(sub.sum())},
     )
 
 
-def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, method: str, node_limit: int):
+def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, settings: _Settings,
+                   known: np.ndarray | None):
     """(picked columns, lower bound, proven optimal, solver calls) of a reduced cover.
 
     The LP relaxation comes first: if it is integral it is optimal (one call). Otherwise
-    its greedy rounding gives an upper bound U, and *reduced-cost fixing* removes every
+    the best of its roundings (:func:`_round`) is an upper bound U; where U meets the LP
+    bound it is optimal, and where only the rounding was asked for (``exact`` False, or
+    ``lp-greedy``) it stands with its gap. Else *reduced-cost fixing* removes every
     column whose reduced cost d_j exceeds U - z_LP (an integer solution using column j
-    costs at least z_LP + d_j > U, so the optimum never uses it); only the rest goes to
-    branch-and-bound (the second call).
+    costs at least z_LP + d_j > U, so the optimum never uses it) and only the rest goes
+    to branch-and-bound (the second call), started from U's cover.
     """
     x, lp_bound, _, reduced_cost = _solve_highs(matrix, cost, integer=False,
-                                                node_limit=node_limit)
+                                                settings=settings)
     if np.all(np.minimum(x, 1 - x) < 1e-7):
         return np.nonzero(x > 0.5)[0], lp_bound, True, 1
-    greedy = _greedy(matrix, cost, x)
-    if method == "lp-greedy":
-        return greedy, lp_bound, False, 1
-    upper = float(cost[greedy].sum())
+    if settings.method == "lp-greedy":  # the paper's rule, as the paper states it
+        return _greedy(matrix, cost, x), lp_bound, False, 1
+    rounded = _round(matrix, cost, x, known)
+    upper = float(cost[rounded].sum())
+    if upper <= lp_bound * (1 + 1e-9) + 1e-12:
+        return rounded, lp_bound, True, 1
+    if not settings.exact:
+        return rounded, lp_bound, False, 1
     keep = reduced_cost <= upper - lp_bound + 1e-9 * max(1.0, abs(upper))
-    keep[greedy] = True
+    keep[rounded] = True
     cols = np.nonzero(keep)[0]
     y, bound, optimal, _ = _solve_highs(matrix[:, cols], cost[cols], integer=True,
-                                        node_limit=node_limit)
+                                        settings=settings,
+                                        start=np.searchsorted(cols, rounded))
     pick = cols[np.nonzero(y > 0.5)[0]] if y is not None else None
     if pick is None or not matrix[:, pick].any(axis=1).all() or cost[pick].sum() > upper:
-        return greedy, lp_bound, False, 2  # the node limit left a worse incumbent
+        return rounded, lp_bound, False, 2  # the node limit left a worse incumbent
     return pick, max(bound, lp_bound), optimal, 2
 
 
-def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool, node_limit: int):
+def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
+                 settings: _Settings, start: np.ndarray | None = None):
     """(x, lower bound, proven optimal, reduced costs) of the cover program, HiGHS silent
-    and bounded by nodes only."""
+    and bounded by nodes only; `start` (columns) is handed to branch-and-bound as its
+    first incumbent."""
     import highspy  # only when a cover needs the solver (start-up budget)
 
     n_rows, n_cols = matrix.shape
@@ -251,16 +294,31 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool, node_li
     h.setOptionValue("threads", 1)
     h.setOptionValue("random_seed", 0)
     h.setOptionValue("mip_rel_gap", 0.0)
-    h.setOptionValue("mip_max_nodes", int(node_limit))
+    h.setOptionValue("mip_max_nodes", int(settings.node_limit))
     # Measured on the hardest silhouettes (device7: 667 rows x 576 columns, LP gap 9 %):
     # restarting presolve after the root and the RINS/RENS sub-MIPs cost seconds there and
     # change nothing on the others.
     h.setOptionValue("mip_allow_restart", False)
     h.setOptionValue("mip_heuristic_run_rins", False)
     h.setOptionValue("mip_heuristic_run_rens", False)
+    if settings.deadline is not None:
+        # The user's timeout only: a run that reaches it raises instead of answering.
+        left = settings.deadline - time.perf_counter()
+        if left <= 0:
+            raise _timeout()
+        h.setOptionValue("time_limit", left)
     h.passModel(lp)
+    if start is not None:
+        incumbent = highspy.HighsSolution()
+        values = np.zeros(n_cols)
+        values[start] = 1.0
+        incumbent.col_value = values.tolist()
+        incumbent.value_valid = True
+        h.setSolution(incumbent)
     h.run()
     status = h.getModelStatus()
+    if status == highspy.HighsModelStatus.kTimeLimit:
+        raise _timeout()
     info = h.getInfo()
     solved = status == highspy.HighsModelStatus.kOptimal
     if not integer:
@@ -273,6 +331,11 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool, node_li
     x = np.asarray(h.getSolution().col_value) if has_solution else None
     bound = float(info.mip_dual_bound) if np.isfinite(info.mip_dual_bound) else 0.0
     return x, bound, solved, None
+
+
+def _timeout() -> DecompositionTimeout:
+    return DecompositionTimeout("stopped in the 'solve' stage: the decomposition ran past "
+                                "its timeout")
 
 
 def _count_blocks(matrix: np.ndarray) -> int:
@@ -310,4 +373,63 @@ def _greedy(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray) -> np.ndarray:
         rest = [k for k in taken if k != j]
         if rest and matrix[:, rest].any(axis=1).all():
             taken = rest
+    return np.array(sorted(taken), dtype=int)
+
+
+def _round(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray,
+           known: np.ndarray | None = None) -> np.ndarray:
+    """The cheapest of several covers, each improved by :func:`_improve`: the paper's
+    LP-order rounding, Chvatal's greedy on the cost per newly covered row, and `known`
+    (a cover from an earlier solve) completed by that greedy. Each is a function of its
+    input alone (ties go to the lowest column), so the result is the same anywhere."""
+    covers = [_greedy(matrix, cost, x), _ratio_greedy(matrix, cost)]
+    if known is not None and len(known):
+        covers.append(_ratio_greedy(matrix, cost, known))
+    improved = [_improve(matrix, cost, c) for c in covers]
+    return min(improved, key=lambda c: (float(cost[c].sum()), len(c)))
+
+
+def _ratio_greedy(matrix: np.ndarray, cost: np.ndarray,
+                  taken: np.ndarray | None = None) -> np.ndarray:
+    """Chvatal's greedy: take the column of least cost per row it newly covers until
+    every row is covered, after the columns `taken`."""
+    counts = matrix.astype(np.float32)  # exact: counts stay far below 2**24
+    chosen = [] if taken is None else [int(j) for j in taken]
+    covered = matrix[:, chosen].any(axis=1) if chosen else np.zeros(len(matrix), bool)
+    while not covered.all():
+        gain = (~covered).astype(np.float32) @ counts
+        ratio = np.where(gain > 0, cost / np.maximum(gain, 1), np.inf)
+        j = int(np.argmin(ratio))
+        chosen.append(j)
+        covered |= matrix[:, j]
+    return np.array(sorted(set(chosen)), dtype=int)
+
+
+def _improve(matrix: np.ndarray, cost: np.ndarray, cover: np.ndarray) -> np.ndarray:
+    """A cover no single drop or swap makes cheaper: a taken column that no row needs
+    alone is dropped; one whose rows-covered-only-by-it are all covered by a cheaper
+    column is replaced by the cheapest such. Most expensive first, until nothing moves."""
+    taken = sorted(int(j) for j in cover)
+    times = matrix[:, taken].sum(axis=1).astype(np.int64)
+    moved = True
+    while moved:
+        moved = False
+        for j in sorted(taken, key=lambda j: (-cost[j], j)):
+            alone = matrix[:, j] & (times == 1)
+            if not alone.any():
+                taken.remove(j)
+                times -= matrix[:, j]
+                moved = True
+                continue
+            fits = matrix[alone].all(axis=0)
+            fits[j] = False
+            if not fits.any():
+                continue
+            candidates = np.nonzero(fits)[0]
+            k = int(candidates[np.argmin(cost[candidates])])
+            if cost[k] < cost[j] * (1 - 1e-12) and k not in taken:
+                taken.remove(j)
+                taken.append(k)
+                times += matrix[:, k].astype(np.int64) - matrix[:, j]
+                moved = True
     return np.array(sorted(taken), dtype=int)

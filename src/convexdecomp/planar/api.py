@@ -3,7 +3,10 @@ planar engine, per connected component, into the immutable :class:`Decomposition
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
@@ -11,6 +14,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from .._core import NearestPoints
 from ..arrays import readonly
 from ..cover import NODE_LIMIT
 from ..directions import half_circle_directions
@@ -28,7 +32,7 @@ from ..io.readers import (
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..metrics import shape_radius
 from ..options import check_options
-from .engine import PINCH_SNAP, carry_back, decompose_polygon
+from .engine import PINCH_SNAP, PolygonDecomposition, carry_back, decompose_polygon
 from .result import Cut, Decomposition
 from .shape import sweepable_pieces
 from .simplify import EPSILON_FRACTION, simplify_within
@@ -175,7 +179,10 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
                      simplify, timeout, cost, refine, parts_mode) -> Decomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
-    radius = shape_radius(shape)
+    # The engine works in the shape's own frame (UnitFrame), where R is measured too.
+    frame = UnitFrame.of(shape)
+    unit = frame.to_unit(shape)
+    radius = shape_radius(unit) * frame.scale
     eps_abs = float(epsilon_abs) if epsilon_abs is not None else float(epsilon) * radius
     eps_rel = eps_abs / radius
     dirs = half_circle_directions(int(directions))
@@ -185,16 +192,17 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
     deviations, vertices = [0.0], 0
 
     parts, depth, segments, lengths, cut_dirs, sides, stats = [], [], [], [], [], [], []
-    for component in sorted(shapely.get_parts(shape), key=lambda p: -p.area):
+    components, unit_components = shapely.get_parts(shape), shapely.get_parts(unit)
+    for k in sorted(range(len(components)), key=lambda k: -unit_components[k].area):
         # The engine works on a copy without detail far below epsilon and with pinches
         # opened; its cuts are then carried back onto the component itself, where each
         # part is measured again (and bisected if the copy's slack was not enough).
-        work, deviation = simplify_within(component, tolerance)
-        deviations.append(deviation)
+        work, deviation = simplify_within(unit_components[k], tolerance / frame.scale)
+        deviations.append(deviation * frame.scale)
         vertices += int(shapely.get_num_coordinates(work))
         try:
-            piece, work_stats = _decompose_component(component, work, deviation, eps_abs,
-                                                     dirs, radius, options)
+            piece, work_stats = _decompose_component(components[k], work, deviations[-1],
+                                                     frame, eps_abs, dirs, radius, options)
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(
                 f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "
@@ -232,21 +240,83 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
     )
 
 
-def _decompose_component(component: Polygon, work, deviation: float, eps_abs: float,
-                         dirs: np.ndarray, radius: float, options: dict):
+def _decompose_component(component: Polygon, work, deviation: float, frame: UnitFrame,
+                         eps_abs: float, dirs: np.ndarray, radius: float, options: dict):
     """Parts of one connected polygon, from the engine's run on its working copy `work`
-    (simplified by `deviation`; pinches are opened here), and the statistics of the
-    copy's pieces when the cuts had to be carried back (else none)."""
-    pieces = sweepable_pieces(work, radius)
-    found = [decompose_polygon(p, eps_abs, dirs, scale=radius, **options) for p in pieces]
-    if len(pieces) == 1 and pieces[0] is component:
-        return found[0], []
-    piece = carry_back(component, found, eps_abs, dirs, scale=radius,
-                       reach=4 * deviation + PINCH_SNAP * radius, deadline=options["deadline"],
+    (in `frame`, within `deviation` of it in user units; pinches are opened here), and
+    the statistics of the copy's pieces when the cuts had to be carried back (else none).
+
+    Everything is done in `frame`, where a shape's numbers do not depend on where it
+    lies (:class:`UnitFrame`); the parts come back to the user's coordinates on the
+    component's own vertices."""
+    unit = frame.to_unit(component)
+    unit_radius, unit_eps = radius / frame.scale, eps_abs / frame.scale
+    pieces = sweepable_pieces(work, unit_radius)
+    found = [decompose_polygon(p, unit_eps, dirs, scale=unit_radius, **options)
+             for p in pieces]
+    if len(pieces) == 1 and pieces[0] is work and work.equals_exact(unit, 0.0):
+        return frame.from_unit(found[0], component), []
+    piece = carry_back(unit, found, unit_eps, dirs, scale=unit_radius,
+                       reach=(4 * deviation + PINCH_SNAP * radius) / frame.scale,
+                       deadline=options["deadline"],
                        hold=options["parts_mode"] == "epsilon")
     # The pieces' work counts; their deep parts are the carried parts' now.
-    return piece, [{k: v for k, v in p.stats.items() if k != "deep_parts_left"}
-                   for p in found]
+    return frame.from_unit(piece, component), [
+        {k: v for k, v in p.stats.items() if k != "deep_parts_left"} for p in found]
+
+
+@dataclass(frozen=True)
+class UnitFrame:
+    """The frame the engine works in: the shape's bounding box's lower corner at the
+    origin, and a power of two near its size as the unit.
+
+    Map coordinates in metres sit millions of units from the origin, where a double's
+    last bit is a micrometre. In this frame a shape moved by an exact offset, or scaled
+    by a power of two, gives the engine the very same numbers, hence the same parts (the
+    shift and the division are exact), and any other move or scale changes them by a
+    rounding of R's size; every tolerance of the engine is a fraction of R.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> frame = UnitFrame.of(box(1e6, 1e6, 1e6 + 3, 1e6 + 3))
+    >>> frame.scale, frame.to_unit(box(1e6, 1e6, 1e6 + 3, 1e6 + 3)).bounds
+    (4.0, (0.0, 0.0, 0.75, 0.75))
+    """
+
+    origin: np.ndarray
+    scale: float
+
+    @classmethod
+    def of(cls, shape) -> UnitFrame:
+        x0, y0, x1, y1 = shape.bounds
+        extent = max(x1 - x0, y1 - y0)
+        scale = 2.0 ** math.ceil(math.log2(extent)) if extent > 0 else 1.0
+        return cls(np.array([x0, y0], dtype=float), scale)
+
+    def to_unit(self, geometry):
+        return shapely.transform(geometry, lambda xy: (xy - self.origin) / self.scale)
+
+    def from_unit(self, piece: PolygonDecomposition, component: Polygon
+                  ) -> PolygonDecomposition:
+        """`piece` in the user's coordinates, its parts' vertices that stand for a vertex
+        of `component` put on that vertex exactly (the parts tile the input)."""
+        corners = shapely.get_coordinates(component)
+        nearest = NearestPoints(corners)
+        snap = PINCH_SNAP * 1e-3 * self.scale
+
+        def back(xy: np.ndarray) -> np.ndarray:
+            xy = xy * self.scale + self.origin
+            distance, index = nearest.query(np.ascontiguousarray(xy))
+            on_vertex = distance <= snap
+            xy[on_vertex] = corners[index[on_vertex]]
+            return xy
+
+        return dataclasses.replace(
+            piece, parts=[shapely.transform(part, back) for part in piece.parts],
+            part_depths=piece.part_depths * self.scale,
+            cut_segments=piece.cut_segments * self.scale + self.origin,
+            cut_lengths=piece.cut_lengths * self.scale)
 
 
 def _merge_stats(stats: list[dict], base_directions: int) -> dict:

@@ -69,6 +69,9 @@ PINCH_SNAP = 1e-6
 COVER_ENTRY_BYTES = 16
 #: Pairs handed to the compiled core at once (the deadline is checked between blocks).
 PAIR_BLOCK = 20_000
+#: Pairs whose cover rows the compiled core builds at once (the deadline is checked
+#: between blocks; a block of a detailed silhouette's rows takes about a second at most).
+ROW_BLOCK = 2_000
 #: An empty group of chords: (segments, lengths, directions).
 _NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
 
@@ -210,11 +213,16 @@ class _Candidates:
         self.directions = self._gather(
             lambda s: np.repeat(s.direction[None], len(s.chord_length), axis=0), (0, 2))
 
+    def chosen(self, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The chords of `columns`: (segments, lengths, directions)."""
+        return self.segments[columns], self.lengths[columns], self.directions[columns]
+
     def _gather(self, field, empty_shape):
         blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
-    def matrix(self, points_a: np.ndarray, points_b: np.ndarray) -> CoverRows:
+    def matrix(self, points_a: np.ndarray, points_b: np.ndarray,
+               check=lambda: None) -> CoverRows:
         """The cover's rows (pairs) by columns (the candidates in column order): a row
         lists the candidates that alone separate a pair (the bridges on its tree path in
         each candidate's own sweep, found by the compiled core); pairs with the same row
@@ -239,16 +247,28 @@ class _Candidates:
             column_of.append(columns)
             offset += len(c)
         # The rows' size is known only as they are built: the core stops at the budget.
+        # They are built a block of pairs at a time, the deadline checked between blocks.
         max_entries = int(current_budget() // COVER_ENTRY_BYTES)
-        try:
-            indptr, indices = _core.cover_rows(
-                [s.core for s in self.sweeps], [np.ascontiguousarray(n) for n in nodes_a],
-                [np.ascontiguousarray(n) for n in nodes_b], column_of, offset, max_entries)
-        except _core.CoverTooLarge:
-            raise MemoryBudgetError(
-                f"the cover's rows ({len(points_a):,} pairs x {offset:,} candidate cuts) need "
-                f"more than the memory budget of {format_bytes(current_budget())}; raise "
-                "epsilon, or raise the budget (--max-memory, max_memory=)") from None
+        cores = [s.core for s in self.sweeps]
+        indptrs, chunks, entries = [np.zeros(1, dtype=np.int64)], [], 0
+        for start in range(0, len(points_a), ROW_BLOCK):
+            check()
+            block = slice(start, start + ROW_BLOCK)
+            try:
+                indptr, indices = _core.cover_rows(
+                    cores, [np.ascontiguousarray(n[block]) for n in nodes_a],
+                    [np.ascontiguousarray(n[block]) for n in nodes_b], column_of, offset,
+                    max_entries - entries)
+            except _core.CoverTooLarge:
+                raise MemoryBudgetError(
+                    f"the cover's rows ({len(points_a):,} pairs x {offset:,} candidate cuts) "
+                    f"need more than the memory budget of {format_bytes(current_budget())}; "
+                    "raise epsilon, or raise the budget (--max-memory, max_memory=)") from None
+            indptrs.append(np.asarray(indptr[1:], dtype=np.int64) + entries)
+            chunks.append(np.asarray(indices))
+            entries += len(indices)
+        indptr = np.concatenate(indptrs)
+        indices = np.concatenate(chunks) if chunks else np.empty(0, dtype=np.int32)
         rows = CoverRows(indptr, indices, offset)
         # A pair whose only separating chords are blocked has an empty row: no cut of
         # this polygon can serve it, so it is left to verification.
@@ -568,6 +588,35 @@ class _Run:
         near = shapely.dwithin(walls, shapely.points(shape.vertices), self.wall_reach)
         return near[shape.edges].all(axis=1)
 
+    def _cover(self, matrix: CoverRows, costs: np.ndarray, *, exact: bool,
+               start: np.ndarray | None = None):
+        """One cover's solution (HiGHS runs counted), stopped by the user's deadline."""
+        solution = solve_cover(matrix, costs, method=self.method, node_limit=self.node_limit,
+                               exact=exact, start=start, deadline=self.clock.deadline)
+        self.stats["milp_calls"] += solution.stats["milp_calls"]
+        return solution
+
+    def _exact(self, shape: PlanarShape, matrix: CoverRows, candidates: _Candidates,
+               rounded, chosen: tuple):
+        """The cover's exact solution over the final rows, started from the round's
+        rounding `rounded` (whose cuts `chosen` left every part within the limit): kept
+        when it is cheaper and its parts hold too, else the rounding stands."""
+        if rounded.optimal or self.method != "ilp":
+            return chosen, rounded
+        solution = self._cover(matrix, candidates.costs, exact=True, start=rounded.chosen)
+        self.clock.lap("solve")
+        if solution.cost >= rounded.cost * (1 - 1e-9):
+            return chosen, rounded
+        exact = candidates.chosen(solution.chosen)
+        spacing = DEPTH_SPACING * self.eps_abs
+        for part in split_polygon(shape.polygon, exact[0], self.scale):
+            self.clock.check("verify")
+            if depth_concavity(part, spacing)[0] > self.limit:
+                self.clock.lap("verify")
+                return chosen, rounded
+        self.clock.lap("verify")
+        return exact, solution
+
     def _solve_verify(self, polygon: Polygon, rounds: int, eps_pairs: float):
         """The paper's loop on one polygon without holes: the chosen chords and the
         parts still deeper than epsilon when it stops."""
@@ -596,14 +645,12 @@ class _Run:
         for round_index in range(rounds):
             self.stats["rounds"] += 1
             candidates.refresh()
-            matrix = candidates.matrix(pairs_a, pairs_b)
+            matrix = candidates.matrix(pairs_a, pairs_b, lambda: clock.check("matrix"))
             clock.lap("matrix")
-            solution = solve_cover(matrix, candidates.costs, method=self.method,
-                                   node_limit=self.node_limit)
-            self.stats["milp_calls"] += solution.stats["milp_calls"]
-            picked = solution.chosen
-            chosen = (candidates.segments[picked], candidates.lengths[picked],
-                      candidates.directions[picked])
+            # A round's cover only has to show which parts are still too deep, and its
+            # cuts are thrown away when rows are added: the LP and its roundings do.
+            solution = self._cover(matrix, candidates.costs, exact=False)
+            chosen = candidates.chosen(solution.chosen)
             clock.lap("solve")
             parts = split_polygon(shape.polygon, chosen[0], scale)
             clock.lap("split")
@@ -630,12 +677,20 @@ class _Run:
                     new_a.append(a[ok])
                     new_b.append(b[ok])
             clock.lap("verify")
-            if not deep_parts or not sum(len(a) for a in new_a):
+            if not deep_parts:
+                # The rows now hold every part: only here does the exact cover decide
+                # something, started from the rounding; it replaces it if its parts hold.
+                chosen, solution = self._exact(shape, matrix, candidates, solution, chosen)
+                break
+            if not sum(len(a) for a in new_a):
                 break
             # Every new pair lies inside one part of the current split, so each new row
             # is violated by the current cuts: every round makes progress.
             pairs_a = np.concatenate([pairs_a, *new_a])
             pairs_b = np.concatenate([pairs_b, *new_b])
+        self.stats["gap"] = max(self.stats.get("gap", 0.0), solution.gap)
+        self.stats["reduced_rows"] = self.stats.get("reduced_rows", 0) + solution.reduced_rows
+        self.stats["reduced_cols"] = self.stats.get("reduced_cols", 0) + solution.reduced_cols
         self.stats["pairs"] += len(pairs_a)
         self.stats["candidate_cuts"] += len(candidates.lengths)
         return chosen, deep_parts
