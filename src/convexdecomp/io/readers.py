@@ -182,6 +182,9 @@ def read_vector(path: str | Path) -> Polygon | MultiPolygon:
         except Exception as exc:  # GEOS parse errors, and ValueError on odd tokens
             raise InputError(f"{str(path)!r} is not valid WKT: {exc}") from None
         return as_polygonal(geometry, source=str(path))
+    geometries = _read_geojson_geos(text)
+    if geometries is not None:
+        return _polygonal_union(geometries, str(path))
     try:
         data = json.loads(text)
     except (json.JSONDecodeError, RecursionError) as exc:
@@ -216,8 +219,42 @@ def geojson_polygonal(data: dict, *, source: str = "the input") -> Polygon | Mul
         raise InputError(
             f"{source!r} is not a GeoJSON geometry, Feature or FeatureCollection ({exc})"
         ) from None
+    return _polygonal_union(geometries, source)
+
+
+def _polygonal_union(geometries: list, source: str) -> Polygon | MultiPolygon:
     pieces = [as_polygonal(g, source=source) for g in geometries]
     return as_polygonal(shapely.union_all(pieces), source=source)
+
+
+def _read_geojson_geos(text: str) -> list | None:
+    """The geometries of a GeoJSON text as :func:`geojson_polygonal` takes them, read by
+    GEOS (``shapely.from_geojson``: a 250,000-vertex polygon in about half the time of
+    ``json.loads`` and the arrays, and no Python object per vertex), or None where that
+    reading might differ from the json one, which then reads the text and words any
+    refusal.
+
+    GEOS reads only what it can read exactly as the json path does: a (Multi)Polygon, or
+    a Feature of one, comes back as itself, and a FeatureCollection of non-null
+    geometries as a GeometryCollection of them. Anything GEOS refuses (NaN, null
+    geometries, unclosed rings, ...) and any coordinate with z or m (the json path drops
+    z) goes the json way. GEOS reads nested GeometryCollections by recursion, and a file
+    nesting 100,000 of them crashes the process, so a text that has the name, or any
+    ``\\u`` escape that could spell it, is never given to it; then a GeometryCollection
+    that comes back can only be a FeatureCollection's.
+    """
+    if "GeometryCollection" in text or "\\u" in text:
+        return None
+    try:
+        geometry = shapely.from_geojson(text)
+    except Exception:  # GEOSException on anything it does not read; the json path words it
+        return None
+    parts = (shapely.get_parts(geometry) if geometry.geom_type == "GeometryCollection"
+             else np.array([geometry]))
+    polygonal = np.isin(shapely.get_type_id(parts), (3, 6))  # Polygon, MultiPolygon
+    if not polygonal.all() or shapely.has_z(parts).any() or shapely.has_m(parts).any():
+        return None
+    return list(parts)
 
 
 def _geometry(data: dict):

@@ -11,6 +11,7 @@ import colorsys
 import io
 import json
 import os
+import re
 import secrets
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +31,7 @@ __all__ = [
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
     "drawing_of", "to_svg", "to_png", "to_image", "render", "atomic_write_bytes",
     "PARTIAL_MARK", "LAYERS", "DEFAULT_LAYERS", "Drawing", "check_layers",
+    "polygons_geojson", "Splice",
 ]
 
 OUTPUT_SUFFIXES = (".json", ".geojson", ".svg", ".png")
@@ -219,13 +221,23 @@ def _svg_element(drawing: Drawing, item, index: int) -> str:
         return f'<circle {head} cx="{x:.2f}" cy="{y:.2f}" r="{item.radius}" fill="{item.fill}"/>'
     dash = ' stroke-dasharray="5,3"' if item.dashed else ""
     if isinstance(item, Poly):
-        d = " ".join("M " + " L ".join(f"{x:.2f},{y:.2f}" for x, y in drawing.map(r)) + " Z"
-                     for r in item.rings)
+        d = " ".join("M " + _svg_points(drawing.map(r), " L ") + " Z" for r in item.rings)
         return (f'<path {head} d="{d}" fill="{item.fill or "none"}" fill-rule="evenodd" '
                 f'stroke="{item.stroke or "none"}" stroke-width="{item.width}"{dash}/>')
-    points = " ".join(f"{x:.2f},{y:.2f}" for x, y in drawing.map(item.points))
+    points = _svg_points(drawing.map(item.points), " ")
     return (f'<polyline {head} points="{points}" fill="none" stroke="{item.stroke}" '
             f'stroke-width="{item.width}" stroke-linecap="round" stroke-linejoin="round"{dash}/>')
+
+
+def _svg_points(xy: np.ndarray, separator: str) -> str:
+    """"x,y" of each (k, 2) point to 2 decimals, joined by `separator`: one %-format of
+    all the numbers (a loop over the rows of a 250,000-vertex ring takes 5 times as long).
+
+    >>> _svg_points(np.array([[0.125, -1.0], [2.0, 3.456]]), " L ")
+    '0.12,-1.00 L 2.00,3.46'
+    """
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    return separator.join(["%.2f,%.2f"] * len(xy)) % tuple(xy.ravel().tolist())
 
 
 def to_image(drawing: Drawing):
@@ -248,18 +260,24 @@ def to_image(drawing: Drawing):
                 if item.fill:
                     layer = Image.new("L", image.size, 0)
                     mask = ImageDraw.Draw(layer)
-                    mask.polygon([tuple(p) for p in drawing.map(item.rings[0]) * k], fill=255)
+                    mask.polygon(_flat(drawing.map(item.rings[0]) * k), fill=255)
                     for hole in item.rings[1:]:
-                        mask.polygon([tuple(p) for p in drawing.map(hole) * k], fill=0)
+                        mask.polygon(_flat(drawing.map(hole) * k), fill=0)
                     image.paste(item.fill, mask=layer)
                 if item.stroke:
                     for ring in item.rings:
-                        draw.line([tuple(p) for p in drawing.map(ring) * k], fill=item.stroke,
+                        draw.line(_flat(drawing.map(ring) * k), fill=item.stroke,
                                   width=max(1, int(item.width * k)))
             else:
-                draw.line([tuple(p) for p in drawing.map(item.points) * k], fill=item.stroke,
+                draw.line(_flat(drawing.map(item.points) * k), fill=item.stroke,
                           width=max(1, int(item.width * k)), joint="curve")
     return image.resize((drawing.width, drawing.height), Image.LANCZOS)
+
+
+def _flat(xy: np.ndarray) -> list[float]:
+    """[x0, y0, x1, y1, ...]: the points as Pillow's drawing takes them, without a tuple
+    per point."""
+    return np.asarray(xy, dtype=float).ravel().tolist()
 
 
 def to_png(drawing: Drawing, path) -> None:
@@ -326,10 +344,13 @@ def render(result: Decomposition, fmt: str, **drawing) -> bytes:
     b'<svg'
     """
     fmt = fmt.lower()
-    if fmt == ".json":
-        return json.dumps(result.to_dict()).encode()
-    if fmt == ".geojson":
-        return json.dumps(result.to_geojson()).encode()
+    if fmt in (".json", ".geojson"):
+        # The contract of to_dict() / to_geojson(), the parts' coordinates written by GEOS.
+        splice = Splice()
+        polygons = [splice(text) for text in polygons_geojson(result.parts)]
+        document = (result._contract(polygons) if fmt == ".json"
+                    else result._feature_collection(polygons))
+        return splice.dumps(document).encode()
     if fmt == ".svg":
         return to_svg(drawing_of(result, **drawing)).encode()
     if fmt == ".png":
@@ -363,6 +384,51 @@ def write_output(result: Decomposition, path: str | Path, **drawing) -> None:
 def write_labels(result: Decomposition, path: str | Path) -> None:
     """Write the 16-bit label image of an image input as PNG."""
     atomic_write_bytes(path, render(result, "labels"))
+
+
+def polygons_geojson(polygons) -> list[str]:
+    """GeoJSON text of each polygon, its exterior counter-clockwise and its holes clockwise,
+    written by GEOS (``shapely.to_geojson``): each coordinate in a form that reads back to
+    the same double (at most 17 significant digits, mostly Python's own ``repr``), a
+    250,000-vertex polygon in a fifth of the time of ``json.dumps`` of its lists.
+
+    Examples
+    --------
+    >>> from shapely.geometry import Polygon
+    >>> polygons_geojson([Polygon([(0, 0), (0, 1), (0.1, 0)])])
+    ['{"type":"Polygon","coordinates":[[[0.0,0.0],[0.1,0.0],[0.0,1.0],[0.0,0.0]]]}']
+    """
+    array = np.empty(len(polygons), dtype=object)
+    array[:] = list(polygons)
+    return shapely.to_geojson(shapely.orient_polygons(array)).tolist()
+
+
+class Splice:
+    """JSON texts spliced into a document as it is dumped: ``splice(text)`` gives a
+    stand-in string to put in the document where the text's value goes, and
+    ``splice.dumps(document)`` is ``json.dumps(document)`` with each stand-in replaced by
+    its text (the stand-ins carry a random token, so no other string is taken for one).
+
+    Examples
+    --------
+    >>> splice = Splice()
+    >>> splice.dumps({"a": splice('{"b":[1.5]}'), "c": 2})
+    '{"a": {"b":[1.5]}, "c": 2}'
+    """
+
+    def __init__(self) -> None:
+        self._token = secrets.token_hex(8)
+        self._texts: list[str] = []
+
+    def __call__(self, text: str) -> str:
+        self._texts.append(text)
+        return f"\0{self._token}:{len(self._texts) - 1}"
+
+    def dumps(self, document) -> str:
+        # json.dumps writes the stand-in's NUL as \u0000.
+        pieces = re.split(rf'"\\u0000{self._token}:(\d+)"', json.dumps(document))
+        pieces[1::2] = [self._texts[int(i)] for i in pieces[1::2]]
+        return "".join(pieces)
 
 
 def plain(value):

@@ -230,6 +230,15 @@ class Decomposition:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract (docs/usage.md): plain Python types only."""
+        return self._contract([_geojson(p) for p in self.parts])
+
+    def to_geojson(self) -> dict[str, Any]:
+        """A FeatureCollection: one Feature per part and per cut."""
+        return self._feature_collection([_geojson(p) for p in self.parts])
+
+    def _contract(self, polygons: list) -> dict[str, Any]:
+        """to_dict() with `polygons` as the parts' "polygon" values (the JSON writer puts
+        stand-ins for GEOS's GeoJSON text there)."""
         return {
             "epsilon": self.epsilon,
             "epsilon_abs": self.epsilon_abs,
@@ -238,15 +247,15 @@ class Decomposition:
             "parts": [
                 {
                     "id": i,
-                    "polygon": _geojson(part),
+                    "polygon": polygon,
                     "area": part.area,
                     "hull_area": hull.area,
                     "concavity": float(depth),
                     "directional_concavity": float(directional),
                 }
-                for i, (part, hull, depth, directional) in enumerate(
-                    zip(self.parts, self.hulls, self.part_depth, self.part_directional,
-                        strict=True))
+                for i, (polygon, part, hull, depth, directional) in enumerate(
+                    zip(polygons, self.parts, self.hulls, self.part_depth,
+                        self.part_directional, strict=True))
             ],
             "cuts": [
                 {
@@ -262,12 +271,12 @@ class Decomposition:
             **({"metadata": plain(dict(self.metadata))} if self.metadata else {}),
         }
 
-    def to_geojson(self) -> dict[str, Any]:
-        """A FeatureCollection: one Feature per part and per cut."""
+    def _feature_collection(self, polygons: list) -> dict[str, Any]:
+        """to_geojson() with `polygons` as the parts' geometries."""
         features = [
-            {"type": "Feature", "geometry": _geojson(p),
+            {"type": "Feature", "geometry": polygon,
              "properties": {"kind": "part", "id": i, "concavity": float(d)}}
-            for i, (p, d) in enumerate(zip(self.parts, self.part_depth, strict=True))
+            for i, (polygon, d) in enumerate(zip(polygons, self.part_depth, strict=True))
         ]
         features += [
             {"type": "Feature",
