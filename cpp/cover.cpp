@@ -69,6 +69,7 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
     SparseRows out;
     out.n_cols = n_cols;
     out.indptr.reserve(n_pairs + 1);
+    out.row_of.reserve(n_pairs);
     std::vector<std::int32_t> row;
     // Pairs in the same two nodes of every sweep have the same row (pairs at neighbouring
     // levels mostly do): each distinct row is built once.
@@ -86,8 +87,12 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
             key = (key ^ static_cast<std::uint64_t>(nodes_b[k][p] + 1)) * 1099511628211ull;
         }
         const auto found = seen.find(key);
-        if (found != seen.end() && same_nodes(found->second, p)) continue;
+        if (found != seen.end() && same_nodes(found->second, p)) {
+            out.row_of.push_back(out.row_of[found->second]);
+            continue;
+        }
         if (found == seen.end()) seen.emplace(key, p);
+        out.row_of.push_back(static_cast<index_t>(out.indptr.size()) - 1);
         row.clear();
         for (std::size_t k = 0; k < sweeps.size(); ++k) {
             const index_t a = nodes_a[k][p], b = nodes_b[k][p];

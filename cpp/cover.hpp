@@ -12,6 +12,7 @@ struct SparseRows {
     std::vector<index_t> indptr{0};
     std::vector<std::int32_t> indices;
     index_t n_cols = 0;
+    std::vector<index_t> row_of;  // the row of each pair (pairs may share one)
 };
 
 // Calls visit(chord, beyond_a) for every bridge on the tree path between nodes a and b

@@ -280,13 +280,16 @@ NB_MODULE(_core, m) {
               }
               const std::size_t nnz = rows.indices.size();
               const std::size_t n_rows = rows.indptr.size();
+              const std::size_t n_pairs_out = rows.row_of.size();
               return nb::make_tuple(owned(std::move(rows.indptr), {n_rows}),
-                                    owned(std::move(rows.indices), {nnz}));
+                                    owned(std::move(rows.indices), {nnz}),
+                                    owned(std::move(rows.row_of), {n_pairs_out}));
           },
           "sweeps"_a, "nodes_a"_a, "nodes_b"_a, "column_of"_a, "n_cols"_a, "max_entries"_a,
-          "(indptr, indices): for each pair, the sorted columns whose chord alone separates "
-          "it, over all sweeps (column_of[k][chord] is -1 for chords that are no column); "
-          "CoverTooLarge past max_entries entries.");
+          "(indptr, indices, row_of): the sorted columns whose chord alone separates a "
+          "pair, over all sweeps (column_of[k][chord] is -1 for chords that are no column), "
+          "and each pair's row: a pair in the same two nodes of every sweep as an earlier "
+          "one shares its row. CoverTooLarge past max_entries entries.");
 
     m.def("reduce_cover",
           [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {

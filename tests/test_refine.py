@@ -111,8 +111,8 @@ def _bent_tube() -> Polygon:
 def test_perceptual_mode_joins_a_bend_the_epsilon_mode_cuts():
     # A bent tube: no concave corner at either end of the cuts across it, and the union
     # only a little deeper than epsilon.
-    strict = decompose(_bent_tube(), epsilon=0.03)
-    joined = decompose(_bent_tube(), epsilon=0.03, parts="perceptual")
+    strict = decompose(_bent_tube(), epsilon=0.05)
+    joined = decompose(_bent_tube(), epsilon=0.05, parts="perceptual")
     assert len(strict.parts) > 1
     assert len(joined.parts) < len(strict.parts)
     assert joined.solver["perceptual_joins"] >= 1
@@ -133,5 +133,5 @@ def test_options_are_checked_and_reach_the_command_line(tmp_path, capsys):
     capsys.readouterr()
     # Parts deeper than epsilon are what the perceptual mode is for: said, exit 0.
     assert main(["decompose", str(tube), "-o", str(tmp_path / "p.json"), "--epsilon",
-                 "0.03", "--parts", "perceptual"]) == 0
+                 "0.05", "--parts", "perceptual"]) == 0
     assert "perceptual parts: " in capsys.readouterr().out

@@ -83,11 +83,19 @@ class CoverRows:
             else np.zeros(self.shape[0], dtype=np.int64)
         return (hits > 0) & (np.diff(self.indptr) > 0)
 
-    def dense(self, rows: np.ndarray | None = None) -> np.ndarray:
-        """The (R, C) boolean array, or only `rows` of it."""
+    def dense(self, rows: np.ndarray | None = None,
+              cols: np.ndarray | None = None) -> np.ndarray:
+        """The (R, C) boolean array, or only `rows` and `cols` of it."""
         part = self if rows is None else self.take(np.asarray(rows))
-        out = np.zeros(part.shape, dtype=bool)
-        out[np.repeat(np.arange(part.shape[0]), np.diff(part.indptr)), part.indices] = True
+        row = np.repeat(np.arange(part.shape[0]), np.diff(part.indptr))
+        col = part.indices
+        if cols is not None:
+            position = np.full(self.n_cols, -1, dtype=np.int64)
+            position[cols] = np.arange(len(cols))
+            col = position[col]
+            row, col = row[col >= 0], col[col >= 0]
+        out = np.zeros((part.shape[0], self.n_cols if cols is None else len(cols)), dtype=bool)
+        out[row, col] = True
         return out
 
 
@@ -210,7 +218,7 @@ def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
                start: np.ndarray | None) -> CoverSolution:
     """Reduce every row of `packed` at once and solve what is left."""
     rows, cols = _core.reduce_cover(packed.indptr, packed.indices, packed.n_cols, cost)
-    sub = packed.dense(rows)[:, cols]
+    sub = packed.dense(rows, cols)
     sub_cost = cost[cols]
     blocks = _count_blocks(sub)
     if (sub.sum(axis=1) == 1).all():  # the reduction decided: each row has one column
@@ -392,16 +400,18 @@ def _round(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray,
 def _ratio_greedy(matrix: np.ndarray, cost: np.ndarray,
                   taken: np.ndarray | None = None) -> np.ndarray:
     """Chvatal's greedy: take the column of least cost per row it newly covers until
-    every row is covered, after the columns `taken`."""
-    counts = matrix.astype(np.float32)  # exact: counts stay far below 2**24
+    every row is covered, after the columns `taken`. Each column's count of uncovered
+    rows is kept up to date by the rows each pick covers (one pass over the matrix)."""
     chosen = [] if taken is None else [int(j) for j in taken]
     covered = matrix[:, chosen].any(axis=1) if chosen else np.zeros(len(matrix), bool)
+    gain = matrix[~covered].sum(axis=0)
     while not covered.all():
-        gain = (~covered).astype(np.float32) @ counts
         ratio = np.where(gain > 0, cost / np.maximum(gain, 1), np.inf)
         j = int(np.argmin(ratio))
         chosen.append(j)
-        covered |= matrix[:, j]
+        newly = matrix[:, j] & ~covered
+        covered |= newly
+        gain -= matrix[newly].sum(axis=0)
     return np.array(sorted(set(chosen)), dtype=int)
 
 

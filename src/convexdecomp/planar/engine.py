@@ -72,6 +72,11 @@ PAIR_BLOCK = 20_000
 #: Pairs whose cover rows the compiled core builds at once (the deadline is checked
 #: between blocks; a block of a detailed silhouette's rows takes about a second at most).
 ROW_BLOCK = 2_000
+#: A cover of more pairs than this starts from this many of them, spread evenly, and
+#: takes the rest only where its cuts leave them unseparated (row generation).
+WORKING_PAIRS = 3_000
+#: Pairs added to a cover's working set at once.
+ROW_BATCH = 1_000
 #: An empty group of chords: (segments, lengths, directions).
 _NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
 
@@ -221,12 +226,16 @@ class _Candidates:
         blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
-    def matrix(self, points_a: np.ndarray, points_b: np.ndarray,
-               check=lambda: None) -> CoverRows:
-        """The cover's rows (pairs) by columns (the candidates in column order): a row
-        lists the candidates that alone separate a pair (the bridges on its tree path in
-        each candidate's own sweep, found by the compiled core); pairs with the same row
-        give it once.
+    def rows(self, points_a: np.ndarray, points_b: np.ndarray, pairs: np.ndarray,
+             columns: np.ndarray | None = None, check=lambda: None
+             ) -> tuple[CoverRows, np.ndarray]:
+        """The cover's rows of `pairs` (indices into the pair arrays) by columns (the
+        candidates in column order), and each of those pairs' row: a row lists the
+        candidates that alone separate a pair (the bridges on its tree path in each
+        candidate's own sweep, found by the compiled core); pairs in the same nodes of
+        every sweep share a row. `columns` keeps only those candidates (the rest are no
+        column): with a cover's columns, a pair's row is empty where it leaves it
+        unseparated.
 
         The pair arrays only ever grow by appending, and a sweep never changes, so each
         pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
@@ -240,40 +249,49 @@ class _Candidates:
                 known_a = np.concatenate([known_a, s.locate(points_a[tail])])
                 known_b = np.concatenate([known_b, s.locate(points_b[tail])])
                 self._located[k] = (known_a, known_b)
-            columns = np.full(len(s.chord_length), -1, dtype=np.int64)
-            columns[c] = offset + np.arange(len(c))
-            nodes_a.append(known_a)
-            nodes_b.append(known_b)
-            column_of.append(columns)
+            column = offset + np.arange(len(c))
+            keep = np.ones(len(c), dtype=bool) if columns is None else np.isin(column, columns)
+            chord_column = np.full(len(s.chord_length), -1, dtype=np.int64)
+            chord_column[c[keep]] = column[keep]
+            nodes_a.append(known_a[pairs])
+            nodes_b.append(known_b[pairs])
+            column_of.append(chord_column)
             offset += len(c)
         # The rows' size is known only as they are built: the core stops at the budget.
         # They are built a block of pairs at a time, the deadline checked between blocks.
         max_entries = int(current_budget() // COVER_ENTRY_BYTES)
         cores = [s.core for s in self.sweeps]
-        indptrs, chunks, entries = [np.zeros(1, dtype=np.int64)], [], 0
-        for start in range(0, len(points_a), ROW_BLOCK):
+        indptrs, chunks, rows_of = [np.zeros(1, dtype=np.int64)], [], []
+        entries = n_rows = 0
+        for start in range(0, len(pairs), ROW_BLOCK):
             check()
             block = slice(start, start + ROW_BLOCK)
             try:
-                indptr, indices = _core.cover_rows(
+                indptr, indices, row_of = _core.cover_rows(
                     cores, [np.ascontiguousarray(n[block]) for n in nodes_a],
                     [np.ascontiguousarray(n[block]) for n in nodes_b], column_of, offset,
                     max_entries - entries)
             except _core.CoverTooLarge:
                 raise MemoryBudgetError(
-                    f"the cover's rows ({len(points_a):,} pairs x {offset:,} candidate cuts) "
+                    f"the cover's rows ({len(pairs):,} pairs x {offset:,} candidate cuts) "
                     f"need more than the memory budget of {format_bytes(current_budget())}; "
                     "raise epsilon, or raise the budget (--max-memory, max_memory=)") from None
+            rows_of.append(np.asarray(row_of, dtype=np.int64) + n_rows)
             indptrs.append(np.asarray(indptr[1:], dtype=np.int64) + entries)
             chunks.append(np.asarray(indices))
             entries += len(indices)
+            n_rows += len(indptr) - 1
         indptr = np.concatenate(indptrs)
         indices = np.concatenate(chunks) if chunks else np.empty(0, dtype=np.int32)
-        rows = CoverRows(indptr, indices, offset)
-        # A pair whose only separating chords are blocked has an empty row: no cut of
-        # this polygon can serve it, so it is left to verification.
-        sizes = np.diff(rows.indptr)
-        return rows if sizes.all() else rows.take(np.nonzero(sizes)[0])
+        row_of = np.concatenate(rows_of) if rows_of else np.empty(0, dtype=np.int64)
+        return CoverRows(indptr, indices, offset), row_of
+
+    def separated(self, points_a: np.ndarray, points_b: np.ndarray, columns: np.ndarray,
+                  check=lambda: None) -> np.ndarray:
+        """(P,) bool: the pairs that some of `columns` alone separates (a cover's rows
+        restricted to its own columns: a few entries a pair)."""
+        rows, row_of = self.rows(points_a, points_b, np.arange(len(points_a)), columns, check)
+        return (np.diff(rows.indptr) > 0)[row_of]
 
 
 def decompose_polygon(
@@ -596,16 +614,19 @@ class _Run:
         self.stats["milp_calls"] += solution.stats["milp_calls"]
         return solution
 
-    def _exact(self, shape: PlanarShape, matrix: CoverRows, candidates: _Candidates,
+    def _exact(self, shape: PlanarShape, cover: _RoundCover, candidates: _Candidates,
                rounded, chosen: tuple):
         """The cover's exact solution over the final rows, started from the round's
         rounding `rounded` (whose cuts `chosen` left every part within the limit): kept
         when it is cheaper and its parts hold too, else the rounding stands."""
         if rounded.optimal or self.method != "ilp":
             return chosen, rounded
-        solution = self._cover(matrix, candidates.costs, exact=True, start=rounded.chosen)
+        solution = self._cover(cover.built, candidates.costs, exact=True,
+                               start=rounded.chosen)
         self.clock.lap("solve")
         if solution.cost >= rounded.cost * (1 - 1e-9):
+            return chosen, rounded
+        if not cover.holds(solution.chosen):  # rows outside the working set count too
             return chosen, rounded
         exact = candidates.chosen(solution.chosen)
         spacing = DEPTH_SPACING * self.eps_abs
@@ -642,16 +663,15 @@ class _Run:
         clock.lap("pairs")
         chosen = _NO_CHORDS
         deep_parts: list[Polygon] = []
+        working = _first_working_set(len(pairs_a))
         for round_index in range(rounds):
             self.stats["rounds"] += 1
             candidates.refresh()
-            matrix = candidates.matrix(pairs_a, pairs_b, lambda: clock.check("matrix"))
-            clock.lap("matrix")
             # A round's cover only has to show which parts are still too deep, and its
             # cuts are thrown away when rows are added: the LP and its roundings do.
-            solution = self._cover(matrix, candidates.costs, exact=False)
+            cover = _RoundCover(self, candidates, pairs_a, pairs_b, working)
+            solution = cover.solve()
             chosen = candidates.chosen(solution.chosen)
-            clock.lap("solve")
             parts = split_polygon(shape.polygon, chosen[0], scale)
             clock.lap("split")
             deep_parts, new_a, new_b = [], [], []
@@ -680,7 +700,7 @@ class _Run:
             if not deep_parts:
                 # The rows now hold every part: only here does the exact cover decide
                 # something, started from the rounding; it replaces it if its parts hold.
-                chosen, solution = self._exact(shape, matrix, candidates, solution, chosen)
+                chosen, solution = self._exact(shape, cover, candidates, solution, chosen)
                 break
             if not sum(len(a) for a in new_a):
                 break
@@ -688,9 +708,84 @@ class _Run:
             # is violated by the current cuts: every round makes progress.
             pairs_a = np.concatenate([pairs_a, *new_a])
             pairs_b = np.concatenate([pairs_b, *new_b])
+            working = np.concatenate([cover.working, np.ones(len(pairs_a) - len(working), bool)])
         self.stats["gap"] = max(self.stats.get("gap", 0.0), solution.gap)
         self.stats["reduced_rows"] = self.stats.get("reduced_rows", 0) + solution.reduced_rows
         self.stats["reduced_cols"] = self.stats.get("reduced_cols", 0) + solution.reduced_cols
         self.stats["pairs"] += len(pairs_a)
         self.stats["candidate_cuts"] += len(candidates.lengths)
         return chosen, deep_parts
+
+
+def _first_working_set(n_pairs: int) -> np.ndarray:
+    """(n,) bool: the pairs whose rows the first round's cover starts from: all of a
+    cover of at most WORKING_PAIRS pairs, else that many spread evenly over the pairs
+    (they come by direction and level, so every part of the shape has some)."""
+    working = np.zeros(n_pairs, dtype=bool)
+    if n_pairs <= WORKING_PAIRS:
+        working[:] = True
+    else:
+        working[np.linspace(0, n_pairs - 1, WORKING_PAIRS).astype(np.int64)] = True
+    return working
+
+
+class _RoundCover:
+    """One round's cover by row generation: the rows of a working set of pairs only,
+    solved; the pairs its cuts leave unseparated (a test against the chosen chords
+    alone: a few entries a pair) join the working set, ROW_BATCH at a time, until none is
+    left. The rows of a detailed shape are mostly implied by a few (a gear-like
+    silhouette has 33,000 pairs and 17,000 candidates, tens of millions of entries):
+    building and checking all of them each round was most of its time."""
+
+    def __init__(self, run: _Run, candidates: _Candidates, points_a: np.ndarray,
+                 points_b: np.ndarray, working: np.ndarray):
+        self.run, self.candidates = run, candidates
+        self.points_a, self.points_b = points_a, points_b
+        self.working = working.copy()
+        # Pairs whose row is empty: every chord that separates them is barred (a slit's
+        # wall), so no cover can serve them and they are left to verification.
+        self.unservable = np.zeros(len(points_a), dtype=bool)
+        self.built = CoverRows(np.zeros(1, dtype=np.int64), np.empty(0, dtype=np.int32),
+                               len(candidates.costs))
+
+    def _check(self) -> None:
+        self.run.clock.check("matrix")
+
+    def _add_rows(self, pairs: np.ndarray) -> None:
+        rows, row_of = self.candidates.rows(self.points_a, self.points_b, pairs,
+                                            check=self._check)
+        sizes = np.diff(rows.indptr)
+        self.unservable[pairs[sizes[row_of] == 0]] = True
+        rows = rows.take(np.nonzero(sizes)[0])
+        built = self.built
+        self.built = CoverRows(
+            np.concatenate([built.indptr, rows.indptr[1:] + built.indptr[-1]]),
+            np.concatenate([built.indices, rows.indices.astype(built.indices.dtype)]),
+            built.n_cols)
+
+    def holds(self, columns: np.ndarray) -> bool:
+        """Whether `columns` separate every pair some candidate can."""
+        separated = self.candidates.separated(self.points_a, self.points_b, columns,
+                                              self._check)
+        return bool((separated | self.unservable).all())
+
+    def solve(self):
+        """The rounding of the cover of every pair, with the rows that it took."""
+        clock = self.run.clock
+        self._add_rows(np.nonzero(self.working)[0])
+        clock.lap("matrix")
+        while True:
+            solution = self.run._cover(self.built, self.candidates.costs, exact=False)
+            clock.lap("solve")
+            if self.working.all():
+                return solution
+            separated = self.candidates.separated(self.points_a, self.points_b,
+                                                  solution.chosen, self._check)
+            missing = np.nonzero(~separated & ~self.unservable & ~self.working)[0]
+            if not len(missing):
+                clock.lap("matrix")
+                return solution
+            missing = missing[:ROW_BATCH]
+            self.working[missing] = True
+            self._add_rows(missing)
+            clock.lap("matrix")

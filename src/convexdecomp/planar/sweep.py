@@ -145,13 +145,13 @@ class Sweep:
         chords = np.arange(len(self.chord_length)) if chords is None else np.asarray(chords)
         column_of = np.full(len(self.chord_length), -1, dtype=np.int64)
         column_of[chords] = np.arange(len(chords))
-        indptr, indices = _core.cover_rows(
+        indptr, indices, row_of = _core.cover_rows(
             [self.core], [np.ascontiguousarray(nodes_a, dtype=np.int64)],
             [np.ascontiguousarray(nodes_b, dtype=np.int64)], [column_of], len(chords),
             len(nodes_a) * len(chords))  # at most every entry: no budget to stop at
         out = np.zeros((len(indptr) - 1, len(chords)), dtype=bool)
         out[np.repeat(np.arange(len(out)), np.diff(indptr)), indices] = True
-        return out
+        return out[row_of]
 
 
 def build_sweep(vertices: np.ndarray, edges: np.ndarray, direction: np.ndarray) -> Sweep:
