@@ -93,6 +93,7 @@ def mutex_node_pairs(
     eps: float,
     representative: Callable[[np.ndarray, np.ndarray], np.ndarray],
     levels: tuple[np.ndarray, np.ndarray] | None = None,
+    along: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Representative point pairs that are epsilon-mutex for this height function.
 
@@ -107,6 +108,14 @@ def mutex_node_pairs(
         each node at its height.
     levels : (levels, windows), optional
         Heights to test and their cut windows; :func:`critical_levels` by default.
+    along : callable, optional
+        ``along(points)`` is each point's position along its level (in 2D, where the
+        nodes crossing a level are intervals in a row). Given, only the pairs of nodes
+        next to each other on their level are kept: at a level crossing k branches that
+        are all apart, the k - 1 neighbours' pairs instead of all k (k - 1) / 2 (a jagged
+        outline has hundreds of branches at a level, and its rows grew with the cube of
+        its pockets). A part that keeps two branches apart only through a third one cut
+        out between them is too deep, and verification gives it pairs of its own.
 
     Returns
     -------
@@ -138,7 +147,21 @@ def mutex_node_pairs(
     node, at = used % len(structure.node_lo), used // len(structure.node_lo)
     points = representative(node, levels[at])
     k = len(first)
+    if along is not None:
+        keep = _neighbours(at, np.asarray(along(points), dtype=float), where[:k], where[k:])
+        level_of, where = level_of[keep], np.concatenate([where[:k][keep], where[k:][keep]])
+        k = int(keep.sum())
     return points[where[:k]], points[where[k:]], np.asarray(windows)[level_of]
+
+
+def _neighbours(level: np.ndarray, position: np.ndarray, a: np.ndarray,
+                b: np.ndarray) -> np.ndarray:
+    """(P,) bool: the pairs (a[p], b[p]) of (node, level) entries that are next to each
+    other when the entries of each level are sorted by `position`."""
+    order = np.lexsort((position, level))
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order))
+    return np.abs(rank[a] - rank[b]) == 1
 
 
 def directional_concavity(structure) -> float:

@@ -110,7 +110,9 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
     for k, d in enumerate(directions):
         check()
         sweep = shape.sweep(d)
-        a, b, w = mutex_node_pairs(sweep, eps, _midpoints(sweep))
+        level_line = np.array([-sweep.direction[1], sweep.direction[0]])
+        a, b, w = mutex_node_pairs(sweep, eps, _midpoints(sweep),
+                                   along=lambda p, u=level_line: p @ u)
         found.append((a, b, w, np.full(len(a), k)))
     if not shape.holes:  # and the pairs along its pockets' arcs, each in its nearest one
         found.append(pocket_pairs(shape.polygon, eps, np.asarray(directions), POCKET_FACTOR))
