@@ -75,7 +75,7 @@ ROW_BLOCK = 2_000
 #: A cover of more pairs than this starts from this many of them, spread evenly, and
 #: takes the rest only where its cuts leave them unseparated (row generation).
 WORKING_PAIRS = 3_000
-#: Pairs added to a cover's working set at once.
+#: Pairs added to a cover's working set at once, at least (or half the working set).
 ROW_BATCH = 1_000
 #: An empty group of chords: (segments, lengths, directions).
 _NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
@@ -572,10 +572,7 @@ class _Run:
             if max(depths) <= self.limit:
                 break
         if best is None or best[0] >= depth or level >= MAX_LOCAL_DEPTH:
-            self.stats["unresolved_parts"] += 1
-            if pieces is not None:
-                pieces.append(part)
-            return []
+            return self._on_its_own(shape.polygon, pieces)
         _, length, segment, direction, sides, depths = best
         out = [(segment[None], np.array([length]), direction[None])]
         for side, side_depth in zip(sides, depths, strict=True):
@@ -596,6 +593,24 @@ class _Run:
                 snap = PINCH_SNAP * self.scale
                 pieces += split_polygon(side, carry_cuts(cuts, side, snap, snap), self.scale)
         return out
+
+    def _on_its_own(self, part: Polygon, pieces: list[Polygon] | None) -> list[tuple]:
+        """Cuts of a part that no chord out of its deepest point improves: the whole loop
+        on the part alone (its own pairs, candidates and cover). Measured, a 640-vertex
+        jagged star left one such part 1.2 epsilon deep, which the loop cuts in three.
+        A part that does not hold even so is kept as it is and counted in
+        ``unresolved_parts``."""
+        chosen, deep = (_NO_CHORDS, [part])
+        if self.rounds > 0:
+            chosen, deep = self._solve_verify(part, self.rounds, self.eps_abs)
+        if deep:
+            self.stats["unresolved_parts"] += 1
+            if pieces is not None:
+                pieces.append(part)
+            return []
+        if pieces is not None:
+            pieces += split_polygon(part, chosen[0], self.scale)
+        return [chosen]
 
     def _wall_edges(self, shape: PlanarShape) -> np.ndarray:
         """(E,) bool: the edges of `shape` along a slit's walls. No candidate ends on one
@@ -787,7 +802,8 @@ class _RoundCover:
             if not len(missing):
                 clock.lap("matrix")
                 return solution
-            missing = missing[:ROW_BATCH]
+            # At least ROW_BATCH, and half the working set: a handful of solves a round.
+            missing = missing[:max(ROW_BATCH, int(self.working.sum()) // 2)]
             self.working[missing] = True
             self._add_rows(missing)
             clock.lap("matrix")
