@@ -197,7 +197,8 @@ def solve_cover(
         uncovered = ~packed.covered_by(solution.chosen)
         if not uncovered.any():
             break
-        working[by_size[uncovered[by_size]][:ROW_BATCH]] = True
+        batch = max(ROW_BATCH, int(working.sum()) // 2)  # a handful of solves
+        working[by_size[uncovered[by_size]][:batch]] = True
     solution.rows = n_rows
     solution.stats = {**solution.stats, "milp_calls": calls,
                       "working_rows": int(working.sum())}
