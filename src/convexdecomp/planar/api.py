@@ -328,7 +328,7 @@ def _merge_stats(stats: list[dict], base_directions: int) -> dict:
                 times = merged.setdefault("seconds", {})
                 for stage, t in value.items():
                     times[stage] = times.get(stage, 0.0) + t
-            elif key in ("gap", "refine_shift"):
+            elif key in ("gap", "refine_shift", "cover_rows", "cover_entries"):
                 merged[key] = max(merged.get(key, 0.0), value)
             elif key == "optimal":
                 merged["optimal"] = merged.get("optimal", True) and value

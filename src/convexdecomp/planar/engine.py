@@ -780,6 +780,12 @@ class _RoundCover:
             np.concatenate([built.indices, rows.indices.astype(built.indices.dtype)]),
             built.n_cols)
 
+    def _record(self) -> None:
+        """The largest cover the rounds solved: ``solver["cover_rows"]``, its entries."""
+        stats = self.run.stats
+        stats["cover_rows"] = max(stats.get("cover_rows", 0), self.built.shape[0])
+        stats["cover_entries"] = max(stats.get("cover_entries", 0), len(self.built.indices))
+
     def holds(self, columns: np.ndarray) -> bool:
         """Whether `columns` separate every pair some candidate can."""
         separated = self.candidates.separated(self.points_a, self.points_b, columns,
@@ -795,7 +801,9 @@ class _RoundCover:
             solution = self.run._cover(self.built, self.candidates.costs, exact=False)
             clock.lap("solve")
             if self.working.all():
+                self._record()
                 return solution
+            self._record()
             separated = self.candidates.separated(self.points_a, self.points_b,
                                                   solution.chosen, self._check)
             missing = np.nonzero(~separated & ~self.unservable & ~self.working)[0]
