@@ -49,21 +49,31 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
                       const std::vector<const index_t*>& nodes_b,
                       const std::vector<const index_t*>& column_of, index_t n_pairs,
                       index_t n_cols, index_t max_entries) {
-    // Per sweep, the Euler interval [lo, hi) of the far side of each candidate bridge:
-    // chord j separates nodes a and b when exactly one of them lies in it. A row walks
-    // its tree path where that is shorter than the candidate list, else tests the list.
-    struct Candidates {
-        std::vector<index_t> lo, hi, column;
+    // Per sweep, each node's nearest ancestor-or-self whose tree edge to its parent is a
+    // candidate bridge (-1 if none): a pair's row climbs from each of its nodes through
+    // those alone, as long as the other node is not below, so a row costs its own
+    // entries, whatever the length of the tree path or the number of candidates.
+    struct Climb {
+        std::vector<index_t> up;         // (N,) nearest candidate ancestor-or-self
+        std::vector<index_t> up_parent;  // (N,) the same for the node's parent
     };
-    std::vector<Candidates> per_sweep(sweeps.size());
+    std::vector<Climb> per_sweep(sweeps.size());
     for (std::size_t k = 0; k < sweeps.size(); ++k) {
         const Sweep& s = *sweeps[k];
-        for (std::size_t c = 0; c < s.chord_length.size(); ++c) {
-            if (column_of[k][c] < 0 || !s.chord_is_bridge[c]) continue;
-            const index_t far = s.chord_far_node[c];
-            per_sweep[k].lo.push_back(s.preorder_pos[far]);
-            per_sweep[k].hi.push_back(s.preorder_pos[far] + s.subtree_size[far]);
-            per_sweep[k].column.push_back(column_of[k][c]);
+        const std::size_t n = s.preorder_pos.size();
+        std::vector<index_t> by_preorder(n);
+        for (std::size_t v = 0; v < n; ++v) by_preorder[s.preorder_pos[v]] = static_cast<index_t>(v);
+        Climb& c = per_sweep[k];
+        c.up.assign(n, -1);
+        c.up_parent.assign(n, -1);
+        for (const index_t v : by_preorder) {  // parents before children
+            const index_t m = s.parent_edge[v];
+            if (m < 0) continue;
+            const index_t parent = s.adjacency[2 * m] == v ? s.adjacency[2 * m + 1]
+                                                           : s.adjacency[2 * m];
+            c.up_parent[v] = c.up[parent];
+            const bool candidate = s.chord_is_bridge[m] && column_of[k][m] >= 0;
+            c.up[v] = candidate ? v : c.up[parent];
         }
     }
     SparseRows out;
@@ -98,19 +108,15 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
             const index_t a = nodes_a[k][p], b = nodes_b[k][p];
             if (a < 0 || b < 0) continue;
             const Sweep& s = *sweeps[k];
-            const Candidates& cand = per_sweep[k];
-            if (static_cast<std::size_t>(s.depth[a] + s.depth[b]) < cand.lo.size()) {
-                // The tree path is shorter than the candidate list: walk it.
-                walk_separating(s, a, b, [&](index_t c, bool) {
-                    if (column_of[k][c] >= 0) row.push_back(static_cast<std::int32_t>(column_of[k][c]));
-                });
-                continue;
-            }
-            const index_t pa = s.preorder_pos[a], pb = s.preorder_pos[b];
-            for (std::size_t j = 0; j < cand.lo.size(); ++j) {
-                const bool in_a = pa >= cand.lo[j] && pa < cand.hi[j];
-                const bool in_b = pb >= cand.lo[j] && pb < cand.hi[j];
-                if (in_a != in_b) row.push_back(static_cast<std::int32_t>(cand.column[j]));
+            const Climb& c = per_sweep[k];
+            const auto below = [&](index_t x, index_t v) {  // v in the subtree of x
+                return s.preorder_pos[v] >= s.preorder_pos[x] &&
+                       s.preorder_pos[v] < s.preorder_pos[x] + s.subtree_size[x];
+            };
+            for (const auto& [from, other] : {std::pair{a, b}, std::pair{b, a}}) {
+                for (index_t x = c.up[from]; x >= 0 && !below(x, other); x = c.up_parent[x]) {
+                    row.push_back(static_cast<std::int32_t>(column_of[k][s.parent_edge[x]]));
+                }
             }
         }
         std::sort(row.begin(), row.end());
