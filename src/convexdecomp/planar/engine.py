@@ -749,8 +749,8 @@ def _first_working_set(n_pairs: int) -> np.ndarray:
 class _RoundCover:
     """One round's cover by row generation: the rows of a working set of pairs only,
     solved; the pairs its cuts leave unseparated (a test against the chosen chords
-    alone: a few entries a pair) join the working set, ROW_BATCH at a time, until none is
-    left. The rows of a detailed shape are mostly implied by a few (a gear-like
+    alone: a few entries a pair) join the working set, at least ROW_BATCH at a time,
+    until none is left. The rows of a detailed shape are mostly implied by a few (a gear-like
     silhouette has 33,000 pairs and 17,000 candidates, tens of millions of entries):
     building and checking all of them each round was most of its time."""
 
@@ -800,10 +800,9 @@ class _RoundCover:
         while True:
             solution = self.run._cover(self.built, self.candidates.costs, exact=False)
             clock.lap("solve")
-            if self.working.all():
-                self._record()
-                return solution
             self._record()
+            if self.working.all():
+                return solution
             separated = self.candidates.separated(self.points_a, self.points_b,
                                                   solution.chosen, self._check)
             missing = np.nonzero(~separated & ~self.unservable & ~self.working)[0]
