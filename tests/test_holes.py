@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 import shapely
 from conftest import FRAME, POLYGONS, assert_decomposition_valid, assert_parts_tile_input
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 from shapely.geometry import Point, shape
 
 from convexdecomp import decompose
@@ -23,11 +21,13 @@ def ring(inner: float, segments: int = 16):
     return Point(0, 0).buffer(1.0, segments).difference(Point(0, 0).buffer(inner, segments))
 
 
-def fewest_ring_parts(inner: float, eps: float) -> int:
+def fewest_ring_parts(inner: float, eps: float, sides: int = 64) -> int:
     """Parts a ring needs at least: each part holds an arc of the inner circle whose
     sagitta inner * (1 - cos(theta / 2)) is at most eps, unless the whole ring is within
-    eps of its outer circle (then one part holds)."""
-    if 1 - inner <= eps:
+    eps of its hull (then one part holds): the ring's circles are `sides`-gons with
+    vertices at the same angles, so its inner vertices lie (1 - inner) cos(pi / sides)
+    inside the outer polygon."""
+    if (1 - inner) * math.cos(math.pi / sides) <= eps:
         return 1
     return math.ceil(2 * math.pi / (2 * math.acos(1 - eps / inner)))
 
@@ -57,12 +57,28 @@ def polygon_ring(outer: float, inner: float, sides: int = 256):
     return shapely.Polygon(outer * circle, [inner * circle[::-1]])
 
 
-RING_SETTINGS = settings(max_examples=6, deadline=None,
-                         suppress_health_check=[HealthCheck.too_slow])
+#: Coarse rings (inner radius, epsilon_abs) that took two to four parts more than the
+#: fewest (issue 32; benchmarks/rings.py draws 500 more): the issue's ring (14 parts for
+#: 10), covers whose cuts could only fall on some vertices, rounds that ended in
+#: bisections, and a ring within epsilon of its hull (one part, which the bound missed).
+HARD_RINGS = [
+    (0.9085004998606057, 0.0518224951224762), (0.8619475884810308, 0.04644248382857138),
+    (0.46331024543836763, 0.053671160414952034), (0.5085407117425833, 0.07171638327083353),
+    (0.8559795333156299, 0.11717254226680598), (0.8960035272207497, 0.0824451435386792),
+    (0.6268320956712043, 0.08630135340792092), (0.5424695022559819, 0.06678419832308907),
+    (0.6359115178946415, 0.14350276064280917), (0.876880189952115, 0.1230366879543395),
+]
 
 
-@RING_SETTINGS
-@given(st.floats(0.45, 0.92), st.floats(0.04, 0.15))
+def drawn_rings(count: int, seed: int) -> list[tuple[float, float]]:
+    """`count` rings drawn as benchmarks/rings.py draws them: inner radius uniform in
+    [0.45, 0.92], epsilon_abs in [0.04, 0.15]."""
+    rng = np.random.default_rng(seed)
+    inner, eps = rng.uniform(0.45, 0.92, count), rng.uniform(0.04, 0.15, count)
+    return list(zip(inner.tolist(), eps.tolist(), strict=True))
+
+
+@pytest.mark.parametrize(("inner", "eps"), HARD_RINGS + drawn_rings(16, seed=32))
 def test_rings_hold_with_the_fewest_parts_or_one_more(inner, eps):
     result = decompose(ring(inner), epsilon_abs=eps)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
@@ -78,7 +94,7 @@ def test_drawn_rings_reach_the_sagitta_minimum(outer, inner, eps):
     # inner * (1 - cos(t / 2)) deep below its chord, which sets the fewest parts.
     result = decompose(polygon_ring(outer, inner), epsilon=eps)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
-    fewest = fewest_ring_parts(inner / outer, eps)
+    fewest = fewest_ring_parts(inner / outer, eps, sides=256)
     assert fewest - 1 <= len(result.parts) <= fewest + 1
 
 

@@ -10,6 +10,8 @@ holds, so it is always an improvement. Longest cuts are tried first.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
@@ -17,7 +19,7 @@ from shapely.geometry import Polygon
 from ..metrics import depth_concavity
 from .cutting import chord_sides, part_index
 
-__all__ = ["merge_parts"]
+__all__ = ["ShiftedCuts", "merge_parts", "shift_joins"]
 
 
 def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
@@ -104,3 +106,379 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
     keep = [i for i in range(len(parts)) if find(i) == i]
     order_parts = sorted(keep, key=lambda i: -parts[i].area)
     return [parts[i] for i in order_parts], depths[order_parts], joined
+
+
+@dataclass
+class ShiftedCuts:
+    """Parts and cuts after :func:`shift_joins`: the cuts it removed are gone, the cuts it
+    slid are in their new places."""
+
+    parts: list[Polygon]
+    depths: np.ndarray
+    segments: np.ndarray
+    lengths: np.ndarray
+    directions: np.ndarray
+    joined: int  # parts removed
+    moved: int  # cuts slid (of the chains that removed a part)
+
+
+def shift_joins(polygon: Polygon, parts: list[Polygon], depths: np.ndarray,
+                segments: np.ndarray, lengths: np.ndarray, directions: np.ndarray, *,
+                spacing: float, limit: float, scale: float,
+                closed_only: bool = False) -> ShiftedCuts:
+    """Remove parts from chains of parts by sliding their cuts along the chain.
+
+    A *chain* is a run of parts each of which has two cuts, one to the part before it and
+    one to the part after it (the parts around a ring, along a bent limb); it ends at a
+    part with one cut or more than two, or closes on itself. Where the join of
+    :func:`merge_parts` finds no two neighbours whose union holds, the chain may still
+    hold with one part fewer: the cover places its cuts among the few chords it has and
+    leaves each part short of the bound by a little, and the little adds up along the
+    chain. So the chain is walked from one end (from its shallowest part, around a ring):
+    the part in hand is joined with the next one if their union holds, else the cut
+    between them slides into the next part, both its ends along the boundary at the same
+    pace (a radial cut stays radial on a ring), as far as the part in hand still holds
+    (a root search on its exact depth), and the rest of the next part is the part in
+    hand. The slack gathers ahead until a union holds. The walk is kept only if it joined
+    parts; else every cut goes back. Every part it leaves is measured as every part is,
+    and held to SHIFT_TARGET of `limit`.
+
+    Parameters are those of :func:`convexdecomp.planar.refine.refine_cuts`;
+    `closed_only` walks only the chains that close on themselves (around a hole).
+
+    Examples
+    --------
+    A ring of 4 cut in 4 quarters whose corner cut leaves room: sliding the cuts along,
+    three parts hold it.
+
+    >>> from shapely.geometry import Point
+    >>> ring = Point(0, 0).buffer(1, 64).difference(Point(0, 0).buffer(0.5, 64))
+    >>> angles = np.radians([0, 90, 180, 270])
+    >>> rays = np.column_stack([np.cos(angles), np.sin(angles)])
+    >>> cuts = np.stack([0.5 * rays, rays], axis=1)
+    >>> from convexdecomp.planar.cutting import split_polygon
+    >>> parts = split_polygon(ring, cuts, 1.0)
+    >>> depths = np.array([depth_concavity(p, 0.005)[0] for p in parts])
+    >>> out = shift_joins(ring, parts, depths, cuts, np.full(4, 0.5), rays, spacing=0.005,
+    ...                   limit=0.26, scale=1.0)
+    >>> len(out.parts), out.joined, bool(np.all(out.depths <= 0.26))
+    (3, 1, True)
+    """
+    shifter = _Shifter(polygon, parts, depths, segments, lengths, directions,
+                       spacing=spacing, limit=limit, scale=scale, closed_only=closed_only)
+    shifter.run()
+    return shifter.result()
+
+
+#: A slid cut is placed to this fraction of the chains it slides along, in at most
+#: SLIDE_EVALS measures of the part it grows.
+SLIDE_TOLERANCE = 2 ** -8
+SLIDE_EVALS = 8
+#: The parts a walk makes are held to this fraction of the limit. The engine works on
+#: the input simplified by up to 1 % of epsilon, and its parts are then measured on the
+#: input itself, where a part the walk filled to the bound came out a hair deeper and was
+#: bisected (a 256-gon ring at 0.03 got two parts more that way).
+SHIFT_TARGET = 0.98
+#: A closed chain is walked only if its parts' room to grow adds up to this share of a
+#: part (:meth:`_Shifter._room`). Measured on 120 random coarse rings: every walk that
+#: removed a part had a room of 1.02 or more, and three in four of those that removed
+#: none had less than 0.8, which they now skip.
+ROOM = 0.8
+
+
+class _Shifter:
+    """The walk of :func:`shift_joins` over every chain, until none joins more."""
+
+    def __init__(self, polygon, parts, depths, segments, lengths, directions, *, spacing,
+                 limit, scale, closed_only=False):
+        self.polygon = polygon
+        self.closed_only = closed_only
+        self.parts: list[Polygon | None] = list(parts)
+        self.depths = np.array(depths, dtype=float)
+        self.segments = np.array(segments, dtype=float).reshape(-1, 2, 2)
+        self.lengths = np.array(lengths, dtype=float)
+        self.directions = np.array(directions, dtype=float).reshape(-1, 2)
+        self.alive = np.ones(len(self.segments), dtype=bool)
+        self.spacing, self.scale = spacing, scale
+        self.limit = SHIFT_TARGET * limit
+        self.tol = 1e-6 * scale
+        self.boundary = polygon.boundary
+        self.joined = self.moved = 0
+
+    def depth(self, part: Polygon) -> float:
+        return depth_concavity(part, self.spacing)[0]
+
+    def run(self) -> None:
+        if len(self.segments) < 2:
+            return
+        while self._one_pass():
+            pass
+
+    def result(self) -> ShiftedCuts:
+        keep = [i for i, p in enumerate(self.parts) if p is not None]
+        return ShiftedCuts([self.parts[i] for i in keep], self.depths[keep],
+                           self.segments[self.alive], self.lengths[self.alive],
+                           self.directions[self.alive], self.joined, self.moved)
+
+    def _graph(self):
+        """The parts on either side of each live cut, and each part's live cuts."""
+        live = [p if p is not None else Polygon() for p in self.parts]
+        side_a, side_b = chord_sides(self.segments, self.tol)
+        owner = np.column_stack([part_index(live, side_a), part_index(live, side_b)])
+        valid = self.alive & (owner[:, 0] >= 0) & (owner[:, 1] >= 0) & (owner[:, 0] != owner[:, 1])
+        cuts_of: dict[int, list[int]] = {}
+        for k in np.nonzero(valid)[0].tolist():
+            for i in owner[k]:
+                cuts_of.setdefault(int(i), []).append(k)
+        return owner, valid, cuts_of
+
+    def _slidable(self, valid: np.ndarray) -> np.ndarray:
+        """Cuts whose two ends lie on the polygon's boundary and on which no other cut
+        ends (a cut another one ends on holds it up)."""
+        ends = self.segments.reshape(-1, 2)
+        on_boundary = (shapely.distance(self.boundary, shapely.points(ends)) < self.tol)
+        ok = on_boundary.reshape(-1, 2).all(axis=1) & valid
+        lines = shapely.linestrings(self.segments)
+        live_ends = shapely.points(ends[np.repeat(valid, 2)])
+        for k in np.nonzero(ok)[0].tolist():
+            near = shapely.distance(lines[k], live_ends) < self.tol
+            # its own two ends, and ends shared with them (a corner both leave from)
+            own = np.linalg.norm(ends[np.repeat(valid, 2)][:, None] - self.segments[k][None],
+                                 axis=2).min(axis=1) < self.tol
+            ok[k] = not np.any(near & ~own)
+        return ok
+
+    def _chains(self, owner, cuts_of):
+        """Each chain as its parts in order and the cuts between them (a closed chain
+        repeats no part: its last cut, back to the first part, is left out)."""
+        def other(k: int, i: int) -> int:
+            a, b = (int(x) for x in owner[k])
+            return b if a == i else a
+
+        link = {i for i, ks in cuts_of.items()
+                if len(ks) == 2 and other(ks[0], i) != other(ks[1], i)}
+        seen: set[int] = set()
+        chains = []
+        for start in sorted(link):
+            if start in seen:
+                continue
+            # walk both ways from `start` to the chain's ends
+            sides = []
+            closed = False
+            for k0 in cuts_of[start]:
+                walk_parts, walk_cuts = [], []
+                i, k = start, k0
+                while True:
+                    j = other(k, i)
+                    walk_cuts.append(k)
+                    walk_parts.append(j)
+                    if j == start:
+                        closed = True
+                        break
+                    if j not in link:
+                        break
+                    k = next(c for c in cuts_of[j] if c != k)
+                    i = j
+                sides.append((walk_parts, walk_cuts))
+                if closed:
+                    break
+            if closed:
+                parts_, cuts_ = sides[0]
+                ring_parts = [start] + parts_[:-1]
+                seen.update(ring_parts)
+                chains.append((ring_parts, cuts_[:-1], cuts_[-1]))
+                continue
+            (left_parts, left_cuts), (right_parts, right_cuts) = sides
+            order = left_parts[::-1] + [start] + right_parts
+            cut_order = left_cuts[::-1] + right_cuts
+            seen.update(p for p in order if p in link)
+            chains.append((order, cut_order, None))
+        return chains
+
+    def _one_pass(self) -> bool:
+        owner, valid, cuts_of = self._graph()
+        slidable = self._slidable(valid)
+        for order, cuts, closing in self._chains(owner, cuts_of):
+            if len(order) < 3 or (self.closed_only and closing is None):
+                continue
+            if closing is not None:
+                if not self._room(order, cuts + [closing]):
+                    continue
+                # around a ring: start at its shallowest part, towards its shallower side
+                n = len(order)
+                s = int(np.argmin([self.depths[i] for i in order]))
+                ring_cuts = cuts + [closing]  # ring_cuts[i] joins order[i] and order[i+1]
+                forward = self.depths[order[(s + 1) % n]] <= self.depths[order[s - 1]]
+                if forward:
+                    seq = [order[(s + t) % n] for t in range(n)]
+                    seq_cuts = [ring_cuts[(s + t) % n] for t in range(n - 1)]
+                else:
+                    seq = [order[(s - t) % n] for t in range(n)]
+                    seq_cuts = [ring_cuts[(s - t - 1) % n] for t in range(n - 1)]
+                tries = [(seq, seq_cuts)]
+            else:
+                tries = [(order, cuts), (order[::-1], cuts[::-1])]
+            for seq, seq_cuts in tries:
+                if self._walk(seq, seq_cuts, slidable):
+                    return True
+        return False
+
+    def _room(self, order: list[int], ring_cuts: list[int]) -> bool:
+        """Whether a closed chain may hold with one part fewer, by a rough measure: a
+        part whose pocket is an arc (its depth a sagitta, as the square of the arc's
+        length) between cuts e apart and d deep could span e * sqrt(limit / d); the
+        parts' room to grow must add up to about one part (ROOM of the mean span)."""
+        mids = self.segments[ring_cuts].mean(axis=1)
+        extent = np.linalg.norm(mids - np.roll(mids, 1, axis=0), axis=1)  # order[i]'s
+        depth = np.maximum(self.depths[order], 1e-6 * self.limit)
+        span = extent * np.sqrt(self.limit / depth)
+        return bool(np.sum(span - extent) >= ROOM * np.mean(span))
+
+    def _walk(self, seq: list[int], cuts: list[int], slidable: np.ndarray) -> bool:
+        """Walk one chain; True (and the changes kept) if it joined parts."""
+        parts = {i: self.parts[i] for i in seq}
+        depths = {i: float(self.depths[i]) for i in seq}
+        moved: dict[int, np.ndarray] = {}
+        removed: list[int] = []
+        here = seq[0]  # the index the part in hand is kept under
+        for step, k in enumerate(cuts):
+            ahead = seq[step + 1]
+            union = shapely.union(parts[here], parts[ahead])
+            depth = np.inf
+            if union.geom_type == "Polygon":
+                depth = self.depth(union)
+                if depth <= self.limit:
+                    parts[here], depths[here] = shapely.orient_polygons(union), depth
+                    parts[ahead] = None
+                    removed.append(k)
+                    continue
+            if step + 1 >= len(cuts) or not slidable[k] or not np.isfinite(depth):
+                break
+            slid = self._slide(parts[here], parts[ahead], self.segments[k],
+                               self.segments[cuts[step + 1]], depth)
+            if slid is None:
+                here = ahead
+                continue
+            chord, grown, grown_depth, rest, rest_depth = slid
+            parts[here], depths[here] = grown, grown_depth
+            parts[ahead], depths[ahead] = rest, rest_depth
+            moved[k] = chord
+            here = ahead
+        if not removed:
+            return False
+        for i in seq:
+            self.parts[i] = parts[i]
+            if parts[i] is not None:
+                self.depths[i] = depths[i]
+        for k, chord in moved.items():
+            self.segments[k] = chord
+            self.lengths[k] = float(np.linalg.norm(chord[1] - chord[0]))
+            step = (chord[1] - chord[0]) / max(self.lengths[k], 1e-300)
+            self.directions[k] = (-step[1], step[0])  # the cut is a level line of its normal
+        self.alive[removed] = False
+        self.joined += len(removed)
+        self.moved += len(moved)
+        return True
+
+    def _slide(self, behind: Polygon, part: Polygon, cut: np.ndarray, far: np.ndarray,
+               union_depth: float):
+        """`cut` (between `behind` and `part`) slid into `part` towards its other cut
+        `far`, as far as `behind` grown by the slice still holds: the new chord, the grown
+        part and its depth, the rest of `part` and its depth; None if it cannot move.
+
+        Both ends move along the part's boundary chains between the two cuts, each the
+        same fraction t of its chain. The depth of the grown part rises with t from that
+        of `behind` (t = 0) to `union_depth` (t = 1, the whole union, too deep); the root
+        is found by regula falsi on the square root of the depth (a sagitta grows as the
+        square of its arc, so that is nearly linear in t), bracketed, to SLIDE_TOLERANCE.
+        """
+        coords = np.asarray(part.exterior.coords)
+        ring = shapely.LineString(coords)
+        length = ring.length
+        cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(coords, axis=0), axis=1))])
+        pos = shapely.line_locate_point(ring, shapely.points(np.vstack([cut, far])))
+        cut_len = float(np.linalg.norm(cut[1] - cut[0]))
+        far_len = float(np.linalg.norm(far[1] - far[0]))
+        near = 1e-6 * length + self.tol
+        if abs(((pos[1] - pos[0]) % length) - cut_len) < near:
+            u, v = pos[0], pos[1]
+        elif abs(((pos[0] - pos[1]) % length) - cut_len) < near:
+            u, v = pos[1], pos[0]
+        else:
+            return None  # the cut is not one edge of the part
+        ahead = (pos[2:] - v) % length
+        w1, w2 = (pos[2], pos[3]) if ahead[0] <= ahead[1] else (pos[3], pos[2])
+        if abs(((w2 - w1) % length) - far_len) > near:
+            return None
+        len1, len2 = (w1 - v) % length, (u - w2) % length
+        if len1 <= near or len2 <= near:
+            return None
+
+        vertices, at_vertex = coords[:-1], cum[:-1]
+        snap = 1e-12 * length
+
+        def point(position: float) -> np.ndarray:
+            """The ring's point at `position`: a vertex exactly where it is one."""
+            position %= length
+            k = min(int(np.searchsorted(cum, position, side="right")) - 1, len(vertices) - 1)
+            if position - cum[k] <= snap:
+                return vertices[k]
+            if cum[k + 1] - position <= snap:
+                return coords[k + 1]
+            f = (position - cum[k]) / (cum[k + 1] - cum[k])
+            return coords[k] + f * (coords[k + 1] - coords[k])
+
+        def path(start: float, end: float) -> np.ndarray:
+            """The ring's points from position `start` forwards to `end`."""
+            span = (end - start) % length
+            ahead = (at_vertex - start) % length
+            inside = np.nonzero((ahead > snap) & (ahead < span - snap))[0]
+            inside = inside[np.argsort(ahead[inside])]
+            return np.vstack([point(start), vertices[inside], point(end)])
+
+        area = part.area
+        fits = {}
+
+        def grown_at(t: float):
+            """(grown part, its depth, rest of `part`) with the cut at t, or None where
+            that chord leaves the part."""
+            if t not in fits:
+                e1, e2 = (v + t * len1) % length, (u - t * len2) % length
+                slice_ = Polygon(np.vstack([path(v, e1), path(e2, u)]))
+                rest = Polygon(path(e1, e2))
+                found = None
+                if (slice_.is_valid and rest.is_valid
+                        and abs(slice_.area + rest.area - area) <= 1e-9 * area):
+                    grown = shapely.union(behind, slice_)
+                    if grown.geom_type == "Polygon":
+                        found = (np.array([point(e2), point(e1)]),
+                                 shapely.orient_polygons(grown), self.depth(grown),
+                                 shapely.orient_polygons(rest))
+                fits[t] = found
+            return fits[t]
+
+        root = np.sqrt(self.limit)
+        lo, f_lo = 0.0, np.sqrt(max(self.depth(behind), 0.0)) - root
+        hi, f_hi = 1.0, np.sqrt(union_depth) - root
+        best = None
+        for _ in range(SLIDE_EVALS):
+            if hi - lo <= SLIDE_TOLERANCE:
+                break
+            t = lo - f_lo * (hi - lo) / (f_hi - f_lo) if f_hi > f_lo else (lo + hi) / 2
+            t = min(max(t, lo + 0.1 * (hi - lo)), hi - 0.01 * (hi - lo))
+            found = grown_at(t)
+            if found is None:
+                hi, f_hi = t, np.inf
+                continue
+            f = np.sqrt(found[2]) - root
+            if f <= 0:
+                lo, f_lo, best = t, f, found
+            else:
+                hi, f_hi = t, f
+        if best is None:
+            return None
+        chord, grown, depth, rest = best
+        rest_depth = self.depth(rest)
+        if rest_depth > self.limit:
+            return None
+        return chord, grown, depth, rest, rest_depth

@@ -31,6 +31,15 @@ START_SPACING = 0.25
 #: The pair's points are moved into the polygon by this fraction of epsilon (a point on
 #: the boundary has no node of its own).
 INSET = 1e-4
+#: Before that, they are moved along the boundary into the chain between them by this
+#: fraction of epsilon, a hundred times the inset, so that a chord through an end's own
+#: vertex leaves the end on the chain's side (see :func:`_inset`) unless it leaves the
+#: vertex within 0.6 degrees of the boundary (at ten times, a chord 3 degrees off a
+#: ring's inner edge counted as separating the pairs at its end, and the rounds repeated
+#: the same cuts).
+SLIDE = 1e-2
+#: Bisection steps that place a pair's second point on its edge (to 2**-20 of it).
+BISECTIONS = 20
 #: A pair's two points are at most this many samples apart (256 epsilon of boundary): the
 #: scan per start is quadratic in its span, and a pocket's sub-arcs are far shorter.
 MAX_SPAN = 1024
@@ -102,7 +111,7 @@ def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
     shapely.prepare(polygon)
     outside = ~shapely.intersects(lines, polygon)
     a, b, bottom = a[outside], b[outside], bottom[outside]
-    a, b = _inset(a, polygon, eps), _inset(b, polygon, eps)
+    a, b = _inset(a, polygon, eps, 1.0), _inset(b, polygon, eps, -1.0)
     inside = (shapely.contains_xy(polygon, a[:, 0], a[:, 1])
               & shapely.contains_xy(polygon, b[:, 0], b[:, 1]))
     a, b, bottom = a[inside], b[inside], bottom[inside]
@@ -118,23 +127,71 @@ def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
 
 
 def _chain_pairs(chain: np.ndarray, eps: float):
-    """For each start of `chain` (an open polyline), the first later vertex whose segment
-    from the start has a chain vertex between them more than `eps` away: the start, that
-    vertex, and the chain's vertex farthest from their segment (compiled: a quadratic
-    scan per start, short since it stops at the first)."""
+    """For each start of `chain` (an open polyline), the first point after it whose
+    segment from the start has a chain vertex between them more than `eps` away: the
+    start, that point, and the chain's vertex farthest from their segment.
+
+    The compiled scan (quadratic per start, short since it stops at the first) finds the
+    first such *vertex*; the point is then found on the edge that leads to it, by
+    bisection. Taking the vertex itself overshot: a part may end anywhere before a
+    pair's end, and on a coarse chain the vertex can lie well past where the chain
+    strays `eps` (on a 64-gon ring at a large epsilon, parts a little deeper than
+    epsilon held every pair, and the verification rounds and bisections that followed
+    left two parts too many).
+    """
     start, partner, deepest = _core.chain_pairs(np.ascontiguousarray(chain, dtype=float),
                                                 float(eps) * (1 + 1e-6), MAX_SPAN)
-    return chain[start], chain[partner], chain[deepest]
+    return chain[start], _exact_ends(chain, start, partner, eps), chain[deepest]
 
 
-def _inset(points: np.ndarray, polygon: Polygon, eps: float) -> np.ndarray:
-    """`points` on the boundary moved a hair into `polygon` (counter-clockwise exterior:
-    inwards is to the left of the boundary's direction at the nearest edge)."""
+def _exact_ends(chain: np.ndarray, start: np.ndarray, partner: np.ndarray,
+                eps: float) -> np.ndarray:
+    """The first point on the edge from ``chain[partner - 1]`` to ``chain[partner]`` at
+    which the chain from ``chain[start]`` strays more than `eps` from the segment."""
+    if len(start) == 0:
+        return np.empty((0, 2))
+    x, q0, q1 = chain[start], chain[partner - 1], chain[partner]
+    count = partner - start - 1  # the vertices strictly between the start and the edge's end
+    first = np.repeat(start + 1 - np.cumsum(np.concatenate([[0], count[:-1]])), count)
+    inner = chain[np.arange(int(count.sum())) + first]  # every pair's inner vertices, flat
+    offsets = np.concatenate([[0], np.cumsum(count)[:-1]])
+    x_flat = np.repeat(x, count, axis=0)
+    lo, hi = np.zeros(len(start)), np.ones(len(start))
+    for _ in range(BISECTIONS):
+        mid = (lo + hi) / 2
+        y = q0 + mid[:, None] * (q1 - q0)
+        e = np.repeat(y - x, count, axis=0)
+        cross = np.abs((inner[:, 0] - x_flat[:, 0]) * e[:, 1]
+                       - (inner[:, 1] - x_flat[:, 1]) * e[:, 0])
+        far = np.maximum.reduceat(cross, offsets) > eps * np.linalg.norm(y - x, axis=1)
+        hi, lo = np.where(far, mid, hi), np.where(far, lo, mid)
+    return q0 + hi[:, None] * (q1 - q0)
+
+
+def _inset(points: np.ndarray, polygon: Polygon, eps: float, toward: float) -> np.ndarray:
+    """`points` on the boundary moved a hair along it, forwards (`toward` 1) or backwards
+    (-1), into the chain between a pair's ends, then a hair into `polygon`
+    (counter-clockwise exterior: inwards is to the left of the boundary's direction).
+
+    A pair's ends are boundary samples, and many are polygon vertices: moved only along
+    the vertex's normal, an end would lie on every chord through that vertex that runs
+    along the normal (on a ring, the radial cut there), and the side test would count
+    such a cut as separating the pair by a rounding, though the part on the chain's side
+    holds both ends. The cover took those cuts at both ends of a pair, and the part
+    between them came out deeper than epsilon (coarse rings got two or three parts too
+    many from the rounds and bisections that followed). Moved into the chain first, an
+    end is on the chain's side of a cut through its vertex, so such a cut does not count.
+    """
     boundary = polygon.exterior
+    length = boundary.length
     along = shapely.line_locate_point(boundary, shapely.points(points))
+    along = np.mod(along + toward * SLIDE * eps, length)
+    points = shapely.get_coordinates(shapely.line_interpolate_point(boundary, along))
     step = 1e-3 * eps
-    ahead = shapely.get_coordinates(shapely.line_interpolate_point(boundary, along + step))
-    behind = shapely.get_coordinates(shapely.line_interpolate_point(boundary, along - step))
+    ahead = shapely.get_coordinates(shapely.line_interpolate_point(
+        boundary, np.mod(along + step, length)))
+    behind = shapely.get_coordinates(shapely.line_interpolate_point(
+        boundary, np.mod(along - step, length)))
     tangent = ahead - behind
     tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-300)
     left = np.column_stack([-tangent[:, 1], tangent[:, 0]])
