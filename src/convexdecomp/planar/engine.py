@@ -60,6 +60,12 @@ VERIFY_FACTOR = 0.85
 #: Pocket pairs (:mod:`convexdecomp.planar.pockets`) are found with this smaller bound:
 #: cuts placed one such sub-arc apart then leave every part a margin below epsilon.
 POCKET_FACTOR = 0.95
+#: A part's edges along a cut are level lines of the cut's direction: swept in it, the
+#: two ends tie, and a rounding decided whether a reflex end was a split (and so which
+#: pairs the part had: the same shape moved or scaled got other parts). A deep part is
+#: swept in the directions turned by this much (radians), where nothing ties; its pairs
+#: serve the untouched directions of the whole polygon all the same.
+PART_TURN = 1e-5
 #: A polygon that touches itself is decomposed opened by about 1e-7 R at the pinch
 #: (:func:`convexdecomp.planar.shape.sweepable_pieces`); cut ends this near (in R) to a
 #: vertex of the polygon itself are carried onto it.
@@ -117,6 +123,12 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
     if not shape.holes:  # and the pairs along its pockets' arcs, each in its nearest one
         found.append(pocket_pairs(shape.polygon, eps, np.asarray(directions), POCKET_FACTOR))
     return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
+
+
+def _turned(directions, angle: float) -> np.ndarray:
+    """`directions` (unit vectors) turned by `angle` radians."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.asarray(directions, dtype=float) @ np.array([[c, s], [-s, c]])
 
 
 def _midpoints(sweep: Sweep):
@@ -702,7 +714,7 @@ class _Run:
                     continue  # no round left to use its pairs
                 candidates.add_direction(direction_of_normal(normal))
                 candidates.activate_from(point[None])
-                part_dirs = [s.direction for s in candidates.sweeps]
+                part_dirs = _turned([s.direction for s in candidates.sweeps], PART_TURN)
                 for piece in sweepable_pieces(part, scale):  # a part may touch itself
                     try:
                         a, b, w, k = shape_mutex_pairs(PlanarShape(piece), part_dirs,

@@ -109,7 +109,10 @@ def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
                                                         1e-300), 0.01)[:, None]
     lines = shapely.linestrings(np.stack([a + step, b - step], axis=1))
     shapely.prepare(polygon)
-    outside = ~shapely.intersects(lines, polygon)
+    # Not within a hair of it either: a segment along a straight stretch of the boundary
+    # (a cut edge of a part) touches it or misses it by a rounding, which decided whether
+    # a pair was found (the same part moved or scaled got other pairs, and other parts).
+    outside = ~shapely.dwithin(lines, polygon, 1e-9 * eps)
     a, b, bottom = a[outside], b[outside], bottom[outside]
     a, b = _inset(a, polygon, eps, 1.0), _inset(b, polygon, eps, -1.0)
     inside = (shapely.contains_xy(polygon, a[:, 0], a[:, 1])
