@@ -37,7 +37,7 @@ from ..metrics import deep_pockets, depth_concavity
 from ..mutex import MARGIN, mutex_node_pairs
 from .cutting import chord_sides, part_index, split_polygon
 from .holes import SLIT_WIDTH, opening_chords, slit_open
-from .merging import merge_parts
+from .merging import merge_parts, shift_joins
 from .perceptual import join_limits
 from .pockets import pocket_pairs
 from .refine import refine_cuts
@@ -396,6 +396,13 @@ def decompose_polygon(
     parts, part_depths, stats["joined"] = merge_parts(
         parts, part_depths, segments, lengths, offset=1e-6 * scale, spacing=spacing,
         limit=bound)
+    # Chains of parts (around a hole, along a limb) that hold with one part fewer once
+    # their cuts slide along them.
+    shifted = shift_joins(shape.polygon, parts, part_depths, segments, lengths, cut_dirs,
+                          spacing=spacing, limit=bound, scale=scale)
+    parts, part_depths = shifted.parts, shifted.depths
+    segments, lengths, cut_dirs = shifted.segments, shifted.lengths, shifted.directions
+    stats["joined"] += shifted.joined
     clock.lap("merge")
     if refine:
         refined = refine_cuts(shape.polygon, parts, part_depths, segments, lengths, cut_dirs,
@@ -437,7 +444,7 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
     >>> copy = decompose_polygon(u, 0.5, dirs, scale=2.5)
     >>> exact = carry_back(wiggly, [copy], 0.5, dirs, scale=2.5, reach=1e-3)
     >>> len(exact.parts), abs(sum(p.area for p in exact.parts) - wiggly.area) < 1e-12
-    (3, True)
+    (2, True)
     """
     clock = Clock(deadline)
     spacing = DEPTH_SPACING * eps_abs

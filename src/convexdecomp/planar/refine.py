@@ -15,11 +15,8 @@ that
 
 One cut at a time, each judged on the parts as they stand after the moves before it.
 Ends that lie on another cut (T-junctions), and cuts another cut ends on, stay where
-they are, so the other cuts remain valid. A local search: it never adds a part, and
-every part it leaves was verified. Before it, the parts around each hole are walked by
-:func:`convexdecomp.planar.merging.shift_joins`, which slides their cuts along the ring
-and removes a part where the ring holds with one fewer (`joined`); on a shape without
-holes the number of parts never changes.
+they are, so the other cuts remain valid. A local search: it never adds or removes a
+part, and every part it leaves was verified.
 """
 
 from __future__ import annotations
@@ -34,7 +31,6 @@ from .._core import NearestPoints
 from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
 from ..metrics import depth_concavity
 from .cutting import chord_sides, part_index, split_polygon
-from .merging import shift_joins
 
 __all__ = ["RefinedCuts", "refine_cuts"]
 
@@ -57,7 +53,6 @@ class RefinedCuts:
     moved: int
     shift: float  # largest distance an end moved, input units
     tried: int  # candidate cuts whose parts were measured
-    joined: int = 0  # parts removed around holes first (merging.shift_joins)
 
 
 def refine_cuts(
@@ -106,14 +101,8 @@ def refine_cuts(
     segments = np.array(segments, dtype=float).reshape(-1, 2, 2)
     lengths = np.array(lengths, dtype=float)
     directions = np.array(directions, dtype=float).reshape(-1, 2)
-    # First the rings of parts around a hole that hold with one part fewer once their cuts
-    # slide along (merging.merge_parts left every union of two neighbours too deep).
-    shifted = shift_joins(polygon, list(parts), depths, segments, lengths, directions,
-                          spacing=spacing, limit=limit, scale=scale, closed_only=True)
-    parts, depths = shifted.parts, shifted.depths
-    segments, lengths, directions = shifted.segments, shifted.lengths, shifted.directions
-    out = RefinedCuts(parts, depths, segments, lengths, directions, 0, 0.0, 0,
-                      joined=shifted.joined)
+    parts, depths = list(parts), np.array(depths, dtype=float)
+    out = RefinedCuts(parts, depths, segments, lengths, directions, 0, 0.0, 0)
     if len(segments) == 0:
         return out
     tol = 1e-6 * scale
