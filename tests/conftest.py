@@ -39,13 +39,16 @@ def assert_decomposition_valid(result, *, depth_slack: float = 1.02):
     assert np.all(result.part_depth <= result.epsilon * depth_slack), result.part_depth
 
 
-def assert_parts_tile_input(result, polygon):
+def assert_parts_tile_input(result, polygon, rounding: float = 0.0):
     """The parts are the user's own polygon cut up: union equal to it (to 1e-9 of its
-    area), no overlap, every input vertex on the boundary of a part."""
+    area), no overlap, every input vertex on the boundary of a part. `rounding` is the
+    coordinates' own rounding where the polygon lies (in R): the cut ends are rounded
+    there too, so union and areas may then differ by up to ten times that."""
     parts = list(result.parts)
     area = polygon.area
-    assert shapely.union_all(parts).symmetric_difference(polygon).area <= 1e-9 * area
-    assert abs(sum(p.area for p in parts) - area) <= 1e-9 * area, "parts overlap"
+    slack = max(10 * rounding, 1e-9) * area
+    assert shapely.union_all(parts).symmetric_difference(polygon).area <= slack
+    assert abs(sum(p.area for p in parts) - area) <= slack, "parts overlap"
     assert result.shape.symmetric_difference(polygon).area <= 1e-12 * area
     vertices = shapely.points(shapely.get_coordinates(polygon))
     edges = shapely.union_all([p.boundary for p in parts])

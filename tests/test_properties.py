@@ -108,7 +108,7 @@ def test_moved_and_scaled_shapes_get_the_same_parts(polygon, power, dx, dy):
     moved = shapely.transform(polygon, lambda xy: (xy + np.array([dx, dy])) * scale)
     here, there = decompose(polygon, epsilon=0.1), decompose(moved, epsilon=0.1)
     assert_decomposition_valid(there)
-    assert_tiles_up_to_rounding(there, moved, np.spacing(2.0**30 * scale) / there.R)
+    assert_parts_tile_input(there, moved, np.spacing(2.0**30 * scale) / there.R)
     assert len(there.parts) == len(here.parts)
     assert there.total_cut_length / there.R == here.total_cut_length / here.R
     mapped = [shapely.transform(p, lambda xy: (xy + np.array([dx, dy])) * scale)
@@ -129,17 +129,5 @@ def test_shapes_far_from_the_origin_hold_epsilon_at_any_scale():
         polygon = Polygon(star * scale + offset)
         result = decompose(polygon, epsilon=0.06)
         assert_decomposition_valid(result)
-        assert_tiles_up_to_rounding(result, polygon, np.spacing(offset + scale) / scale)
+        assert_parts_tile_input(result, polygon, np.spacing(offset + scale) / scale)
 
-
-def assert_tiles_up_to_rounding(result, polygon, rounding: float):
-    """The parts tile `polygon` up to the rounding of coordinates where it lies (in R):
-    the cut ends are rounded there, so the union may differ by a cut's length times
-    that; every input vertex is on a part's boundary."""
-    union = shapely.union_all(result.parts)
-    assert union.symmetric_difference(polygon).area <= max(10 * rounding, 1e-9) * polygon.area
-    assert abs(sum(p.area for p in result.parts) - polygon.area) <= max(
-        10 * rounding, 1e-9) * polygon.area, "parts overlap"
-    edges = shapely.union_all([p.boundary for p in result.parts])
-    corners = shapely.points(shapely.get_coordinates(polygon))
-    assert shapely.dwithin(edges, corners, 1e-9 * result.R).all(), "an input vertex is lost"

@@ -236,7 +236,7 @@ def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
         chosen=chosen, cost=total, lower_bound=min(bound, total), rows=packed.shape[0],
         cols=packed.n_cols,
         reduced_rows=len(rows), reduced_cols=len(cols), blocks=blocks, optimal=optimal,
-        stats={"milp_calls": calls, "reduced_entries": int(sub.sum())},
+        stats={"milp_calls": calls},
     )
 
 

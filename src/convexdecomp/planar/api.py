@@ -14,7 +14,6 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
-from .._core import NearestPoints
 from ..arrays import readonly
 from ..cover import NODE_LIMIT
 from ..directions import half_circle_directions
@@ -32,6 +31,7 @@ from ..io.readers import (
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..metrics import shape_radius
 from ..options import check_options
+from .cutting import snap_points
 from .engine import PINCH_SNAP, PolygonDecomposition, carry_back, decompose_polygon
 from .result import Cut, Decomposition
 from .shape import sweepable_pieces
@@ -201,8 +201,9 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
         deviations.append(deviation * frame.scale)
         vertices += int(shapely.get_num_coordinates(work))
         try:
-            piece, work_stats = _decompose_component(components[k], work, deviations[-1],
-                                                     frame, eps_abs, dirs, radius, options)
+            piece, work_stats = _decompose_component(components[k], unit_components[k],
+                                                     work, deviations[-1], frame, eps_abs,
+                                                     dirs, radius, options)
         except DecompositionTimeout as exc:
             raise DecompositionTimeout(
                 f"not finished within timeout={timeout:g} s ({exc}); raise the timeout or "
@@ -240,16 +241,17 @@ def _decompose_shape(shape, meta, epsilon, epsilon_abs, directions, method, node
     )
 
 
-def _decompose_component(component: Polygon, work, deviation: float, frame: UnitFrame,
-                         eps_abs: float, dirs: np.ndarray, radius: float, options: dict):
+def _decompose_component(component: Polygon, unit: Polygon, work, deviation: float,
+                         frame: UnitFrame, eps_abs: float, dirs: np.ndarray, radius: float,
+                         options: dict):
     """Parts of one connected polygon, from the engine's run on its working copy `work`
-    (in `frame`, within `deviation` of it in user units; pinches are opened here), and
-    the statistics of the copy's pieces when the cuts had to be carried back (else none).
+    (in `frame`, within `deviation` of `unit`, the component in `frame`, in user units;
+    pinches are opened here), and the statistics of the copy's pieces when the cuts had
+    to be carried back (else none).
 
     Everything is done in `frame`, where a shape's numbers do not depend on where it
     lies (:class:`UnitFrame`); the parts come back to the user's coordinates on the
     component's own vertices."""
-    unit = frame.to_unit(component)
     unit_radius, unit_eps = radius / frame.scale, eps_abs / frame.scale
     pieces = sweepable_pieces(work, unit_radius)
     found = [decompose_polygon(p, unit_eps, dirs, scale=unit_radius, **options)
@@ -301,19 +303,17 @@ class UnitFrame:
                   ) -> PolygonDecomposition:
         """`piece` in the user's coordinates, its parts' vertices that stand for a vertex
         of `component` put on that vertex exactly (the parts tile the input)."""
-        corners = shapely.get_coordinates(component)
-        nearest = NearestPoints(corners)
         snap = PINCH_SNAP * 1e-3 * self.scale
 
         def back(xy: np.ndarray) -> np.ndarray:
             xy = xy * self.scale + self.origin
-            distance, index = nearest.query(np.ascontiguousarray(xy))
-            on_vertex = distance <= snap
-            xy[on_vertex] = corners[index[on_vertex]]
+            snap_points(xy, component, snap)  # in place
             return xy
 
+        # All parts in one transform: one nearest-vertex search for all their vertices.
+        parts = shapely.transform(np.array(piece.parts, dtype=object), back)
         return dataclasses.replace(
-            piece, parts=[shapely.transform(part, back) for part in piece.parts],
+            piece, parts=list(parts),
             part_depths=piece.part_depths * self.scale,
             cut_segments=piece.cut_segments * self.scale + self.origin,
             cut_lengths=piece.cut_lengths * self.scale)

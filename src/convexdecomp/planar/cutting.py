@@ -9,7 +9,7 @@ from shapely.geometry import Polygon
 
 from .._core import NearestPoints
 
-__all__ = ["split_polygon", "snap_to_vertices", "part_index", "chord_sides"]
+__all__ = ["split_polygon", "snap_to_vertices", "snap_points", "part_index", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
 # points computed in floating point reach across the boundary they lie on.
@@ -59,12 +59,17 @@ def snap_to_vertices(segments: np.ndarray, polygon, tolerance: float) -> np.ndar
     """Put each end of `segments` (K, 2, 2; changed in place) that lies within
     `tolerance` of a vertex of `polygon` onto that vertex; returns which ends moved,
     (K, 2) bool."""
+    return snap_points(segments.reshape(-1, 2), polygon, tolerance).reshape(-1, 2)
+
+
+def snap_points(points: np.ndarray, polygon, tolerance: float) -> np.ndarray:
+    """Put each of `points` (N, 2; changed in place) that lies within `tolerance` of a
+    vertex of `polygon` onto that vertex; returns which moved, (N,) bool."""
     corners = shapely.get_coordinates(polygon)
-    ends = segments.reshape(-1, 2)
-    distance, nearest = NearestPoints(corners).query(ends)
+    distance, nearest = NearestPoints(corners).query(points)
     near = distance < tolerance
-    ends[near] = corners[nearest[near]]
-    return near.reshape(-1, 2)
+    points[near] = corners[nearest[near]]
+    return near
 
 
 def part_index(parts: list[Polygon], points: np.ndarray) -> np.ndarray:

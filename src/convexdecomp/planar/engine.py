@@ -240,14 +240,14 @@ class _Candidates:
         blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
         return np.concatenate(blocks) if blocks else np.empty(empty_shape)
 
-    def rows(self, points_a: np.ndarray, points_b: np.ndarray, pairs: np.ndarray,
-             columns: np.ndarray | None = None, check=lambda: None
-             ) -> tuple[CoverRows, np.ndarray]:
-        """The cover's rows of `pairs` (indices into the pair arrays) by columns (the
-        candidates in column order), and each of those pairs' row: a row lists the
-        candidates that alone separate a pair (the bridges on its tree path in each
-        candidate's own sweep, found by the compiled core); pairs in the same nodes of
-        every sweep share a row. `columns` keeps only those candidates (the rest are no
+    def rows(self, points_a: np.ndarray, points_b: np.ndarray,
+             pairs: np.ndarray | None = None, columns: np.ndarray | None = None,
+             check=lambda: None) -> tuple[CoverRows, np.ndarray]:
+        """The cover's rows of `pairs` (indices into the pair arrays; all by default) by
+        columns (the candidates in column order), and each of those pairs' row: a row
+        lists the candidates that alone separate a pair (the bridges on its tree path in
+        each candidate's own sweep, found by the compiled core); pairs in the same nodes
+        of every sweep share a row. `columns` keeps only those candidates (the rest are no
         column): with a cover's columns, a pair's row is empty where it leaves it
         unseparated.
 
@@ -267,8 +267,8 @@ class _Candidates:
             keep = np.ones(len(c), dtype=bool) if columns is None else np.isin(column, columns)
             chord_column = np.full(len(s.chord_length), -1, dtype=np.int64)
             chord_column[c[keep]] = column[keep]
-            nodes_a.append(known_a[pairs])
-            nodes_b.append(known_b[pairs])
+            nodes_a.append(known_a if pairs is None else known_a[pairs])
+            nodes_b.append(known_b if pairs is None else known_b[pairs])
             column_of.append(chord_column)
             offset += len(c)
         # The rows' size is known only as they are built: the core stops at the budget.
@@ -277,7 +277,8 @@ class _Candidates:
         cores = [s.core for s in self.sweeps]
         indptrs, chunks, rows_of = [np.zeros(1, dtype=np.int64)], [], []
         entries = n_rows = 0
-        for start in range(0, len(pairs), ROW_BLOCK):
+        n_pairs = len(points_a) if pairs is None else len(pairs)
+        for start in range(0, n_pairs, ROW_BLOCK):
             check()
             block = slice(start, start + ROW_BLOCK)
             try:
@@ -287,7 +288,7 @@ class _Candidates:
                     max_entries - entries)
             except _core.CoverTooLarge:
                 raise MemoryBudgetError(
-                    f"the cover's rows ({len(pairs):,} pairs x {offset:,} candidate cuts) "
+                    f"the cover's rows ({n_pairs:,} pairs x {offset:,} candidate cuts) "
                     f"need more than the memory budget of {format_bytes(current_budget())}; "
                     "raise epsilon, or raise the budget (--max-memory, max_memory=)") from None
             rows_of.append(np.asarray(row_of, dtype=np.int64) + n_rows)
@@ -304,7 +305,7 @@ class _Candidates:
                   check=lambda: None) -> np.ndarray:
         """(P,) bool: the pairs that some of `columns` alone separates (a cover's rows
         restricted to its own columns: a few entries a pair)."""
-        rows, row_of = self.rows(points_a, points_b, np.arange(len(points_a)), columns, check)
+        rows, row_of = self.rows(points_a, points_b, columns=columns, check=check)
         return (np.diff(rows.indptr) > 0)[row_of]
 
 
@@ -662,7 +663,7 @@ class _Run:
         self.clock.lap("solve")
         if solution.cost >= rounded.cost * (1 - 1e-9):
             return chosen, rounded
-        if not cover.holds(solution.chosen):  # rows outside the working set count too
+        if len(cover.unseparated(solution.chosen)):  # pairs outside the working set too
             return chosen, rounded
         exact = candidates.chosen(solution.chosen)
         spacing = DEPTH_SPACING * self.eps_abs
@@ -805,11 +806,12 @@ class _RoundCover:
         stats["cover_rows"] = max(stats.get("cover_rows", 0), self.built.shape[0])
         stats["cover_entries"] = max(stats.get("cover_entries", 0), len(self.built.indices))
 
-    def holds(self, columns: np.ndarray) -> bool:
-        """Whether `columns` separate every pair some candidate can."""
+    def unseparated(self, columns: np.ndarray) -> np.ndarray:
+        """The pairs that `columns` leave unseparated, of those some candidate can serve
+        (a working pair with a row is covered by any cover of the rows built)."""
         separated = self.candidates.separated(self.points_a, self.points_b, columns,
                                               self._check)
-        return bool((separated | self.unservable).all())
+        return np.nonzero(~separated & ~self.unservable)[0]
 
     def solve(self):
         """The rounding of the cover of every pair, with the rows that it took."""
@@ -822,9 +824,7 @@ class _RoundCover:
             self._record()
             if self.working.all():
                 return solution
-            separated = self.candidates.separated(self.points_a, self.points_b,
-                                                  solution.chosen, self._check)
-            missing = np.nonzero(~separated & ~self.unservable & ~self.working)[0]
+            missing = self.unseparated(solution.chosen)
             if not len(missing):
                 clock.lap("matrix")
                 return solution
