@@ -64,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "at most --max-vertices corners, covering the shape")
     d.add_argument("--max-vertices", type=int, default=8,
                    help="most corners of a --pieces polygon (default 8, Box2D's limit)")
+    d.add_argument("--primitives", default="", metavar="KINDS",
+                   help="--pieces: let parts become these primitives where one fits as well as "
+                   "the polygons (comma-separated among circle,box; default none)")
     d.add_argument("--timeout", type=float, default=None,
                    help="seconds allowed to the decomposition (checked between stages)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
@@ -239,9 +242,11 @@ def main(argv: list[str] | None = None) -> int:
                     f"output {out!r}: unknown suffix, must be one of {', '.join(OUTPUT_SUFFIXES)}")
         layers = check_layers([n.strip() for n in args.layers.split(",") if n.strip()])
         if args.pieces:
-            from .physics import check_max_vertices
+            from .physics import check_max_vertices, check_primitives
 
             check_max_vertices(args.max_vertices)
+            args.primitives = check_primitives([k.strip() for k in args.primitives.split(",")
+                                                if k.strip()])
         _refuse_existing(outputs, args.force)
         if Path(args.input).resolve() in [o.resolve() for o in outputs]:
             raise ConvexDecompError("an output has the same path as the input")
@@ -255,7 +260,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.pieces:
             from .physics import convex_pieces, pieces_document
 
-            document = pieces_document(result, convex_pieces(result, args.max_vertices))
+            document = pieces_document(result, convex_pieces(result, args.max_vertices,
+                                                             primitives=args.primitives))
             atomic_write_bytes(args.pieces, json.dumps(document).encode())
     except ConvexDecompError as exc:
         return _error(exc)
