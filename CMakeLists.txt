@@ -16,6 +16,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/depth.cpp
     cpp/nearest.cpp
     cpp/lattice.cpp
+    cpp/paths.cpp
 )
 target_include_directories(_core PRIVATE cpp)
 # The exact fallback of the orientation predicate needs IEEE double arithmetic with no

@@ -11,6 +11,7 @@
 #include "nearest.hpp"
 #include "core.hpp"
 #include "cover.hpp"
+#include "paths.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -80,6 +81,14 @@ nb::tuple band_max(In<T> values, In<double> normals, In<double> offsets, In<doub
                                  values.data(), full, at, tol_out, inner, tol_in);
     }
     return nb::make_tuple(best.value, best.flat);
+}
+
+// A (n, 2) array of points.
+index_t point_rows(const In<double>& points, const char* what) {
+    if (points.ndim() != 2 || points.shape(1) != 2) {
+        throw std::invalid_argument(std::string(what) + " must be an (n, 2) array");
+    }
+    return static_cast<index_t>(points.shape(0));
 }
 
 }  // namespace
@@ -471,4 +480,97 @@ NB_MODULE(_core, m) {
           },
           "node_lo"_a, "node_hi"_a, "adjacency"_a,
           "Largest directional concavity over the splits and merges of a Reeb structure.");
+
+    m.def("merge_convex",
+          [](In<double> xy, In<index_t> triangles, In<index_t> face) {
+              const index_t n_vertices = point_rows(xy, "xy");
+              if (triangles.ndim() != 2 || triangles.shape(1) != 3) {
+                  throw std::invalid_argument("triangles must be a (t, 3) array");
+              }
+              const index_t n = static_cast<index_t>(triangles.shape(0));
+              check_rows(face.size(), static_cast<std::size_t>(n), "face and triangles");
+              cd::ConvexPolygons out;
+              {
+                  nb::gil_scoped_release release;
+                  out = cd::merge_convex(xy.data(), n_vertices, triangles.data(), n, face.data());
+              }
+              const std::size_t n_indptr = out.indptr.size(), n_edges = out.vertices.size();
+              const std::size_t n_polygons = out.face.size();
+              return nb::make_tuple(owned(std::move(out.indptr), {n_indptr}),
+                                    owned(std::move(out.vertices), {n_edges}),
+                                    owned(std::move(out.neighbour), {n_edges}),
+                                    owned(std::move(out.face), {n_polygons}));
+          },
+          "xy"_a, "triangles"_a, "face"_a,
+          "(indptr, vertices, neighbour, face): convex polygons (CCW) from CCW triangles, "
+          "merged across the diagonals inside one face while the union stays convex; "
+          "neighbour[j] is the polygon across edge j (-1 on the boundary), face[p] the "
+          "face polygon p lies in.");
+
+    nb::class_<cd::PathMesh>(m, "PathMesh")
+        .def("__init__",
+             [](cd::PathMesh* self, In<double> xy, In<index_t> indptr, In<index_t> vertices,
+                In<index_t> neighbour, double tolerance) {
+                 point_rows(xy, "xy");
+                 std::vector<double> xyv(xy.data(), xy.data() + xy.size());
+                 std::vector<index_t> ip(indptr.data(), indptr.data() + indptr.size());
+                 std::vector<index_t> vs(vertices.data(), vertices.data() + vertices.size());
+                 std::vector<index_t> nb_(neighbour.data(), neighbour.data() + neighbour.size());
+                 nb::gil_scoped_release release;
+                 new (self) cd::PathMesh(std::move(xyv), std::move(ip), std::move(vs),
+                                         std::move(nb_), tolerance);
+             },
+             "xy"_a, "indptr"_a, "vertices"_a, "neighbour"_a, "tolerance"_a)
+        .def_prop_ro("n_polygons", &cd::PathMesh::n_polygons)
+        .def_prop_ro("n_corners", &cd::PathMesh::n_corners)
+        .def_prop_ro("n_links", &cd::PathMesh::n_links)
+        .def("locate",
+             [](const cd::PathMesh& mesh, In<double> points) {
+                 const index_t n = point_rows(points, "points");
+                 std::vector<index_t> out;
+                 {
+                     nb::gil_scoped_release release;
+                     out = mesh.locate(points.data(), n);
+                 }
+                 return owned(std::move(out), {static_cast<std::size_t>(n)});
+             },
+             "points"_a, "The polygon holding each point (within the tolerance), or -1.")
+        .def("distances",
+             [](const cd::PathMesh& mesh, In<double> a, In<double> b) {
+                 const index_t n = point_rows(a, "a");
+                 check_rows(static_cast<std::size_t>(point_rows(b, "b")), static_cast<std::size_t>(n),
+                            "a and b");
+                 std::vector<double> out;
+                 {
+                     nb::gil_scoped_release release;
+                     out = mesh.distances(a.data(), b.data(), n);
+                 }
+                 return owned(std::move(out), {static_cast<std::size_t>(n)});
+             },
+             "a"_a, "b"_a, "Shortest-path length from a[i] to b[i] (inf where none).")
+        .def("distance_matrix",
+             [](const cd::PathMesh& mesh, In<double> points) {
+                 const index_t n = point_rows(points, "points");
+                 std::vector<double> out;
+                 {
+                     nb::gil_scoped_release release;
+                     out = mesh.distance_matrix(points.data(), n);
+                 }
+                 return owned(std::move(out), {static_cast<std::size_t>(n), static_cast<std::size_t>(n)});
+             },
+             "points"_a, "(n, n) shortest-path lengths between the points (inf where none).")
+        .def("path",
+             [](const cd::PathMesh& mesh, In<double> a, In<double> b) {
+                 if (a.size() != 2 || b.size() != 2) {
+                     throw std::invalid_argument("a and b must be points (2 numbers each)");
+                 }
+                 std::vector<double> out;
+                 {
+                     nb::gil_scoped_release release;
+                     out = mesh.path(a.data(), b.data());
+                 }
+                 const std::size_t k = out.size() / 2;
+                 return owned(std::move(out), {k, 2});
+             },
+             "a"_a, "b"_a, "The shortest path from a to b, (k, 2) points; (0, 2) if none.");
 }

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <limits>
-#include <vector>
 
 namespace cd {
 
@@ -23,26 +22,34 @@ inline void two_product(double a, double b, double& hi, double& lo) {
     lo = std::fma(a, b, -hi);
 }
 
-// Adds b to a nonoverlapping expansion e (increasing magnitude), keeping it one.
-inline void grow_expansion(std::vector<double>& e, double b) {
-    double q = b;
-    for (double& component : e) {
-        double hi, lo;
-        two_sum(q, component, hi, lo);
-        component = lo;
-        q = hi;
-    }
-    e.push_back(q);
-}
+// A nonoverlapping expansion (increasing magnitude) on the stack: the exact orientation
+// needs at most 16 components, and it runs often on collinear input (traced pixel
+// outlines), where a heap allocation a call would cost more than the arithmetic.
+struct Expansion {
+    double component[17];
+    int size = 0;
 
-// Sign of a nonoverlapping expansion: that of its largest nonzero component.
-inline int expansion_sign(const std::vector<double>& e) {
-    for (auto it = e.rbegin(); it != e.rend(); ++it) {
-        if (*it > 0) return 1;
-        if (*it < 0) return -1;
+    // Adds b, keeping the expansion nonoverlapping.
+    void grow(double b) {
+        double q = b;
+        for (int i = 0; i < size; ++i) {
+            double hi, lo;
+            two_sum(q, component[i], hi, lo);
+            component[i] = lo;
+            q = hi;
+        }
+        component[size++] = q;
     }
-    return 0;
-}
+
+    // Its sign: that of its largest nonzero component.
+    int sign() const {
+        for (int i = size - 1; i >= 0; --i) {
+            if (component[i] > 0) return 1;
+            if (component[i] < 0) return -1;
+        }
+        return 0;
+    }
+};
 
 // Exact sign of det [[ax - cx, ay - cy], [bx - cx, by - cy]].
 inline int orient2d_exact(double ax, double ay, double bx, double by, double cx, double cy) {
@@ -51,20 +58,19 @@ inline int orient2d_exact(double ax, double ay, double bx, double by, double cx,
     two_sum(ay, -cy, acy[1], acy[0]);
     two_sum(bx, -cx, bcx[1], bcx[0]);
     two_sum(by, -cy, bcy[1], bcy[0]);
-    std::vector<double> e;
-    e.reserve(17);
+    Expansion e;
     for (int i = 0; i < 2; ++i) {
         for (int j = 0; j < 2; ++j) {
             double hi, lo;
             two_product(acx[i], bcy[j], hi, lo);
-            grow_expansion(e, lo);
-            grow_expansion(e, hi);
+            e.grow(lo);
+            e.grow(hi);
             two_product(-acy[i], bcx[j], hi, lo);
-            grow_expansion(e, lo);
-            grow_expansion(e, hi);
+            e.grow(lo);
+            e.grow(hi);
         }
     }
-    return expansion_sign(e);
+    return e.sign();
 }
 
 // Sign of the orientation of (a, b, c): +1 when c lies left of the directed line a -> b,

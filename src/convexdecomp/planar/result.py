@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiLineString, MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 
 from ..arrays import readonly
 from ..io.writers import plain, refuse_existing
@@ -17,6 +17,8 @@ from ..metrics import hull_excess
 
 if TYPE_CHECKING:
     import networkx as nx
+
+    from .paths import NavMesh
 
 __all__ = ["Cut", "Decomposition"]
 
@@ -94,6 +96,39 @@ class Decomposition:
         for a, b, cut in self.graph_edges:
             g.add_edge(a, b, cut=cut, length=self.cuts[cut].length)
         return nx.freeze(g)
+
+    @cached_property
+    def navmesh(self) -> NavMesh:
+        """The parts split into truly convex polygons, with the edges they share: the
+        navigation mesh that :meth:`shortest_path` and :meth:`inner_distances` search
+        (:class:`convexdecomp.planar.paths.NavMesh`). Built on first use."""
+        from .paths import navmesh_of_parts
+
+        return navmesh_of_parts(self.parts, self.R)
+
+    def shortest_path(self, a, b) -> LineString:
+        """The exact Euclidean shortest path inside the shape from point `a` to `b`, a
+        LineString bending only at reflex corners (whatever epsilon the parts were made
+        with). Points outside the shape get an :class:`~convexdecomp.errors.InputError`.
+
+        Examples
+        --------
+        >>> from convexdecomp import decompose
+        >>> ell = decompose([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]])
+        >>> ell.shortest_path((1.8, 0.8), (0.8, 1.8)).wkt
+        'LINESTRING (1.8 0.8, 1 1, 0.8 1.8)'
+        """
+        return self.navmesh.shortest_path(a, b)
+
+    def inner_distance(self, a, b) -> float:
+        """The length of :meth:`shortest_path` (inf between separate pieces)."""
+        return self.navmesh.inner_distance(a, b)
+
+    def inner_distances(self, a, b=None) -> np.ndarray:
+        """Inner distances: from each ``a[i]`` to ``b[i]``, or, without `b`, the (n, n)
+        matrix between all points of `a` (the inner-distance shape context's samples).
+        See :meth:`convexdecomp.planar.paths.NavMesh.inner_distances`."""
+        return self.navmesh.inner_distances(a, b)
 
     @cached_property
     def part_directional(self) -> np.ndarray:

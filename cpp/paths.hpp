@@ -1,0 +1,84 @@
+// Exact Euclidean shortest paths inside a polygonal domain (with holes) split into convex
+// polygons: the convex mesh is built from a triangulation of the parts (Hertel-Mehlhorn
+// merging within each part), visibility is propagated through it polygon by polygon, and
+// paths bend only at the domain's reflex corners, searched with A* over the corners'
+// visibility graph. src/convexdecomp/planar/paths.py documents the Python side.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core.hpp"
+
+namespace cd {
+
+// Convex polygons from CCW triangles: (indptr, vertex ids CCW, the polygon across each
+// edge (-1 on the domain's boundary), the face of each polygon); edge j of polygon p is
+// at indptr[p] + j and runs from its vertex j to vertex j + 1. Triangles merge only with
+// triangles of their own face.
+struct ConvexPolygons {
+    std::vector<index_t> indptr, vertices, neighbour, face;
+};
+ConvexPolygons merge_convex(const double* xy, index_t n_vertices, const index_t* triangles,
+                            index_t n_triangles, const index_t* face);
+
+class PathMesh {
+public:
+    PathMesh(std::vector<double> xy, std::vector<index_t> indptr, std::vector<index_t> vertices,
+             std::vector<index_t> neighbour, double tolerance);
+
+    // For each point, the first polygon whose closure holds it (within the tolerance), or -1.
+    std::vector<index_t> locate(const double* points, index_t n) const;
+    // Shortest-path length between each pair (a[i], b[i]); infinity where none exists.
+    std::vector<double> distances(const double* a, const double* b, index_t n) const;
+    // (n, n) lengths between every two of the points.
+    std::vector<double> distance_matrix(const double* points, index_t n) const;
+    // The path from a to b as points (a first, b last); empty where none exists.
+    std::vector<double> path(const double* a, const double* b) const;
+
+    index_t n_polygons() const { return static_cast<index_t>(indptr_.size()) - 1; }
+    index_t n_corners() const { return static_cast<index_t>(corner_vertex_.size()); }
+    index_t n_links() const { return static_cast<index_t>(link_to_.size()); }
+
+private:
+    struct Seen {  // the corners one point sees, with their distances
+        std::vector<index_t> corners;
+        std::vector<double> lengths;
+    };
+    // Every polygon whose closure holds p (within the tolerance).
+    std::vector<index_t> holders(double px, double py) const;
+    // The corners visible from p and tangent there (each once: corner_stamp[c] = stamp);
+    // reached(polygon, right, left) is called for every polygon reached, with the
+    // window's boundary vertices (-1, -1 for the polygons holding p).
+    template <typename Reached>
+    void propagate(double px, double py, const std::vector<index_t>& start,
+                   std::vector<index_t>& corner_stamp, index_t stamp, Seen& seen,
+                   Reached&& reached) const;
+    bool tangent(index_t corner, double px, double py) const;
+    // A* over the corner graph from the corners `from` sees to the goal (gx, gy) through
+    // the corners `to` sees: the best length, `last` the corner before the goal, dist and
+    // pred over the corners. A plain Dijkstra over all corners when gx is NaN.
+    double search(const Seen& from, const Seen& to, double gx, double gy,
+                  std::vector<double>& dist, std::vector<index_t>& pred, index_t& last) const;
+    bool sees(double ax, double ay, const std::vector<index_t>& start_a, double bx, double by,
+              const std::vector<index_t>& start_b, Seen& seen_a,
+              std::vector<index_t>& stamp, index_t id) const;
+
+    std::vector<double> xy_;
+    std::vector<index_t> indptr_, vertices_, neighbour_;
+    double tolerance_;
+    // Corners: reflex vertices of the domain, with the boundary vertices before and after
+    // (a vertex where the boundary touches itself has one corner per wedge).
+    std::vector<index_t> corner_vertex_, corner_prev_, corner_next_;
+    std::vector<index_t> vertex_corner_start_, vertex_corner_;  // CSR: corners of a vertex
+    std::vector<index_t> vertex_polygon_start_, vertex_polygon_;  // CSR: polygons at a vertex
+    // The visibility graph of the corners (CSR, both directions), lengths on its links.
+    std::vector<index_t> link_start_, link_to_;
+    std::vector<double> link_length_;
+    // A uniform grid over the bounding box: the polygons whose box meets each cell.
+    double grid_x0_, grid_y0_, grid_cell_;
+    index_t grid_nx_, grid_ny_;
+    std::vector<index_t> grid_start_, grid_polygon_;
+};
+
+}  // namespace cd
