@@ -170,7 +170,14 @@ PathMesh::PathMesh(std::vector<double> xy, std::vector<index_t> indptr,
     // Corners: walk around the vertex t at the end of each boundary edge s -> t, through
     // the polygons there, to the boundary edge t -> y that leaves it; the wedge s, t, y is
     // the domain's at t. Reflex: a right turn, or a spike (y straight back towards s).
-    std::vector<std::pair<index_t, index_t>> found;  // (vertex, boundary edge into it)
+    // Where the boundary touches itself (two wedges at one vertex: a hole touching the
+    // outline or another hole), the shape is pinched to a point that paths may pass
+    // through, bending there as they like: every wedge there is a corner, tangent to
+    // every line.
+    std::vector<index_t> wedges(n_vertices, 0);
+    for (index_t j = 0; j < n_edges; ++j) {
+        if (neighbour_[j] < 0) ++wedges[vertices_[next_edge(j)]];
+    }
     for (index_t j = 0; j < n_edges; ++j) {
         if (neighbour_[j] >= 0) continue;
         const index_t s = vertices_[j], t = vertices_[next_edge(j)];
@@ -184,11 +191,11 @@ PathMesh::PathMesh(std::vector<double> xy, std::vector<index_t> indptr,
         const double yx = xy_[2 * y], yy = xy_[2 * y + 1];
         const int turn = orient2d(sx, sy, tx, ty, yx, yy);
         const bool spike = turn == 0 && (sx - tx) * (yx - tx) >= 0 && (sy - ty) * (yy - ty) >= 0;
-        if (turn < 0 || spike) {
+        if (turn < 0 || spike || wedges[t] > 1) {
             corner_vertex_.push_back(t);
             corner_prev_.push_back(s);
             corner_next_.push_back(y);
-            found.emplace_back(t, static_cast<index_t>(corner_vertex_.size()) - 1);
+            corner_free_.push_back(wedges[t] > 1);
         }
     }
     vertex_corner_start_.assign(n_vertices + 1, 0);
@@ -261,7 +268,7 @@ PathMesh::PathMesh(std::vector<double> xy, std::vector<index_t> indptr,
             const index_t c = vertex_corner_[k];
             for (std::size_t i = 0; i < seen.corners.size(); ++i) {
                 const index_t d = seen.corners[i];
-                if (corner_vertex_[d] == v) continue;
+                if (d == c) continue;
                 const index_t w = corner_vertex_[d];
                 if (!tangent(c, xy_[2 * w], xy_[2 * w + 1])) continue;
                 links.push_back({{c, d}, seen.lengths[i]});
@@ -308,6 +315,7 @@ std::vector<index_t> PathMesh::holders(double px, double py) const {
 }
 
 bool PathMesh::tangent(index_t corner, double px, double py) const {
+    if (corner_free_[corner]) return true;
     const index_t u = corner_vertex_[corner], a = corner_prev_[corner], b = corner_next_[corner];
     const double ux = xy_[2 * u], uy = xy_[2 * u + 1];
     const int sa = orient2d(px, py, ux, uy, xy_[2 * a], xy_[2 * a + 1]);

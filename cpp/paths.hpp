@@ -68,8 +68,10 @@ private:
     std::vector<index_t> indptr_, vertices_, neighbour_;
     double tolerance_;
     // Corners: reflex vertices of the domain, with the boundary vertices before and after
-    // (a vertex where the boundary touches itself has one corner per wedge).
+    // (a vertex where the boundary touches itself has one corner per wedge, free: tangent
+    // to every line, as a path through the pinch may bend there any way).
     std::vector<index_t> corner_vertex_, corner_prev_, corner_next_;
+    std::vector<std::uint8_t> corner_free_;
     std::vector<index_t> vertex_corner_start_, vertex_corner_;  // CSR: corners of a vertex
     std::vector<index_t> vertex_polygon_start_, vertex_polygon_;  // CSR: polygons at a vertex
     // The visibility graph of the corners (CSR, both directions), lengths on its links.
