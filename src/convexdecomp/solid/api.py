@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from ..arrays import groups
 from ..cells.concavity import SolidField
 from ..cells.engine import decompose_cells, live_cuts, recut_parts
 from ..cells.graph import CellGraph
@@ -20,9 +21,11 @@ from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..options import check_options
+from .colliders import check_colliders, fit_colliders
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
+from .mass import mesh_mass_properties
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
@@ -72,6 +75,7 @@ def decompose_solid(
     strategy: str = "planes",
     progress: Callable[[SolidProgress], None] | None = None,
     fit: str | None = None,
+    colliders: str = "hulls",
 ) -> SolidDecomposition:
     """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
 
@@ -121,6 +125,13 @@ def decompose_solid(
         solid; a hull may cover a neighbour's volume. ``"part"`` (the default for grids
         and point sets; the paper's): every hull is within epsilon of its own part.
         The joins and the splits are judged by the same measure.
+    colliders : {"hulls", "auto", "primitives"}
+        Meshes: ``"auto"`` puts the best fitting box, sphere, capsule or cylinder on each
+        part where one meets the hulls' bound (within epsilon of the solid, covering the
+        part within epsilon), the hull elsewhere; ``"primitives"`` also joins touching
+        parts one primitive covers. The result's ``colliders`` say which kind each is,
+        with its parameters (:mod:`convexdecomp.solid.primitives`). Default ``"hulls"``:
+        no primitives, ``colliders`` empty.
 
     Returns
     -------
@@ -143,6 +154,7 @@ def decompose_solid(
     check_options(epsilon=epsilon, epsilon_abs=epsilon_abs, directions=directions,
                   method=method, node_limit=node_limit, timeout=timeout,
                   max_memory=max_memory, strategy=strategy, fit=fit)
+    check_colliders(colliders)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
@@ -153,17 +165,19 @@ def decompose_solid(
     with memory_budget(None if max_memory is None else parse_memory(max_memory)):
         return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
                                 cell_size, directions, method, node_limit, timeout,
-                                max_hulls, strategy, progress, fit)
+                                max_hulls, strategy, progress, fit, colliders)
 
 
 def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
                      directions, method, node_limit, timeout, max_hulls, strategy,
-                     progress, fit) -> SolidDecomposition:
+                     progress, fit, colliders="hulls") -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     kind, data = _read(source)
+    check_colliders(colliders, kind)
     fit = fit or ("solid" if kind == "mesh" else "part")
-    meta: dict = {"kind": kind, "fit": fit}
+    meta: dict = {"kind": kind, "fit": fit, "colliders": colliders}
+    fitted: tuple = ()
     if kind == "mesh":
         mesh = data
         sides = np.ptp(mesh.vertices, axis=0)
@@ -277,6 +291,21 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             cells.stats["hull_joins"] = int(len(group) - group.max() - 1)
             part_of = group[part_of]
             cell_cuts = live_cuts(cell_cuts, part_of)
+        else:
+            group = np.arange(len(hulls))
+        mass = mesh_mass_properties(mesh) if watertight else None
+        if mass is not None:
+            meta["mass_properties"] = mass
+        if colliders != "hulls":
+            report("colliders", len(hulls), 0, float(np.max(concavity)))
+            members = groups(group, len(hulls))
+            own = [np.concatenate([part_points[i][part_own[i]] for i in m]) for m in members]
+            every = [np.concatenate([part_points[i] for i in m]) for m in members]
+            a, b = part_of[graph.edges[:, 0]], part_of[graph.edges[:, 1]]
+            fitted = fit_colliders(colliders, hulls, own, concavity,
+                                   np.column_stack([a, b])[a != b], eps_abs, eps_abs - h / 2,
+                                   solid=solid, part_points=every)
+            cells.stats["primitives"] = sum(c.is_primitive for c in fitted)
     elif kind == "grid":
         hulls = cell_part_hulls(graph.points, part_of, h)
     else:  # a point set: the parts and hulls of its own points
@@ -300,7 +329,8 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         cell_size=graph.cell_size, origin=np.asarray(origin, dtype=float),
         grid_shape=tuple(shape) if kind != "points" else (), cuts=cuts,
         part_concavity=concavity / radius, hulls=tuple(hulls), graph_edges=edges,
-        solver=MappingProxyType(solver), metadata=MappingProxyType(meta))
+        solver=MappingProxyType(solver), metadata=MappingProxyType(meta),
+        colliders=fitted)
 
 
 def _solid_distance(graph: CellGraph, samples: np.ndarray, sample_cell: np.ndarray,

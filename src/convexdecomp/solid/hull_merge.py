@@ -35,7 +35,7 @@ from ..threads import thread_map
 from .hulls import hull_mesh
 from .measure import points_in_hulls
 
-__all__ = ["SolidDistance", "check_hulls", "clip_strays", "merge_hulls",
+__all__ = ["SolidDistance", "check_hulls", "clip_strays", "merge_hulls", "touching_sets",
            "joined_hull_distance", "surface_stray"]
 
 #: Most surface samples of one joined hull.
@@ -94,7 +94,10 @@ class SolidDistance:
         """Whether some cells are decided by the winding number (an open mesh's holes)."""
         return self.corner_of is not None
 
-    def query(self, points: np.ndarray) -> tuple[np.ndarray, None]:
+    def query(self, points: np.ndarray, distance_upper_bound: float = np.inf
+              ) -> tuple[np.ndarray, None]:
+        """The distance bound at each point (as cKDTree's ``query``: beyond
+        `distance_upper_bound` it is inf, which spares the tree a far search)."""
         cell = (points - self.origin) / self.cell_size
         index = np.floor(cell).astype(np.int64)
         known = ((index >= 0) & (index < self.inside.shape)).all(axis=1)
@@ -114,7 +117,8 @@ class SolidDistance:
                 known[near] = w > 0.5 + self.WINDING_MARGIN
         distance = np.zeros(len(points))
         if (~known).any():
-            distance[~known] = self.tree.query(points[~known])[0]
+            distance[~known] = self.tree.query(
+                points[~known], distance_upper_bound=distance_upper_bound)[0]
         return distance, None
 
 
@@ -315,6 +319,22 @@ def clip_strays(hull, solid: SolidDistance, eps_abs: float, margin: float = 0.0)
     return best, best_stray
 
 
+def touching_sets(touching: np.ndarray, n: int) -> dict[int, set[int]]:
+    """The parts each of parts 0..n-1 touches, from (E, 2) touching pairs.
+
+    Examples
+    --------
+    >>> touching_sets(np.array([[0, 1], [1, 0], [2, 2]]), 3)
+    {0: {1}, 1: {0}, 2: set()}
+    """
+    neighbours: dict[int, set[int]] = {i: set() for i in range(n)}
+    for p, q in np.unique(np.sort(np.asarray(touching), axis=1), axis=0).tolist():
+        if p != q:
+            neighbours[p].add(q)
+            neighbours[q].add(p)
+    return neighbours
+
+
 def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarray,
                 touching: np.ndarray, eps_abs: float, margin: float = 0.0,
                 solid: SolidDistance | None = None) -> tuple[list, np.ndarray, np.ndarray]:
@@ -353,11 +373,7 @@ def merge_hulls(hulls: list, part_points: list[np.ndarray], concavity: np.ndarra
     conc = dict(enumerate(np.asarray(concavity, dtype=float).tolist()))
     trees = {i: cKDTree(p) if solid is None else solid for i, p in enumerate(part_points)}
     members = {i: [i] for i in range(n)}
-    neighbours: dict[int, set[int]] = {i: set() for i in range(n)}
-    for p, q in np.unique(np.sort(np.asarray(touching), axis=1), axis=0).tolist():
-        if p != q:
-            neighbours[p].add(q)
-            neighbours[q].add(p)
+    neighbours = touching_sets(touching, n)
     heap: list[tuple[float, int, int]] = []
     found: dict[tuple[int, int], tuple] = {}
 

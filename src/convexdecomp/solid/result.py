@@ -57,6 +57,10 @@ class SolidDecomposition:
         ``scipy.spatial.ConvexHull`` otherwise.
     graph_edges : tuple of (a, b, cut)
     solver, metadata : mapping
+    colliders : tuple of Collider
+        With ``colliders="auto"`` or ``"primitives"``: a box, sphere, capsule, cylinder
+        or the hull of each part (or group of parts), with its parameters
+        (:class:`convexdecomp.solid.primitives.Collider`); empty by default.
     """
 
     epsilon: float
@@ -75,6 +79,7 @@ class SolidDecomposition:
     graph_edges: tuple
     solver: Mapping
     metadata: Mapping
+    colliders: tuple = ()
 
     @property
     def dim(self) -> int:
@@ -159,6 +164,8 @@ class SolidDecomposition:
             hulls.append({"id": i, "vertices": vertices.tolist(), "faces": faces.tolist(),
                           "volume": float(volumes[i]),
                           "concavity": float(self.part_concavity[i])})
+        extra = ({"colliders": [c.to_dict() for c in self.colliders]}
+                 if self.colliders else {})
         return {
             "epsilon": self.epsilon, "epsilon_abs": self.epsilon_abs, "R": self.R,
             "seconds": self.seconds, "dimension": self.dim,
@@ -171,6 +178,7 @@ class SolidDecomposition:
                      "shape": list(self.grid_shape)},
             "solver": plain(dict(self.solver)),
             "metadata": plain(dict(self.metadata)),
+            **extra,
         }
 
     def to_obj(self) -> str:

@@ -1,0 +1,161 @@
+"""The colliders of a mesh's parts: ``colliders="hulls" | "auto" | "primitives"``.
+
+``auto`` puts the best fitting primitive (:mod:`.primitives`) wherever one meets the
+hulls' bound, the hull elsewhere. ``primitives`` then also joins touching parts that one
+primitive covers within the bound, least stray first, as the hulls are joined
+(:func:`~convexdecomp.solid.hull_merge.merge_hulls`).
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..errors import ParameterError
+from ..threads import thread_map
+from .hull_merge import surface_stray, touching_sets
+from .primitives import Collider, fit_primitive
+
+__all__ = ["COLLIDER_MODES", "check_colliders", "fit_colliders"]
+
+COLLIDER_MODES = ("hulls", "auto", "primitives")
+
+
+def check_colliders(colliders: str, kind: str | None = None) -> None:
+    """Refuse an unknown mode, or primitives for an input that is not a mesh.
+
+    Examples
+    --------
+    >>> check_colliders("auto", "mesh")
+    >>> check_colliders("boxes")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    convexdecomp.errors.ParameterError: colliders 'boxes' is not valid, must be one of ...
+    """
+    if colliders not in COLLIDER_MODES:
+        raise ParameterError(f"colliders {colliders!r} is not valid, must be one of "
+                             + ", ".join(repr(m) for m in COLLIDER_MODES))
+    if colliders != "hulls" and kind is not None and kind != "mesh":
+        raise ParameterError(f"colliders={colliders!r} fits primitives to a mesh's parts; "
+                             f"this input is a {'point set' if kind == 'points' else kind}: "
+                             "give a mesh, or leave colliders='hulls'")
+
+
+def fit_colliders(mode: str, hulls: list, own_points: list[np.ndarray], concavity,
+                  touching: np.ndarray, eps_abs: float, limit: float, solid=None,
+                  part_points: list[np.ndarray] | None = None) -> tuple[Collider, ...]:
+    """One collider per part (``auto``), or per group of parts one primitive covers
+    (``primitives``).
+
+    Parameters
+    ----------
+    mode : {"auto", "primitives"}
+    hulls : list of trimesh.Trimesh
+        The parts' hulls.
+    own_points : list of (k, 3) float
+        Each part's own points (mesh vertices and surface samples in it, its cuts'
+        sections): a primitive must cover them within `limit`.
+    concavity : (P,) float
+        The hulls' strays (a hull collider's fit).
+    touching : (E, 2) int
+        Pairs of parts that share a face.
+    eps_abs, limit : float
+        Epsilon and the bound (epsilon less the joins' margin).
+    solid : SolidDistance, optional
+        The collision-aware fit; without it, each primitive is measured to its parts'
+        points (`part_points`), as the per-part fit measures hulls.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> box = trimesh.creation.box((2.0, 1.0, 1.0))
+    >>> halves = [box.slice_plane((0, 0, 0), (s, 0, 0), cap=True) for s in (1, -1)]
+    >>> own = [trimesh.sample.sample_surface(h, 20000, seed=0)[0] for h in halves]
+    >>> tree = cKDTree(np.concatenate(own))
+    >>> auto = fit_colliders("auto", halves, own, [0, 0], np.array([[0, 1]]), 0.1, 0.09,
+    ...                      tree)
+    >>> [(c.kind, c.parts) for c in auto]
+    [('box', (0,)), ('box', (1,))]
+    >>> one = fit_colliders("primitives", halves, own, [0, 0], np.array([[0, 1]]), 0.1,
+    ...                     0.09, tree)
+    >>> [(c.kind, c.parts) for c in one]
+    [('box', (0, 1))]
+    """
+    n = len(hulls)
+    check_colliders(mode)
+    if mode == "hulls":
+        return tuple(Collider("hull", (i,), stray=float(concavity[i])) for i in range(n))
+
+    def distance_of(members: tuple):
+        if solid is not None:
+            return solid
+        return cKDTree(np.concatenate([part_points[i] for i in members]))
+
+    def fit(members: tuple) -> Collider | None:
+        usable = [i for i in members if len(hulls[i].faces)]
+        if len(usable) < len(members):
+            return None
+        vertices = np.concatenate([hulls[i].vertices for i in members])
+        if len(members) > 1:
+            # A quick no first: the primitive holds the parts' joined hull less at most
+            # 0.9 of the bound, so one whose joined hull strays twice the bound from the
+            # solid is not worth the candidates (this only saves time: what is kept is
+            # measured in full).
+            import trimesh
+
+            joined = trimesh.convex.convex_hull(vertices)
+            if surface_stray(joined, [distance_of(members)], eps_abs,
+                             stop_above=2 * limit) > 2 * limit:
+                return None
+        own = np.concatenate([own_points[i] for i in members])
+        return fit_primitive(vertices, distance_of(members), own, eps_abs, limit, members)
+
+    single = thread_map(lambda i: fit((i,)), range(n))
+    groups: dict[int, tuple] = {i: (i,) for i in range(n)}
+    chosen: dict[int, Collider | None] = dict(enumerate(single))
+    if mode == "primitives" and n > 1 and len(touching):
+        _join(groups, chosen, touching, fit)
+    out = []
+    for key in sorted(groups, key=lambda k: min(groups[k])):
+        members = tuple(sorted(groups[key]))
+        collider = chosen[key]
+        if collider is None:
+            out.append(Collider("hull", members, stray=float(concavity[members[0]])))
+        else:
+            from dataclasses import replace
+
+            out.append(replace(collider, parts=members))
+    return tuple(out)
+
+
+def _join(groups: dict, chosen: dict, touching: np.ndarray, fit) -> None:
+    """Join touching groups one primitive covers, least stray first (in place)."""
+    neighbours = touching_sets(touching, len(groups))
+    heap: list[tuple[float, int, int]] = []
+    found: dict[tuple[int, int], Collider] = {}
+
+    def consider(pairs: list[tuple[int, int]]) -> None:
+        fits = thread_map(lambda pair: fit(groups[pair[0]] + groups[pair[1]]), pairs)
+        for pair, collider in zip(pairs, fits, strict=True):
+            if collider is not None:
+                found[pair] = collider
+                heapq.heappush(heap, (collider.stray, *pair))
+
+    consider([(p, q) for p in sorted(neighbours) for q in sorted(neighbours[p]) if p < q])
+    next_id = max(groups) + 1
+    while heap:
+        _, p, q = heapq.heappop(heap)
+        if p not in groups or q not in groups:
+            continue
+        r = next_id
+        next_id += 1
+        groups[r] = groups.pop(p) + groups.pop(q)
+        chosen[r] = found.pop((p, q))
+        del chosen[p], chosen[q]
+        neighbours[r] = (neighbours.pop(p) | neighbours.pop(q)) - {p, q}
+        for other in neighbours[r]:
+            neighbours[other] -= {p, q}
+            neighbours[other].add(r)
+        consider([(min(r, o), max(r, o)) for o in sorted(neighbours[r])])

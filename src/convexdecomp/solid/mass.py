@@ -1,0 +1,54 @@
+"""Mass properties of the solid itself, for the simulator exports.
+
+Overlapping hulls count their shared volume twice, and primitives are not the solid
+either: URDF, MJCF and glTF bodies get the mass, centre of mass and inertia of the
+watertight input mesh (trimesh's exact integrals over its triangles), and only for an
+open mesh those of the union of hulls.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["mesh_mass_properties", "body_mass"]
+
+
+def mesh_mass_properties(mesh) -> dict | None:
+    """Volume, centre of mass and inertia tensor at unit density (about the centre of
+    mass, mesh axes) of a watertight mesh; None when it encloses no volume.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> m = mesh_mass_properties(trimesh.creation.box((2.0, 1.0, 1.0)))
+    >>> round(m["volume"], 6), [round(v, 6) for v in np.diag(m["inertia"])]
+    (2.0, [0.333333, 0.833333, 0.833333])
+    """
+    if not len(mesh.faces):
+        return None
+    volume = float(mesh.volume)
+    if not np.isfinite(volume) or abs(volume) <= 0:
+        return None
+    if volume < 0:  # wound inwards: the same solid
+        mesh = mesh.copy()
+        mesh.invert()
+    props = mesh.mass_properties
+    return {"source": "mesh", "volume": float(props["volume"]),
+            "center_mass": np.asarray(props["center_mass"], float).tolist(),
+            "inertia": np.asarray(props["inertia"], float).tolist()}
+
+
+def body_mass(result, density: float) -> tuple[float, np.ndarray, np.ndarray, str]:
+    """Mass, centre of mass and inertia (about it) of `result`'s body at `density`,
+    and where they come from: the mesh's solid when the result has its mass
+    properties, otherwise the union of hulls."""
+    props = result.metadata.get("mass_properties")
+    if props is not None:
+        return (density * props["volume"], np.asarray(props["center_mass"], float),
+                density * np.asarray(props["inertia"], float), "the mesh's solid")
+    import trimesh
+
+    union = trimesh.util.concatenate([h for h in result.hulls if len(h.faces)])
+    union.density = density
+    return (float(union.mass), np.asarray(union.center_mass),
+            np.asarray(union.moment_inertia), "the hulls' volume")
