@@ -2,6 +2,11 @@
 their exports (URDF, MJCF, GLB with OMI physics), mass from the solid, disjoint hulls."""
 
 
+import json
+import xml.etree.ElementTree as ET
+from dataclasses import replace
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
@@ -10,6 +15,8 @@ from shapely.geometry import Polygon
 from convexdecomp import decompose
 from convexdecomp.errors import ParameterError
 from convexdecomp.solid import decompose_solid
+from convexdecomp.solid.exports import write_solid_output
+from convexdecomp.solid.gltf_physics import glb_json
 from convexdecomp.solid.measure import collision_hausdorff
 from convexdecomp.solid.primitives import Collider
 
@@ -116,3 +123,168 @@ def test_colliders_on_a_2d_input_or_a_point_set_are_refused():
     points = np.random.default_rng(0).random((500, 3))
     with pytest.raises(ParameterError, match="point set"):
         decompose_solid(points, epsilon_abs=0.2, colliders="auto")
+
+
+# --- exports ------------------------------------------------------------------------
+
+SCHEMAS = Path(__file__).parent / "data" / "omi_physics"
+
+
+@pytest.fixture(scope="module")
+def mixed(ell_auto):
+    """The L block's result with one part's collider a hull (so both kinds are written)."""
+    colliders = list(ell_auto.colliders)
+    colliders[-1] = Collider("hull", colliders[-1].parts)
+    return replace(ell_auto, colliders=tuple(colliders))
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory, mixed, ell):
+    folder = tmp_path_factory.mktemp("colliders")
+    done: set = set()  # one run's own files (the URDF's and the MJCF's mesh folder)
+    for suffix in (".urdf", ".xml", ".glb"):
+        done.update(write_solid_output(mixed, folder / f"ell{suffix}", visual=ell,
+                                       written=done))
+    return folder
+
+
+def test_urdf_has_box_primitives_and_the_solid_mass(written, mixed, ell):
+    link = ET.parse(written / "ell.urdf").getroot().find("link")
+    assert len(link.findall("collision/geometry/box")) == sum(
+        c.kind == "box" for c in mixed.colliders) >= 1
+    assert len(link.findall("collision/geometry/mesh")) == 1
+    assert sorted(p.name for p in (written / "ell_meshes").iterdir()) == [
+        f"hull_{mixed.colliders[-1].parts[0]}.obj", "visual.obj"]
+    mass = float(link.find("inertial/mass").get("value"))
+    assert mass == pytest.approx(1000 * ell.volume, rel=0.01)
+    inertia = link.find("inertial/inertia")
+    assert float(inertia.get("izz")) == pytest.approx(1000 * ell.moment_inertia[2, 2],
+                                                       rel=0.01)
+
+
+def test_urdf_primitives_dropped_in_pybullet_rest_on_the_plane(written, ell):
+    pybullet = pytest.importorskip("pybullet")
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        pybullet.setGravity(0, 0, -9.81, physicsClientId=client)
+        plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=client)
+        pybullet.createMultiBody(0, plane, physicsClientId=client)
+        body = pybullet.loadURDF(str(written / "ell.urdf"), basePosition=[0, 0, 0.5],
+                                 physicsClientId=client)
+        shapes = pybullet.getCollisionShapeData(body, -1, physicsClientId=client)
+        for _ in range(1200):
+            pybullet.stepSimulation(physicsClientId=client)
+        low, high = pybullet.getAABB(body, -1, physicsClientId=client)
+        speed = np.linalg.norm(pybullet.getBaseVelocity(body, physicsClientId=client)[0])
+        mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=client)[0]
+    finally:
+        pybullet.disconnect(client)
+    assert pybullet.GEOM_BOX in {s[2] for s in shapes}
+    assert abs(low[2]) < 0.01 and speed < 1e-2
+    assert high[2] - low[2] == pytest.approx(0.4, abs=0.02)
+    assert mass == pytest.approx(1000 * ell.volume, rel=0.01)
+
+
+def test_mjcf_primitives_dropped_in_mujoco_rest_on_the_floor(written, mixed, ell):
+    mujoco = pytest.importorskip("mujoco")
+    spec = mujoco.MjSpec.from_file(str(written / "ell.xml"))
+    floor = spec.worldbody.add_geom()
+    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
+    floor.size = [5, 5, 0.1]
+    spec.bodies[1].pos = [0, 0, 0.5]
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    boxes = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
+    assert len(boxes) == sum(c.kind == "box" for c in mixed.colliders)
+    assert model.body_mass[1] == pytest.approx(1000 * ell.volume, rel=0.01)
+    assert np.sort(model.body_inertia[1]) == pytest.approx(
+        np.sort(np.linalg.eigvalsh(1000 * ell.moment_inertia)), rel=0.01)
+    for _ in range(int(3.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    mujoco.mj_forward(model, data)
+    lowest = min(data.geom_xpos[g][2] - model.geom_rbound[g] for g in boxes)
+    assert np.linalg.norm(data.qvel[:3]) < 1e-2
+    assert data.qpos[2] - 0.5 < 0  # it fell
+    # Resting: every box corner at or above the floor, the lowest within 1 cm of it.
+    corners = []
+    for g in boxes:
+        half = model.geom_size[g]
+        local = np.array(np.meshgrid(*[[-1, 1]] * 3)).reshape(3, -1).T * half
+        corners.append(data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T)
+    assert abs(np.concatenate(corners)[:, 2].min()) < 0.01
+    assert lowest < 0.5
+
+
+def _omi_validator(name: str):
+    jsonschema = pytest.importorskip("jsonschema")
+    referencing = pytest.importorskip("referencing")
+    resources = [(f.name, referencing.Resource.from_contents(json.loads(f.read_text())))
+                 for f in SCHEMAS.glob("*.schema.json")]
+    registry = referencing.Registry().with_resources(resources)
+    schema = json.loads((SCHEMAS / name).read_text())
+    return jsonschema.Draft202012Validator(schema, registry=registry)
+
+
+def _shapes_and_bodies(document):
+    shapes = document["extensions"]["OMI_physics_shape"]
+    bodies = [n["extensions"]["OMI_physics_body"] for n in document["nodes"]
+              if "OMI_physics_body" in n.get("extensions", {})]
+    return shapes, bodies
+
+
+def test_glb_physics_json_is_valid_against_the_omi_schemas(written, mixed):
+    document = glb_json((written / "ell.glb").read_bytes())
+    assert {"OMI_physics_body", "OMI_physics_shape"} <= set(document["extensionsUsed"])
+    shapes, bodies = _shapes_and_bodies(document)
+    _omi_validator("glTF.OMI_physics_shape.schema.json").validate(shapes)
+    node_schema = _omi_validator("node.OMI_physics_body.schema.json")
+    for body in bodies:
+        node_schema.validate(body)
+    kinds = [s["type"] for s in shapes["shapes"]]
+    assert kinds.count("convex") == 1 and kinds.count("box") == len(mixed.colliders) - 1
+    motion = [b["motion"] for b in bodies if "motion" in b]
+    assert len(motion) == 1 and motion[0]["type"] == "dynamic"
+    # The schema does catch a wrong shape: a box without its parameters.
+    broken = {"shapes": [{"type": "box"}]}
+    assert not _omi_validator("glTF.OMI_physics_shape.schema.json").is_valid(broken)
+
+
+def test_glb_is_read_back_by_trimesh_with_the_visual_mesh(written, ell):
+    scene = trimesh.load(written / "ell.glb")
+    meshes = list(scene.dump()) if isinstance(scene, trimesh.Scene) else [scene]
+    volumes = sorted(float(m.volume) for m in meshes)
+    # Only the visual mesh is drawn: a hull's node carries its collider, not its mesh.
+    assert len(meshes) == 1 and volumes[0] == pytest.approx(ell.volume, rel=1e-6)
+
+
+def test_every_primitive_kind_is_written_to_each_format(tmp_path, mixed, ell):
+    axis = trimesh.transformations.rotation_matrix(0.3, [1, 0, 0])[:3, :3]
+    kinds = [Collider("sphere", (0,), np.array([0.2, 0.2, 0.2]), radius=0.2),
+             Collider("capsule", (0,), np.array([1.0, 0.25, 0.2]), axis, radius=0.2,
+                      half_height=0.6),
+             Collider("cylinder", (1,), np.array([0.25, 1.0, 0.2]), np.eye(3), radius=0.2,
+                      half_height=0.2)]
+    result = replace(mixed, colliders=tuple(kinds))
+    for suffix in (".urdf", ".xml", ".glb"):
+        write_solid_output(result, tmp_path / f"k{suffix}", force=True)
+    link = ET.parse(tmp_path / "k.urdf").getroot().find("link")
+    # URDF has no capsule: a cylinder and two spheres.
+    assert len(link.findall("collision/geometry/sphere")) == 3
+    assert len(link.findall("collision/geometry/cylinder")) == 2
+    mujoco = pytest.importorskip("mujoco")
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "k.xml"))
+    types = sorted(int(t) for t in model.geom_type)
+    assert types == sorted(int(t) for t in (mujoco.mjtGeom.mjGEOM_SPHERE,
+                                            mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                            mujoco.mjtGeom.mjGEOM_CYLINDER))
+    capsule = list(model.geom_type).index(mujoco.mjtGeom.mjGEOM_CAPSULE)
+    assert model.geom_size[capsule][:2] == pytest.approx([0.2, 0.6])
+    document = glb_json((tmp_path / "k.glb").read_bytes())
+    shapes, _ = _shapes_and_bodies(document)
+    _omi_validator("glTF.OMI_physics_shape.schema.json").validate(shapes)
+    node = next(n for n in document["nodes"] if n.get("name") == "capsule_1")
+    # The node turns the shape's +Y onto the capsule's axis.
+    x, y, z, w = node["rotation"]
+    turned = trimesh.transformations.quaternion_matrix([w, x, y, z])[:3, :3] @ [0, 1, 0]
+    assert turned == pytest.approx(axis[:, 2])
+    assert shapes["shapes"][1]["capsule"]["height"] == pytest.approx(1.2)

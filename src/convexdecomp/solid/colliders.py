@@ -11,7 +11,7 @@ from __future__ import annotations
 import heapq
 
 import numpy as np
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ..errors import ParameterError
 from ..threads import thread_map
@@ -98,6 +98,14 @@ def fit_colliders(mode: str, hulls: list, own_points: list[np.ndarray], concavit
         if len(usable) < len(members):
             return None
         vertices = np.concatenate([hulls[i].vertices for i in members])
+        own = np.concatenate([own_points[i] for i in members])
+        # The candidates enclose the part's own points, not its hull: the hull also
+        # takes in a cell of each neighbour's rim, which an enclosing box would spread
+        # along a whole side.
+        try:
+            enclose = own[ConvexHull(own).vertices]
+        except (QhullError, ValueError):
+            enclose = vertices
         if len(members) > 1:
             # A quick no first: the primitive holds the parts' joined hull less at most
             # 0.9 of the bound, so one whose joined hull strays twice the bound from the
@@ -109,8 +117,7 @@ def fit_colliders(mode: str, hulls: list, own_points: list[np.ndarray], concavit
             if surface_stray(joined, [distance_of(members)], eps_abs,
                              stop_above=2 * limit) > 2 * limit:
                 return None
-        own = np.concatenate([own_points[i] for i in members])
-        return fit_primitive(vertices, distance_of(members), own, eps_abs, limit, members)
+        return fit_primitive(enclose, distance_of(members), own, eps_abs, limit, members)
 
     single = thread_map(lambda i: fit((i,)), range(n))
     groups: dict[int, tuple] = {i: (i,) for i in range(n)}

@@ -14,6 +14,8 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io.writers import atomic_write_bytes
+from .collider_exports import mjcf_text
+from .mass import body_mass, mjcf_inertial, urdf_inertial
 from .result import SolidDecomposition, obj_lines
 
 __all__ = ["SOLID_OUTPUTS", "write_solid_output", "simplify_hull", "check_output_path"]
@@ -62,30 +64,47 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
         atomic_write_bytes(path, result.to_obj().encode())
         return [path]
     if kind == ".glb":
-        atomic_write_bytes(path, _scene(result).export(file_type="glb"))
+        if result.colliders:
+            from .gltf_physics import physics_glb
+
+            atomic_write_bytes(path, physics_glb(result, visual, DENSITY))
+        else:
+            atomic_write_bytes(path, _scene(result).export(file_type="glb"))
         return [path]
     if kind == "folder":
         return _write_folder(result, path, force=force, written=written)
     folder = path.with_name(path.stem + "_meshes")
-    meshes = _write_folder(result, folder, visual=visual, force=force, written=written)
+    only = ([c.parts[0] for c in result.colliders if not c.is_primitive]
+            if result.colliders else None)
+    meshes = _write_folder(result, folder, visual=visual, force=force, written=written,
+                           only=only)
     relative = folder.name
-    text = (_urdf(result, path.stem, relative, visual is not None) if kind == ".urdf"
-            else _mjcf(result, path.stem, relative, visual is not None))
+    if result.colliders:
+        from .collider_exports import collider_mjcf, collider_urdf
+
+        text = (collider_urdf(result, path.stem, relative, visual is not None, DENSITY)
+                if kind == ".urdf"
+                else collider_mjcf(result, path.stem, relative, visual is not None, DENSITY))
+    else:
+        text = (_urdf(result, path.stem, relative, visual is not None) if kind == ".urdf"
+                else _mjcf(result, path.stem, relative, visual is not None))
     atomic_write_bytes(path, text.encode())
     return [path, *meshes]
 
 
 def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
-                  written: set[Path]) -> list[Path]:
+                  written: set[Path], only: list[int] | None = None) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
-    names = [folder / f"hull_{i}.obj" for i in range(len(result.hulls))]
+    hulls = list(range(len(result.hulls))) if only is None else only
+    names = [folder / f"hull_{i}.obj" for i in hulls]
     if visual is not None:
         names.append(folder / "visual.obj")
     existing = [str(n) for n in names if n.exists() and n not in written]
     if existing and not force:
         raise ParameterError(f"{existing[0]} already exists; pass --force to overwrite")
-    for i, hull in enumerate(result.hulls):
-        atomic_write_bytes(names[i], _obj_text(hull.vertices, hull.faces, f"hull_{i}"))
+    for name, i in zip(names, hulls, strict=False):
+        hull = result.hulls[i]
+        atomic_write_bytes(name, _obj_text(hull.vertices, hull.faces, f"hull_{i}"))
     if visual is not None:
         atomic_write_bytes(names[-1], _obj_text(visual.vertices, visual.faces, "visual"))
     return names
@@ -105,35 +124,20 @@ def _scene(result):
     return scene
 
 
-def _mass_properties(result):
-    import trimesh
-
-    union = trimesh.util.concatenate([h for h in result.hulls if len(h.faces)])
-    union.density = DENSITY
-    inertia = union.moment_inertia
-    return float(union.mass), np.asarray(union.center_mass), inertia
-
-
 def _urdf(result, name: str, folder: str, with_visual: bool) -> str:
-    mass, com, inertia = _mass_properties(result)
+    mass, com, inertia, source = body_mass(result, DENSITY)
     collisions = "\n".join(
         f'    <collision name="hull_{i}"><geometry><mesh filename="{folder}/hull_{i}.obj"/>'
         "</geometry></collision>" for i in range(len(result.hulls)))
     visual = (f'    <visual><geometry><mesh filename="{folder}/visual.obj"/></geometry>'
               "</visual>\n" if with_visual else "")
-    x, y, z = com.tolist()
     return f"""<?xml version="1.0"?>
 <!-- convexdecomp: {len(result.hulls)} convex collision hulls, epsilon {result.epsilon:.4g} R.
-     Units: the input's, read as metres; frame: the input mesh's. Mass from the hulls'
-     volume at {DENSITY:g} kg/m^3. -->
+     Units: the input's, read as metres; frame: the input mesh's. Mass from {source}
+     at {DENSITY:g} kg/m^3. -->
 <robot name="{name}">
   <link name="{name}">
-    <inertial>
-      <origin xyz="{x:.17g} {y:.17g} {z:.17g}"/>
-      <mass value="{mass:.9g}"/>
-      <inertia ixx="{inertia[0, 0]:.9g}" ixy="{inertia[0, 1]:.9g}" ixz="{inertia[0, 2]:.9g}"
-               iyy="{inertia[1, 1]:.9g}" iyz="{inertia[1, 2]:.9g}" izz="{inertia[2, 2]:.9g}"/>
-    </inertial>
+{urdf_inertial(mass, com, inertia)}
 {visual}{collisions}
   </link>
 </robot>
@@ -150,23 +154,13 @@ def _mjcf(result, name: str, folder: str, with_visual: bool) -> str:
         assets.append(f'    <mesh name="visual" file="{folder}/visual.obj"/>')
         geoms.append('      <geom name="visual" type="mesh" mesh="visual" contype="0" '
                      'conaffinity="0" group="1" mass="0"/>')
-    newline = "\n"
-    return f"""<!-- convexdecomp: {len(result.hulls)} convex collision hulls (group 3, collide),
-     the input mesh as visual only (group 1, contype/conaffinity 0). Units: the input's,
-     read as metres; frame: the input mesh's. -->
-<mujoco model="{name}">
-  <compiler angle="radian" boundmass="1e-6" boundinertia="1e-9"/>
-  <asset>
-{newline.join(assets)}
-  </asset>
-  <worldbody>
-    <body name="{name}">
-      <freejoint/>
-{newline.join(geoms)}
-    </body>
-  </worldbody>
-</mujoco>
-"""
+    mass, com, inertia, source = body_mass(result, DENSITY)
+    geoms.insert(0, mjcf_inertial(mass, com, inertia))
+    comment = (f"{len(result.hulls)} convex collision hulls (group 3, collide),\n     the "
+               "input mesh as visual only (group 1, contype/conaffinity 0). Units: the "
+               "input's,\n     read as metres; frame: the input mesh's. Mass from "
+               f"{source}.")
+    return mjcf_text(comment, name, assets, geoms)
 
 
 def simplify_hull(hull, max_vertices: int):

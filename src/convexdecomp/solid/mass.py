@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["mesh_mass_properties", "body_mass"]
+__all__ = ["mesh_mass_properties", "body_mass", "urdf_inertial", "mjcf_inertial"]
 
 
 def mesh_mass_properties(mesh) -> dict | None:
@@ -52,3 +52,26 @@ def body_mass(result, density: float) -> tuple[float, np.ndarray, np.ndarray, st
     union.density = density
     return (float(union.mass), np.asarray(union.center_mass),
             np.asarray(union.moment_inertia), "the hulls' volume")
+
+
+def urdf_inertial(mass: float, com: np.ndarray, inertia: np.ndarray) -> str:
+    """A URDF ``<inertial>`` element (indented for a link)."""
+    x, y, z = np.asarray(com, float).tolist()
+    i = np.asarray(inertia, float)
+    return f"""    <inertial>
+      <origin xyz="{x:.17g} {y:.17g} {z:.17g}"/>
+      <mass value="{mass:.9g}"/>
+      <inertia ixx="{i[0, 0]:.9g}" ixy="{i[0, 1]:.9g}" ixz="{i[0, 2]:.9g}"
+               iyy="{i[1, 1]:.9g}" iyz="{i[1, 2]:.9g}" izz="{i[2, 2]:.9g}"/>
+    </inertial>"""
+
+
+def mjcf_inertial(mass: float, com: np.ndarray, inertia: np.ndarray) -> str:
+    """An MJCF ``<inertial>`` element: with it MuJoCo takes the body's mass from here,
+    not from its geoms (``inertiafromgeom="auto"``, the default)."""
+    x, y, z = np.asarray(com, float).tolist()
+    i = np.asarray(inertia, float)
+    full = " ".join(f"{v:.9g}" for v in (i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2],
+                                         i[1, 2]))
+    return (f'      <inertial pos="{x:.17g} {y:.17g} {z:.17g}" mass="{mass:.9g}" '
+            f'fullinertia="{full}"/>')

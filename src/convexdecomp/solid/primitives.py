@@ -247,6 +247,20 @@ def _proper(rotation: np.ndarray) -> np.ndarray:
     return rotation
 
 
+def _nearest_frame(rotation: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The same box with its axes renamed and turned (24 proper ways) to be nearest the
+    mesh axes: a block lying along x reads as a box along x, not one turned 90 degrees."""
+    from itertools import permutations, product
+
+    best, best_trace = (rotation, half), -np.inf
+    for order in permutations(range(3)):
+        for signs in product((1.0, -1.0), repeat=3):
+            turned = rotation[:, order] * signs
+            if np.linalg.det(turned) > 0 and np.trace(turned) > best_trace + 1e-12:
+                best, best_trace = (turned, half[list(order)]), np.trace(turned)
+    return best
+
+
 def _frame(axis: np.ndarray) -> np.ndarray:
     """A proper rotation whose third column is `axis`."""
     axis = axis / np.linalg.norm(axis)
@@ -277,10 +291,9 @@ def primitive_candidates(vertices: np.ndarray, parts: tuple = (0,)) -> list[Coll
                           radius=float(radius)))
     to_origin, extents = trimesh.bounds.oriented_bounds(points)
     pose = np.linalg.inv(to_origin)
-    box_axes = _proper(pose[:3, :3])
+    box_axes, half = _nearest_frame(_proper(pose[:3, :3]), np.asarray(extents, float) / 2)
     low, high = points.min(axis=0), points.max(axis=0)
-    found.append(Collider("box", parts, pose[:3, 3].copy(), box_axes,
-                          half_extents=np.asarray(extents, float) / 2))
+    found.append(Collider("box", parts, pose[:3, 3].copy(), box_axes, half_extents=half))
     found.append(Collider("box", parts, (low + high) / 2, np.eye(3),
                           half_extents=(high - low) / 2))
     # trimesh's least-radius cylinder search costs 50 ms a part; the box's axes and
@@ -396,7 +409,11 @@ def fit_primitive(vertices: np.ndarray, solid, part_points: np.ndarray, eps_abs:
                 break
             stray = collider_stray(trial, solid, part_points, eps_abs, stop_above=limit)
             if stray <= limit:
-                key = (round(stray / limit, 3), PRIMITIVE_KINDS.index(trial.kind))
+                # Strays a tenth of the bound apart are a tie: the sampled measure puts
+                # a surface that lies on the mesh's up to half a sample spacing off it,
+                # and an inset one in the solid's inner cells at 0, so it would favour
+                # insets. Then the least inset, then the cheapest kind.
+                key = (round(10 * stray / limit), fraction, PRIMITIVE_KINDS.index(trial.kind))
                 if best_key is None or key < best_key:
                     best, best_key = _replace(trial, stray=stray), key
             # Moving in further leaves about that much of the part uncovered: no better.

@@ -1,0 +1,146 @@
+"""URDF and MJCF bodies whose collision geometry is the result's colliders: primitives
+as the formats' own shapes, hulls as mesh files.
+
+URDF has boxes, spheres and cylinders but no capsule: a capsule is written as its exact
+union, a cylinder and a sphere at each end. MJCF has all four (capsules and cylinders
+along the geom's local z, as here). Mass and inertia are the solid's
+(:func:`~convexdecomp.solid.mass.body_mass`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .mass import body_mass, mjcf_inertial, urdf_inertial
+
+__all__ = ["collider_urdf", "collider_mjcf", "mjcf_text"]
+
+
+def _numbers(values) -> str:
+    return " ".join(f"{float(v):.17g}" for v in np.ravel(values))
+
+
+def _rpy(rotation: np.ndarray) -> np.ndarray:
+    """URDF's roll, pitch, yaw (fixed axes x, y, z) of a rotation matrix."""
+    import trimesh
+
+    matrix = np.eye(4)
+    matrix[:3, :3] = rotation
+    return np.asarray(trimesh.transformations.euler_from_matrix(matrix, "sxyz"))
+
+
+def _urdf_collisions(c, k: int, folder: str) -> list[str]:
+    if not c.is_primitive:
+        p = c.parts[0]
+        return [f'    <collision name="hull_{p}"><geometry><mesh filename="{folder}/hull_{p}'
+                '.obj"/></geometry></collision>']
+    origin = f'<origin xyz="{_numbers(c.centre)}" rpy="{_numbers(_rpy(c.rotation))}"/>'
+    if c.kind == "box":
+        shape = f'<box size="{_numbers(2 * np.asarray(c.half_extents))}"/>'
+    elif c.kind == "sphere":
+        shape = f'<sphere radius="{c.radius:.17g}"/>'
+    else:
+        shape = f'<cylinder radius="{c.radius:.17g}" length="{2 * c.half_height:.17g}"/>'
+    out = [f'    <collision name="{c.kind}_{k}">{origin}<geometry>{shape}</geometry>'
+           "</collision>"]
+    if c.kind == "capsule":
+        for side, sign in (("top", 1), ("bottom", -1)):
+            end = c.centre + sign * c.half_height * c.rotation[:, 2]
+            out.append(f'    <collision name="capsule_{k}_{side}"><origin xyz="'
+                       f'{_numbers(end)}"/><geometry><sphere radius="{c.radius:.17g}"/>'
+                       "</geometry></collision>")
+    return out
+
+
+def collider_urdf(result, name: str, folder: str, with_visual: bool,
+                  density: float) -> str:
+    """URDF text: one link, one ``collision`` per collider (a capsule: three).
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from convexdecomp.solid import decompose_solid
+    >>> result = decompose_solid(trimesh.creation.box((1.0, 0.5, 0.2)), colliders="auto")
+    >>> text = collider_urdf(result, "block", "block_meshes", False, 1000.0)
+    >>> '<box size="1 0.5 0.2' in text
+    True
+    """
+    mass, com, inertia, source = body_mass(result, density)
+    collisions = [line for k, c in enumerate(result.colliders)
+                  for line in _urdf_collisions(c, k, folder)]
+    visual = (f'    <visual><geometry><mesh filename="{folder}/visual.obj"/></geometry>'
+              "</visual>\n" if with_visual else "")
+    kinds = _kinds(result)
+    newline = "\n"
+    return f"""<?xml version="1.0"?>
+<!-- convexdecomp: {len(result.colliders)} colliders ({kinds}), epsilon
+     {result.epsilon:.4g} R. A capsule is a cylinder and two spheres (URDF has no capsule).
+     Units: the input's, read as metres; frame: the input mesh's. Mass from {source} at
+     {density:g} kg/m^3. -->
+<robot name="{name}">
+  <link name="{name}">
+{urdf_inertial(mass, com, inertia)}
+{visual}{newline.join(collisions)}
+  </link>
+</robot>
+"""
+
+
+def _kinds(result) -> str:
+    names = [c.kind for c in result.colliders]
+    return ", ".join(f"{names.count(k)} {k}" for k in dict.fromkeys(names))
+
+
+def collider_mjcf(result, name: str, folder: str, with_visual: bool,
+                  density: float) -> str:
+    """MJCF text: a free body with one ``geom`` per collider (group 3, colliding), the
+    input mesh as a visual-only geom, and the solid's inertia.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from convexdecomp.solid import decompose_solid
+    >>> rod = trimesh.creation.cylinder(radius=0.1, height=1.0, sections=64)
+    >>> result = decompose_solid(rod, colliders="auto")
+    >>> 'type="cylinder"' in collider_mjcf(result, "rod", "rod_meshes", False, 1000.0)
+    True
+    """
+    mass, com, inertia, source = body_mass(result, density)
+    assets, geoms = [], [mjcf_inertial(mass, com, inertia)]
+    common = 'contype="1" conaffinity="1" group="3"'
+    for k, c in enumerate(result.colliders):
+        if not c.is_primitive:
+            p = c.parts[0]
+            assets.append(f'    <mesh name="hull_{p}" file="{folder}/hull_{p}.obj"/>')
+            geoms.append(f'      <geom name="hull_{p}" type="mesh" mesh="hull_{p}" {common}/>')
+            continue
+        size = {"box": np.asarray(c.half_extents), "sphere": [c.radius],
+                "capsule": [c.radius, c.half_height],
+                "cylinder": [c.radius, c.half_height]}[c.kind]
+        geoms.append(f'      <geom name="{c.kind}_{k}" type="{c.kind}" size="{_numbers(size)}" '
+                     f'pos="{_numbers(c.centre)}" quat="{_numbers(c.quaternion())}" {common}/>')
+    if with_visual:
+        assets.append(f'    <mesh name="visual" file="{folder}/visual.obj"/>')
+        geoms.append('      <geom name="visual" type="mesh" mesh="visual" contype="0" '
+                     'conaffinity="0" group="1" mass="0"/>')
+    comment = (f"{len(result.colliders)} colliders ({_kinds(result)}; group 3,\n     collide), "
+               "the input mesh as visual only (group 1). Units: the input's, read as\n     "
+               f"metres; frame: the input mesh's. Mass from {source} at {density:g} kg/m^3.")
+    return mjcf_text(comment, name, assets, geoms)
+
+
+def mjcf_text(comment: str, name: str, assets: list[str], geoms: list[str]) -> str:
+    """An MJCF document: one free body of `geoms`, with the mesh `assets` they use."""
+    newline = "\n"
+    asset = f"  <asset>\n{newline.join(assets)}\n  </asset>\n" if assets else ""
+    return f"""<!-- convexdecomp: {comment} -->
+<mujoco model="{name}">
+  <compiler angle="radian" boundmass="1e-6" boundinertia="1e-9"/>
+{asset}  <worldbody>
+    <body name="{name}">
+      <freejoint/>
+{newline.join(geoms)}
+    </body>
+  </worldbody>
+</mujoco>
+"""
