@@ -314,6 +314,42 @@ std::vector<index_t> PathMesh::holders(double px, double py) const {
     return out;
 }
 
+std::vector<index_t> PathMesh::settle(double& px, double& py) const {
+    // A point within the tolerance outside the mesh (a boundary sample computed in
+    // floating point) would see along the wall it lies beside from the wrong side: a
+    // vertex a rounding inside the wall would hide all the wall beyond it. Moved into its
+    // polygon, by the least step towards the polygon's centre that puts it there exactly.
+    std::vector<index_t> held = holders(px, py);
+    if (held.empty()) return held;
+    const index_t p = held.front();
+    auto inside = [&](double x, double y) {
+        for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
+            const index_t s = vertices_[j];
+            const index_t t = vertices_[j + 1 < indptr_[p + 1] ? j + 1 : indptr_[p]];
+            if (orient2d(xy_[2 * s], xy_[2 * s + 1], xy_[2 * t], xy_[2 * t + 1], x, y) < 0) {
+                return false;
+            }
+        }
+        return true;
+    };
+    if (inside(px, py)) return held;
+    double cx = 0, cy = 0;
+    const double k = static_cast<double>(indptr_[p + 1] - indptr_[p]);
+    for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
+        cx += xy_[2 * vertices_[j]] / k;
+        cy += xy_[2 * vertices_[j] + 1] / k;
+    }
+    for (double step = std::ldexp(1.0, -52); step <= 1.0; step *= 2) {
+        const double x = px + step * (cx - px), y = py + step * (cy - py);
+        if (inside(x, y)) {
+            px = x;
+            py = y;
+            return holders(px, py);
+        }
+    }
+    return held;
+}
+
 bool PathMesh::tangent(index_t corner, double px, double py) const {
     if (corner_free_[corner]) return true;
     const index_t u = corner_vertex_[corner], a = corner_prev_[corner], b = corner_next_[corner];
@@ -481,8 +517,8 @@ std::vector<double> PathMesh::distances(const double* a, const double* b, index_
     std::vector<double> dist;
     Seen seen_a, seen_b;
     for (index_t i = 0; i < n; ++i) {
-        const double ax = a[2 * i], ay = a[2 * i + 1], bx = b[2 * i], by = b[2 * i + 1];
-        const auto start_a = holders(ax, ay), start_b = holders(bx, by);
+        double ax = a[2 * i], ay = a[2 * i + 1], bx = b[2 * i], by = b[2 * i + 1];
+        const auto start_a = settle(ax, ay), start_b = settle(bx, by);
         if (start_a.empty() || start_b.empty()) continue;
         seen_a.corners.clear();
         seen_a.lengths.clear();
@@ -500,13 +536,13 @@ std::vector<double> PathMesh::distances(const double* a, const double* b, index_
 }
 
 std::vector<double> PathMesh::path(const double* a, const double* b) const {
-    const double ax = a[0], ay = a[1], bx = b[0], by = b[1];
-    const auto start_a = holders(ax, ay), start_b = holders(bx, by);
+    double ax = a[0], ay = a[1], bx = b[0], by = b[1];
+    const auto start_a = settle(ax, ay), start_b = settle(bx, by);
     if (start_a.empty() || start_b.empty()) return {};
     std::vector<index_t> stamp(n_corners(), -1), pred;
     std::vector<double> dist;
     Seen seen_a, seen_b;
-    if (sees(ax, ay, start_a, bx, by, start_b, seen_a, stamp, 0)) return {ax, ay, bx, by};
+    if (sees(ax, ay, start_a, bx, by, start_b, seen_a, stamp, 0)) return {a[0], a[1], b[0], b[1]};
     propagate(bx, by, start_b, stamp, 1, seen_b, [](index_t, index_t, index_t) {});
     index_t last;
     if (search(seen_a, seen_b, bx, by, dist, pred, last) == kInf) return {};
@@ -522,6 +558,9 @@ std::vector<double> PathMesh::path(const double* a, const double* b) const {
         forward[2 * i] = out[out.size() - 2 * i - 2];
         forward[2 * i + 1] = out[out.size() - 2 * i - 1];
     }
+    // It runs between the points given, not their settled stand-ins.
+    std::copy(a, a + 2, forward.begin());
+    std::copy(b, b + 2, forward.end() - 2);
     return forward;
 }
 
@@ -529,10 +568,12 @@ std::vector<double> PathMesh::distance_matrix(const double* points, index_t n) c
     // Each point's view once (the corners it sees, the other points it sees straight),
     // then one Dijkstra over the corners from each point: the length to another point is
     // the straight one when they see each other, else the best over the corners it sees.
+    std::vector<double> settled(points, points + 2 * n);
+    points = settled.data();
     std::vector<std::vector<index_t>> start(n);
     std::vector<index_t> point_start(n_polygons() + 1, 0), point_of;
     for (index_t i = 0; i < n; ++i) {
-        start[i] = holders(points[2 * i], points[2 * i + 1]);
+        start[i] = settle(settled[2 * i], settled[2 * i + 1]);
         for (index_t p : start[i]) ++point_start[p + 1];
     }
     std::partial_sum(point_start.begin(), point_start.end(), point_start.begin());

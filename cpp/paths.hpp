@@ -54,6 +54,8 @@ private:
     void propagate(double px, double py, const std::vector<index_t>& start,
                    std::vector<index_t>& corner_stamp, index_t stamp, Seen& seen,
                    Reached&& reached) const;
+    // holders() of p, after moving p (if it lies a hair outside) into the first of them.
+    std::vector<index_t> settle(double& px, double& py) const;
     bool tangent(index_t corner, double px, double py) const;
     // A* over the corner graph from the corners `from` sees to the goal (gx, gy) through
     // the corners `to` sees: the best length, `last` the corner before the goal, dist and

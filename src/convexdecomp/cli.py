@@ -1,5 +1,6 @@
-"""Command line, thin over the API: ``convexdecomp decompose INPUT -o OUT``, ``batch
-INPUTS --out DIR``, ``figures --data DIR --out OUT`` and ``view INPUT``."""
+"""Command line, thin over the API: ``convexdecomp decompose INPUT -o OUT``, ``path INPUT
+--from X,Y --to X,Y``, ``batch INPUTS --out DIR``, ``figures --data DIR --out OUT`` and
+``view INPUT``."""
 
 from __future__ import annotations
 
@@ -67,11 +68,30 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--primitives", default="", metavar="KINDS",
                    help="--pieces: let parts become these primitives where one fits as well as "
                    "the polygons (comma-separated among circle,box; default none)")
+    d.add_argument("--navmesh", metavar="N.json", default=None,
+                   help="2D: write the navigation mesh: the parts split into convex polygons, "
+                   "their shared edges (portals) and neighbours (docs/formats.md)")
     d.add_argument("--timeout", type=float, default=None,
                    help="seconds allowed to the decomposition (checked between stages)")
     d.add_argument("--force", action="store_true", help="overwrite existing output files")
     d.add_argument("--quiet", action="store_true",
                    help="3D: no progress line on stderr (it is drawn only on a terminal)")
+
+    p = sub.add_parser("path", help="the shortest path inside a 2D shape between two points",
+                       description="Decompose the shape (or read a navmesh JSON written by "
+                       "'decompose --navmesh') and find the exact Euclidean shortest path "
+                       "inside it; prints its length, writes it as GeoJSON with -o.")
+    p.add_argument("input", help="a 2D input as for decompose, or a navmesh .json")
+    p.add_argument("--from", dest="start", required=True, type=_point, metavar="X,Y",
+                   help="start point, in the input's coordinates (an image's: x right, y down)")
+    p.add_argument("--to", dest="goal", required=True, type=_point, metavar="X,Y",
+                   help="goal point")
+    p.add_argument("-o", "--output", default=None, metavar="PATH.geojson",
+                   help="write the path as a GeoJSON Feature (LineString, its length)")
+    _add_shape_options(p)
+    p.add_argument("--timeout", type=float, default=None,
+                   help="seconds allowed to the decomposition (checked between stages)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
 
     f = sub.add_parser("figures", help="regenerate the paper's figures and an HTML gallery",
                        description="Figs. 7, 8, 10, 12 and a table from the MPEG-7 images, "
@@ -230,8 +250,10 @@ def main(argv: list[str] | None = None) -> int:
         return _batch(args)
     if args.command in ("figures", "view"):
         return _pictures(args)
-    outputs = [Path(o) for o in args.output] + [Path(p) for p in (args.labels, args.pieces)
-                                                if p]
+    if args.command == "path":
+        return _path(args)
+    outputs = [Path(o) for o in args.output] + [Path(p) for p in (args.labels, args.pieces,
+                                                                  args.navmesh) if p]
     try:
         args.input = resolve_input(args.input)
         if is_solid_input(args.input):
@@ -263,6 +285,8 @@ def main(argv: list[str] | None = None) -> int:
             document = pieces_document(result, convex_pieces(result, args.max_vertices,
                                                              primitives=args.primitives))
             atomic_write_bytes(args.pieces, json.dumps(document).encode())
+        if args.navmesh:
+            result.navmesh.save(args.navmesh, force=True)  # refused above unless --force
     except ConvexDecompError as exc:
         return _error(exc)
     print(f"{Path(args.input).name}: {len(result.parts)} parts, {len(result.cuts)} cuts, "
@@ -282,6 +306,46 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _point(text: str) -> tuple[float, float]:
+    """An X,Y point from the command line."""
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a point X,Y (two numbers and a "
+                                         "comma, e.g. 12.5,40)") from None
+    return x, y
+
+
+def _path(args: argparse.Namespace) -> int:
+    """``path``: the shortest path between two points of a 2D shape or navmesh."""
+    try:
+        args.input = resolve_input(args.input)
+        if args.output:
+            _refuse_existing([Path(args.output)], args.force)
+        if is_solid_input(args.input):
+            raise ConvexDecompError(f"path is for 2D shapes; {args.input!r} is 3D")
+        from .planar.paths import NavMesh, is_navmesh_file
+
+        if is_navmesh_file(args.input):
+            mesh = NavMesh.load(args.input)
+        else:
+            from .api import decompose
+
+            mesh = decompose(args.input, timeout=args.timeout, **_shape_options(args)).navmesh
+        path = mesh.shortest_path(args.start, args.goal)
+        if args.output:
+            feature = {"type": "Feature",
+                       "geometry": {"type": "LineString",
+                                    "coordinates": [list(c) for c in path.coords]},
+                       "properties": {"kind": "path", "length": path.length}}
+            atomic_write_bytes(args.output, json.dumps(feature).encode())
+    except ConvexDecompError as exc:
+        return _error(exc)
+    print(f"{Path(args.input).name}: path of length {path.length:.6g} with "
+          f"{len(path.coords) - 2} bends")
+    return 0
+
+
 def _refuse_existing(outputs: list[Path], force: bool) -> None:
     """Stop before any work if an output file exists and `force` is not given."""
     existing = [str(o) for o in outputs if o.exists()]
@@ -298,7 +362,8 @@ def _decompose_solid(args: argparse.Namespace) -> int:
     from .solid.voxels import load_mesh
 
     for flag, given in (("--labels", args.labels), ("--pieces", args.pieces),
-                        ("--invert", args.invert), ("--simplify", args.simplify)):
+                        ("--navmesh", args.navmesh), ("--invert", args.invert),
+                        ("--simplify", args.simplify)):
         if given:
             raise ConvexDecompError(f"{flag} is for 2D inputs; {args.input!r} is 3D")
     kinds = [check_output_path(o) for o in args.output]

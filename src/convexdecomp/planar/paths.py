@@ -33,7 +33,7 @@ from .. import _core
 from ..errors import InputError, ParameterError
 from ..io.writers import atomic_write_bytes, refuse_existing
 
-__all__ = ["NavMesh", "navmesh_of_parts", "FORMAT"]
+__all__ = ["NavMesh", "navmesh_of_parts", "is_navmesh_file", "FORMAT"]
 
 FORMAT = "convexdecomp.navmesh/1"
 # Points this close to the shape (as a fraction of its size) count as on it: samples of
@@ -144,7 +144,7 @@ class NavMesh:
         >>> list(ell.navmesh.shortest_path((1.8, 0.8), (0.8, 1.8)).coords)
         [(1.8, 0.8), (1.0, 1.0), (0.8, 1.8)]
         """
-        a, b = (self._points(p, name)[0] for p, name in ((a, "a"), (b, "b")))
+        a, b = (self._points(p, name)[0] for p, name in ((a, "start"), (b, "goal")))
         coordinates = self._mesh.path(a, b)
         if len(coordinates) == 0:
             raise InputError(f"no path from {tuple(a)} to {tuple(b)}: they lie in separate "
@@ -210,8 +210,9 @@ class NavMesh:
         if len(outside):
             shown = ", ".join(f"({x:g}, {y:g})" for x, y in points[outside[:5]])
             more = f" and {len(outside) - 5} more" if len(outside) > 5 else ""
-            raise InputError(f"{name}: {len(outside)} point(s) lie outside the shape: "
-                             f"{shown}{more}; paths run inside it")
+            count = "1 point lies" if len(outside) == 1 else f"{len(outside)} points lie"
+            raise InputError(f"{name}: {count} outside the shape: {shown}{more}; paths run "
+                             "inside it (on its boundary counts)")
         return points
 
     def to_dict(self) -> dict[str, Any]:
@@ -259,6 +260,15 @@ class NavMesh:
 
     def __repr__(self) -> str:
         return f"NavMesh(polygons={self.n_polygons}, corners={self.n_corners})"
+
+
+def is_navmesh_file(path) -> bool:
+    """Whether `path` is a navmesh JSON (its first bytes name the format)."""
+    path = Path(path)
+    if path.suffix.lower() != ".json" or not path.is_file():
+        return False
+    with path.open("rb") as handle:
+        return f'"format": "{FORMAT}"'.encode() in handle.read(200)
 
 
 def navmesh_of_parts(parts, size: float) -> NavMesh:

@@ -87,15 +87,45 @@ class Decomposition:
 
     @cached_property
     def graph(self) -> nx.Graph:
-        """The convex graph: a node per part (with its area), an edge per shared cut."""
+        """The convex graph: a node per part (its area and anchor point), an edge per shared
+        cut, carrying the portal a planner crosses there (the cut's segment, the edge the
+        two parts share), its length and a weight (anchor to the portal's middle to anchor)
+        for networkx's shortest paths.
+
+        Examples
+        --------
+        >>> import networkx as nx
+        >>> from convexdecomp import decompose
+        >>> ell = decompose([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], epsilon=0.01)
+        >>> [sorted(data["portal"].round(2).tolist()) for *_, data in ell.graph.edges(data=True)]
+        [[[1.0, 0.0], [1.0, 1.0]]]
+        >>> nx.shortest_path(ell.graph, 0, 1, weight="weight")
+        [0, 1]
+        """
         import networkx as nx  # start-up budget: only for who asks for the graph
 
         g = nx.MultiGraph()
         for i, part in enumerate(self.parts):
-            g.add_node(i, area=part.area)
+            g.add_node(i, area=part.area, anchor=self.part_anchors[i])
         for a, b, cut in self.graph_edges:
-            g.add_edge(a, b, cut=cut, length=self.cuts[cut].length)
+            portal = readonly(self._portal(a, b, cut))
+            middle = portal.mean(axis=0)
+            weight = float(np.linalg.norm(self.part_anchors[a] - middle)
+                           + np.linalg.norm(self.part_anchors[b] - middle))
+            g.add_edge(a, b, cut=cut, length=self.cuts[cut].length, portal=portal,
+                       weight=weight)
         return nx.freeze(g)
+
+    def _portal(self, a: int, b: int, cut: int) -> np.ndarray:
+        """(2, 2) ends of the boundary parts `a` and `b` share (the cut's chord as the
+        sweep found it may lie a rounding off the parts' common edge)."""
+        shared = shapely.line_merge(shapely.intersection(self.parts[a].boundary,
+                                                         self.parts[b].boundary))
+        lines = [g for g in shapely.get_parts(shared) if g.geom_type == "LineString"]
+        if not lines:
+            return np.asarray(self.cuts[cut].segment, dtype=float)
+        coordinates = shapely.get_coordinates(max(lines, key=lambda g: g.length))
+        return coordinates[[0, -1]]
 
     @cached_property
     def navmesh(self) -> NavMesh:
