@@ -288,3 +288,19 @@ def test_every_primitive_kind_is_written_to_each_format(tmp_path, mixed, ell):
     turned = trimesh.transformations.quaternion_matrix([w, x, y, z])[:3, :3] @ [0, 1, 0]
     assert turned == pytest.approx(axis[:, 2])
     assert shapes["shapes"][1]["capsule"]["height"] == pytest.approx(1.2)
+
+
+def test_cli_colliders_flag_writes_primitives(tmp_path, ell):
+    from convexdecomp.cli import main
+
+    ell.export(tmp_path / "ell.stl")
+    assert main(["decompose", str(tmp_path / "ell.stl"), "--epsilon-coacd", str(EPS),
+                 "--colliders", "auto", "-o", str(tmp_path / "ell.xml"),
+                 "-o", str(tmp_path / "ell.glb"), "--quiet"]) == 0
+    geoms = ET.parse(tmp_path / "ell.xml").getroot().findall(".//geom")
+    assert any(g.get("type") == "box" for g in geoms)
+    shapes, _ = _shapes_and_bodies(glb_json((tmp_path / "ell.glb").read_bytes()))
+    assert "box" in [s["type"] for s in shapes["shapes"]]
+    with pytest.raises(SystemExit):  # argparse names the choices in one line
+        main(["decompose", str(tmp_path / "ell.stl"), "--colliders", "spheres",
+              "-o", str(tmp_path / "x.xml")])

@@ -179,6 +179,12 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                             "hull sticks out of the solid by more than epsilon and the hulls "
                             "cover it (collision-aware); 'part' (default for grids and point "
                             "sets): every hull within epsilon of its own part")
+        parser.add_argument("--colliders", choices=("hulls", "auto", "primitives"),
+                            default="hulls",
+                            help="3D meshes: 'auto' puts a box, sphere, capsule or cylinder "
+                            "on each part where one fits within epsilon, the hull elsewhere; "
+                            "'primitives' also joins parts one primitive covers (default "
+                            "'hulls'); URDF, MJCF and GLB (OMI physics) carry them")
         parser.add_argument("--max-hull-vertices", type=int, default=None,
                             help="3D: simplify each hull to at most this many vertices, "
                             "conservatively (it still contains its part)")
@@ -375,12 +381,13 @@ def _decompose_solid(args: argparse.Namespace) -> int:
                "cell_size": args.cell_size, "method": args.method,
                "node_limit": args.node_limit, "max_hulls": args.max_hulls,
                "timeout": args.timeout, "max_memory": args.max_memory,
-               "strategy": args.strategy, "fit": args.fit}
+               "strategy": args.strategy, "fit": args.fit,
+               "colliders": args.colliders}
     if args.directions is not None:
         options["directions"] = args.directions
     # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.
     visual = (load_mesh(args.input) if Path(args.input).suffix.lower() in MESH_SUFFIXES
-              and any(k in (".urdf", ".xml") for k in kinds) else None)
+              and any(k in (".urdf", ".xml", ".glb") for k in kinds) else None)
     line = _ProgressLine(sys.stderr, Path(args.input).name, quiet=args.quiet)
     try:
         result = decompose_solid(args.input if visual is None else visual,
@@ -517,7 +524,8 @@ def _batch(args: argparse.Namespace) -> int:
     options = {**_shape_options(args), "epsilon_coacd": args.epsilon_coacd,
                "resolution": args.resolution, "cell_size": args.cell_size,
                "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices,
-               "strategy": args.strategy, "fit": args.fit}
+               "strategy": args.strategy, "fit": args.fit,
+               "colliders": args.colliders}
     try:
         _check_max_hull_vertices(args)
         summary = run_batch(
