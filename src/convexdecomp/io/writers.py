@@ -53,7 +53,7 @@ def part_colors(count: int) -> list[str]:
 
 
 #: Layers a picture can show, in drawing order; parts and cuts by default.
-LAYERS = ("parts", "hulls", "reeb", "skeleton", "graph", "cuts")
+LAYERS = ("parts", "navmesh", "hulls", "reeb", "skeleton", "graph", "cuts")
 DEFAULT_LAYERS = ("parts", "cuts")
 
 
@@ -137,9 +137,10 @@ def drawing_of(result: Decomposition, *, layers=DEFAULT_LAYERS, reeb_direction=N
     ----------
     result : Decomposition
     layers : sequence of str
-        Among ``LAYERS``: parts in distinct colours, cuts in red, each part's convex hull
-        (dashed), the convex graph (nodes at part anchors, edges through cut midpoints),
-        the skeleton, and the Reeb graph of `reeb_direction`.
+        Among ``LAYERS``: parts in distinct colours, cuts in red, the navigation mesh's
+        convex polygons (thin grey), each part's convex hull (dashed), the convex graph
+        (nodes at part anchors, edges through cut midpoints), the skeleton, and the Reeb
+        graph of `reeb_direction`.
     reeb_direction : (2,) float or angle in degrees, optional
         Height-function direction for the "reeb" layer (default: 90 degrees, the y axis,
         which is down the rows of an image).
@@ -166,6 +167,8 @@ def drawing_of(result: Decomposition, *, layers=DEFAULT_LAYERS, reeb_direction=N
         "parts": lambda: [
             Poly(_rings(part), color, "#333333", 0.8, "part")
             for part, color in zip(result.parts, part_colors(len(result.parts)), strict=True)],
+        "navmesh": lambda: [Poly(_rings(polygon), None, "#555555", 0.5, "navmesh")
+                            for polygon in result.navmesh.polygons],
         "hulls": lambda: [Poly(_rings(hull), None, "#1f3fbf", 1.2, "hull", dashed=True)
                           for hull in result.hulls],
         "reeb": lambda: _reeb_items(result, reeb_direction),
