@@ -547,7 +547,8 @@ NB_MODULE(_core, m) {
                  }
                  return owned(std::move(out), {static_cast<std::size_t>(n)});
              },
-             "a"_a, "b"_a, "Shortest-path length from a[i] to b[i] (inf where none).")
+             "a"_a, "b"_a, "Shortest-path length from a[i] to b[i] (inf where none, NaN where a "
+             "point lies outside).")
         .def("distance_matrix",
              [](const cd::PathMesh& mesh, In<double> points) {
                  const index_t n = point_rows(points, "points");
@@ -558,7 +559,8 @@ NB_MODULE(_core, m) {
                  }
                  return owned(std::move(out), {static_cast<std::size_t>(n), static_cast<std::size_t>(n)});
              },
-             "points"_a, "(n, n) shortest-path lengths between the points (inf where none).")
+             "points"_a, "(n, n) shortest-path lengths between the points (inf where none, NaN "
+             "rows and columns for points outside).")
         .def("path",
              [](const cd::PathMesh& mesh, In<double> a, In<double> b) {
                  if (a.size() != 2 || b.size() != 2) {

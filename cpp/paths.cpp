@@ -373,6 +373,13 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
     auto x = [&](index_t v) { return xy_[2 * v]; };
     auto y = [&](index_t v) { return xy_[2 * v + 1]; };
     auto in_start = [&](index_t p) { return std::find(start.begin(), start.end(), p) != start.end(); };
+    // Whether v is a corner not yet seen: only those are worth a window test.
+    auto unseen_corner = [&](index_t v) {
+        for (index_t k = vertex_corner_start_[v]; k < vertex_corner_start_[v + 1]; ++k) {
+            if (corner_stamp[vertex_corner_[k]] != stamp) return true;
+        }
+        return false;
+    };
     auto see_vertex = [&](index_t v) {
         for (index_t k = vertex_corner_start_[v]; k < vertex_corner_start_[v + 1]; ++k) {
             const index_t c = vertex_corner_[k];
@@ -407,7 +414,7 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
         const double rx = x(w.right), ry = y(w.right), lx = x(w.left), ly = y(w.left);
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
             const index_t v = vertices_[j];
-            if (orient2d(px, py, rx, ry, x(v), y(v)) >= 0 &&
+            if (unseen_corner(v) && orient2d(px, py, rx, ry, x(v), y(v)) >= 0 &&
                 orient2d(px, py, lx, ly, x(v), y(v)) <= 0) {
                 see_vertex(v);
             }
@@ -519,7 +526,10 @@ std::vector<double> PathMesh::distances(const double* a, const double* b, index_
     for (index_t i = 0; i < n; ++i) {
         double ax = a[2 * i], ay = a[2 * i + 1], bx = b[2 * i], by = b[2 * i + 1];
         const auto start_a = settle(ax, ay), start_b = settle(bx, by);
-        if (start_a.empty() || start_b.empty()) continue;
+        if (start_a.empty() || start_b.empty()) {  // outside: the caller names it
+            out[i] = std::numeric_limits<double>::quiet_NaN();
+            continue;
+        }
         seen_a.corners.clear();
         seen_a.lengths.clear();
         if (sees(ax, ay, start_a, bx, by, start_b, seen_a, stamp, 2 * i)) {
@@ -618,6 +628,13 @@ std::vector<double> PathMesh::distance_matrix(const double* points, index_t n) c
                 best = std::min(best, dist[seen[k].corners[m]] + seen[k].lengths[m]);
             }
             out[i * n + k] = best;
+        }
+    }
+    // A point outside the mesh has a row and a column of NaN (the caller names it).
+    for (index_t i = 0; i < n; ++i) {
+        if (!start[i].empty()) continue;
+        for (index_t k = 0; k < n; ++k) {
+            out[i * n + k] = out[k * n + i] = std::numeric_limits<double>::quiet_NaN();
         }
     }
     // Both directions are paths between the same two points; keep the shorter sum.

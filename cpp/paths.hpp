@@ -29,9 +29,11 @@ public:
 
     // For each point, the first polygon whose closure holds it (within the tolerance), or -1.
     std::vector<index_t> locate(const double* points, index_t n) const;
-    // Shortest-path length between each pair (a[i], b[i]); infinity where none exists.
+    // Shortest-path length between each pair (a[i], b[i]); infinity where none exists,
+    // NaN where a point lies outside the mesh.
     std::vector<double> distances(const double* a, const double* b, index_t n) const;
-    // (n, n) lengths between every two of the points.
+    // (n, n) lengths between every two of the points (NaN rows and columns for points
+    // outside the mesh).
     std::vector<double> distance_matrix(const double* points, index_t n) const;
     // The path from a to b as points (a first, b last); empty where none exists.
     std::vector<double> path(const double* a, const double* b) const;

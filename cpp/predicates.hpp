@@ -58,6 +58,19 @@ inline int orient2d_exact(double ax, double ay, double bx, double by, double cx,
     two_sum(ay, -cy, acy[1], acy[0]);
     two_sum(bx, -cx, bcx[1], bcx[0]);
     two_sum(by, -cy, bcy[1], bcy[0]);
+    if (acx[0] == 0 && acy[0] == 0 && bcx[0] == 0 && bcy[0] == 0) {
+        // The differences are exact (the common case: points on a grid, or close
+        // together), so the determinant is the four-term expansion of two products.
+        double p_hi, p_lo, q_hi, q_lo;
+        two_product(acx[1], bcy[1], p_hi, p_lo);
+        two_product(-acy[1], bcx[1], q_hi, q_lo);
+        Expansion e;
+        e.grow(p_lo);
+        e.grow(p_hi);
+        e.grow(q_lo);
+        e.grow(q_hi);
+        return e.sign();
+    }
     Expansion e;
     for (int i = 0; i < 2; ++i) {
         for (int j = 0; j < 2; ++j) {

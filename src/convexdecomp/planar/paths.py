@@ -144,10 +144,12 @@ class NavMesh:
         >>> list(ell.navmesh.shortest_path((1.8, 0.8), (0.8, 1.8)).coords)
         [(1.8, 0.8), (1.0, 1.0), (0.8, 1.8)]
         """
-        a, b = (self._points(p, name)[0] for p, name in ((a, "start"), (b, "goal")))
-        coordinates = self._mesh.path(a, b)
+        a, b = (self._points(p, name) for p, name in ((a, "start"), (b, "goal")))
+        self._check_inside(a, "start")
+        self._check_inside(b, "goal")
+        coordinates = self._mesh.path(a[0], b[0])
         if len(coordinates) == 0:
-            raise InputError(f"no path from {tuple(a)} to {tuple(b)}: they lie in separate "
+            raise InputError(f"no path from {tuple(a[0])} to {tuple(b[0])}: they lie in separate "
                              "pieces of the shape")
         return LineString(coordinates)
 
@@ -189,15 +191,22 @@ class NavMesh:
         """
         a = self._points(a, "a")
         if b is None:
-            return self._mesh.distance_matrix(a)
+            lengths = self._mesh.distance_matrix(a)
+            if np.isnan(lengths.diagonal()).any():  # a point outside the shape
+                self._check_inside(a, "a")
+            return lengths
         b = self._points(b, "b")
         if len(a) != len(b):
             raise ParameterError(f"inner_distances: a has {len(a)} points and b {len(b)}; "
                                  "give one b per a, or leave b out for the matrix")
-        return self._mesh.distances(a, b)
+        lengths = self._mesh.distances(a, b)
+        if np.isnan(lengths).any():  # a point outside the shape: say which
+            self._check_inside(a, "a")
+            self._check_inside(b, "b")
+        return lengths
 
     def _points(self, points, name: str) -> np.ndarray:
-        """(n, 2) float64 points, each checked to lie in the shape."""
+        """(n, 2) finite float64 points."""
         try:
             points = np.ascontiguousarray(points, dtype=float)
         except (TypeError, ValueError):
@@ -206,6 +215,10 @@ class NavMesh:
             points = points.reshape(1, -1)
         if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
             raise ParameterError(f"{name} must be finite points (x, y) or an (n, 2) array")
+        return points
+
+    def _check_inside(self, points: np.ndarray, name: str) -> None:
+        """InputError naming the points that lie outside the shape, if any."""
         outside = np.flatnonzero(self._mesh.locate(points) < 0)
         if len(outside):
             shown = ", ".join(f"({x:g}, {y:g})" for x, y in points[outside[:5]])
@@ -213,7 +226,6 @@ class NavMesh:
             count = "1 point lies" if len(outside) == 1 else f"{len(outside)} points lie"
             raise InputError(f"{name}: {count} outside the shape: {shown}{more}; paths run "
                              "inside it (on its boundary counts)")
-        return points
 
     def to_dict(self) -> dict[str, Any]:
         """The navmesh JSON (docs/formats.md): vertices, polygons, neighbours, portals."""
