@@ -263,7 +263,7 @@ PathMesh::PathMesh(std::vector<double> xy, std::vector<index_t> indptr,
         start.erase(std::unique(start.begin(), start.end()), start.end());
         seen.corners.clear();
         seen.lengths.clear();
-        propagate(px, py, start, stamp, v, seen, [](index_t, index_t, index_t) {});
+        propagate(px, py, start, stamp, v, seen, [](index_t, index_t, index_t) { return false; });
         for (index_t k = vertex_corner_start_[v]; k < vertex_corner_start_[v + 1]; ++k) {
             const index_t c = vertex_corner_[k];
             for (std::size_t i = 0; i < seen.corners.size(); ++i) {
@@ -395,7 +395,7 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
     };
     std::vector<Window> stack;
     for (index_t p : start) {
-        reached(p, index_t{-1}, index_t{-1});
+        if (reached(p, index_t{-1}, index_t{-1})) return;
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) see_vertex(vertices_[j]);
     }
     for (index_t p : start) {
@@ -410,7 +410,7 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
         const Window w = stack.back();
         stack.pop_back();
         const index_t p = w.polygon;
-        reached(p, w.right, w.left);
+        if (reached(p, w.right, w.left)) return;
         const double rx = x(w.right), ry = y(w.right), lx = x(w.left), ly = y(w.left);
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
             const index_t v = vertices_[j];
@@ -440,15 +440,19 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
 bool PathMesh::sees(double ax, double ay, const std::vector<index_t>& start_a, double bx,
                     double by, const std::vector<index_t>& start_b, Seen& seen_a,
                     std::vector<index_t>& stamp, index_t id) const {
-    bool visible = false;
+    // In one convex polygon they see each other; else b is seen if a window that
+    // reaches one of its polygons holds it (and the walk stops there).
     for (index_t p : start_a) {
-        visible |= std::find(start_b.begin(), start_b.end(), p) != start_b.end();
+        if (std::find(start_b.begin(), start_b.end(), p) != start_b.end()) return true;
     }
+    bool visible = false;
     propagate(ax, ay, start_a, stamp, id, seen_a, [&](index_t p, index_t right, index_t left) {
-        if (visible || right < 0) return;
-        if (std::find(start_b.begin(), start_b.end(), p) == start_b.end()) return;
+        if (right < 0 || std::find(start_b.begin(), start_b.end(), p) == start_b.end()) {
+            return false;
+        }
         visible = orient2d(ax, ay, xy_[2 * right], xy_[2 * right + 1], bx, by) >= 0 &&
                   orient2d(ax, ay, xy_[2 * left], xy_[2 * left + 1], bx, by) <= 0;
+        return visible;
     });
     return visible;
 }
@@ -538,7 +542,7 @@ std::vector<double> PathMesh::distances(const double* a, const double* b, index_
         }
         seen_b.corners.clear();
         seen_b.lengths.clear();
-        propagate(bx, by, start_b, stamp, 2 * i + 1, seen_b, [](index_t, index_t, index_t) {});
+        propagate(bx, by, start_b, stamp, 2 * i + 1, seen_b, [](index_t, index_t, index_t) { return false; });
         index_t last;
         out[i] = search(seen_a, seen_b, bx, by, dist, pred, last);
     }
@@ -553,7 +557,7 @@ std::vector<double> PathMesh::path(const double* a, const double* b) const {
     std::vector<double> dist;
     Seen seen_a, seen_b;
     if (sees(ax, ay, start_a, bx, by, start_b, seen_a, stamp, 0)) return {a[0], a[1], b[0], b[1]};
-    propagate(bx, by, start_b, stamp, 1, seen_b, [](index_t, index_t, index_t) {});
+    propagate(bx, by, start_b, stamp, 1, seen_b, [](index_t, index_t, index_t) { return false; });
     index_t last;
     if (search(seen_a, seen_b, bx, by, dist, pred, last) == kInf) return {};
     std::vector<double> out{bx, by};
@@ -612,6 +616,7 @@ std::vector<double> PathMesh::distance_matrix(const double* points, index_t n) c
                     straight(k);
                 }
             }
+            return false;
         });
     }
     std::vector<double> dist;

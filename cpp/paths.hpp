@@ -51,7 +51,8 @@ private:
     std::vector<index_t> holders(double px, double py) const;
     // The corners visible from p and tangent there (each once: corner_stamp[c] = stamp);
     // reached(polygon, right, left) is called for every polygon reached, with the
-    // window's boundary vertices (-1, -1 for the polygons holding p).
+    // window's boundary vertices (-1, -1 for the polygons holding p); the walk stops
+    // when it returns true.
     template <typename Reached>
     void propagate(double px, double py, const std::vector<index_t>& start,
                    std::vector<index_t>& corner_stamp, index_t stamp, Seen& seen,
