@@ -7,8 +7,10 @@ visibility graph), random query pairs inside the shape (10,000 over all shapes b
 default) answered by both, one call a query, and whether the lengths agree to 1e-9
 relative; every path of ours is checked to lie inside the shape (to 1e-9 R). Also the
 all-pairs inner distances of 100 samples of the outline (the inner-distance shape
-context's input), the median of 5 runs. A multi-piece shape is queried in its largest
-piece (extremitypathfinder takes one polygon with holes).
+context's input): the median of 5 runs' thread CPU time, after one run that builds the
+corner graph's links (the first query on a navmesh builds those it reaches). A
+multi-piece shape is queried in its largest piece (extremitypathfinder takes one polygon
+with holes).
 
     python benchmarks/paths.py [--mpeg7 DIR] [--polygons DIR] [--every 25]
                                [--pairs 10000] [--out rows.jsonl]
@@ -71,6 +73,14 @@ def timed(call, *args):
     return value, time.perf_counter() - start
 
 
+def cpu_timed(call, *args) -> float:
+    """The thread's CPU seconds for one call: on a shared machine the wall clock also
+    counts the time other processes hold the core."""
+    start = time.thread_time()
+    call(*args)
+    return time.thread_time() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mpeg7", default=None, help="MPEG-7 folder (default: fetched)")
@@ -111,7 +121,8 @@ def main() -> None:
         inside = shapely.covers(grown, np.array(paths, dtype=object))
         samples = shapely.get_coordinates(shapely.line_interpolate_point(
             piece.exterior, np.linspace(0, 1, 100, endpoint=False), normalized=True))
-        matrix_s = np.median([timed(result.inner_distances, samples)[1] for _ in range(5)])
+        result.inner_distances(samples)  # builds the corner graph's links it needs, once
+        matrix_s = np.median([cpu_timed(result.inner_distances, samples) for _ in range(5)])
         row = {
             "shape": name, "vertices": int(shapely.get_num_coordinates(result.shape)),
             "polygons": mesh.n_polygons, "corners": mesh.n_corners,

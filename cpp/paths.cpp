@@ -249,47 +249,43 @@ PathMesh::PathMesh(std::vector<double> xy, std::vector<index_t> indptr,
         grid_start_[b + 1] = grid_start_[b] + static_cast<index_t>(bins[b].size());
         grid_polygon_.insert(grid_polygon_.end(), bins[b].begin(), bins[b].end());
     }
-    // The corners' visibility graph: from each corner vertex, the corners it sees with
-    // the line between them tangent at both ends (no shortest path uses another link).
-    std::vector<std::pair<std::pair<index_t, index_t>, double>> links;
+    // The corners' visibility graph is built as the searches reach each corner
+    // (links()): a query touches few of them, and a silhouette's full graph is quadratic.
+    corner_links_.resize(corner_vertex_.size());
+    vertex_linked_.reset(new std::once_flag[static_cast<std::size_t>(n_vertices)]);
+}
+
+const std::vector<PathMesh::Link>& PathMesh::links(index_t corner) const {
+    const index_t v = corner_vertex_[corner];
+    std::call_once(vertex_linked_[v], [&] { link_vertex(v); });
+    return corner_links_[corner];
+}
+
+void PathMesh::link_vertex(index_t v) const {
+    // From the corner vertex v: the corners it sees with the line between them tangent
+    // at both ends (no shortest path uses another link), for each corner (wedge) at v.
+    const double px = xy_[2 * v], py = xy_[2 * v + 1];
+    std::vector<index_t> start(vertex_polygon_.begin() + vertex_polygon_start_[v],
+                               vertex_polygon_.begin() + vertex_polygon_start_[v + 1]);
+    std::sort(start.begin(), start.end());
+    start.erase(std::unique(start.begin(), start.end()), start.end());
     std::vector<index_t> stamp(n_corners(), -1);
     Seen seen;
-    for (index_t v = 0; v < n_vertices; ++v) {
-        if (vertex_corner_start_[v] == vertex_corner_start_[v + 1]) continue;
-        const double px = xy_[2 * v], py = xy_[2 * v + 1];
-        std::vector<index_t> start(vertex_polygon_.begin() + vertex_polygon_start_[v],
-                                   vertex_polygon_.begin() + vertex_polygon_start_[v + 1]);
-        std::sort(start.begin(), start.end());
-        start.erase(std::unique(start.begin(), start.end()), start.end());
-        seen.corners.clear();
-        seen.lengths.clear();
-        propagate(px, py, start, stamp, v, seen, [](index_t, index_t, index_t) { return false; });
-        for (index_t k = vertex_corner_start_[v]; k < vertex_corner_start_[v + 1]; ++k) {
-            const index_t c = vertex_corner_[k];
-            for (std::size_t i = 0; i < seen.corners.size(); ++i) {
-                const index_t d = seen.corners[i];
-                if (d == c) continue;
-                const index_t w = corner_vertex_[d];
-                if (!tangent(c, xy_[2 * w], xy_[2 * w + 1])) continue;
-                links.push_back({{c, d}, seen.lengths[i]});
-                links.push_back({{d, c}, seen.lengths[i]});
+    propagate(px, py, start, stamp, 0, seen, [](index_t, index_t, index_t) { return false; });
+    std::size_t count = 0;
+    for (index_t k = vertex_corner_start_[v]; k < vertex_corner_start_[v + 1]; ++k) {
+        const index_t c = vertex_corner_[k];
+        std::vector<Link>& out = corner_links_[c];
+        for (std::size_t i = 0; i < seen.corners.size(); ++i) {
+            const index_t d = seen.corners[i];
+            const index_t w = corner_vertex_[d];
+            if (d != c && tangent(c, xy_[2 * w], xy_[2 * w + 1])) {
+                out.push_back({d, seen.lengths[i]});
             }
         }
+        count += out.size();
     }
-    std::sort(links.begin(), links.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-    links.erase(std::unique(links.begin(), links.end(),
-                            [](const auto& a, const auto& b) { return a.first == b.first; }),
-                links.end());
-    link_start_.assign(n_corners() + 1, 0);
-    for (const auto& link : links) ++link_start_[link.first.first + 1];
-    std::partial_sum(link_start_.begin(), link_start_.end(), link_start_.begin());
-    link_to_.reserve(links.size());
-    link_length_.reserve(links.size());
-    for (const auto& link : links) {
-        link_to_.push_back(link.first.second);
-        link_length_.push_back(link.second);
-    }
+    links_built_.fetch_add(count, std::memory_order_relaxed);
 }
 
 std::vector<index_t> PathMesh::holders(double px, double py) const {
@@ -500,9 +496,9 @@ double PathMesh::search(const Seen& from, const Seen& to, double gx, double gy,
             best = dist[u] + to_goal[u];
             last = u;
         }
-        for (index_t k = link_start_[u]; k < link_start_[u + 1]; ++k) {
-            const index_t v = link_to_[k];
-            const double d = dist[u] + link_length_[k];
+        for (const Link& link : links(u)) {
+            const index_t v = link.to;
+            const double d = dist[u] + link.length;
             if (d < dist[v]) {
                 dist[v] = d;
                 pred[v] = u;

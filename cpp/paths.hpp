@@ -5,7 +5,10 @@
 // visibility graph. src/convexdecomp/planar/paths.py documents the Python side.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "core.hpp"
@@ -40,7 +43,8 @@ public:
 
     index_t n_polygons() const { return static_cast<index_t>(indptr_.size()) - 1; }
     index_t n_corners() const { return static_cast<index_t>(corner_vertex_.size()); }
-    index_t n_links() const { return static_cast<index_t>(link_to_.size()); }
+    // Links of the corner graph built so far (it is built as searches reach corners).
+    index_t n_links() const { return static_cast<index_t>(links_built_.load()); }
 
 private:
     struct Seen {  // the corners one point sees, with their distances
@@ -79,9 +83,17 @@ private:
     std::vector<std::uint8_t> corner_free_;
     std::vector<index_t> vertex_corner_start_, vertex_corner_;  // CSR: corners of a vertex
     std::vector<index_t> vertex_polygon_start_, vertex_polygon_;  // CSR: polygons at a vertex
-    // The visibility graph of the corners (CSR, both directions), lengths on its links.
-    std::vector<index_t> link_start_, link_to_;
-    std::vector<double> link_length_;
+    // The visibility graph of the corners, each corner's links built once, on first use
+    // (by whichever thread asks first: the queries release the GIL).
+    struct Link {
+        index_t to;
+        double length;
+    };
+    const std::vector<Link>& links(index_t corner) const;
+    void link_vertex(index_t vertex) const;
+    mutable std::vector<std::vector<Link>> corner_links_;
+    mutable std::unique_ptr<std::once_flag[]> vertex_linked_;
+    mutable std::atomic<std::size_t> links_built_{0};
     // A uniform grid over the bounding box: the polygons whose box meets each cell.
     double grid_x0_, grid_y0_, grid_cell_;
     index_t grid_nx_, grid_ny_;

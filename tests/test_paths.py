@@ -203,6 +203,24 @@ def test_the_same_input_gives_the_same_mesh_and_distances():
     assert first.inner_distances(points).tobytes() == second.inner_distances(points).tobytes()
 
 
+def test_queries_from_threads_build_the_corner_graph_once_and_agree():
+    from concurrent.futures import ThreadPoolExecutor
+
+    shape = FRAME.union(box(3.5, 1, 6, 2)).difference(box(4.5, 1.2, 5, 1.8))
+    points = points_in(shape, 40, 5)
+    serial = navmesh_of_parts(decompose(shape, epsilon=0.02).parts, 4.0)
+    expected = [serial.inner_distances(points[i::4], points[::-1][i::4]) for i in range(4)]
+    shared = navmesh_of_parts(decompose(shape, epsilon=0.02).parts, 4.0)
+    assert shared.n_links == 0  # built as queries reach the corners
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(lambda i: shared.inner_distances(points[i::4], points[::-1][i::4]),
+                            range(4)))
+    assert all((g == e).all() for g, e in zip(got, expected, strict=True))
+    # The same queries reach the same corners in any order: a corner linked twice by two
+    # threads would count its links twice.
+    assert shared.n_links == serial.n_links > 0
+
+
 def test_the_graph_carries_portals_for_planners():
     result = decompose(U_SHAPE, epsilon=0.02)
     graph = result.graph

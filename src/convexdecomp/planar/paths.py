@@ -122,6 +122,12 @@ class NavMesh:
         """How many reflex corners of the shape a path can bend at."""
         return int(self._mesh.n_corners)
 
+    @property
+    def n_links(self) -> int:
+        """Links of the corners' visibility graph built so far (each corner's are built
+        the first time a search reaches it, and kept)."""
+        return int(self._mesh.n_links)
+
     def shortest_path(self, a, b) -> LineString:
         """The shortest path inside the shape from `a` to `b`.
 
