@@ -304,3 +304,121 @@ def test_cli_colliders_flag_writes_primitives(tmp_path, ell):
     with pytest.raises(SystemExit):  # argparse names the choices in one line
         main(["decompose", str(tmp_path / "ell.stl"), "--colliders", "spheres",
               "-o", str(tmp_path / "x.xml")])
+
+
+# --- disjoint hulls -----------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def ell_plain(ell):
+    return decompose_solid(ell, epsilon_coacd=EPS)
+
+
+@pytest.fixture(scope="module")
+def ell_disjoint(ell):
+    return decompose_solid(ell, epsilon_coacd=EPS, disjoint=True)
+
+
+def test_disjoint_hulls_do_not_overlap_where_the_default_ones_do(ell, ell_plain,
+                                                                  ell_disjoint):
+    from convexdecomp.solid.disjoint import pairwise_overlap
+
+    volume = float(ell.volume)
+    before = sum(pairwise_overlap(list(ell_plain.hulls)).values())
+    assert before > 1e-3 * volume  # the rims overlap: there is something to remove
+    assert ell_disjoint.overlap_volume <= 1e-6 * volume
+    assert len(ell_disjoint.hulls) == len(ell_plain.hulls)  # no hull added
+    data = ell_disjoint.to_dict()
+    assert data["overlap_volume"] == pytest.approx(ell_disjoint.overlap_volume)
+    assert data["metadata"]["disjoint"]["clipped_pairs"] >= 1
+    assert "overlap_volume" not in ell_plain.to_dict()  # nothing new for the default
+
+
+def test_disjoint_hulls_keep_the_collision_aware_fit(ell, ell_disjoint):
+    # The engine's bound, and the benchmark's judge (which the clipping never saw):
+    # nothing sticks out past epsilon, and the surface is covered within it.
+    assert ell_disjoint.max_concavity * ell_disjoint.R <= ell_disjoint.epsilon_abs
+    judge = collision_hausdorff(ell, list(ell_disjoint.hulls), samples=20_000)
+    assert judge["protrusion"] <= EPS and judge["uncovered"] <= EPS
+
+
+def test_overlap_is_the_exact_intersection_volume():
+    from convexdecomp.solid.disjoint import intersection_volume
+
+    a = trimesh.creation.box((2.0, 2.0, 2.0))
+    turn = trimesh.transformations.rotation_matrix(np.pi / 4, (0, 0, 1))
+    b = trimesh.creation.box((2.0, 2.0, 2.0), transform=turn)
+    # The cube and itself turned 45 degrees about z share an octagonal prism:
+    # side 2, cut corners of legs 2 - sqrt(2) ... area 8 (sqrt(2) - 1), height 2.
+    assert intersection_volume(a, b) == pytest.approx(2 * 8 * (np.sqrt(2) - 1), rel=1e-9)
+
+
+def _urdf_mass(path: Path) -> tuple[float, np.ndarray]:
+    inertial = ET.parse(path).getroot().find(".//inertial")
+    i = inertial.find("inertia").attrib
+    tensor = np.array([[i["ixx"], i["ixy"], i["ixz"]], [i["ixy"], i["iyy"], i["iyz"]],
+                       [i["ixz"], i["iyz"], i["izz"]]], dtype=float)
+    return float(inertial.find("mass").get("value")), tensor
+
+
+def _mjcf_mass(path: Path) -> tuple[float, np.ndarray]:
+    inertial = ET.parse(path).getroot().find(".//inertial")
+    xx, yy, zz, xy, xz, yz = (float(v) for v in inertial.get("fullinertia").split())
+    tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    return float(inertial.get("mass")), tensor
+
+
+def test_disjoint_urdf_and_mjcf_mass_is_the_solid_within_one_percent(tmp_path, ell,
+                                                                       ell_disjoint):
+    props = ell.mass_properties
+    mass, inertia = 1000.0 * props["mass"], 1000.0 * props["inertia"]
+    done: set = set()  # the URDF's and MJCF's shared mesh folder: this run's own
+    done.update(write_solid_output(ell_disjoint, tmp_path / "ell.urdf", visual=ell))
+    write_solid_output(ell_disjoint, tmp_path / "ell.xml", visual=ell, written=done)
+    for got_mass, got_inertia in (_urdf_mass(tmp_path / "ell.urdf"),
+                                  _mjcf_mass(tmp_path / "ell.xml")):
+        assert got_mass == pytest.approx(mass, rel=0.01)
+        assert np.abs(got_inertia - inertia).max() <= 0.01 * np.abs(inertia).max()
+
+
+@pytest.mark.parametrize("source, words", [
+    ("points", "disjoint=True clips a mesh's hulls apart; this input is a point set"),
+    ("grid", "this input is a grid"),
+    ("yes", "disjoint must be True or False"),
+])
+def test_bad_disjoint_requests_are_one_clear_line(ell, source, words):
+    if source == "points":
+        args = (np.random.default_rng(0).random((500, 3)),), {"epsilon_abs": 0.2,
+                                                              "disjoint": True}
+    elif source == "grid":
+        args = (np.ones((8, 8, 8), bool),), {"epsilon_abs": 2.0, "disjoint": True}
+    else:
+        args = (ell,), {"epsilon_coacd": EPS, "disjoint": "yes"}
+    with pytest.raises(ParameterError, match=words) as info:
+        decompose_solid(*args[0], **args[1])
+    assert "\n" not in str(info.value)
+
+
+def test_disjoint_on_a_2d_input_is_refused_in_one_line(tmp_path, capsys):
+    from convexdecomp.cli import main
+
+    square = Polygon([(0, 0), (1, 0), (1, 1), (0, 1)])
+    with pytest.raises(ParameterError, match="disjoint is for 3D inputs"):
+        decompose(square, disjoint=True)
+    (tmp_path / "square.geojson").write_text(json.dumps(
+        {"type": "Polygon", "coordinates": [list(map(list, square.exterior.coords))]}))
+    assert main(["decompose", str(tmp_path / "square.geojson"), "--disjoint",
+                 "-o", str(tmp_path / "s.json")]) != 0
+    err = capsys.readouterr().err.strip()
+    assert "--disjoint" in err and len(err.splitlines()) == 1
+
+
+def test_cli_disjoint_flag_reports_the_overlap(tmp_path, ell):
+    from convexdecomp.cli import main
+
+    ell.export(tmp_path / "ell.stl")
+    assert main(["decompose", str(tmp_path / "ell.stl"), "--epsilon-coacd", str(EPS),
+                 "--disjoint", "-o", str(tmp_path / "ell.json"), "--quiet"]) == 0
+    data = json.loads((tmp_path / "ell.json").read_text())
+    assert data["overlap_volume"] <= 1e-6 * float(ell.volume)
+    assert data["metadata"]["disjoint"]["overlap_fraction_before"] > 0

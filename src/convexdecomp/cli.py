@@ -185,6 +185,10 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                             "on each part where one fits within epsilon, the hull elsewhere; "
                             "'primitives' also joins parts one primitive covers (default "
                             "'hulls'); URDF, MJCF and GLB (OMI physics) carry them")
+        parser.add_argument("--disjoint", action="store_true",
+                            help="3D meshes: clip overlapping hulls apart by a plane between "
+                            "their parts where that keeps the fit (the overlap left is in "
+                            "the JSON's overlap_volume)")
         parser.add_argument("--max-hull-vertices", type=int, default=None,
                             help="3D: simplify each hull to at most this many vertices, "
                             "conservatively (it still contains its part)")
@@ -264,6 +268,9 @@ def main(argv: list[str] | None = None) -> int:
         args.input = resolve_input(args.input)
         if is_solid_input(args.input):
             return _decompose_solid(args)
+        if args.disjoint:
+            raise ConvexDecompError(f"--disjoint clips a mesh's 3D hulls apart; "
+                                    f"{args.input!r} is 2D: drop --disjoint")
         for out in args.output:
             if Path(out).suffix.lower() not in OUTPUT_SUFFIXES:
                 raise ConvexDecompError(
@@ -382,7 +389,7 @@ def _decompose_solid(args: argparse.Namespace) -> int:
                "node_limit": args.node_limit, "max_hulls": args.max_hulls,
                "timeout": args.timeout, "max_memory": args.max_memory,
                "strategy": args.strategy, "fit": args.fit,
-               "colliders": args.colliders}
+               "colliders": args.colliders, "disjoint": args.disjoint}
     if args.directions is not None:
         options["directions"] = args.directions
     # URDF and MJCF carry the input mesh as their visual: read it once, for both uses.
@@ -525,7 +532,7 @@ def _batch(args: argparse.Namespace) -> int:
                "resolution": args.resolution, "cell_size": args.cell_size,
                "max_hulls": args.max_hulls, "max_hull_vertices": args.max_hull_vertices,
                "strategy": args.strategy, "fit": args.fit,
-               "colliders": args.colliders}
+               "colliders": args.colliders, "disjoint": args.disjoint}
     try:
         _check_max_hull_vertices(args)
         summary = run_batch(

@@ -22,6 +22,7 @@ from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..options import check_options
 from .colliders import check_colliders, fit_colliders
+from .disjoint import check_disjoint, disjoint_hulls
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
 from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
@@ -76,6 +77,7 @@ def decompose_solid(
     progress: Callable[[SolidProgress], None] | None = None,
     fit: str | None = None,
     colliders: str = "hulls",
+    disjoint: bool = False,
 ) -> SolidDecomposition:
     """Cut a 3D solid, a point set or an n-D grid into parts of concavity at most epsilon.
 
@@ -132,6 +134,10 @@ def decompose_solid(
         parts one primitive covers. The result's ``colliders`` say which kind each is,
         with its parameters (:mod:`convexdecomp.solid.primitives`). Default ``"hulls"``:
         no primitives, ``colliders`` empty.
+    disjoint : bool
+        Meshes: clip overlapping hulls apart by a plane between their parts wherever
+        that keeps the fit (:mod:`convexdecomp.solid.disjoint`); the overlap left is
+        ``result.overlap_volume`` and ``metadata["disjoint"]``. Default False.
 
     Returns
     -------
@@ -155,6 +161,7 @@ def decompose_solid(
                   method=method, node_limit=node_limit, timeout=timeout,
                   max_memory=max_memory, strategy=strategy, fit=fit)
     check_colliders(colliders)
+    check_disjoint(disjoint)
     if resolution is not None and not (isinstance(resolution, int | np.integer)
                                        and 8 <= resolution <= 1024):
         raise ParameterError(f"resolution must be an integer from 8 to 1024 cells, got "
@@ -165,16 +172,17 @@ def decompose_solid(
     with memory_budget(None if max_memory is None else parse_memory(max_memory)):
         return _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution,
                                 cell_size, directions, method, node_limit, timeout,
-                                max_hulls, strategy, progress, fit, colliders)
+                                max_hulls, strategy, progress, fit, colliders, disjoint)
 
 
 def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, cell_size,
                      directions, method, node_limit, timeout, max_hulls, strategy,
-                     progress, fit, colliders="hulls") -> SolidDecomposition:
+                     progress, fit, colliders="hulls", disjoint=False) -> SolidDecomposition:
     start = time.perf_counter()
     deadline = None if timeout is None else start + float(timeout)
     kind, data = _read(source)
     check_colliders(colliders, kind)
+    check_disjoint(disjoint, kind)
     fit = fit or ("solid" if kind == "mesh" else "part")
     meta: dict = {"kind": kind, "fit": fit, "colliders": colliders}
     fitted: tuple = ()
@@ -296,6 +304,10 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         mass = mesh_mass_properties(mesh) if watertight else None
         if mass is not None:
             meta["mass_properties"] = mass
+        if disjoint:  # before the colliders: a part left a hull gets the clipped one
+            hulls, concavity, meta["disjoint"] = disjoint_hulls(
+                hulls, part_points, part_own, group, concavity, cell_cuts, part_of,
+                eps_abs, h, solid)
         if colliders != "hulls":
             report("colliders", len(hulls), 0, float(np.max(concavity)))
             members = groups(group, len(hulls))

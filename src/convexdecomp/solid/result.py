@@ -139,6 +139,18 @@ class SolidDecomposition:
         labels[tuple(self.cells.T)] = self.part_of + 1
         return labels
 
+    @cached_property
+    def overlap_volume(self) -> float | None:
+        """The total volume the hulls share, pair by pair, in the input's units (exact
+        to rounding: :func:`~convexdecomp.solid.disjoint.pairwise_overlap`), for a
+        result asked with ``disjoint=True``; None otherwise (it is measured then, on
+        the final hulls, not kept from the run)."""
+        if "disjoint" not in self.metadata or self.dim != 3:
+            return None
+        from .disjoint import pairwise_overlap
+
+        return float(sum(pairwise_overlap(list(self.hulls)).values()))
+
     def hull_volumes(self) -> np.ndarray:
         return np.array([_volume(h) for h in self.hulls])
 
@@ -166,6 +178,8 @@ class SolidDecomposition:
                           "concavity": float(self.part_concavity[i])})
         extra = ({"colliders": [c.to_dict() for c in self.colliders]}
                  if self.colliders else {})
+        if self.overlap_volume is not None:
+            extra["overlap_volume"] = self.overlap_volume
         return {
             "epsilon": self.epsilon, "epsilon_abs": self.epsilon_abs, "R": self.R,
             "seconds": self.seconds, "dimension": self.dim,
