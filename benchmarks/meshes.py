@@ -10,7 +10,13 @@ units where the longest bounding-box side is 2) and the run's peak resident memo
 each run in a fresh interpreter, so the figure is its own). Then totals, and the issue's
 targets.
 
-    python benchmarks/meshes.py [--data DIR] [--threshold 0.05]
+``--poses N`` runs every mesh in N fixed poses: as given, then turned by N - 1 rotations
+drawn from seeds 1, 2, ... (``scipy.spatial.transform.Rotation.random``), each pose a row
+of its own (``NAME @k``), and prints each mesh's counts over its poses and their spread
+(most / fewest hulls) per tool. ``--threshold`` takes several values: every mesh at each,
+and the meshes whose hull count rises with the threshold are listed per tool.
+
+    python benchmarks/meshes.py [--data DIR] [--threshold 0.05 [0.08 ...]] [--poses 1]
                                 [--tools ours coacd vhacd] [--only NAME ...]
                                 [--samples 100000] [--out rows.jsonl]
     python benchmarks/meshes.py --summarise rows.jsonl [rows2.jsonl ...]
@@ -24,6 +30,7 @@ import argparse
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
+from itertools import product
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -74,9 +81,21 @@ RUNNERS = {"ours": run_ours, "coacd": run_coacd, "vhacd": run_vhacd}
 SAMPLES = 100_000
 
 
-def measure(path: Path, tool: str, threshold: float, samples: int = SAMPLES) -> dict:
+def pose_rotation(pose: int) -> np.ndarray:
+    """The rotation of pose `pose`: none for 0, else a random one of seed `pose`."""
+    from scipy.spatial.transform import Rotation
+
+    return np.eye(3) if pose == 0 else Rotation.random(random_state=pose).as_matrix()
+
+
+def measure(path: Path, tool: str, threshold: float, samples: int = SAMPLES,
+            pose: int = 0) -> dict:
     mesh = load_mesh(path)
-    row = {"mesh": f"{path.parent.name}/{path.name}", "tool": tool}
+    name = f"{path.parent.name}/{path.name}"
+    row = {"mesh": name + (f" @{pose}" if pose else ""), "tool": tool}
+    if pose:
+        mesh.vertices = mesh.vertices @ pose_rotation(pose).T
+        row.update(pose=pose, base=name)
     cpu = time.process_time()
     try:
         hulls, seconds = RUNNERS[tool](mesh, threshold)
@@ -90,7 +109,67 @@ def measure(path: Path, tool: str, threshold: float, samples: int = SAMPLES) -> 
             "seconds": seconds, "peak_mb": peak, **score}
 
 
+def pose_spread(rows: list[dict]) -> str:
+    """Per mesh and tool, the hull counts over the poses and most / fewest."""
+    counts: dict = {}
+    for r in rows:
+        if "error" not in r:
+            counts.setdefault((r.get("base", r["mesh"]), r["tool"]), {})[r.get("pose", 0)] = \
+                r["hulls"]
+    meshes = sorted({m for m, _ in counts})
+    tools = [t for t in TOOLS if any(k[1] == t for k in counts)]
+    lines = ["hulls over the poses (as given, then turned), and most / fewest:"]
+    worst = {t: (0.0, "") for t in tools}
+    for m in meshes:
+        cells = []
+        for t in tools:
+            c = [n for _, n in sorted(counts.get((m, t), {}).items())]
+            spread = max(c) / max(min(c), 1) if c else float("nan")
+            if c and spread > worst[t][0]:
+                worst[t] = (spread, m)
+            cells.append(f" | {t} {'/'.join(map(str, c)):>18s} {spread:5.2f}")
+        lines.append(f"{m:28s}" + "".join(cells))
+    for t in tools:
+        spreads = [max(v.values()) / max(min(v.values()), 1) for (m, tt), v in counts.items()
+                   if tt == t]
+        within = sum(s <= 1.15 for s in spreads)
+        lines.append(f"  {t}: spread <= 1.15 on {within}/{len(spreads)} meshes, median "
+                     f"{np.median(spreads):.2f}, most {worst[t][0]:.2f} ({worst[t][1]})")
+    return "\n".join(lines)
+
+
+def monotone(rows: list[dict]) -> str:
+    """Per tool, the meshes whose hull count rises as the threshold grows."""
+    counts: dict = {}
+    for r in rows:
+        if "error" not in r:
+            counts.setdefault((r["mesh"], r["tool"]), {})[r["threshold"]] = r["hulls"]
+    lines = ["hull counts by threshold (" + ", ".join(
+        f"{t:g}" for t in sorted({r["threshold"] for r in rows if "threshold" in r})) + "):"]
+    for tool in [t for t in TOOLS if any(k[1] == t for k in counts)]:
+        rising = []
+        for (m, t), by in sorted(counts.items()):
+            c = [n for _, n in sorted(by.items())]
+            if t == tool and any(b > a for a, b in zip(c, c[1:], strict=False)):
+                rising.append(f"{m} {'/'.join(map(str, c))}")
+        lines.append(f"  {tool}: rising on {len(rising)} of "
+                     f"{sum(t == tool for _, t in counts)}" + ("".join(
+                         f"\n    {x}" for x in rising)))
+    return "\n".join(lines)
+
+
 def summarise(rows: list[dict], threshold: float) -> str:
+    thresholds = sorted({r.get("threshold", threshold) for r in rows})
+    if len(thresholds) > 1:
+        return "\n\n".join([monotone(rows)] + [
+            f"threshold {t:g}:\n" + summarise([r for r in rows if r.get("threshold") == t], t)
+            for t in thresholds])
+    if any("pose" in r for r in rows):
+        return _summarise(rows, threshold) + "\n" + pose_spread(rows)
+    return _summarise(rows, threshold)
+
+
+def _summarise(rows: list[dict], threshold: float) -> str:
     by = {(r["mesh"], r["tool"]): r for r in rows}
     meshes = sorted({r["mesh"] for r in rows})
     tools = [t for t in TOOLS if any(r["tool"] == t for r in rows)]
@@ -153,7 +232,9 @@ def main(argv=None) -> None:
     parser.add_argument("--data", default=None,
                         help="folder of the set (default: convexdecomp.data.fetch("
                         "'meshes'), downloaded once into the cache)")
-    parser.add_argument("--threshold", type=float, default=0.05)
+    parser.add_argument("--threshold", type=float, nargs="+", default=[0.05])
+    parser.add_argument("--poses", type=int, default=1,
+                        help="poses per mesh: as given, then turned by seeded rotations")
     parser.add_argument("--tools", nargs="+", choices=TOOLS, default=list(TOOLS))
     parser.add_argument("--only", nargs="+", default=None, help="mesh file names to run")
     parser.add_argument("--samples", type=int, default=SAMPLES,
@@ -164,7 +245,7 @@ def main(argv=None) -> None:
     if args.summarise:
         rows = [json.loads(line) for f in args.summarise
                 for line in Path(f).read_text().splitlines() if line.strip()]
-        print(summarise(rows, args.threshold))
+        print(summarise(rows, args.threshold[0]))
         return
     folder = Path(args.data) if args.data else data.fetch("meshes")
     paths = sorted(p for p in folder.rglob("*") if p.suffix.lower() in MESH_SUFFIXES)
@@ -174,15 +255,16 @@ def main(argv=None) -> None:
     # Each run in a fresh interpreter, so that its peak memory is its own.
     fresh = ProcessPoolExecutor(1, mp_context=get_context("spawn"), max_tasks_per_child=1)
     for path in paths:
-        for tool in args.tools:
-            row = fresh.submit(measure, path, tool, args.threshold, args.samples).result()
+        for pose, threshold, tool in product(range(args.poses), args.threshold, args.tools):
+            row = fresh.submit(measure, path, tool, threshold, args.samples, pose).result()
+            row["threshold"] = threshold
             rows.append(row)
             print(json.dumps(row), flush=True)
             if args.out:
                 with open(args.out, "a") as out:
                     out.write(json.dumps(row) + "\n")
     fresh.shutdown()
-    print(summarise(rows, args.threshold))
+    print(summarise(rows, args.threshold[0]))
 
 
 if __name__ == "__main__":

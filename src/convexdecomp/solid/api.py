@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import NamedTuple
@@ -25,7 +26,7 @@ from .colliders import check_colliders, fit_colliders
 from .disjoint import check_disjoint, disjoint_hulls
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
-from .lattice import cell_size_rule, grid_extent, point_lattice, pool_grid
+from .lattice import ShapeFrame, cell_size_rule, grid_extent, point_lattice, pool_grid, shape_axes
 from .mass import mesh_mass_properties
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
@@ -186,9 +187,19 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     fit = fit or ("solid" if kind == "mesh" else "part")
     meta: dict = {"kind": kind, "fit": fit, "colliders": colliders}
     fitted: tuple = ()
+    frame, user_extent = None, None
     if kind == "mesh":
-        mesh = data
+        # Everything is done in the shape's own frame (ShapeFrame): the same numbers
+        # wherever the mesh lies and however it is turned; the result comes back to the
+        # user's at the end. epsilon_coacd is the user's box's, as CoACD reads it.
+        user_mesh = data
+        frame = ShapeFrame.of(np.asarray(user_mesh.vertices),
+                              shape_axes(user_mesh.vertices, user_mesh.faces))
+        mesh = _mesh_in(user_mesh, frame)
         sides = np.ptp(mesh.vertices, axis=0)
+        # The user's box, from the frame's vertices turned back without the shift (the
+        # same numbers wherever the mesh lies), in frame units.
+        user_extent = float(np.max(np.ptp(frame.direction_to_user(mesh.vertices), axis=0)))
         watertight, wound = closed_surface(mesh)
         centre = solid_centroid(mesh) if wound else None
         radius = _radius(mesh.vertices, mesh.vertices.mean(axis=0) if centre is None
@@ -203,10 +214,11 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     extent = float(np.max(sides))
     if not (extent > 0 and radius > 0):
         raise InputError("the shape has no extent (all its points coincide): nothing to cut")
+    unit = 1.0 if frame is None else frame.scale
     if epsilon_abs is not None:
-        eps_abs = float(epsilon_abs)
+        eps_abs = float(epsilon_abs) / unit
     elif epsilon_coacd is not None:
-        eps_abs = float(epsilon_coacd) * extent / 2
+        eps_abs = float(epsilon_coacd) * (extent if user_extent is None else user_extent) / 2
     else:
         eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 
@@ -243,7 +255,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if free < LATTICE_WARNING_CELLS:
         meta["warning"] = (
             f"epsilon leaves {free:.1f} cells of concavity on this lattice (cell size "
-            f"{h:.4g}: {rule}); finer concavity cannot be seen, so expect many small parts; "
+            f"{h * unit:.4g}: {rule}); finer concavity cannot be seen, so expect many small parts; "
             "raise epsilon or the resolution")
     dirs = half_sphere_directions(graph.dim, int(directions))
     field = SolidField.of(graph) if fit == "solid" else None
@@ -301,7 +313,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             cell_cuts = live_cuts(cell_cuts, part_of)
         else:
             group = np.arange(len(hulls))
-        mass = mesh_mass_properties(mesh) if watertight else None
+        mass = mesh_mass_properties(user_mesh) if watertight else None
         if mass is not None:
             meta["mass_properties"] = mass
         if disjoint:  # before the colliders: a part left a hull gets the clipped one
@@ -335,7 +347,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
                   for a, b in pairs.tolist() if a != b)
     solver = {**cells.stats, "directions": int(directions), "strategy": strategy, "fit": fit,
               "peak_memory_mb": peak_memory_mb()}
-    return SolidDecomposition(
+    result = SolidDecomposition(
         epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
         seconds=time.perf_counter() - start, cells=cell_ids, points=points, part_of=part_of,
         cell_size=graph.cell_size, origin=np.asarray(origin, dtype=float),
@@ -343,6 +355,52 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         part_concavity=concavity / radius, hulls=tuple(hulls), graph_edges=edges,
         solver=MappingProxyType(solver), metadata=MappingProxyType(meta),
         colliders=fitted)
+    if frame is None:
+        return result
+    return replace(_to_user(result, frame), seconds=time.perf_counter() - start)
+
+
+def _mesh_in(mesh, frame: ShapeFrame):
+    """`mesh` in `frame` (a new Trimesh: the caller's is not changed)."""
+    import trimesh
+
+    return trimesh.Trimesh(frame.to_unit(mesh.vertices), np.asarray(mesh.faces),
+                           process=False)
+
+
+def _to_user(result: SolidDecomposition, frame: ShapeFrame) -> SolidDecomposition:
+    """A result found in `frame`, in the user's coordinates: points, hulls, cuts,
+    colliders and lengths; the lattice's axes are ``metadata["lattice_axes"]`` (rows, in
+    the user's coordinates) when they are not the user's."""
+    import trimesh
+
+    k = frame.scale
+    hulls = tuple(None if h is None else trimesh.Trimesh(
+        frame.to_user(h.vertices), np.asarray(h.faces), process=False) for h in result.hulls)
+    cuts = []
+    for c in result.cuts:
+        normal = frame.direction_to_user(c.normal)
+        cuts.append(replace(c, normal=normal, offset=float(c.offset * k + c.normal @ frame.corner),
+                            area=c.area * k * k, polygon=frame.to_user(c.polygon)
+                            if len(c.polygon) else c.polygon.copy()))
+    colliders = tuple(replace(c, centre=frame.to_user(c.centre[None])[0],
+                              rotation=frame.direction_to_user(c.rotation.T).T,
+                              half_extents=c.half_extents * k, radius=c.radius * k,
+                              half_height=c.half_height * k, stray=c.stray * k)
+                      for c in result.colliders)
+    meta = dict(result.metadata)
+    meta["cell_size"] = meta["cell_size"] * k
+    report = meta.get("disjoint")
+    if hasattr(report, "overlap_before"):  # volumes: the cube of the unit
+        meta["disjoint"] = replace(report, overlap_before=report.overlap_before * k**3,
+                                   overlap_volume=report.overlap_volume * k**3,
+                                   kept=tuple((a, b, v * k**3) for a, b, v in report.kept))
+    if frame.turned:
+        meta["lattice_axes"] = frame.rotation.tolist()
+    return replace(result, epsilon_abs=result.epsilon_abs * k, R=result.R * k,
+                   points=frame.to_user(result.points), cell_size=result.cell_size * k,
+                   origin=frame.to_user(result.origin[None])[0], cuts=tuple(cuts),
+                   hulls=hulls, colliders=colliders, metadata=MappingProxyType(meta))
 
 
 def _solid_distance(graph: CellGraph, samples: np.ndarray, sample_cell: np.ndarray,

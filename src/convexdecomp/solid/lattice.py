@@ -20,17 +20,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ..memory import check_memory
 
-__all__ = ["CELLS_PER_EPSILON", "MAX_LATTICE_CELLS", "cell_size_rule", "pool_grid",
-           "PointLattice", "point_lattice", "grid_extent", "sample_spacing"]
+__all__ = ["CELLS_PER_EPSILON", "MAX_LATTICE_CELLS", "cell_size_rule", "dyadic", "pool_grid",
+           "PointLattice", "point_lattice", "grid_extent", "sample_spacing", "ShapeFrame",
+           "shape_axes"]
 
 #: Cells per epsilon: a concavity under about 3 cells can be neither seen nor cut.
 CELLS_PER_EPSILON = 3.0
 #: Most cells in a cube whose side is the longest of the bounding box (120 a side in 3D).
 MAX_LATTICE_CELLS = 120**3
+#: Significant bits of a cell size (at most 1.6 % finer than epsilon / 3).
+CELL_BITS = 7
 #: A point set's cells are at least this many times its sample spacing.
 POINT_SPACINGS_PER_CELL = 3.0
 #: Points whose nearest neighbour distances estimate the spacing.
@@ -41,23 +44,41 @@ def cell_size_rule(extents, eps_abs: float, finest: float = 0.0,
                    finest_reason: str = "") -> tuple[float, str]:
     """The cell size for a bounding box of sides `extents`, and the rule that set it.
 
+    The size is rounded to :data:`CELL_BITS` significant bits (down from epsilon / 3, up
+    from the cap), so that a size found from a shape's slightly rounded extent or
+    epsilon is still the same number, and the cell centres are exact binary fractions.
+
     Examples
     --------
-    >>> cell_size_rule([1.0, 1.0, 1.0], 0.03)
-    (0.01, 'epsilon / 3')
+    >>> cell_size_rule([1.0, 1.0, 1.0], 0.03)  # 0.01, to 7 bits
+    (0.0098876953125, 'epsilon / 3')
     >>> h, rule = cell_size_rule([12.0, 1.0, 1.0], 0.03)
     >>> h, rule
-    (0.1, 'capped at 120 cells along the longest side (epsilon / 3 is finer)')
+    (0.1005859375, 'capped at 120 cells along the longest side (epsilon / 3 is finer)')
     """
     extents = np.asarray(extents, dtype=float)
     side = round(MAX_LATTICE_CELLS ** (1.0 / len(extents)))  # 120 in 3D, 36 in 4D
-    h, rule = eps_abs / CELLS_PER_EPSILON, "epsilon / 3"
+    h, rule = dyadic(eps_abs / CELLS_PER_EPSILON, up=False), "epsilon / 3"
     if extents.max() / h > side:
-        h, rule = extents.max() / side, (f"capped at {side} cells along the longest side "
-                                         "(epsilon / 3 is finer)")
+        h, rule = dyadic(extents.max() / side, up=True), (
+            f"capped at {side} cells along the longest side (epsilon / 3 is finer)")
     if finest > h:
         h, rule = finest, finest_reason
     return float(h), rule
+
+
+def dyadic(x: float, up: bool = False) -> float:
+    """`x` rounded down (`up`: up) to :data:`CELL_BITS` significant bits.
+
+    Examples
+    --------
+    >>> dyadic(0.1), dyadic(0.1, up=True), dyadic(0.75)
+    (0.099609375, 0.1005859375, 0.75)
+    """
+    mantissa, exponent = np.frexp(float(x))  # x = mantissa * 2**exponent, 0.5 <= m < 1
+    scaled = mantissa * 2.0**CELL_BITS
+    return float(np.ldexp(np.ceil(scaled) if up else np.floor(scaled),
+                          int(exponent) - CELL_BITS))
 
 
 def pool_grid(mask: np.ndarray, factor: int) -> np.ndarray:
@@ -99,9 +120,9 @@ def point_lattice(points: np.ndarray, eps_abs: float) -> PointLattice:
     --------
     >>> rng = np.random.default_rng(0)
     >>> cube = rng.uniform(0, 1, (20000, 3))
-    >>> lattice = point_lattice(cube, 0.3)
-    >>> round(lattice.cell_size, 9), bool(lattice.mask.all())  # a full cube: no gap left
-    (0.1, True)
+    >>> lattice = point_lattice(cube, 0.375)
+    >>> lattice.cell_size, bool(lattice.mask.all())  # a full cube: no gap left
+    (0.125, True)
     """
     points = np.asarray(points, dtype=float)
     spacing = sample_spacing(points)
@@ -181,3 +202,197 @@ def grid_extent(mask: np.ndarray, cell_size: float) -> tuple[float, np.ndarray, 
     for corner in corners:  # 2^n passes over the column ends, no (ends x corners) array
         radius = max(radius, float(np.linalg.norm(ends + corner - centre, axis=1).max()))
     return radius * cell_size, centre * cell_size, sides * cell_size
+
+
+@dataclass(frozen=True)
+class ShapeFrame:
+    """The frame a mesh is decomposed in: its axes (`rotation`, rows: the frame's axes in
+    the user's coordinates), the lower corner of its box along them, and a power of two
+    at least its longest side as the unit.
+
+    The lattice, the plane tries and every tie between them follow the world's grid
+    unless the numbers the engine sees are the shape's own: a mesh a million sizes from
+    the origin has its cell centres rounded at 1e-10 of its size, and a plane through a
+    cell centre then parts its neighbours as the rounding decides. In this frame the
+    shift by the corner is exact where the coordinates lie close together (Sterbenz), the
+    division by a power of two is exact, and a mesh moved anywhere gives the engine the
+    same numbers up to the rounding of its own input; the same rotated gives the same
+    numbers if `rotation` turns with it (:func:`convexdecomp.solid.api.shape_axes`).
+
+    Examples
+    --------
+    >>> frame = ShapeFrame.of(np.array([[1e6, 1e6, 1e6], [1e6 + 3, 1e6 + 1, 1e6 + 2]]))
+    >>> frame.scale, frame.to_unit(np.array([[1e6 + 3, 1e6 + 1, 1e6 + 2]])).tolist()
+    (4.0, [[0.75, 0.25, 0.5]])
+    >>> frame.to_user(np.array([[0.75, 0.25, 0.5]])).tolist()
+    [[1000003.0, 1000001.0, 1000002.0]]
+    """
+
+    rotation: np.ndarray
+    corner: np.ndarray
+    scale: float
+
+    @classmethod
+    def of(cls, points: np.ndarray, rotation: np.ndarray | None = None) -> ShapeFrame:
+        """The frame of `points` along the axes `rotation` (a proper rotation; None: the
+        user's axes)."""
+        rotation = np.eye(points.shape[1]) if rotation is None else np.asarray(rotation, float)
+        turned = _turn(points, rotation)
+        low = turned.min(axis=0)
+        extent = float(np.max(turned.max(axis=0) - low))
+        scale = 2.0 ** int(np.ceil(np.log2(extent))) if extent > 0 else 1.0
+        return cls(rotation, low, scale)
+
+    @property
+    def turned(self) -> bool:
+        """Whether the frame's axes are not the user's."""
+        return not np.array_equal(self.rotation, np.eye(len(self.rotation)))
+
+    def to_unit(self, points: np.ndarray) -> np.ndarray:
+        return (_turn(np.asarray(points, dtype=float), self.rotation) - self.corner) / self.scale
+
+    def to_user(self, points: np.ndarray) -> np.ndarray:
+        unit = np.asarray(points, dtype=float) * self.scale + self.corner
+        return unit @ self.rotation if self.turned else unit
+
+    def direction_to_user(self, vectors: np.ndarray) -> np.ndarray:
+        """Directions (normals, axes as rows) from the frame to the user's axes."""
+        vectors = np.asarray(vectors, dtype=float)
+        return vectors @ self.rotation if self.turned else vectors.copy()
+
+
+def _turn(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """`points` in the axes `rotation` (none turned when they are the user's: exact)."""
+    if np.array_equal(rotation, np.eye(len(rotation))):
+        return np.asarray(points, dtype=float)
+    return np.asarray(points, dtype=float) @ rotation.T
+
+
+#: Hull facet normals tried as an axis of the smallest box (the largest facets first).
+BOX_NORMALS = 64
+#: A face lies along an axis when its normal is within this many degrees of it.
+FLAT_DEGREES = 1.0
+#: Largest faces whose normals are tried as the first axis of the faces' frame.
+FLAT_CANDIDATES = 32
+#: Largest faces the flat areas are counted over (enough for CAD parts' flat faces).
+FLAT_FACES = 1 << 18
+#: A third moment (over area times the longest extent cubed) below this is a symmetry's.
+SKEW_TIE = 1e-6
+#: The faces' frame is taken over the smallest box's when it has this much more of the
+#: surface along its axes (as a fraction of the area).
+FLAT_MARGIN = 0.02
+
+
+def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Axes (rows, a proper rotation) found from a triangle mesh's shape alone, so that
+    the mesh turned by any rotation gets its axes turned with it.
+
+    Two candidates: the axes of the faces (the normal of the most surface area lying in
+    one direction, then the same among the directions normal to it: a machined part's
+    own axes) and those of the smallest box (each of the largest hull facets' normals as
+    one axis, the smallest rectangle of the hull's shadow along it as the other two). The
+    one with more of the surface lying along its axes wins, the box on a tie (organic
+    shapes have no flat faces). The axes are ordered by the shape's extent along them,
+    longest first, and each points where the surface's third moment is positive.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> turn = trimesh.transformations.rotation_matrix(0.3, [1.0, 2.0, 3.0])
+    >>> box = trimesh.creation.box((3.0, 2.0, 1.0), turn)
+    >>> axes = shape_axes(box.vertices, box.faces)
+    >>> np.abs(axes @ turn[:3, :3]).round(6).tolist()  # the box's own axes, longest first
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    vertices = np.asarray(vertices, dtype=float)
+    corners = vertices[np.asarray(faces)]
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    area = np.linalg.norm(normal, axis=1)
+    normal = normal / np.maximum(area, np.finfo(float).tiny)[:, None]
+    box = _box_axes(vertices)
+    flat = _face_axes(normal, area)
+    if box is None and flat is None:
+        return np.eye(3)
+    axes = box
+    if box is None or (flat is not None and _flat_area(flat, normal, area)
+                       > _flat_area(box, normal, area) + FLAT_MARGIN * area.sum()):
+        axes = flat
+    return _ordered(axes, vertices, corners.mean(axis=1), area)
+
+
+def _flat_area(axes: np.ndarray, normal: np.ndarray, area: np.ndarray) -> float:
+    """Area of the faces whose normal lies along one of `axes`."""
+    along = (np.abs(normal @ axes.T) > np.cos(np.radians(FLAT_DEGREES))).any(axis=1)
+    return float(area[along].sum())
+
+
+def _face_axes(normal: np.ndarray, area: np.ndarray) -> np.ndarray | None:
+    """The direction with most face area along it (among the largest faces' normals),
+    then the same among those normal to it; None if no second one."""
+    cos = np.cos(np.radians(FLAT_DEGREES))
+    largest = np.argsort(-area, kind="stable")[:FLAT_FACES]
+    n, a = normal[largest], area[largest]
+    top = n[:FLAT_CANDIDATES]
+    first = top[np.argmax((np.abs(top @ n.T) > cos) @ a)]
+    across = top[np.abs(top @ first) < np.sin(np.radians(FLAT_DEGREES))]
+    if not len(across):
+        return None
+    second = across[np.argmax((np.abs(across @ n.T) > cos) @ a)]
+    second = second - (second @ first) * first
+    second /= np.linalg.norm(second)
+    return np.array([first, second, np.cross(first, second)])
+
+
+def _box_axes(vertices: np.ndarray) -> np.ndarray | None:
+    """Axes of the smallest box over the largest hull facets' normals (None: flat)."""
+    try:
+        hull = ConvexHull(vertices)
+    except (QhullError, ValueError):
+        return None
+    points = hull.points[hull.vertices]
+    tri = hull.points[hull.simplices]
+    facet = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    normals = hull.equations[np.argsort(-facet, kind="stable"), :3]
+    _, first = np.unique(np.round(normals, 9), axis=0, return_index=True)
+    best, found = np.inf, None
+    for n in normals[np.sort(first)[:BOX_NORMALS]]:
+        u = np.cross(n, np.eye(3)[np.argmin(np.abs(n))])
+        u /= np.linalg.norm(u)
+        plane = np.column_stack([u, np.cross(n, u)])  # (3, 2)
+        shadow = points @ plane
+        try:
+            ring = shadow[ConvexHull(shadow).vertices]
+        except (QhullError, ValueError):
+            continue
+        edge = np.roll(ring, -1, axis=0) - ring
+        edge /= np.linalg.norm(edge, axis=1, keepdims=True)
+        across = edge @ np.array([[0.0, 1.0], [-1.0, 0.0]])
+        x, y = edge @ ring.T, across @ ring.T
+        rectangle = np.ptp(x, axis=1) * np.ptp(y, axis=1)
+        k = int(np.argmin(rectangle))
+        volume = rectangle[k] * float(np.ptp(points @ n))
+        if volume < best * (1 - 1e-9):  # a near tie keeps the larger facet's
+            first_axis = plane @ edge[k]
+            best, found = volume, np.array([first_axis, np.cross(n, first_axis), n])
+    return found
+
+
+def _ordered(axes: np.ndarray, vertices: np.ndarray, centres: np.ndarray,
+             area: np.ndarray) -> np.ndarray:
+    """`axes` longest extent first (then largest spread of the surface), each pointing
+    where the surface's third moment is positive (where it is nil to rounding, a
+    symmetric shape, toward the user's axis it is nearest: the same wherever the mesh
+    lies), made a proper rotation."""
+    low = vertices.min(axis=0)  # moments of a mesh far from the origin, without its offset
+    heights = (centres - low - (area @ (centres - low)) / area.sum()) @ axes.T
+    extent = np.ptp((vertices - low) @ axes.T, axis=0)
+    spread = area @ heights**2
+    key = np.round(extent / extent.max(), 6), np.round(spread / spread.max(), 6)
+    order = np.lexsort((-key[1], -key[0]))
+    axes, heights = axes[order], heights[:, order]
+    skew = (area @ heights**3) / (area.sum() * extent.max() ** 3)
+    nearest = axes[np.arange(3), np.argmax(np.abs(axes), axis=1)]
+    axes = axes * np.where(np.abs(skew) > SKEW_TIE, np.sign(skew), np.sign(nearest))[:, None]
+    if np.linalg.det(axes) < 0:
+        axes[2] = -axes[2]
+    return axes

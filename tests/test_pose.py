@@ -1,0 +1,88 @@
+"""The 3D engine gives the same answer wherever a mesh lies, and nearly the same however
+it is turned (issue 33)."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from convexdecomp.solid import decompose_solid
+from convexdecomp.solid.lattice import ShapeFrame
+
+
+def _table() -> trimesh.Trimesh:
+    """A table top on four legs with a ring on it: overlapping closed pieces."""
+    move = trimesh.transformations.translation_matrix
+    pieces = [trimesh.creation.box((1.0, 0.6, 0.08), move((0, 0, 0.5))),
+              trimesh.creation.annulus(0.15, 0.25, 0.08, transform=move((0, 0, 0.6)))]
+    pieces += [trimesh.creation.box((0.08, 0.08, 0.5), move((x, y, 0.25)))
+               for x in (-0.45, 0.45) for y in (-0.25, 0.25)]
+    return trimesh.util.concatenate(pieces)
+
+
+def _summary(result, shift=0.0):
+    """Hull count, worst fit, and each hull's (volume, centroid) in the mesh's place."""
+    hulls = sorted((h.volume, *(h.vertices.mean(axis=0) - shift)) for h in result.hulls)
+    return len(result.hulls), result.max_concavity * result.R, np.array(hulls)
+
+
+def test_moved_mesh_same_hulls():
+    """Moved by a million times its size (its coordinates rounded on the way), the mesh
+    gets the same hulls: before the shape's own frame it got 11 hulls where it was and 17
+    moved by 1e6 (the lattice and the plane tries followed the world's numbers)."""
+    mesh = _table()
+    size = float(np.ptp(mesh.vertices, axis=0).max())
+    count, fit, hulls = _summary(decompose_solid(mesh, epsilon_coacd=0.1))
+    shift = 1e6 * size * np.array([1.0, -0.37, 0.71])
+    moved = mesh.copy()
+    moved.vertices = moved.vertices + shift
+    result = decompose_solid(moved, epsilon_coacd=0.1)
+    count2, fit2, hulls2 = _summary(result, shift)
+    assert count2 == count
+    assert abs(fit2 - fit) <= 1e-6 * size
+    # centroids to 1e-6 of the size: the hulls come back in the user's frame
+    np.testing.assert_allclose(hulls2[:, 1:], hulls[:, 1:], atol=1e-6 * size)
+    np.testing.assert_allclose(hulls2[:, 0], hulls[:, 0], atol=1e-6 * size**3)
+    assert np.all(result.hulls[0].bounds[0] > shift - 2 * size)
+
+
+@pytest.mark.parametrize("offset", [1e6, -3.7e4])
+def test_frame_round_trip(offset):
+    points = np.random.default_rng(1).uniform(-1, 2, (50, 3)) + offset
+    frame = ShapeFrame.of(points)
+    unit = frame.to_unit(points)
+    assert unit.min() == 0.0 and unit.max() <= 1.0
+    np.testing.assert_allclose(frame.to_user(unit), points, rtol=0, atol=1e-9 * abs(offset))
+
+
+def test_turned_mesh_nearly_same_count():
+    """As given and turned by three fixed rotations, the table gets nearly the same
+    count within the bound: before the shape's own axes it got 11 / 15 / 14 / 13 hulls."""
+    from scipy.spatial.transform import Rotation
+
+    mesh = _table()
+    counts = []
+    for seed in range(4):
+        turned = mesh.copy()
+        if seed:
+            turned.vertices = turned.vertices @ Rotation.random(random_state=seed).as_matrix().T
+        result = decompose_solid(turned, epsilon_abs=0.05)
+        assert result.max_concavity * result.R <= 0.05 + 1e-12
+        axes = np.asarray(result.metadata.get("lattice_axes", np.eye(3)))
+        assert np.allclose(axes @ axes.T, np.eye(3)) and np.linalg.det(axes) > 0
+        counts.append(len(result.hulls))
+    assert max(counts) / min(counts) <= 1.15, counts
+
+
+def test_shape_axes_turn_with_the_mesh():
+    """The table's axes turned by a rotation are the turned table's axes (the frame is
+    the shape's, not the world's)."""
+    from scipy.spatial.transform import Rotation
+
+    from convexdecomp.solid.lattice import shape_axes
+
+    mesh = _table()
+    turn = Rotation.random(random_state=5).as_matrix()
+    axes = shape_axes(mesh.vertices, mesh.faces)
+    turned = shape_axes(mesh.vertices @ turn.T, mesh.faces)
+    # each axis the same line (a symmetric table may point one either way)
+    assert np.allclose(np.abs(np.sum(turned * (axes @ turn.T), axis=1)), 1.0, atol=1e-9)
