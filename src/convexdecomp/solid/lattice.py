@@ -328,16 +328,21 @@ def _flat_area(axes: np.ndarray, normal: np.ndarray, area: np.ndarray) -> float:
 
 def _face_axes(normal: np.ndarray, area: np.ndarray) -> np.ndarray | None:
     """The direction with most face area along it (among the largest faces' normals),
-    then the same among those normal to it; None if no second one."""
+    then the one normal to it that puts most face area along it and the third axis;
+    None if no second one."""
     cos = np.cos(np.radians(FLAT_DEGREES))
     largest = np.argsort(-area, kind="stable")[:FLAT_FACES]
     n, a = normal[largest], area[largest]
     top = n[:FLAT_CANDIDATES]
     first = top[np.argmax((np.abs(top @ n.T) > cos) @ a)]
-    across = top[np.abs(top @ first) < np.sin(np.radians(FLAT_DEGREES))]
+    # The second axis among the largest faces normal to the first (in area order).
+    across = n[np.abs(n @ first) < np.sin(np.radians(FLAT_DEGREES))][:FLAT_CANDIDATES]
     if not len(across):
         return None
-    second = across[np.argmax((np.abs(across @ n.T) > cos) @ a)]
+    # The second axis that puts most surface along the second and the third axes.
+    third = np.cross(first, across)
+    third /= np.linalg.norm(third, axis=1, keepdims=True)
+    second = across[np.argmax(((np.abs(across @ n.T) > cos) | (np.abs(third @ n.T) > cos)) @ a)]
     second = second - (second @ first) * first
     second /= np.linalg.norm(second)
     return np.array([first, second, np.cross(first, second)])
