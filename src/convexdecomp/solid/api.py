@@ -22,7 +22,7 @@ from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..options import check_options
-from .colliders import check_colliders, fit_colliders
+from .colliders import check_colliders, fit_colliders, simplify_hull_colliders
 from .disjoint import check_disjoint, disjoint_hulls
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
@@ -329,6 +329,9 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             fitted = fit_colliders(colliders, hulls, own, concavity,
                                    np.column_stack([a, b])[a != b], eps_abs, eps_abs - h / 2,
                                    solid=solid, part_points=every)
+            if not disjoint:  # the fewest corners within the bound (they grow: not disjoint)
+                fitted, hulls, concavity = simplify_hull_colliders(
+                    fitted, hulls, concavity, eps_abs, eps_abs - h / 2, solid, every)
             cells.stats["primitives"] = sum(c.is_primitive for c in fitted)
     elif kind == "grid":
         hulls = cell_part_hulls(graph.points, part_of, h)

@@ -18,7 +18,7 @@ from ..threads import thread_map
 from .hull_merge import surface_stray, touching_sets
 from .primitives import Collider, fit_primitive
 
-__all__ = ["COLLIDER_MODES", "check_colliders", "fit_colliders"]
+__all__ = ["COLLIDER_MODES", "check_colliders", "fit_colliders", "simplify_hull_colliders"]
 
 COLLIDER_MODES = ("hulls", "auto", "primitives")
 
@@ -166,3 +166,59 @@ def _join(groups: dict, chosen: dict, touching: np.ndarray, fit) -> None:
             neighbours[other] -= {p, q}
             neighbours[other].add(r)
         consider([(min(r, o), max(r, o)) for o in sorted(neighbours[r])])
+
+
+#: Corner counts a hull collider is simplified to, fewest first (simplify_hull needs 8).
+SIMPLIFY_VERTICES = (8, 12, 16, 24, 32, 48, 64, 96, 128)
+
+
+def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: float,
+                            limit: float, solid=None, part_points=None
+                            ) -> tuple[tuple, list, np.ndarray]:
+    """Each hull collider's hull, simplified to the fewest corners (of
+    ``SIMPLIFY_VERTICES``) whose hull still meets the bound: the hull holds the old one
+    (:func:`~convexdecomp.solid.exports.simplify_hull`, support planes of its largest
+    faces), so the part stays covered, and its surface is measured to the solid as the
+    hulls are (:func:`~convexdecomp.solid.hull_merge.surface_stray`), within the larger
+    of `limit` and the hull's own stray. Primitives and the other hulls are unchanged.
+
+    Returns the colliders (their strays updated), the hulls and the concavity.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> ball = trimesh.creation.icosphere(subdivisions=3)  # 642 corners
+    >>> shell = trimesh.creation.icosphere(subdivisions=3, radius=1.3)
+    >>> solid = cKDTree(np.vstack([ball.vertices * s for s in np.linspace(0, 1.3, 14)]))
+    >>> out, hulls, _ = simplify_hull_colliders((Collider("hull", (0,)),), [ball], [0.0],
+    ...                                         0.3, 0.25, solid)
+    >>> len(hulls[0].vertices) < 100, bool(out[0].stray <= 0.25)
+    (True, True)
+    """
+    from .exports import simplify_hull
+
+    hulls, concavity = list(hulls), np.asarray(concavity, dtype=float).copy()
+
+    def distance_of(k: int):
+        return solid if solid is not None else cKDTree(part_points[k])
+
+    def simplest(k: int):
+        hull = hulls[k]
+        bound = max(limit, float(concavity[k]))
+        for count in SIMPLIFY_VERTICES:
+            if count >= len(hull.vertices):
+                break
+            trial = simplify_hull(hull, count)
+            stray = surface_stray(trial, [distance_of(k)], eps_abs, stop_above=bound)
+            if stray <= bound:
+                return trial, max(float(concavity[k]), stray)
+        return hull, float(concavity[k])
+
+    chosen = [c.parts[0] for c in colliders if not c.is_primitive and len(hulls[c.parts[0]].faces)]
+    for k, (hull, stray) in zip(chosen, thread_map(simplest, chosen), strict=True):
+        hulls[k], concavity[k] = hull, stray
+    from dataclasses import replace
+
+    out = tuple(c if c.is_primitive else replace(c, stray=float(concavity[c.parts[0]]))
+                for c in colliders)
+    return out, hulls, concavity

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io.writers import atomic_write_bytes
-from .collider_exports import mjcf_text
+from .collider_exports import collider_decimals, mjcf_text
 from .mass import body_mass, mjcf_inertial, urdf_inertial
 from .result import SolidDecomposition, obj_lines
 
@@ -76,8 +76,11 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
     folder = path.with_name(path.stem + "_meshes")
     only = ([c.parts[0] for c in result.colliders if not c.is_primitive]
             if result.colliders else None)
+    if result.colliders and kind == ".xml":
+        only = []  # MJCF carries its hull colliders' corners inline
     meshes = _write_folder(result, folder, visual=visual, force=force, written=written,
-                           only=only)
+                           only=only,
+                           decimals=collider_decimals(result) if result.colliders else None)
     relative = folder.name
     if result.colliders:
         from .collider_exports import collider_mjcf, collider_urdf
@@ -93,9 +96,11 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
 
 
 def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
-                  written: set[Path], only: list[int] | None = None) -> list[Path]:
-    folder.mkdir(parents=True, exist_ok=True)
+                  written: set[Path], only: list[int] | None = None,
+                  decimals: int | None = None) -> list[Path]:
     hulls = list(range(len(result.hulls))) if only is None else only
+    if hulls or visual is not None:
+        folder.mkdir(parents=True, exist_ok=True)
     names = [folder / f"hull_{i}.obj" for i in hulls]
     if visual is not None:
         names.append(folder / "visual.obj")
@@ -104,14 +109,16 @@ def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
         raise ParameterError(f"{existing[0]} already exists; pass --force to overwrite")
     for name, i in zip(names, hulls, strict=False):
         hull = result.hulls[i]
-        atomic_write_bytes(name, _obj_text(hull.vertices, hull.faces, f"hull_{i}"))
+        atomic_write_bytes(name, _obj_text(hull.vertices, hull.faces, f"hull_{i}",
+                                           decimals))
     if visual is not None:
         atomic_write_bytes(names[-1], _obj_text(visual.vertices, visual.faces, "visual"))
     return names
 
 
-def _obj_text(vertices, faces, name: str) -> bytes:
-    lines = [f"# convexdecomp {name}; units: the input's", *obj_lines(vertices, faces, name)]
+def _obj_text(vertices, faces, name: str, decimals: int | None = None) -> bytes:
+    lines = [f"# convexdecomp {name}; units: the input's",
+             *obj_lines(vertices, faces, name, decimals=decimals)]
     return ("\n".join(lines) + "\n").encode()
 
 
