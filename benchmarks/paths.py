@@ -5,12 +5,15 @@ k-th MPEG-7 silhouette, in one run: the decomposition's time, the preparation of
 tool (this project: the navmesh, the decomposition excluded; extremitypathfinder: its
 visibility graph), random query pairs inside the shape (10,000 over all shapes by
 default) answered by both, one call a query, and whether the lengths agree to 1e-9
-relative; every path of ours is checked to lie inside the shape (to 1e-9 R). Also the
+relative; where they do not, a third judge decides: Dijkstra over the visibility graph
+of all the shape's vertices and the two points, its edges the segments GEOS finds
+inside the shape (grown by 1e-12 of its size). Every path of ours is checked to lie
+inside the shape (to 1e-9 R). Also the
 all-pairs inner distances of 100 samples of the outline (the inner-distance shape
 context's input): the median of 5 runs' thread CPU time, after one run that builds the
-corner graph's links (the first query on a navmesh builds those it reaches). A
-multi-piece shape is queried in its largest piece (extremitypathfinder takes one polygon
-with holes).
+corner graph's links (the first query on a navmesh builds those it reaches). Of a
+multi-piece shape only its largest piece is decomposed and queried (extremitypathfinder
+takes one polygon with holes).
 
     python benchmarks/paths.py [--mpeg7 DIR] [--polygons DIR] [--every 25]
                                [--pairs 10000] [--out rows.jsonl]
@@ -73,6 +76,23 @@ def timed(call, *args):
     return value, time.perf_counter() - start
 
 
+def judge(shape, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Reference lengths from a to b (row by row): Dijkstra over the graph of every vertex
+    of `shape` and the points, joined where GEOS says the segment lies in the shape."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    grown = shape.buffer(1e-12 * np.sqrt(shape.area), join_style="mitre")
+    nodes = np.unique(np.concatenate([shapely.get_coordinates(shape), a, b]), axis=0)
+    i, j = np.triu_indices(len(nodes), 1)
+    inside = shapely.covers(grown, shapely.linestrings(np.stack([nodes[i], nodes[j]], 1)))
+    lengths = np.linalg.norm(nodes[i] - nodes[j], axis=1)[inside]
+    graph = coo_matrix((lengths, (i[inside], j[inside])), shape=(len(nodes),) * 2)
+    index = {tuple(p): k for k, p in enumerate(nodes)}
+    table = dijkstra(graph, directed=False, indices=[index[tuple(p)] for p in a])
+    return table[np.arange(len(a)), [index[tuple(p)] for p in b]]
+
+
 def cpu_timed(call, *args) -> float:
     """The thread's CPU seconds for one call: on a shared machine the wall clock also
     counts the time other processes hold the core."""
@@ -100,9 +120,12 @@ def main() -> None:
     rows = []
     for name, source in named:
         result, decompose_s = timed(lambda s: decompose(s, epsilon=args.eps), source)
-        mesh, prepare_s = timed(lambda r: r.navmesh, result)
         pieces = getattr(result.shape, "geoms", [result.shape])
         piece = max(pieces, key=lambda g: g.area)
+        if len(pieces) > 1:  # both tools get the one piece (paths may pass where another
+            # piece touches it: earcut's touching-holes has an island in a hole)
+            result, decompose_s = timed(lambda s: decompose(s, epsilon=args.eps), piece)
+        mesh, prepare_s = timed(lambda r: r.navmesh, result)
         env, epf_prepare_s = environment(piece)
         points = random_points(piece, 2 * per_shape, rng)
         a, b = points[:per_shape], points[per_shape:]
@@ -116,6 +139,13 @@ def main() -> None:
             theirs_s.append(s)
         ours, theirs = np.array(ours), np.array(theirs)
         agree = np.abs(ours - theirs) <= 1e-9 * theirs
+        differ = np.flatnonzero(~agree)
+        # The judge is quadratic in the vertices: past 1,500 the pairs stay unjudged.
+        judged = len(differ) and shapely.get_num_coordinates(piece) <= 1500
+        reference = judge(piece, a[differ], b[differ]) if judged else np.full(len(differ),
+                                                                             np.nan)
+        ours_right = np.abs(ours[differ] - reference) <= 1e-9 * reference
+        theirs_right = np.abs(theirs[differ] - reference) <= 1e-9 * reference
         grown = result.shape.buffer(1e-9 * result.R)
         paths = [result.shortest_path(p, q) for p, q in zip(a[:200], b[:200], strict=True)]
         inside = shapely.covers(grown, np.array(paths, dtype=object))
@@ -131,6 +161,8 @@ def main() -> None:
             "epf_query_s": float(np.median(theirs_s)), "pairs": per_shape,
             "agree": int(agree.sum()), "ours_shorter": int((ours < theirs * (1 - 1e-9)).sum()),
             "ours_longer": int((ours > theirs * (1 + 1e-9)).sum()),
+            "judged_ours_right": int(ours_right.sum()),
+            "judged_epf_right": int(theirs_right.sum()),
             "paths_checked": len(paths), "paths_inside": int(inside.sum()),
             "matrix_100_s": float(matrix_s),
         }
@@ -139,7 +171,9 @@ def main() -> None:
               f"{decompose_s * 1e3:>8.0f}{prepare_s * 1e3:>8.1f}{epf_prepare_s * 1e3:>9.0f}"
               f"{row['query_s'] * 1e6:>7.0f}{row['epf_query_s'] * 1e6:>9.0f}"
               f"{row['epf_query_s'] / row['query_s']:>7.0f}{100 * agree.mean():>6.1f}%"
-              f"{100 * inside.mean():>6.0f}%{matrix_s * 1e3:>11.2f}", flush=True)
+              f"{100 * inside.mean():>6.0f}%{matrix_s * 1e3:>11.2f}"
+              + (f"   differ {len(differ)}: judge sides with ours {ours_right.sum()}, "
+                 f"with epf {theirs_right.sum()}" if len(differ) else ""), flush=True)
     if args.out:
         Path(args.out).write_text("".join(json.dumps(r) + "\n" for r in rows))
     total = sum(r["pairs"] for r in rows)
@@ -147,7 +181,9 @@ def main() -> None:
     ratios = [r["epf_query_s"] / r["query_s"] for r in rows]
     print(f"\n{total} pairs: {agreed} agree to 1e-9 ({100 * agreed / total:.2f} %), "
           f"{sum(r['ours_shorter'] for r in rows)} ours shorter, "
-          f"{sum(r['ours_longer'] for r in rows)} ours longer; paths inside: "
+          f"{sum(r['ours_longer'] for r in rows)} ours longer; where they differ the judge "
+          f"sides with ours {sum(r['judged_ours_right'] for r in rows)} times, with "
+          f"extremitypathfinder {sum(r['judged_epf_right'] for r in rows)}; paths inside: "
           f"{sum(r['paths_inside'] for r in rows)} of {sum(r['paths_checked'] for r in rows)}")
     print(f"median query {np.median([r['query_s'] for r in rows]) * 1e6:.0f} us against "
           f"{np.median([r['epf_query_s'] for r in rows]) * 1e6:.0f} us; median ratio "
