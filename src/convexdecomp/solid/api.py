@@ -98,7 +98,9 @@ def decompose_solid(
         The bound in input units.
     epsilon_coacd : float, optional
         The bound in CoACD's convention: units in which the mesh's longest bounding-box
-        side is 2 (CoACD's default threshold is 0.05).
+        side is 2 (CoACD's default threshold is 0.05). Meshes: the box along the mesh's
+        own axes (:func:`~convexdecomp.solid.lattice.shape_axes`), the same however the
+        mesh is turned; for a mesh given along its own axes, its bounding box.
     resolution : int, optional
         Meshes: cells along the longest bounding-box side. By default the cell size is
         epsilon / 3, with at most 120 cells along the longest side (the result's metadata
@@ -187,19 +189,17 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     fit = fit or ("solid" if kind == "mesh" else "part")
     meta: dict = {"kind": kind, "fit": fit, "colliders": colliders}
     fitted: tuple = ()
-    frame, user_extent = None, None
+    frame = None
     if kind == "mesh":
         # Everything is done in the shape's own frame (ShapeFrame): the same numbers
         # wherever the mesh lies and however it is turned; the result comes back to the
-        # user's at the end. epsilon_coacd is the user's box's, as CoACD reads it.
+        # user's at the end. epsilon_coacd is then a fraction of the shape's own box too
+        # (the user's box for a mesh given along its own axes, as CoACD reads it).
         user_mesh = data
         frame = ShapeFrame.of(np.asarray(user_mesh.vertices),
                               shape_axes(user_mesh.vertices, user_mesh.faces))
         mesh = _mesh_in(user_mesh, frame)
         sides = np.ptp(mesh.vertices, axis=0)
-        # The user's box, from the frame's vertices turned back without the shift (the
-        # same numbers wherever the mesh lies), in frame units.
-        user_extent = float(np.max(np.ptp(frame.direction_to_user(mesh.vertices), axis=0)))
         watertight, wound = closed_surface(mesh)
         centre = solid_centroid(mesh) if wound else None
         radius = _radius(mesh.vertices, mesh.vertices.mean(axis=0) if centre is None
@@ -218,7 +218,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if epsilon_abs is not None:
         eps_abs = float(epsilon_abs) / unit
     elif epsilon_coacd is not None:
-        eps_abs = float(epsilon_coacd) * (extent if user_extent is None else user_extent) / 2
+        eps_abs = float(epsilon_coacd) * extent / 2
     else:
         eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 
@@ -363,12 +363,20 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     return replace(_to_user(result, frame), seconds=time.perf_counter() - start)
 
 
+#: A mesh's vertices in its frame are rounded to this fraction of the unit (about 1e-12
+#: of its size, far below any tolerance), so that a machined part turned and turned back
+#: by its own axes has its faces on the very numbers it had as given (a face on a cell
+#: centre stays on it, not 1e-16 to one side or the other).
+FRAME_GRID = 2.0**-40
+
+
 def _mesh_in(mesh, frame: ShapeFrame):
-    """`mesh` in `frame` (a new Trimesh: the caller's is not changed)."""
+    """`mesh` in `frame`, rounded to :data:`FRAME_GRID` (a new Trimesh: the caller's is
+    not changed)."""
     import trimesh
 
-    return trimesh.Trimesh(frame.to_unit(mesh.vertices), np.asarray(mesh.faces),
-                           process=False)
+    unit = np.round(frame.to_unit(mesh.vertices) / FRAME_GRID) * FRAME_GRID  # exact steps
+    return trimesh.Trimesh(unit, np.asarray(mesh.faces), process=False)
 
 
 def _to_user(result: SolidDecomposition, frame: ShapeFrame) -> SolidDecomposition:

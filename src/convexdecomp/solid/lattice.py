@@ -276,6 +276,11 @@ FLAT_DEGREES = 1.0
 FLAT_CANDIDATES = 32
 #: Largest faces the flat areas are counted over (enough for CAD parts' flat faces).
 FLAT_FACES = 1 << 18
+#: Shapes with less of their surface along their own axes than this keep the user's
+#: axes: on organic shapes neither candidate is a frame of the shape's (the smallest box
+#: of a bunny turns with its ears), and measured, their hulls got worse for it (the
+#: bunny at --epsilon-coacd 0.08: 17 hulls, one over epsilon, against 11 within).
+FLAT_MIN = 0.1
 #: A third moment (over area times the longest extent cubed) below this is a symmetry's.
 SKEW_TIE = 1e-6
 #: The faces' frame is taken over the smallest box's when it has this much more of the
@@ -291,9 +296,11 @@ def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     one direction, then the same among the directions normal to it: a machined part's
     own axes) and those of the smallest box (each of the largest hull facets' normals as
     one axis, the smallest rectangle of the hull's shadow along it as the other two). The
-    one with more of the surface lying along its axes wins, the box on a tie (organic
-    shapes have no flat faces). The axes are ordered by the shape's extent along them,
-    longest first, and each points where the surface's third moment is positive.
+    one with more of the surface lying along its axes wins, the box on a tie. A shape
+    with under :data:`FLAT_MIN` of its surface along either keeps the user's axes (the
+    identity): an organic shape has no frame of its own that its hulls gained from. The
+    axes are ordered by the shape's extent along them, longest first, and each points
+    where the surface's third moment is positive.
 
     Examples
     --------
@@ -311,12 +318,11 @@ def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     normal = normal / np.maximum(area, np.finfo(float).tiny)[:, None]
     box = _box_axes(vertices)
     flat = _face_axes(normal, area)
-    if box is None and flat is None:
+    scores = [-1.0 if a is None else _flat_area(a, normal, area) / area.sum()
+              for a in (box, flat)]
+    if max(scores) < FLAT_MIN:  # no axes of its own to speak of: the user's
         return np.eye(3)
-    axes = box
-    if box is None or (flat is not None and _flat_area(flat, normal, area)
-                       > _flat_area(box, normal, area) + FLAT_MARGIN * area.sum()):
-        axes = flat
+    axes = flat if scores[1] > scores[0] + FLAT_MARGIN else box
     return _ordered(axes, vertices, corners.mean(axis=1), area)
 
 
