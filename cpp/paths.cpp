@@ -453,11 +453,27 @@ bool PathMesh::sees(double ax, double ay, const std::vector<index_t>& start_a, d
     return visible;
 }
 
-double PathMesh::search(const Seen& from, const Seen& to, double gx, double gy,
-                        std::vector<double>& dist, std::vector<index_t>& pred,
+int PathMesh::obstacle_side(index_t corner, double wx, double wy) const {
+    // A path from w that bends at the corner turns around the obstacle there, or it could
+    // cut the bend short through the free side: the corner's obstacle lies on one side
+    // of the line w -> corner (the line is tangent), and the turn must go to that side
+    // (or straight on). 0 where any turn will do: a pinch, or w in line with the wedge.
+    if (corner_free_[corner]) return 0;
+    const index_t u = corner_vertex_[corner];
+    const double ux = xy_[2 * u], uy = xy_[2 * u + 1];
+    const index_t a = corner_prev_[corner], b = corner_next_[corner];
+    const int side = orient2d(wx, wy, ux, uy, xy_[2 * a], xy_[2 * a + 1]);
+    return side != 0 ? side : orient2d(wx, wy, ux, uy, xy_[2 * b], xy_[2 * b + 1]);
+}
+
+double PathMesh::search(const Seen& from, double sx, double sy, const Seen& to, double gx,
+                        double gy, std::vector<double>& dist, std::vector<index_t>& pred,
                         index_t& last) const {
     // Dijkstra over the corners (A* towards the goal when there is one: the straight
     // distance to it never overestimates); the goal is reached from the corners it sees.
+    // A link that would not turn around its corner (obstacle_side()) is never on a
+    // shortest path: through it, the path could be cut strictly shorter, so the length it
+    // offers beats the best one for no corner, whatever ties the search breaks.
     const index_t r = n_corners();
     const bool goal = !std::isnan(gx);
     dist.assign(r, kInf);
@@ -496,14 +512,21 @@ double PathMesh::search(const Seen& from, const Seen& to, double gx, double gy,
             best = dist[u] + to_goal[u];
             last = u;
         }
+        const index_t w = pred[u] >= 0 ? corner_vertex_[pred[u]] : -1;
+        const double wx = w >= 0 ? xy_[2 * w] : sx, wy = w >= 0 ? xy_[2 * w + 1] : sy;
+        const int side = obstacle_side(u, wx, wy);
+        const double ux = xy_[2 * corner_vertex_[u]], uy = xy_[2 * corner_vertex_[u] + 1];
         for (const Link& link : links(u)) {
             const index_t v = link.to;
             const double d = dist[u] + link.length;
-            if (d < dist[v]) {
-                dist[v] = d;
-                pred[v] = u;
-                heap.push({d + h(v), v});
+            if (d >= dist[v]) continue;
+            const index_t t = corner_vertex_[v];
+            if (side != 0 && orient2d(wx, wy, ux, uy, xy_[2 * t], xy_[2 * t + 1]) == -side) {
+                continue;  // turns away from the obstacle: never on a shortest path
             }
+            dist[v] = d;
+            pred[v] = u;
+            heap.push({d + h(v), v});
         }
     }
     return best;
@@ -540,7 +563,7 @@ std::vector<double> PathMesh::distances(const double* a, const double* b, index_
         seen_b.lengths.clear();
         propagate(bx, by, start_b, stamp, 2 * i + 1, seen_b, [](index_t, index_t, index_t) { return false; });
         index_t last;
-        out[i] = search(seen_a, seen_b, bx, by, dist, pred, last);
+        out[i] = search(seen_a, ax, ay, seen_b, bx, by, dist, pred, last);
     }
     return out;
 }
@@ -555,7 +578,7 @@ std::vector<double> PathMesh::path(const double* a, const double* b) const {
     if (sees(ax, ay, start_a, bx, by, start_b, seen_a, stamp, 0)) return {a[0], a[1], b[0], b[1]};
     propagate(bx, by, start_b, stamp, 1, seen_b, [](index_t, index_t, index_t) { return false; });
     index_t last;
-    if (search(seen_a, seen_b, bx, by, dist, pred, last) == kInf) return {};
+    if (search(seen_a, ax, ay, seen_b, bx, by, dist, pred, last) == kInf) return {};
     std::vector<double> out{bx, by};
     for (index_t c = last; c >= 0; c = pred[c]) {
         out.push_back(xy_[2 * corner_vertex_[c]]);
@@ -621,7 +644,8 @@ std::vector<double> PathMesh::distance_matrix(const double* points, index_t n) c
     for (index_t i = 0; i < n; ++i) {
         if (start[i].empty()) continue;
         index_t last;
-        search(seen[i], none, std::numeric_limits<double>::quiet_NaN(), 0.0, dist, pred, last);
+        search(seen[i], points[2 * i], points[2 * i + 1], none,
+               std::numeric_limits<double>::quiet_NaN(), 0.0, dist, pred, last);
         for (index_t k = 0; k < n; ++k) {
             if (out[i * n + k] < kInf) continue;
             double best = kInf;

@@ -64,10 +64,14 @@ private:
     // holders() of p, after moving p (if it lies a hair outside) into the first of them.
     std::vector<index_t> settle(double& px, double& py) const;
     bool tangent(index_t corner, double px, double py) const;
-    // A* over the corner graph from the corners `from` sees to the goal (gx, gy) through
-    // the corners `to` sees: the best length, `last` the corner before the goal, dist and
-    // pred over the corners. A plain Dijkstra over all corners when gx is NaN.
-    double search(const Seen& from, const Seen& to, double gx, double gy,
+    // The side of the line from (wx, wy) to `corner` its obstacle lies on (orientation
+    // sign): a shortest path arriving from there turns to that side or goes straight on.
+    int obstacle_side(index_t corner, double wx, double wy) const;
+    // A* over the corner graph from the corners `from` (the point sx, sy) sees to the goal
+    // (gx, gy) through the corners `to` sees: the best length, `last` the corner before
+    // the goal, dist and pred over the corners. A plain Dijkstra over all corners when gx
+    // is NaN.
+    double search(const Seen& from, double sx, double sy, const Seen& to, double gx, double gy,
                   std::vector<double>& dist, std::vector<index_t>& pred, index_t& last) const;
     bool sees(double ax, double ay, const std::vector<index_t>& start_a, double bx, double by,
               const std::vector<index_t>& start_b, Seen& seen_a,
