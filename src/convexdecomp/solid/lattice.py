@@ -44,9 +44,12 @@ def cell_size_rule(extents, eps_abs: float, finest: float = 0.0,
                    finest_reason: str = "") -> tuple[float, str]:
     """The cell size for a bounding box of sides `extents`, and the rule that set it.
 
-    The size is rounded to :data:`CELL_BITS` significant bits (down from epsilon / 3, up
-    from the cap), so that a size found from a shape's slightly rounded extent or
-    epsilon is still the same number, and the cell centres are exact binary fractions.
+    The size is rounded down to :data:`CELL_BITS` significant bits, so that a size found
+    from a shape's slightly rounded extent or epsilon is still the same number, and the
+    cell centres are exact binary fractions. Down, also from the cap (up to 1.6 % more
+    cells along a side): a coarser lattice costs hulls (rounded up at the cap, where
+    ``--epsilon-coacd 0.05`` lands, teddy, ob_chair_gothic and torus1 had 21, 15 and 16
+    hulls; rounded down 18, 11 and 14; before the rounding 16, 13 and 14).
 
     Examples
     --------
@@ -54,13 +57,13 @@ def cell_size_rule(extents, eps_abs: float, finest: float = 0.0,
     (0.0098876953125, 'epsilon / 3')
     >>> h, rule = cell_size_rule([12.0, 1.0, 1.0], 0.03)
     >>> h, rule
-    (0.1005859375, 'capped at 120 cells along the longest side (epsilon / 3 is finer)')
+    (0.099609375, 'capped at 120 cells along the longest side (epsilon / 3 is finer)')
     """
     extents = np.asarray(extents, dtype=float)
     side = round(MAX_LATTICE_CELLS ** (1.0 / len(extents)))  # 120 in 3D, 36 in 4D
     h, rule = dyadic(eps_abs / CELLS_PER_EPSILON, up=False), "epsilon / 3"
     if extents.max() / h > side:
-        h, rule = dyadic(extents.max() / side, up=True), (
+        h, rule = dyadic(extents.max() / side), (
             f"capped at {side} cells along the longest side (epsilon / 3 is finer)")
     if finest > h:
         h, rule = finest, finest_reason
