@@ -144,7 +144,8 @@ def test_the_navmesh_tiles_the_shape_with_convex_polygons(source):
     assert mesh.n_polygons == len(polygons) >= len(result.parts)
     for polygon in polygons:
         ring = shapely.get_coordinates(polygon.exterior)[:-1]
-        turn = np.cross(np.roll(ring, -1, 0) - ring, np.roll(ring, -2, 0) - np.roll(ring, -1, 0))
+        d1, d2 = np.roll(ring, -1, 0) - ring, np.roll(ring, -2, 0) - np.roll(ring, -1, 0)
+        turn = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
         assert (turn >= -1e-12 * result.R**2).all(), "a polygon is not convex"
     area = result.shape.area
     assert shapely.union_all(polygons).symmetric_difference(result.shape).area <= 1e-9 * area

@@ -316,8 +316,8 @@ def navmesh_of_parts(parts, size: float) -> NavMesh:
     faces = np.repeat(owner, shapely.get_num_geometries(triangles))
     corners = shapely.get_coordinates(shapely.get_parts(triangles)).reshape(-1, 4, 2)[:, :3]
     # GEOS gives the triangles clockwise; the core wants them counterclockwise.
-    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
-    clockwise = np.cross(b - a, c - a) < 0
+    ab, ac = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    clockwise = ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0] < 0
     corners[clockwise] = corners[clockwise][:, ::-1]
     vertices, ids = np.unique(corners.reshape(-1, 2), axis=0, return_inverse=True)
     ids = np.ascontiguousarray(ids.reshape(-1, 3), dtype=np.int64)

@@ -21,7 +21,7 @@ def mesh_mass_properties(mesh) -> dict | None:
     --------
     >>> import trimesh
     >>> m = mesh_mass_properties(trimesh.creation.box((2.0, 1.0, 1.0)))
-    >>> round(m["volume"], 6), [round(v, 6) for v in np.diag(m["inertia"])]
+    >>> round(float(m["volume"]), 6), [round(float(v), 6) for v in np.diag(m["inertia"])]
     (2.0, [0.333333, 0.833333, 0.833333])
     """
     if not len(mesh.faces):
