@@ -138,10 +138,7 @@ PathMesh::PathMesh(std::vector<double> xy, std::vector<index_t> indptr,
     for (index_t p = 0; p < n_polys; ++p) {
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) polygon_of[j] = p;
     }
-    auto next_edge = [&](index_t j) {
-        const index_t p = polygon_of[j];
-        return j + 1 < indptr_[p + 1] ? j + 1 : indptr_[p];
-    };
+    auto next_edge = [&](index_t j) { return following(polygon_of[j], j); };
     // Twins: the same edge, the other way round, in the neighbouring polygon.
     std::unordered_map<std::uint64_t, index_t> by_key;
     by_key.reserve(static_cast<std::size_t>(n_edges));
@@ -288,24 +285,31 @@ void PathMesh::link_vertex(index_t v) const {
     links_built_.fetch_add(count, std::memory_order_relaxed);
 }
 
+bool PathMesh::holds(index_t p, double px, double py, double tolerance) const {
+    for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
+        const index_t s = vertices_[j], t = vertices_[following(p, j)];
+        const double sx = xy_[2 * s], sy = xy_[2 * s + 1], tx = xy_[2 * t], ty = xy_[2 * t + 1];
+        if (orient2d(sx, sy, tx, ty, px, py) >= 0) continue;
+        // Outside this edge's line: still held when within the tolerance of it.
+        const double cross = (tx - sx) * (py - sy) - (ty - sy) * (px - sx);
+        if (tolerance == 0 || -cross > tolerance * std::hypot(tx - sx, ty - sy)) return false;
+    }
+    return true;
+}
+
+bool PathMesh::in_window(double px, double py, index_t right, index_t left, double qx,
+                         double qy) const {
+    return orient2d(px, py, xy_[2 * right], xy_[2 * right + 1], qx, qy) >= 0 &&
+           orient2d(px, py, xy_[2 * left], xy_[2 * left + 1], qx, qy) <= 0;
+}
+
 std::vector<index_t> PathMesh::holders(double px, double py) const {
     std::vector<index_t> out;
     const double fx = (px - grid_x0_) / grid_cell_, fy = (py - grid_y0_) / grid_cell_;
     if (!(fx >= 0 && fy >= 0 && fx < grid_nx_ && fy < grid_ny_)) return out;
     const index_t cell = static_cast<index_t>(fy) * grid_nx_ + static_cast<index_t>(fx);
     for (index_t k = grid_start_[cell]; k < grid_start_[cell + 1]; ++k) {
-        const index_t p = grid_polygon_[k];
-        bool inside = true;
-        for (index_t j = indptr_[p]; j < indptr_[p + 1] && inside; ++j) {
-            const index_t s = vertices_[j];
-            const index_t t = vertices_[j + 1 < indptr_[p + 1] ? j + 1 : indptr_[p]];
-            const double sx = xy_[2 * s], sy = xy_[2 * s + 1], tx = xy_[2 * t], ty = xy_[2 * t + 1];
-            if (orient2d(sx, sy, tx, ty, px, py) >= 0) continue;
-            // Outside this edge's line: still held when within the tolerance of it.
-            const double cross = (tx - sx) * (py - sy) - (ty - sy) * (px - sx);
-            inside = -cross <= tolerance_ * std::hypot(tx - sx, ty - sy);
-        }
-        if (inside) out.push_back(p);
+        if (holds(grid_polygon_[k], px, py, tolerance_)) out.push_back(grid_polygon_[k]);
     }
     return out;
 }
@@ -318,17 +322,7 @@ std::vector<index_t> PathMesh::settle(double& px, double& py) const {
     std::vector<index_t> held = holders(px, py);
     if (held.empty()) return held;
     const index_t p = held.front();
-    auto inside = [&](double x, double y) {
-        for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
-            const index_t s = vertices_[j];
-            const index_t t = vertices_[j + 1 < indptr_[p + 1] ? j + 1 : indptr_[p]];
-            if (orient2d(xy_[2 * s], xy_[2 * s + 1], xy_[2 * t], xy_[2 * t + 1], x, y) < 0) {
-                return false;
-            }
-        }
-        return true;
-    };
-    if (inside(px, py)) return held;
+    if (holds(p, px, py, 0)) return held;
     double cx = 0, cy = 0;
     const double k = static_cast<double>(indptr_[p + 1] - indptr_[p]);
     for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
@@ -337,7 +331,7 @@ std::vector<index_t> PathMesh::settle(double& px, double& py) const {
     }
     for (double step = std::ldexp(1.0, -52); step <= 1.0; step *= 2) {
         const double x = px + step * (cx - px), y = py + step * (cy - py);
-        if (inside(x, y)) {
+        if (holds(p, x, y, 0)) {
             px = x;
             py = y;
             return holders(px, py);
@@ -386,9 +380,6 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
             seen.lengths.push_back(std::hypot(x(v) - px, y(v) - py));
         }
     };
-    auto edge_end = [&](index_t p, index_t j) {
-        return vertices_[j + 1 < indptr_[p + 1] ? j + 1 : indptr_[p]];
-    };
     std::vector<Window> stack;
     for (index_t p : start) {
         if (reached(p, index_t{-1}, index_t{-1})) return;
@@ -398,7 +389,7 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
             const index_t q = neighbour_[j];
             if (q < 0 || in_start(q)) continue;
-            const index_t s = vertices_[j], t = edge_end(p, j);
+            const index_t s = vertices_[j], t = vertices_[following(p, j)];
             if (orient2d(x(s), y(s), x(t), y(t), px, py) > 0) stack.push_back({q, s, t});
         }
     }
@@ -410,15 +401,14 @@ void PathMesh::propagate(double px, double py, const std::vector<index_t>& start
         const double rx = x(w.right), ry = y(w.right), lx = x(w.left), ly = y(w.left);
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
             const index_t v = vertices_[j];
-            if (unseen_corner(v) && orient2d(px, py, rx, ry, x(v), y(v)) >= 0 &&
-                orient2d(px, py, lx, ly, x(v), y(v)) <= 0) {
+            if (unseen_corner(v) && in_window(px, py, w.right, w.left, x(v), y(v))) {
                 see_vertex(v);
             }
         }
         for (index_t j = indptr_[p]; j < indptr_[p + 1]; ++j) {
             const index_t q = neighbour_[j];
             if (q < 0 || in_start(q)) continue;
-            const index_t s = vertices_[j], t = edge_end(p, j);
+            const index_t s = vertices_[j], t = vertices_[following(p, j)];
             if (orient2d(x(s), y(s), x(t), y(t), px, py) <= 0) continue;  // faces p
             const index_t right = orient2d(px, py, rx, ry, x(s), y(s)) > 0 ? s : w.right;
             const index_t left = orient2d(px, py, lx, ly, x(t), y(t)) < 0 ? t : w.left;
@@ -446,8 +436,7 @@ bool PathMesh::sees(double ax, double ay, const std::vector<index_t>& start_a, d
         if (right < 0 || std::find(start_b.begin(), start_b.end(), p) == start_b.end()) {
             return false;
         }
-        visible = orient2d(ax, ay, xy_[2 * right], xy_[2 * right + 1], bx, by) >= 0 &&
-                  orient2d(ax, ay, xy_[2 * left], xy_[2 * left + 1], bx, by) <= 0;
+        visible = in_window(ax, ay, right, left, bx, by);
         return visible;
     });
     return visible;
@@ -630,8 +619,7 @@ std::vector<double> PathMesh::distance_matrix(const double* points, index_t n) c
             for (index_t m = point_start[p]; m < point_start[p + 1]; ++m) {
                 const index_t k = point_of[m];
                 const double qx = points[2 * k], qy = points[2 * k + 1];
-                if (right < 0 || (orient2d(px, py, xy_[2 * right], xy_[2 * right + 1], qx, qy) >= 0 &&
-                                  orient2d(px, py, xy_[2 * left], xy_[2 * left + 1], qx, qy) <= 0)) {
+                if (right < 0 || in_window(px, py, right, left, qx, qy)) {
                     straight(k);
                 }
             }

@@ -51,6 +51,16 @@ private:
         std::vector<index_t> corners;
         std::vector<double> lengths;
     };
+    // The edge after edge j of polygon p.
+    index_t following(index_t p, index_t j) const {
+        return j + 1 < indptr_[p + 1] ? j + 1 : indptr_[p];
+    }
+    // Whether polygon p's closure holds (px, py), or lies within `tolerance` of it
+    // (0: exactly).
+    bool holds(index_t p, double px, double py, double tolerance) const;
+    // Whether q lies in the window of rays from p between vertices right and left.
+    bool in_window(double px, double py, index_t right, index_t left, double qx,
+                   double qy) const;
     // Every polygon whose closure holds p (within the tolerance).
     std::vector<index_t> holders(double px, double py) const;
     // The corners visible from p and tangent there (each once: corner_stamp[c] = stamp);
