@@ -36,7 +36,9 @@ import shapely
 from convexdecomp import data, decompose
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from polygons import polygons  # noqa: E402  (the polygons benchmark's reader)
+from test_paths import visibility_graph_distances as judge  # noqa: E402  (the tests' judge)
 
 
 def shapes(args):
@@ -74,23 +76,6 @@ def timed(call, *args):
     start = time.perf_counter()
     value = call(*args)
     return value, time.perf_counter() - start
-
-
-def judge(shape, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Reference lengths from a to b (row by row): Dijkstra over the graph of every vertex
-    of `shape` and the points, joined where GEOS says the segment lies in the shape."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
-
-    grown = shape.buffer(1e-12 * np.sqrt(shape.area), join_style="mitre")
-    nodes = np.unique(np.concatenate([shapely.get_coordinates(shape), a, b]), axis=0)
-    i, j = np.triu_indices(len(nodes), 1)
-    inside = shapely.covers(grown, shapely.linestrings(np.stack([nodes[i], nodes[j]], 1)))
-    lengths = np.linalg.norm(nodes[i] - nodes[j], axis=1)[inside]
-    graph = coo_matrix((lengths, (i[inside], j[inside])), shape=(len(nodes),) * 2)
-    index = {tuple(p): k for k, p in enumerate(nodes)}
-    table = dijkstra(graph, directed=False, indices=[index[tuple(p)] for p in a])
-    return table[np.arange(len(a)), [index[tuple(p)] for p in b]]
 
 
 def cpu_timed(call, *args) -> float:

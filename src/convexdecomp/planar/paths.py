@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, MultiPolygon, Polygon
+from shapely.geometry import LineString, Polygon
 
 from .. import _core
 from ..errors import InputError, ParameterError
@@ -307,7 +307,7 @@ def navmesh_of_parts(parts, size: float) -> NavMesh:
     >>> mesh.n_polygons, mesh.portals[:, 0].tolist()
     (2, [[0, 1]])
     """
-    pieces = [(i, p) for i, part in enumerate(parts) for p in _polygons(part)]
+    pieces = [(i, p) for i, part in enumerate(parts) for p in shapely.get_parts(part)]
     if not pieces:
         raise InputError("navmesh: there are no parts to walk through")
     owner = np.array([i for i, _ in pieces], dtype=np.int64)
@@ -325,8 +325,3 @@ def navmesh_of_parts(parts, size: float) -> NavMesh:
         np.ascontiguousarray(vertices), ids, faces)
     return NavMesh.from_arrays(vertices, indptr, polygon_corners, neighbour, part, size)
 
-
-def _polygons(geometry) -> list[Polygon]:
-    if isinstance(geometry, MultiPolygon):
-        return list(geometry.geoms)
-    return [geometry]
