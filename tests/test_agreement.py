@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from conftest import FRAME, L_SHAPE, U_SHAPE, assert_decomposition_valid
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from convexdecomp import decompose
@@ -92,6 +92,7 @@ def test_every_cost_keeps_the_epsilon_guarantee(shape, cost):
 
 @settings(max_examples=8, deadline=None)
 @given(st.integers(5, 9), st.floats(0.3, 0.8), st.integers(0, 10_000))
+@example(6, 0.3125, 143)  # the chain walk once tried a chord that left a side two corners
 def test_minima_cost_on_random_stars_keeps_the_guarantee(points, inner, seed):
     rng = np.random.default_rng(seed)
     angles = np.sort(rng.uniform(0, 2 * np.pi, 2 * points))

@@ -444,10 +444,13 @@ class _Shifter:
             that chord leaves the part."""
             if t not in fits:
                 e1, e2 = (v + t * len1) % length, (u - t * len2) % length
-                slice_ = Polygon(np.vstack([path(v, e1), path(e2, u)]))
-                rest = Polygon(path(e1, e2))
+                slice_ring, rest_ring = np.vstack([path(v, e1), path(e2, u)]), path(e1, e2)
                 found = None
-                if (slice_.is_valid and rest.is_valid
+                # A chord so close to an end that a side keeps under three corners makes
+                # no slice (shapely refuses such a ring).
+                slice_, rest = ((Polygon(slice_ring), Polygon(rest_ring))
+                                if min(len(slice_ring), len(rest_ring)) >= 3 else (None, None))
+                if (slice_ is not None and slice_.is_valid and rest.is_valid
                         and abs(slice_.area + rest.area - area) <= 1e-9 * area):
                     grown = shapely.union(behind, slice_)
                     if grown.geom_type == "Polygon":
