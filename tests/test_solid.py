@@ -396,6 +396,32 @@ def test_cli_fit_flag_picks_the_measure(tmp_path, capsys):
     assert counts["solid"] == 1 < counts["part"]
 
 
+@pytest.mark.parametrize("cell", [0.05, 0.11])
+def test_coarse_to_fine_winding_fill_equals_every_centre(cell):
+    # Blocks far from the surface take their corners' side: on open meshes (a lidless box,
+    # a sphere with a cap cut away, the bunny scan's holes) that must be the very cells
+    # the winding number at every centre gives, the surface cells aside.
+    from convexdecomp.solid.voxels import _winding_fill, surface_samples, winding_magnitude
+
+    box = trimesh.creation.box((2.0, 1.6, 1.2))
+    lidless = trimesh.Trimesh(box.vertices, box.faces[box.face_normals[:, 2] < 0.9])
+    sphere = trimesh.creation.icosphere(3)
+    capped = trimesh.Trimesh(sphere.vertices, sphere.faces[
+        sphere.triangles_center[:, 0] < 0.6])
+    for mesh in (lidless, capped):
+        origin = mesh.bounds[0] - cell
+        shape = tuple((np.ceil((mesh.bounds[1] - origin) / cell) + 1).astype(int))
+        cells = np.floor((surface_samples(mesh, cell / 2) - origin) / cell).astype(int)
+        surface = np.zeros(shape, dtype=bool)
+        surface[tuple(np.clip(cells, 0, np.array(shape) - 1).T)] = True
+        grid = np.stack(np.meshgrid(*[origin[k] + (np.arange(n) + 0.5) * cell
+                                      for k, n in enumerate(shape)], indexing="ij"), -1)
+        every = (winding_magnitude(mesh, grid.reshape(-1, 3)) > 0.5).reshape(shape)
+        fill = _winding_fill(mesh, origin, cell, shape, surface)
+        assert (every[~surface] != fill[~surface]).sum() == 0
+        assert every[~surface].sum() > 100 and (~every[~surface]).sum() > 100
+
+
 def test_open_mesh_solid_ends_where_the_winding_number_is_one_half():
     # A box without its lid: across the opening the solid ends where the winding number
     # is 1/2 (here the lid's plane), far from any surface sample. The collision-aware

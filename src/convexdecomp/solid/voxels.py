@@ -6,8 +6,9 @@ and the measure agree on open scans and non-manifold models too. For a closed su
 equals ray parity, which is cheaper and needs no orientation: one ray per cell column
 along each of the three axes, voted (two of three); that is used for one closed piece
 (closed pieces that overlap would leave their overlap empty). Other meshes get their faces turned
-to agree (trimesh's fix_winding, on a copy) and the winding number at every cell centre
-(libigl's fast winding number: a tree of dipole expansions). Cells that the surface
+to agree (trimesh's fix_winding, on a copy) and the winding number at the cell centres
+(libigl's fast winding number: a tree of dipole expansions), coarse to fine: cells far from
+the surface take the side of their block's corners (:func:`_winding_fill`). Cells that the surface
 passes through are solid too, so thin shells and open sheets keep their cells and the
 union of part hulls can cover the whole surface.
 
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import ndimage
 
 from ..arrays import cross3, ranges, referenced
 from ..errors import InputError
@@ -246,23 +248,27 @@ def voxelize(mesh, cell_size: float, closed: tuple[bool, bool] | None = None) ->
     h = float(cell_size)
     origin = mesh.bounds[0] - h
     shape = tuple((np.ceil((mesh.bounds[1] - origin) / h) + 1).astype(int).tolist())
-    # Votes, crossings and their running sum: about 16 bytes per cell of the box.
-    check_memory(16.0 * float(np.prod(np.asarray(shape, dtype=float))),
+    # Votes, crossings and their running sum, or the winding fill's values, distances and
+    # corner bounds: about 32 bytes per cell of the box.
+    check_memory(32.0 * float(np.prod(np.asarray(shape, dtype=float))),
                  f"the voxel grid ({' x '.join(map(str, shape))} cells)",
                  "raise epsilon or lower --resolution")
     watertight, wound = closed_surface(mesh) if closed is None else closed
+    # Every cell the surface passes through is solid, whatever the inside test says.
+    samples = surface_samples(mesh, h / 2)
+    cells = np.clip(np.floor((samples - origin) / h).astype(np.int64), 0, np.array(shape) - 1)
+    surface = np.zeros(shape, dtype=bool)
+    surface[tuple(cells.T)] = True
     if watertight and _body_count(mesh) == 1:
         # One closed surface: parity needs no orientation (right even for inconsistent
         # winding). Closed pieces that overlap would leave their overlap empty.
         solid, test = _parity_fill(mesh, origin, h, shape), "watertight: ray parity fill"
     else:
-        solid = _winding_fill(mesh if wound else _consistently_wound(mesh), origin, h, shape)
+        solid = _winding_fill(mesh if wound else _consistently_wound(mesh), origin, h, shape,
+                              surface)
         test = ("not watertight: generalised winding number" if not watertight else
                 "watertight pieces: generalised winding number")
-    samples = surface_samples(mesh, h / 2)
-    cells = np.floor((samples - origin) / h).astype(np.int64)
-    cells = np.clip(cells, 0, np.array(shape) - 1)
-    solid[tuple(cells.T)] = True
+    solid |= surface
     return SolidGrid(solid, origin, h, test, samples)
 
 
@@ -282,8 +288,10 @@ def _parity_fill(mesh, origin, h: float, shape) -> np.ndarray:
     return votes >= 2
 
 
-#: Cell centres per call of the fast winding number (bounded memory).
-WINDING_BLOCK = 2_000_000
+#: Block sides (in cells) of the coarse-to-fine winding fill, coarsest first.
+WINDING_LEVELS = (4, 2)
+#: A block is filled from its corners only if all of them are this far from 1/2.
+WINDING_MARGIN = 0.1
 
 
 def _consistently_wound(mesh):
@@ -314,20 +322,62 @@ def winding_magnitude(mesh, points: np.ndarray) -> np.ndarray:
         np.ascontiguousarray(points, dtype=np.float64))))
 
 
-def _winding_fill(mesh, origin, h: float, shape) -> np.ndarray:
+def _winding_fill(mesh, origin, h: float, shape, surface: np.ndarray) -> np.ndarray:
     """Cells whose centre has a generalised winding number above 1/2 in magnitude (an
-    inside-out mesh counts as well as an outward one)."""
+    inside-out mesh counts as well as an outward one); `surface` marks the cells the
+    surface passes through, which are solid anyway and are not evaluated.
+
+    Coarse to fine, because the winding number costs 5 to 30 us a point and most cells lie
+    far from the surface. Off the surface the winding number is harmonic, so it changes
+    only on the scale of the distance to the surface: a cell more than ``s`` cells from
+    every surface cell lies in a block of side ``s`` (lattice points every ``s`` cells)
+    whose corners are all off the surface, and if all eight corners are on the same side
+    of 1/2, by :data:`WINDING_MARGIN` at least, the cell takes that side. A plane of
+    level 1/2 through the block would leave a corner on either side (a half-space meeting
+    a box holds one of its corners); the margin keeps curved level sets near a corner out.
+    The other cells are evaluated one by one: about a fifth of the box at epsilon / 3
+    cells, the same cells as evaluating every centre on the shared meshes, 2 to 3 times
+    faster.
+    """
+    shape = tuple(shape)
+    gap = ndimage.distance_transform_cdt(~surface, metric="chessboard")
     axes = [origin[k] + (np.arange(n) + 0.5) * h for k, n in enumerate(shape)]
-    inside = np.empty(int(np.prod(shape)), dtype=bool)
-    rows = int(np.prod(shape[1:]))
-    ij = np.stack(np.meshgrid(axes[1], axes[2], indexing="ij"), axis=-1).reshape(-1, 2)
-    step = max(1, WINDING_BLOCK // rows)
-    for start in range(0, shape[0], step):
-        xs = axes[0][start:start + step]
-        centres = np.column_stack([np.repeat(xs, rows), np.tile(ij, (len(xs), 1))])
-        inside[start * rows:start * rows + len(centres)] = winding_magnitude(mesh,
-                                                                            centres) > 0.5
-    return inside.reshape(shape)
+    winding = np.full(shape, np.nan)
+
+    def evaluate(where: np.ndarray) -> None:
+        index = np.nonzero(where & np.isnan(winding))
+        if len(index[0]):
+            centres = np.column_stack([axes[k][index[k]] for k in range(len(shape))])
+            winding[index] = winding_magnitude(mesh, centres)
+
+    inside = np.zeros(shape, dtype=bool)
+    open_ = gap > 0  # off the surface, not decided yet
+    for side in WINDING_LEVELS:
+        ticks = [np.unique(np.r_[np.arange(0, n, side), n - 1]) for n in shape]
+        candidate = open_ & (gap > side)
+        if not candidate.any():
+            break
+        corners = np.zeros(shape, dtype=bool)
+        corners[np.ix_(*ticks)] = True
+        evaluate(corners & ndimage.maximum_filter(candidate, size=2 * side + 1))
+        # Each cell's block: the ticks at or below it and the next ones.
+        low_tick = [np.minimum(np.searchsorted(t, np.arange(n), side="right") - 1, len(t) - 2)
+                    for t, n in zip(ticks, shape, strict=True)]
+        at_ticks = winding[np.ix_(*ticks)]
+        least = np.full(shape, np.inf)
+        most = np.full(shape, -np.inf)
+        for offset in np.ndindex(*(2,) * len(shape)):
+            value = at_ticks[np.ix_(*(t + o for t, o in zip(low_tick, offset, strict=True)))]
+            least, most = np.fmin(least, value), np.fmax(most, value)
+        # NaN corners (never evaluated: near the surface) leave fmin/fmax to the others,
+        # but such a cell is within `side` of the surface, so not a candidate.
+        filled = candidate & (least >= 0.5 + WINDING_MARGIN)
+        empty = candidate & (most <= 0.5 - WINDING_MARGIN)
+        inside |= filled
+        open_ &= ~(filled | empty)
+    evaluate(open_)
+    inside[open_] = winding[open_] > 0.5
+    return inside
 
 
 # Rays run through column centres moved by this much (in cells), so that no ray meets a
