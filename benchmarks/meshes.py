@@ -1,6 +1,7 @@
 """3D benchmark: convexdecomp against CoACD and V-HACD on the same meshes, in one run.
 
-For every mesh of the meshes set (``convexdecomp data fetch meshes``; cleaned once by
+For every mesh of the meshes set (``convexdecomp data fetch meshes``; ``--set robosuite``
+takes robosuite's 36 robot link, gripper and object meshes instead; cleaned once by
 convexdecomp.solid.voxels.load_mesh and handed to all three tools), prints the number of
 hulls, the most vertices of a hull, seconds (wall; the rows also have the CPU seconds of
 all the run's threads, steadier on a shared machine), and a concavity figure computed the
@@ -16,7 +17,8 @@ of its own (``NAME @k``), and prints each mesh's counts over its poses and their
 (most / fewest hulls) per tool. ``--threshold`` takes several values: every mesh at each,
 and the meshes whose hull count rises with the threshold are listed per tool.
 
-    python benchmarks/meshes.py [--data DIR] [--threshold 0.05 [0.08 ...]] [--poses 1]
+    python benchmarks/meshes.py [--set meshes] [--data DIR] [--threshold 0.05 [0.08 ...]]
+                                [--poses 1]
                                 [--tools ours coacd vhacd] [--only NAME ...]
                                 [--samples 100000] [--out rows.jsonl]
     python benchmarks/meshes.py --summarise rows.jsonl [rows2.jsonl ...]
@@ -229,9 +231,11 @@ def _summarise(rows: list[dict], threshold: float) -> str:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--set", default="meshes", choices=("meshes", "robosuite"),
+                        help="the data set, fetched once into the cache (default meshes)")
     parser.add_argument("--data", default=None,
-                        help="folder of the set (default: convexdecomp.data.fetch("
-                        "'meshes'), downloaded once into the cache)")
+                        help="folder of the set instead of the cache's (the rows keep "
+                        "--set's name)")
     parser.add_argument("--threshold", type=float, nargs="+", default=[0.05])
     parser.add_argument("--poses", type=int, default=1,
                         help="poses per mesh: as given, then turned by seeded rotations")
@@ -247,7 +251,7 @@ def main(argv=None) -> None:
                 for line in Path(f).read_text().splitlines() if line.strip()]
         print(summarise(rows, args.threshold[0]))
         return
-    folder = Path(args.data) if args.data else data.fetch("meshes")
+    folder = Path(args.data) if args.data else data.fetch(args.set)
     paths = sorted(p for p in folder.rglob("*") if p.suffix.lower() in MESH_SUFFIXES)
     if args.only:
         paths = [p for p in paths if p.name in args.only]
@@ -258,6 +262,7 @@ def main(argv=None) -> None:
         for pose, threshold, tool in product(range(args.poses), args.threshold, args.tools):
             row = fresh.submit(measure, path, tool, threshold, args.samples, pose).result()
             row["threshold"] = threshold
+            row["set"] = args.set
             rows.append(row)
             print(json.dumps(row), flush=True)
             if args.out:

@@ -1,10 +1,12 @@
-"""convexdecomp.data: sets fetched by name, tested offline against a mirror on 127.0.0.1."""
+"""convexdecomp.data: sets fetched by name, tested offline against a mirror on 127.0.0.1
+(and, for a set taken out of a PyPI wheel, a small wheel written by the test)."""
 
 import functools
 import hashlib
 import http.server
 import shutil
 import socket
+import subprocess
 import threading
 from importlib.resources import files
 from pathlib import Path
@@ -163,7 +165,8 @@ def test_registry_hashes_are_those_of_the_copies_in_the_repository():
     for copy in copies:
         assert known[copy.name] == sha256(copy), copy.name
     sizes = {name: len(data._registry()[name]) for name in data.SETS}
-    assert sizes == {"mpeg7": 1260, "shape-structure": 3402, "meshes": 20, "polygons": 12}
+    assert sizes == {"mpeg7": 1260, "shape-structure": 3402, "meshes": 20, "robosuite": 37,
+                     "polygons": 12}
 
 
 def test_the_shipped_polygons_are_checked_and_found_by_name():
@@ -195,3 +198,178 @@ def test_names_work_in_decompose_and_on_the_command_line(upstream, cache, monkey
     assert capsys.readouterr().out.startswith("camel-1.gif: ")
     assert main(["data", "path", "mpeg7:camel-1.gif"]) == 0
     assert capsys.readouterr().out.strip() == str(cache / "mpeg7" / "camel-1.gif")
+
+
+# The robosuite set: files taken out of a pinned wheel. A fake wheel stands in for it.
+WHEEL = "fakebot-1.0-py3-none-any.whl"
+MEMBERS = {"fakebot/assets/fork.gif": (EXAMPLES / "fork-1.gif").read_bytes(),
+           "fakebot/assets/parts/fuze.obj": (EXAMPLES / "fuze.obj").read_bytes(),
+           "fakebot/assets/other.txt": b"not registered: never taken out"}
+
+
+@pytest.fixture
+def wheel(tmp_path):
+    """A folder holding a small wheel of the fake project fakebot 1.0 (enough of one for
+    pip to take it from a local folder)."""
+    import zipfile
+
+    folder = tmp_path / "wheels"
+    folder.mkdir()
+    with zipfile.ZipFile(folder / WHEEL, "w") as archive:
+        for member, raw in MEMBERS.items():
+            archive.writestr(member, raw)
+        archive.writestr("fakebot-1.0.dist-info/METADATA",
+                         "Metadata-Version: 2.1\nName: fakebot\nVersion: 1.0\n")
+        archive.writestr("fakebot-1.0.dist-info/WHEEL", "Wheel-Version: 1.0\nGenerator: "
+                         "test\nRoot-Is-Purelib: true\nTag: py3-none-any\n")
+        archive.writestr("fakebot-1.0.dist-info/RECORD", "")
+    return folder
+
+
+def files_in(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+def wheel_registry(monkeypatch, wheel_sha: str, fuze_sha: str | None = None):
+    """The robosuite set as two files of fakebot 1.0's wheel (hash `wheel_sha`)."""
+    def sha(raw: bytes) -> str:
+        return hashlib.sha256(raw).hexdigest()
+
+    remote = "pypi:fakebot==1.0/fakebot/assets/"
+    entries = (data._File("objects/fork.gif", remote + "fork.gif",
+                          sha(MEMBERS["fakebot/assets/fork.gif"])),
+               data._File("robots/arm/fuze.obj", remote + "parts/fuze.obj",
+                          fuze_sha or sha(MEMBERS["fakebot/assets/parts/fuze.obj"])))
+    sets = {name: entries if name == "robosuite" else () for name in data.SETS}
+    monkeypatch.setattr(data, "_registry", lambda: sets)
+    monkeypatch.setattr(data, "_wheels", lambda: {"fakebot==1.0": data._Wheel(WHEEL,
+                                                                              wheel_sha)})
+
+
+def test_a_wheel_set_takes_its_files_out_of_the_mirrors_wheel(wheel, cache, monkeypatch,
+                                                              capfd):
+    monkeypatch.setenv(data.MIRROR_VARIABLE, str(wheel))
+    wheel_registry(monkeypatch, sha256(wheel / WHEEL))
+    folder = cache / "robosuite"
+    (folder / "objects").mkdir(parents=True)
+    (folder / "objects" / "mine.txt").write_text("the user's")  # not the set's: kept
+    assert data.fetch("robosuite", progress=False) == folder
+    assert (folder / "objects" / "fork.gif").read_bytes() == MEMBERS["fakebot/assets/fork.gif"]
+    assert (folder / "robots" / "arm" / "fuze.obj").read_bytes() == MEMBERS[
+        "fakebot/assets/parts/fuze.obj"]
+    assert files_in(folder) == ["objects/fork.gif", "objects/mine.txt",
+                                "robots/arm/fuze.obj"]  # nothing else
+    assert (folder / "objects" / "mine.txt").read_text() == "the user's"
+    assert data.is_fetched("robosuite")
+    assert capfd.readouterr() == ("", "")
+    # Kept files with the right hash are not written again, and the wheel is not needed.
+    stamp = (folder / "objects" / "fork.gif").stat().st_mtime_ns
+    (wheel / WHEEL).rename(wheel / "elsewhere.whl")
+    data.fetch("robosuite", progress=False)
+    assert (folder / "objects" / "fork.gif").stat().st_mtime_ns == stamp
+    # A missing file needs the wheel: with none in the mirror folder, one line says so.
+    (folder / "robots" / "arm" / "fuze.obj").unlink()
+    with pytest.raises(data.DataError, match=rf"^no {WHEEL} in the mirror folder "
+                       rf".*wheels; put the wheel there \(pip download fakebot==1\.0"):
+        data.fetch("robosuite", progress=False)
+    (wheel / "elsewhere.whl").rename(wheel / WHEEL)
+    assert data.resolve("robosuite:robots/arm/fuze.obj") == str(folder / "robots" / "arm" /
+                                                                "fuze.obj")
+    assert sha256(folder / "robots" / "arm" / "fuze.obj") == sha256(EXAMPLES / "fuze.obj")
+
+
+def test_a_wrong_wheel_or_member_is_one_error_and_nothing_is_kept(wheel, cache,
+                                                                  monkeypatch):
+    monkeypatch.setenv(data.MIRROR_VARIABLE, str(wheel))
+    before = sha256(wheel / WHEEL)
+    wheel_registry(monkeypatch, "0" * 64)
+    with pytest.raises(data.DataError) as info:
+        data.fetch("robosuite", progress=False)
+    message = str(info.value)
+    assert message.startswith(f"{WHEEL}: SHA-256 of the wheel {wheel / WHEEL} is not the "
+                              "registry's 000000000000...; replace it with the published")
+    assert "\n" not in message
+    assert files_in(cache / "robosuite") == []
+    # The wheel is right, but one file in it is not what the registry hashed.
+    wheel_registry(monkeypatch, before, fuze_sha="1" * 64)
+    with pytest.raises(data.DataError, match=r"^robots/arm/fuze\.obj: SHA-256 of fakebot/"
+                       rf"assets/parts/fuze\.obj in {WHEEL} is not the registry's 111111111111"
+                       r"\.\.\.; the registry and the wheel disagree"):
+        data.fetch("robosuite", progress=False)
+    assert files_in(cache / "robosuite") == ["objects/fork.gif"]  # no part of fuze.obj
+    assert sha256(wheel / WHEEL) == before  # the user's wheel is only read
+
+
+def test_a_wheel_comes_from_pip_with_its_output_kept_quiet(wheel, cache, monkeypatch,
+                                                          capfd, tmp_path):
+    # The real pip, offline: no index, the fake wheel's folder as its only source.
+    monkeypatch.delenv(data.MIRROR_VARIABLE, raising=False)
+    monkeypatch.setenv("PIP_NO_INDEX", "1")
+    monkeypatch.setenv("PIP_FIND_LINKS", str(wheel))
+    monkeypatch.chdir(tmp_path)
+    wheel_registry(monkeypatch, sha256(wheel / WHEEL))
+    folder = data.fetch("robosuite", progress=False)
+    assert sha256(folder / "robots" / "arm" / "fuze.obj") == sha256(EXAMPLES / "fuze.obj")
+    assert capfd.readouterr() == ("", "")  # pip said nothing on our terminal
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cache", "wheels"]  # no stray wheel
+    # pip finding nothing: one line with pip's reason and the way round it.
+    monkeypatch.setenv("PIP_FIND_LINKS", str(tmp_path / "cache"))
+    (folder / "objects" / "fork.gif").unlink()
+    with pytest.raises(data.DataError) as info:
+        data.fetch("robosuite", progress=False)
+    message = str(info.value)
+    assert message.startswith("pip download fakebot==1.0 failed (No matching distribution "
+                              "found for fakebot==1.0); set CONVEXDECOMP_DATA_MIRROR to a "
+                              f"folder holding {WHEEL}")
+    assert "\n" not in message and capfd.readouterr() == ("", "")
+
+
+def test_pip_missing_or_giving_another_file_is_one_error(cache, monkeypatch, tmp_path):
+    monkeypatch.delenv(data.MIRROR_VARIABLE, raising=False)
+    wheel_registry(monkeypatch, "0" * 64)
+    calls = []
+
+    def no_pip(command, **kwargs):
+        calls.append(command)
+        return subprocess.CompletedProcess(command, 1, "", "/usr/bin/python3: No module "
+                                           "named pip\n")
+
+    monkeypatch.setattr(data.subprocess, "run", no_pip)
+    with pytest.raises(data.DataError, match=r"^pip download fakebot==1\.0 failed \(pip is "
+                       r"not installed in .*\); set CONVEXDECOMP_DATA_MIRROR to a folder "
+                       rf"holding {WHEEL}$"):
+        data.fetch("robosuite", progress=False)
+    command = calls[0]
+    assert command[:5] == [data.sys.executable, "-m", "pip", "download", "fakebot==1.0"]
+    assert {"--no-deps", "--no-input"} <= set(command)
+    assert command[command.index("--only-binary") + 1] == ":all:"
+    assert not Path(command[command.index("--dest") + 1]).exists()  # the scratch is gone
+
+    def other_file(command, **kwargs):
+        Path(command[command.index("--dest") + 1], "fakebot-1.0.tar.gz").write_bytes(b"")
+        return subprocess.CompletedProcess(command, 0, "", "")
+
+    monkeypatch.setattr(data.subprocess, "run", other_file)
+    with pytest.raises(data.DataError, match=rf"^pip download fakebot==1\.0 gave "
+                       rf"fakebot-1\.0\.tar\.gz, not {WHEEL}; set CONVEXDECOMP_DATA_MIRROR"):
+        data.fetch("robosuite", progress=False)
+
+
+def test_the_robosuite_entries_are_well_formed():
+    entries = data._registry()["robosuite"]
+    meshes = [e for e in entries if e.local != "LICENSE"]
+    assert len(meshes) == 36 and len(entries) == 37
+    locals_ = [e.local for e in entries]
+    assert len(set(locals_)) == len(locals_)
+    assert all(len(e.sha256) == 64 and int(e.sha256, 16) >= 0 for e in entries)
+    assert len({e.sha256 for e in entries}) == len(entries)  # no two files with the same bytes
+    assert all(e.remote.startswith("pypi:robosuite==1.5.2/robosuite") for e in entries)
+    kinds = {e.local.split("/")[0] for e in meshes}
+    assert kinds == {"objects", "grippers", "robots"}
+    assert all(Path(e.local).suffix in (".stl", ".obj") for e in meshes)
+    # benchmarks/meshes.py names a row PARENT/FILE: those must be unique too.
+    rows = [f"{Path(e.local).parent.name}/{Path(e.local).name}" for e in meshes]
+    assert len(set(rows)) == len(rows)
+    pinned = data._wheels()["robosuite==1.5.2"]
+    assert pinned.name == "robosuite-1.5.2-py3-none-any.whl" and len(pinned.sha256) == 64
+    assert data.is_fetched("robosuite") in (True, False)
