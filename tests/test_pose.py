@@ -25,11 +25,22 @@ def _summary(result, shift=0.0):
     return len(result.hulls), result.max_concavity * result.R, np.array(hulls)
 
 
-def test_moved_mesh_same_hulls():
+def _blob() -> trimesh.Trimesh:
+    """An organic shape: an uneven ellipsoid (no flat faces, no mirror symmetry)."""
+    blob = trimesh.creation.icosphere(4)
+    blob.vertices *= [3.0, 2.0, 1.0]
+    for axis, bump in enumerate((0.3, 0.2, 0.1)):
+        blob.vertices[:, axis] += bump * np.maximum(blob.vertices[:, axis], 0) ** 2
+    return blob
+
+
+@pytest.mark.parametrize("shape", ["table", "blob"])
+def test_moved_mesh_same_hulls(shape):
     """Moved by a million times its size (its coordinates rounded on the way), the mesh
-    gets the same hulls: before the shape's own frame it got 11 hulls where it was and 17
-    moved by 1e6 (the lattice and the plane tries followed the world's numbers)."""
-    mesh = _table()
+    gets the same hulls: before the shape's own frame the table got 11 hulls where it was
+    and 17 moved by 1e6 (the lattice and the plane tries followed the world's numbers).
+    The blob is decomposed along its principal axes, found again where it is moved."""
+    mesh = _table() if shape == "table" else _blob()
     size = float(np.ptp(mesh.vertices, axis=0).max())
     count, fit, hulls = _summary(decompose_solid(mesh, epsilon_coacd=0.1))
     shift = 1e6 * size * np.array([1.0, -0.37, 0.71])
@@ -86,3 +97,20 @@ def test_shape_axes_turn_with_the_mesh():
     turned = shape_axes(mesh.vertices @ turn.T, mesh.faces)
     # each axis the same line (a symmetric table may point one either way)
     assert np.allclose(np.abs(np.sum(turned * (axes @ turn.T), axis=1)), 1.0, atol=1e-9)
+
+
+def test_an_organic_shape_gets_its_principal_axes_turned_with_it():
+    """A shape with no flat faces along any frame (an ellipsoid, its third moment made
+    uneven by a bump) takes its principal axes: the same line in every pose, pointing the
+    same way, longest first."""
+    from scipy.spatial.transform import Rotation
+
+    from convexdecomp.solid.lattice import shape_axes
+
+    blob = _blob()
+    axes = shape_axes(blob.vertices, blob.faces)
+    assert np.abs(axes @ np.eye(3)).max(axis=1).min() > 0.999  # its own: x, y, z
+    for seed in (1, 2, 3):
+        turn = Rotation.random(random_state=seed).as_matrix()
+        turned = shape_axes(blob.vertices @ turn.T, blob.faces)
+        assert np.allclose(turned, axes @ turn.T, atol=1e-9)

@@ -234,17 +234,30 @@ class ShapeFrame:
     rotation: np.ndarray
     corner: np.ndarray
     scale: float
+    #: For an organic shape, the longest side of its smallest box in the unit, where that
+    #: is shorter than the frame's box's: the side ``epsilon_coacd`` is a fraction of.
+    side: float | None = None
 
     @classmethod
-    def of(cls, points: np.ndarray, rotation: np.ndarray | None = None) -> ShapeFrame:
+    def of(cls, points: np.ndarray, rotation: np.ndarray | None = None,
+           side: float | None = None) -> ShapeFrame:
         """The frame of `points` along the axes `rotation` (a proper rotation; None: the
-        user's axes)."""
+        user's axes); `side` (user's units), kept as :attr:`side` if shorter than the box's
+        longest side, to :data:`CELL_BITS` bits (so that a mesh moved anywhere keeps it)."""
         rotation = np.eye(points.shape[1]) if rotation is None else np.asarray(rotation, float)
         turned = _turn(points, rotation)
         low = turned.min(axis=0)
         extent = float(np.max(turned.max(axis=0) - low))
         scale = 2.0 ** int(np.ceil(np.log2(extent))) if extent > 0 else 1.0
-        return cls(rotation, low, scale)
+        if side is not None:
+            side = dyadic(side / scale) if side < extent else None
+        return cls(rotation, low, scale, side)
+
+    @classmethod
+    def of_mesh(cls, vertices: np.ndarray, faces: np.ndarray) -> ShapeFrame:
+        """The frame of a triangle mesh along its own axes (:func:`shape_axes`)."""
+        axes, side = _shape_axes(np.asarray(vertices, dtype=float), faces)
+        return cls.of(np.asarray(vertices, dtype=float), axes, side)
 
     @property
     def turned(self) -> bool:
@@ -279,10 +292,13 @@ FLAT_DEGREES = 1.0
 FLAT_CANDIDATES = 32
 #: Largest faces the flat areas are counted over (enough for CAD parts' flat faces).
 FLAT_FACES = 1 << 18
-#: Shapes with less of their surface along their own axes than this keep the user's
-#: axes: on organic shapes neither candidate is a frame of the shape's (the smallest box
-#: of a bunny turns with its ears), and measured, their hulls got worse for it (the
-#: bunny at --epsilon-coacd 0.08: 17 hulls, one over epsilon, against 11 within).
+#: Shapes with less of their surface along their own axes than this take their principal
+#: axes instead: on organic shapes neither candidate is a frame of the shape's (the
+#: smallest box of a bunny turns with its ears; measured, at --epsilon-coacd 0.08 the
+#: bunny got 17 hulls in it, one over epsilon, against 11 in the user's axes), while the
+#: principal axes turn with the shape and cost nothing on the whole (nine organic meshes
+#: of the shared set over four poses at 0.05: the same total as the user's axes, the
+#: most / fewest hulls over the poses 1.0 to 1.16 against 1.14 to 1.38).
 FLAT_MIN = 0.1
 #: A third moment (over area times the longest extent cubed) below this is a symmetry's.
 SKEW_TIE = 1e-6
@@ -300,10 +316,11 @@ def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     own axes) and those of the smallest box (each of the largest hull facets' normals as
     one axis, the smallest rectangle of the hull's shadow along it as the other two). The
     one with more of the surface lying along its axes wins, the box on a tie. A shape
-    with under :data:`FLAT_MIN` of its surface along either keeps the user's axes (the
-    identity): an organic shape has no frame of its own that its hulls gained from. The
-    axes are ordered by the shape's extent along them, longest first, and each points
-    where the surface's third moment is positive.
+    with under :data:`FLAT_MIN` of its surface along either (an organic shape: a bunny, a
+    teddy) takes the principal axes of its surface instead (the eigenvectors of the
+    area-weighted second moments of its faces' centres). The axes are ordered by the
+    shape's extent along them, longest first, and each points where the surface's third
+    moment is positive.
 
     Examples
     --------
@@ -314,7 +331,14 @@ def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     >>> np.abs(axes @ turn[:3, :3]).round(6).tolist()  # the box's own axes, longest first
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
-    vertices = np.asarray(vertices, dtype=float)
+    return _shape_axes(np.asarray(vertices, dtype=float), faces)[0]
+
+
+def _shape_axes(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, float | None]:
+    """:func:`shape_axes`, and for an organic shape the longest side of its smallest box:
+    principal axes can run along a diagonal (the bunny's longest side along them is 23 %
+    longer than its bounding box's, and epsilon_coacd read against it would be as much
+    looser than CoACD's), the smallest box's cannot by much."""
     corners = vertices[np.asarray(faces)]
     normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     area = np.linalg.norm(normal, axis=1)
@@ -323,10 +347,26 @@ def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     flat = _face_axes(normal, area)
     scores = [-1.0 if a is None else _flat_area(a, normal, area) / area.sum()
               for a in (box, flat)]
-    if max(scores) < FLAT_MIN:  # no axes of its own to speak of: the user's
-        return np.eye(3)
-    axes = flat if scores[1] > scores[0] + FLAT_MARGIN else box
-    return _ordered(axes, vertices, corners.mean(axis=1), area)
+    centres = corners.mean(axis=1)
+    side = None
+    if max(scores) < FLAT_MIN:  # no flat axes to speak of: the surface's principal ones
+        axes = _principal_axes(vertices, centres, area)
+        if box is not None:
+            side = float(np.max(np.ptp((vertices - vertices.min(axis=0)) @ box.T, axis=0)))
+    else:
+        axes = flat if scores[1] > scores[0] + FLAT_MARGIN else box
+    return _ordered(axes, vertices, centres, area), side
+
+
+def _principal_axes(vertices: np.ndarray, centres: np.ndarray, area: np.ndarray
+                    ) -> np.ndarray:
+    """Eigenvectors (rows) of the area-weighted second moments of the faces' centres,
+    taken about the mesh's lowest corner first (a mesh far from the origin keeps its
+    digits)."""
+    offset = centres - vertices.min(axis=0)
+    offset -= (area @ offset) / area.sum()
+    _, vectors = np.linalg.eigh((offset * area[:, None]).T @ offset)
+    return np.ascontiguousarray(vectors.T)
 
 
 def _flat_area(axes: np.ndarray, normal: np.ndarray, area: np.ndarray) -> float:
