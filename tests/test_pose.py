@@ -26,10 +26,10 @@ def _summary(result, shift=0.0):
 
 
 def _blob() -> trimesh.Trimesh:
-    """An organic shape: an uneven ellipsoid (no flat faces, no mirror symmetry)."""
-    blob = trimesh.creation.icosphere(4)
-    blob.vertices *= [3.0, 2.0, 1.0]
-    for axis, bump in enumerate((0.3, 0.2, 0.1)):
+    """An organic shape: an uneven ring (no flat faces, no mirror symmetry; 6 hulls)."""
+    blob = trimesh.creation.torus(1.0, 0.35, major_sections=48, minor_sections=16)
+    blob.vertices *= [1.6, 1.0, 1.0]
+    for axis, bump in enumerate((0.15, 0.1, 0.05)):
         blob.vertices[:, axis] += bump * np.maximum(blob.vertices[:, axis], 0) ** 2
     return blob
 
@@ -100,16 +100,16 @@ def test_shape_axes_turn_with_the_mesh():
 
 
 def test_an_organic_shape_gets_its_principal_axes_turned_with_it():
-    """A shape with no flat faces along any frame (an ellipsoid, its third moment made
-    uneven by a bump) takes its principal axes: the same line in every pose, pointing the
-    same way, longest first."""
+    """A shape with no flat faces along any frame (a ring, its third moment made uneven
+    by bumps) takes its principal axes: the same line in every pose, pointing the same
+    way, longest first."""
     from scipy.spatial.transform import Rotation
 
     from convexdecomp.solid.lattice import shape_axes
 
     blob = _blob()
     axes = shape_axes(blob.vertices, blob.faces)
-    assert np.abs(axes @ np.eye(3)).max(axis=1).min() > 0.999  # its own: x, y, z
+    assert np.abs(axes @ np.eye(3)).max(axis=1).min() > 0.99  # its own: about x, y, z
     for seed in (1, 2, 3):
         turn = Rotation.random(random_state=seed).as_matrix()
         turned = shape_axes(blob.vertices @ turn.T, blob.faces)

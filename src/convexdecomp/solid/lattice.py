@@ -300,6 +300,8 @@ FLAT_FACES = 1 << 18
 #: of the shared set over four poses at 0.05: the same total as the user's axes, the
 #: most / fewest hulls over the poses 1.0 to 1.16 against 1.14 to 1.38).
 FLAT_MIN = 0.1
+#: Principal axes are rounded to this step (far below any angle the hulls feel).
+AXIS_GRID = 2.0**-20
 #: A third moment (over area times the longest extent cubed) below this is a symmetry's.
 SKEW_TIE = 1e-6
 #: The faces' frame is taken over the smallest box's when it has this much more of the
@@ -362,11 +364,15 @@ def _principal_axes(vertices: np.ndarray, centres: np.ndarray, area: np.ndarray
                     ) -> np.ndarray:
     """Eigenvectors (rows) of the area-weighted second moments of the faces' centres,
     taken about the mesh's lowest corner first (a mesh far from the origin keeps its
-    digits)."""
+    digits), rounded to :data:`AXIS_GRID` and made orthonormal again (the nearest
+    rotation): a mesh moved by 1e6 of its size has its moments rounded 1e-12 apart, and
+    axes that far apart part near-tied planes otherwise (measured: hulls 0.017 apart)."""
     offset = centres - vertices.min(axis=0)
     offset -= (area @ offset) / area.sum()
     _, vectors = np.linalg.eigh((offset * area[:, None]).T @ offset)
-    return np.ascontiguousarray(vectors.T)
+    rounded = np.round(vectors.T / AXIS_GRID) * AXIS_GRID
+    u, _, vt = np.linalg.svd(rounded)
+    return u @ vt
 
 
 def _flat_area(axes: np.ndarray, normal: np.ndarray, area: np.ndarray) -> float:
