@@ -20,8 +20,12 @@ def _table() -> trimesh.Trimesh:
 
 
 def _summary(result, shift=0.0):
-    """Hull count, worst fit, and each hull's (volume, centroid) in the mesh's place."""
-    hulls = sorted((h.volume, *(h.vertices.mean(axis=0) - shift)) for h in result.hulls)
+    """Hull count, worst fit, and each hull's (volume, centre of mass) in the mesh's
+    place, in the order of those centres rounded to 1e-3 (hulls of nearly equal volume,
+    as a ring's, would swap places in volume order; the mean of a hull's corners moves
+    with which near-coplanar points qhull keeps)."""
+    hulls = sorted(((h.volume, *(h.center_mass - shift)) for h in result.hulls),
+                   key=lambda row: tuple(np.round(row[1:], 3)))
     return len(result.hulls), result.max_concavity * result.R, np.array(hulls)
 
 
