@@ -119,6 +119,7 @@ def pose_spread(rows: list[dict]) -> str:
             counts.setdefault((r.get("base", r["mesh"]), r["tool"]), {})[r.get("pose", 0)] = \
                 r["hulls"]
     meshes = sorted({m for m, _ in counts})
+    width = max([28, *map(len, meshes)])
     tools = [t for t in TOOLS if any(k[1] == t for k in counts)]
     lines = ["hulls over the poses (as given, then turned), and most / fewest:"]
     worst = {t: (0.0, "") for t in tools}
@@ -130,7 +131,7 @@ def pose_spread(rows: list[dict]) -> str:
             if c and spread > worst[t][0]:
                 worst[t] = (spread, m)
             cells.append(f" | {t} {'/'.join(map(str, c)):>18s} {spread:5.2f}")
-        lines.append(f"{m:28s}" + "".join(cells))
+        lines.append(f"{m:{width}s}" + "".join(cells))
     for t in tools:
         spreads = [max(v.values()) / max(min(v.values()), 1) for (m, tt), v in counts.items()
                    if tt == t]
@@ -174,8 +175,9 @@ def summarise(rows: list[dict], threshold: float) -> str:
 def _summarise(rows: list[dict], threshold: float) -> str:
     by = {(r["mesh"], r["tool"]): r for r in rows}
     meshes = sorted({r["mesh"] for r in rows})
+    width = max([28, *map(len, meshes)])
     tools = [t for t in TOOLS if any(r["tool"] == t for r in rows)]
-    head = f"{'mesh':28s}" + "".join(
+    head = f"{'mesh':{width}s}" + "".join(
         f" | {t:>6s} hulls  maxv      s  Hausd    MB" for t in tools)
     lines = [head, "-" * len(head)]
     totals = {t: {"hulls": 0, "seconds": 0.0, "fail": 0, "worst": 0.0} for t in tools}
@@ -193,9 +195,9 @@ def _summarise(rows: list[dict], threshold: float) -> str:
             totals[t]["hulls"] += r["hulls"]
             totals[t]["seconds"] += r["seconds"]
             totals[t]["worst"] = max(totals[t]["worst"], r["hausdorff"])
-        lines.append(f"{m:28s}" + "".join(cells))
+        lines.append(f"{m:{width}s}" + "".join(cells))
     lines.append("-" * len(head))
-    lines.append(f"{'total':28s}" + "".join(
+    lines.append(f"{'total':{width}s}" + "".join(
         f" | {totals[t]['hulls']:12d} {'':5s} {totals[t]['seconds']:6.0f} "
         f"{totals[t]['worst']:6.3f} {totals[t].get('peak', float('nan')):5.0f}"
         for t in tools))

@@ -83,6 +83,18 @@ def test_u_block_is_three_hulls_arms_and_base():
         assert hull["volume"] > 0 and hull["concavity"] <= result.epsilon + 1e-9
 
 
+def test_hull_count_falls_as_epsilon_grows():
+    # The wallhole got 5, 5, 7 hulls at --epsilon-coacd 0.05, 0.08, 0.12 when its lattice
+    # followed epsilon (a coarser one saw the wall's hole otherwise). On its shape's
+    # lattice a larger epsilon prunes the same cuts.
+    mesh = trimesh.load(DATA / "meshes" / "wallhole.obj", force="mesh")
+    results = [decompose_solid(mesh, epsilon_coacd=e) for e in (0.08, 0.12)]
+    counts = [len(r.hulls) for r in results]
+    assert counts == sorted(counts, reverse=True), counts
+    assert len({r.metadata["cell_size"] for r in results}) == 1
+    assert all(r.max_concavity <= r.epsilon * (1 + 1e-9) for r in results)
+
+
 def test_torus_needs_at_least_three_hulls_each_within_epsilon():
     mesh = trimesh.creation.torus(major_radius=2.0, minor_radius=0.6)
     result = decompose_solid(mesh, epsilon_coacd=0.05)

@@ -163,8 +163,8 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                            help="3D: concavity bound in CoACD's units (the mesh's longest "
                            "side is 2; CoACD's default threshold is 0.05)")
         parser.add_argument("--resolution", type=int, default=None,
-                            help="3D meshes: cells along the longest side (default: cell "
-                            "size epsilon / 3, at most 120 cells)")
+                            help="3D meshes: cells along the longest side (default 120, "
+                            "whatever epsilon)")
         parser.add_argument("--cell-size", type=float, default=1.0,
                             help="boolean grids (.npy): side of one cell (default 1)")
         parser.add_argument("--max-hulls", type=int, default=None,

@@ -86,6 +86,18 @@ class CellDecomposition:
     stats: dict = field(default_factory=dict)
 
 
+#: Cells along a side of the smallest piece a cut may leave, at most: epsilon / 3 cells
+#: where the lattice follows epsilon (its 7-bit rounding makes that up to 1.6 % over 3),
+#: and no more where it is finer (a mesh's lattice is its shape's whatever epsilon: a
+#: larger epsilon then leaves the same pieces to the same cuts and only stops sooner).
+PIECE_SIDE_CELLS = 3.0 * (1 + 2.0**-6)
+
+
+def smallest_piece(eps_abs: float, graph: CellGraph) -> int:
+    """Fewest cells of a piece a cut may leave (slivers under it join a neighbour)."""
+    return max(2, int(min(eps_abs / graph.cell_size, PIECE_SIDE_CELLS) ** graph.dim))
+
+
 def decompose_cells(
     graph: CellGraph,
     eps_abs: float,
@@ -147,7 +159,7 @@ def decompose_cells(
     (2, True)
     """
     clock = Clock(deadline)
-    min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
+    min_cells = smallest_piece(eps_abs, graph)
     bound = eps_abs - slack
     directions = np.asarray(directions, dtype=float)
     stats = {"rounds": 0, "pairs": 0, "path_rows": 0, "reeb_cuts": 0, "plane_cuts": 0,
@@ -271,7 +283,7 @@ def merge_parts(graph: CellGraph, part_of: np.ndarray, concavity: np.ndarray,
     # Parts touching only along an edge or a corner (a surface cell at a mesh's sharp
     # corner) have no face in common with anything: they may join by those contacts.
     sizes = np.bincount(part_of)
-    min_cells = max(2, int((eps_abs / graph.cell_size) ** graph.dim))
+    min_cells = smallest_piece(eps_abs, graph)
     edges = np.concatenate([graph.edges, _corner_edges(graph, sizes[part_of] < min_cells)])
     cells = dict(enumerate(groups(part_of, len(concavity))))
     a, b = part_of[edges[:, 0]], part_of[edges[:, 1]]

@@ -102,10 +102,12 @@ def decompose_solid(
         own axes (:func:`~convexdecomp.solid.lattice.shape_axes`), the same however the
         mesh is turned; for a mesh given along its own axes, its bounding box.
     resolution : int, optional
-        Meshes: cells along the longest bounding-box side. By default the cell size is
-        epsilon / 3, with at most 120 cells along the longest side (the result's metadata
-        says which applied); a finer grid is pooled to that size, blocks of k^n cells
-        becoming one (``metadata["pool"]``), and the result's cells are the pooled ones.
+        Meshes: cells along the longest bounding-box side; by default 120, whatever
+        epsilon (a larger epsilon then cuts the same pieces and stops sooner). Grids and
+        point sets: the cell size is epsilon / 3, with at most 120 cells along the longest
+        side (the result's metadata says which applied); a finer grid is pooled to that
+        size, blocks of k^n cells becoming one (``metadata["pool"]``), and the result's
+        cells are the pooled ones.
     cell_size : float
         Side of a grid cell (boolean arrays).
     directions : int, optional
@@ -229,7 +231,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         if resolution is not None:
             h, rule = extent / resolution, f"resolution {resolution} (given)"
         else:
-            h, rule = cell_size_rule(sides, eps_abs)
+            h, rule = cell_size_rule(sides, eps_abs, shape_lattice=True)
         grid = voxelize(mesh, h, (watertight, wound))
         graph = CellGraph.from_mask(grid.mask, h, grid.origin)
         origin, shape = grid.origin, grid.mask.shape

@@ -41,8 +41,16 @@ SPACING_SAMPLE = 20_000
 
 
 def cell_size_rule(extents, eps_abs: float, finest: float = 0.0,
-                   finest_reason: str = "") -> tuple[float, str]:
+                   finest_reason: str = "", *, shape_lattice: bool = False
+                   ) -> tuple[float, str]:
     """The cell size for a bounding box of sides `extents`, and the rule that set it.
+
+    `shape_lattice` (meshes): the cap's lattice whatever epsilon, so that a larger epsilon
+    cuts the same pieces by the same planes and only stops sooner (the hull counts of the
+    shared meshes then fall as epsilon grows, where epsilon / 3 cells saw thin walls and
+    holes with fewer cells: the wallhole got 5, 5, 7 hulls at ``--epsilon-coacd`` 0.05,
+    0.08, 0.12, now 5, 5, 5). It costs time at a large epsilon, not at CoACD's 0.05 or
+    below, where the cap holds anyway.
 
     The size is rounded down to :data:`CELL_BITS` significant bits, so that a size found
     from a shape's slightly rounded extent or epsilon is still the same number, and the
@@ -58,6 +66,8 @@ def cell_size_rule(extents, eps_abs: float, finest: float = 0.0,
     >>> h, rule = cell_size_rule([12.0, 1.0, 1.0], 0.03)
     >>> h, rule
     (0.099609375, 'capped at 120 cells along the longest side (epsilon / 3 is finer)')
+    >>> cell_size_rule([1.0, 1.0, 1.0], 0.3, shape_lattice=True)[0]  # 1 / 120, not 0.1
+    0.00830078125
     """
     extents = np.asarray(extents, dtype=float)
     side = round(MAX_LATTICE_CELLS ** (1.0 / len(extents)))  # 120 in 3D, 36 in 4D
@@ -65,6 +75,9 @@ def cell_size_rule(extents, eps_abs: float, finest: float = 0.0,
     if extents.max() / h > side:
         h, rule = dyadic(extents.max() / side), (
             f"capped at {side} cells along the longest side (epsilon / 3 is finer)")
+    elif shape_lattice and extents.max() / h < side:
+        h, rule = dyadic(extents.max() / side), (
+            f"{side} cells along the longest side (a mesh's lattice, whatever epsilon)")
     if finest > h:
         h, rule = finest, finest_reason
     return float(h), rule
