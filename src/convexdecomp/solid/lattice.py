@@ -460,7 +460,9 @@ def _ordered(axes: np.ndarray, vertices: np.ndarray, centres: np.ndarray,
     heights = (centres - low - (area @ (centres - low)) / area.sum()) @ axes.T
     extent = np.ptp((vertices - low) @ axes.T, axis=0)
     spread = area @ heights**2
-    key = np.round(extent / extent.max(), 6), np.round(spread / spread.max(), 6)
+    tiny = np.finfo(float).tiny  # a single face has no spread along any axis
+    key = (np.round(extent / max(extent.max(), tiny), 6),
+           np.round(spread / max(spread.max(), tiny), 6))
     order = np.lexsort((-key[1], -key[0]))
     axes, heights = axes[order], heights[:, order]
     skew = (area @ heights**3) / (area.sum() * extent.max() ** 3)
