@@ -26,7 +26,7 @@ from .colliders import check_colliders, fit_colliders, simplify_hull_colliders
 from .disjoint import check_disjoint, disjoint_hulls
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
-from .lattice import ShapeFrame, cell_size_rule, grid_extent, point_lattice, pool_grid
+from .lattice import ShapeFrame, cell_size_rule, grid_extent, point_lattice, pool_grid, shape_axes
 from .mass import mesh_mass_properties
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
@@ -198,7 +198,8 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         # user's at the end. epsilon_coacd is then a fraction of the shape's own box too
         # (the user's box for a mesh given along its own axes, as CoACD reads it).
         user_mesh = data
-        frame = ShapeFrame.of_mesh(user_mesh.vertices, user_mesh.faces)
+        frame = ShapeFrame.of(np.asarray(user_mesh.vertices),
+                              shape_axes(user_mesh.vertices, user_mesh.faces))
         mesh = _mesh_in(user_mesh, frame)
         sides = np.ptp(mesh.vertices, axis=0)
         watertight, wound = closed_surface(mesh)
@@ -219,10 +220,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if epsilon_abs is not None:
         eps_abs = float(epsilon_abs) / unit
     elif epsilon_coacd is not None:
-        # An organic shape's principal axes may run along a diagonal: its smallest box's
-        # side, if shorter, is the one read as CoACD's.
-        side = extent if frame is None or frame.side is None else min(extent, frame.side)
-        eps_abs = float(epsilon_coacd) * side / 2
+        eps_abs = float(epsilon_coacd) * extent / 2
     else:
         eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 

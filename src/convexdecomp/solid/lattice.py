@@ -247,30 +247,17 @@ class ShapeFrame:
     rotation: np.ndarray
     corner: np.ndarray
     scale: float
-    #: For an organic shape, the longest side of its smallest box in the unit, where that
-    #: is shorter than the frame's box's: the side ``epsilon_coacd`` is a fraction of.
-    side: float | None = None
 
     @classmethod
-    def of(cls, points: np.ndarray, rotation: np.ndarray | None = None,
-           side: float | None = None) -> ShapeFrame:
+    def of(cls, points: np.ndarray, rotation: np.ndarray | None = None) -> ShapeFrame:
         """The frame of `points` along the axes `rotation` (a proper rotation; None: the
-        user's axes); `side` (user's units), kept as :attr:`side` if shorter than the box's
-        longest side, to :data:`CELL_BITS` bits (so that a mesh moved anywhere keeps it)."""
+        user's axes)."""
         rotation = np.eye(points.shape[1]) if rotation is None else np.asarray(rotation, float)
         turned = _turn(points, rotation)
         low = turned.min(axis=0)
         extent = float(np.max(turned.max(axis=0) - low))
         scale = 2.0 ** int(np.ceil(np.log2(extent))) if extent > 0 else 1.0
-        if side is not None:
-            side = dyadic(side / scale) if side < extent else None
-        return cls(rotation, low, scale, side)
-
-    @classmethod
-    def of_mesh(cls, vertices: np.ndarray, faces: np.ndarray) -> ShapeFrame:
-        """The frame of a triangle mesh along its own axes (:func:`shape_axes`)."""
-        axes, side = _shape_axes(np.asarray(vertices, dtype=float), faces)
-        return cls.of(np.asarray(vertices, dtype=float), axes, side)
+        return cls(rotation, low, scale)
 
     @property
     def turned(self) -> bool:
@@ -311,7 +298,9 @@ FLAT_FACES = 1 << 18
 #: bunny got 17 hulls in it, one over epsilon, against 11 in the user's axes), while the
 #: principal axes turn with the shape and cost nothing on the whole (nine organic meshes
 #: of the shared set over four poses at 0.05: the same total as the user's axes, the
-#: most / fewest hulls over the poses 1.0 to 1.16 against 1.14 to 1.38).
+#: most / fewest hulls over the poses 1.0 to 1.16 against 1.14 to 1.38). The box along
+#: them is the one epsilon_coacd reads, as for any frame: it can be longer than the
+#: user's (the bunny's longest side 23 % longer: its principal axis runs along a diagonal).
 FLAT_MIN = 0.1
 #: Principal axes are rounded to this step (far below any angle the hulls feel).
 AXIS_GRID = 2.0**-20
@@ -346,14 +335,7 @@ def shape_axes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     >>> np.abs(axes @ turn[:3, :3]).round(6).tolist()  # the box's own axes, longest first
     [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
-    return _shape_axes(np.asarray(vertices, dtype=float), faces)[0]
-
-
-def _shape_axes(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, float | None]:
-    """:func:`shape_axes`, and for an organic shape the longest side of its smallest box:
-    principal axes can run along a diagonal (the bunny's longest side along them is 23 %
-    longer than its bounding box's, and epsilon_coacd read against it would be as much
-    looser than CoACD's), the smallest box's cannot by much."""
+    vertices = np.asarray(vertices, dtype=float)
     corners = vertices[np.asarray(faces)]
     normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     area = np.linalg.norm(normal, axis=1)
@@ -363,14 +345,11 @@ def _shape_axes(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, fl
     scores = [-1.0 if a is None else _flat_area(a, normal, area) / area.sum()
               for a in (box, flat)]
     centres = corners.mean(axis=1)
-    side = None
     if max(scores) < FLAT_MIN:  # no flat axes to speak of: the surface's principal ones
         axes = _principal_axes(vertices, centres, area)
-        if box is not None:
-            side = float(np.max(np.ptp((vertices - vertices.min(axis=0)) @ box.T, axis=0)))
     else:
         axes = flat if scores[1] > scores[0] + FLAT_MARGIN else box
-    return _ordered(axes, vertices, centres, area), side
+    return _ordered(axes, vertices, centres, area)
 
 
 def _principal_axes(vertices: np.ndarray, centres: np.ndarray, area: np.ndarray
