@@ -121,3 +121,28 @@ def test_an_organic_shape_gets_its_principal_axes_turned_with_it():
         turn = Rotation.random(random_state=seed).as_matrix()
         turned = shape_axes(blob.vertices @ turn.T, blob.faces)
         assert np.allclose(turned, axes @ turn.T, atol=1e-9)
+
+
+def test_tied_principal_moments_leave_the_axes_to_the_shape():
+    """A ring around a rounded square has two equal principal moments (any pair of axes
+    in its plane is principal, and rounding would pick one: here the diagonals); the
+    smallest rectangle around its shadow picks the square's sides instead, turned with
+    the ring in every pose (up to its own symmetry, which swaps them)."""
+    import shapely.geometry
+    from scipy.spatial.transform import Rotation
+
+    from convexdecomp.solid.lattice import shape_axes
+
+    t = np.linspace(0, 2 * np.pi, 97)[:-1]
+    x = np.sign(np.cos(t)) * np.abs(np.cos(t)) ** 0.5
+    y = np.sign(np.sin(t)) * np.abs(np.sin(t)) ** 0.5
+    path = np.column_stack([x, y, np.zeros_like(x)])
+    ring = trimesh.creation.sweep_polygon(shapely.geometry.Point(0, 0).buffer(0.2, 8),
+                                          np.vstack([path, path[:1]]))
+    for seed in (0, 1, 2, 3):
+        turn = np.eye(3) if seed == 0 else Rotation.random(random_state=seed).as_matrix()
+        axes = shape_axes(ring.vertices @ turn.T, ring.faces) @ turn  # back in its pose
+        in_plane = axes[np.abs(axes[:, 2]) < 0.5][:, :2]
+        assert len(in_plane) == 2
+        # along the square's sides (x or y) to within 1 degree, not the diagonals
+        assert np.abs(in_plane).max(axis=1).min() > np.cos(np.radians(1.0))

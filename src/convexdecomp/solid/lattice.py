@@ -304,6 +304,8 @@ FLAT_FACES = 1 << 18
 FLAT_MIN = 0.1
 #: Principal axes are rounded to this step (far below any angle the hulls feel).
 AXIS_GRID = 2.0**-20
+#: Principal moments closer than this (over the largest) are one moment twice.
+MOMENT_TIE = 0.01
 #: A third moment (over area times the longest extent cubed) below this is a symmetry's.
 SKEW_TIE = 1e-6
 #: The faces' frame is taken over the smallest box's when it has this much more of the
@@ -358,13 +360,48 @@ def _principal_axes(vertices: np.ndarray, centres: np.ndarray, area: np.ndarray
     taken about the mesh's lowest corner first (a mesh far from the origin keeps its
     digits), rounded to :data:`AXIS_GRID` and made orthonormal again (the nearest
     rotation): a mesh moved by 1e6 of its size has its moments rounded 1e-12 apart, and
-    axes that far apart part near-tied planes otherwise (measured: hulls 0.017 apart)."""
-    offset = centres - vertices.min(axis=0)
+    axes that far apart part near-tied planes otherwise (measured: hulls 0.017 apart).
+
+    Two moments within :data:`MOMENT_TIE` of each other leave their axes to rounding (a
+    torus, a bottle: any pair in that plane is as principal), so there the smallest
+    rectangle around the shape's shadow on that plane sets them, and three the smallest
+    box: a choice the shape makes, the same in every pose up to the shape's own symmetry.
+    """
+    low = vertices.min(axis=0)
+    offset = centres - low
     offset -= (area @ offset) / area.sum()
-    _, vectors = np.linalg.eigh((offset * area[:, None]).T @ offset)
-    rounded = np.round(vectors.T / AXIS_GRID) * AXIS_GRID
+    moments, vectors = np.linalg.eigh((offset * area[:, None]).T @ offset)
+    axes = vectors.T
+    tied = np.diff(moments) <= MOMENT_TIE * max(moments[-1], np.finfo(float).tiny)
+    if tied.all():
+        box = _box_axes(vertices - low)
+        axes = axes if box is None else box
+    elif tied.any():
+        k = int(np.argmax(tied))  # axes k and k + 1 share a moment
+        plane = axes[[k, k + 1]]
+        first = _smallest_rectangle_axis((vertices - low) @ plane.T)
+        if first is not None:
+            axes = axes.copy()
+            axes[k] = first @ plane
+            axes[k + 1] = np.cross(axes[(k + 2) % 3], axes[k])  # right-handed in plane
+    rounded = np.round(axes / AXIS_GRID) * AXIS_GRID
     u, _, vt = np.linalg.svd(rounded)
     return u @ vt
+
+
+def _smallest_rectangle_axis(points: np.ndarray) -> np.ndarray | None:
+    """The edge direction (2-vector) of the smallest rectangle around 2D `points` (among
+    their hull's edges, the first on a near tie); None if they are collinear."""
+    try:
+        ring = points[ConvexHull(points).vertices]
+    except (QhullError, ValueError):
+        return None
+    edge = np.roll(ring, -1, axis=0) - ring
+    edge /= np.linalg.norm(edge, axis=1, keepdims=True)
+    across = edge @ np.array([[0.0, 1.0], [-1.0, 0.0]])
+    area = np.ptp(edge @ ring.T, axis=1) * np.ptp(across @ ring.T, axis=1)
+    best = np.nonzero(area <= area.min() * (1 + 1e-9))[0][0]
+    return edge[best]
 
 
 def _flat_area(axes: np.ndarray, normal: np.ndarray, area: np.ndarray) -> float:
