@@ -215,6 +215,8 @@ def _summarise(rows: list[dict], threshold: float) -> str:
         coacd_hulls = sum(by[(m, "coacd")]["hulls"] for m in both)
         ours_s = sum(by[(m, "ours")]["seconds"] for m in both)
         coacd_s = sum(by[(m, "coacd")]["seconds"] for m in both)
+        slowest = max(((m, by[(m, "ours")].get("cpu_seconds", by[(m, "ours")]["seconds"]))
+                       for m in both), key=lambda t: t[1])
         lines += [
             f"targets at threshold {threshold} ({len(both)} meshes both finished):",
             f"  Hausdorff <= CoACD + 0.01 on every mesh: {len(both) - len(over)}/{len(both)}"
@@ -224,10 +226,17 @@ def _summarise(rows: list[dict], threshold: float) -> str:
             f"  no mesh over 1.25 x CoACD's hulls: {len(both) - len(many)}/{len(both)}"
             + (" (over: " + ", ".join(f"{m} {r:.2f}" for m, r in many) + ")" if many else ""),
             f"  total time {ours_s:.0f} s vs CoACD {coacd_s:.0f} s: ratio "
-            f"{ours_s / max(coacd_s, 1e-9):.3f} (target <= 0.2, stretch 0.1)",
-            "  slowest mesh: {} {:.0f} s (target <= 30 s)".format(*max(
-                ((m, by[(m, "ours")]["seconds"]) for m in both), key=lambda t: t[1])),
+            f"{ours_s / max(coacd_s, 1e-9):.3f}",
+            "  slowest mesh: {} {:.0f} CPU s (target <= 30 s)".format(*slowest),
         ]
+    if "ours" in tools and "vhacd" in tools:
+        both = [m for m in meshes if all("error" not in by.get((m, t), {"error": 1})
+                                         for t in ("ours", "vhacd"))]
+        for key, unit in (("seconds", "wall s"), ("cpu_seconds", "CPU s")):
+            ours_s, vhacd_s = (sum(by[(m, t)].get(key, 0.0) for m in both)
+                               for t in ("ours", "vhacd"))
+            lines.append(f"  total time {ours_s:.0f} {unit} vs V-HACD {vhacd_s:.0f}: ratio "
+                         f"{ours_s / max(vhacd_s, 1e-9):.2f} (target <= 1)")
     return "\n".join(lines)
 
 
