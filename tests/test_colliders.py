@@ -422,3 +422,22 @@ def test_cli_disjoint_flag_reports_the_overlap(tmp_path, ell):
     data = json.loads((tmp_path / "ell.json").read_text())
     assert data["overlap_volume"] <= 1e-6 * float(ell.volume)
     assert data["metadata"]["disjoint"]["overlap_fraction_before"] > 0
+
+
+@pytest.mark.parametrize("inverted", [False, True])
+def test_mesh_mass_in_blocks_is_trimeshs_anywhere_and_either_winding(monkeypatch, inverted):
+    from convexdecomp.solid import mass
+
+    blob = trimesh.creation.icosphere(3)
+    blob.vertices *= [1.0, 0.6, 0.3]
+    blob.vertices[:, 0] += 0.4 * blob.vertices[:, 1] ** 2  # no symmetry to hide an error
+    blob.apply_translation([1e6, -3e5, 7.0])
+    want = blob.mass_properties
+    if inverted:
+        blob.invert()
+    monkeypatch.setattr(mass, "MASS_BLOCK", 97)  # many uneven blocks
+    got = mass.mesh_mass_properties(blob)
+    assert got["volume"] == pytest.approx(want["volume"], rel=1e-12)
+    np.testing.assert_allclose(got["center_mass"], want["center_mass"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got["inertia"], want["inertia"], rtol=0,
+                               atol=1e-9 * np.abs(want["inertia"]).max())

@@ -13,9 +13,19 @@ import numpy as np
 __all__ = ["mesh_mass_properties", "body_mass", "urdf_inertial", "mjcf_inertial"]
 
 
+# Triangles per block of the integrals: a 3.3M-triangle mesh in one call to trimesh
+# holds about 1.2 GB of temporaries; in blocks the sums are the same to rounding.
+MASS_BLOCK = 262144
+
+
 def mesh_mass_properties(mesh) -> dict | None:
     """Volume, centre of mass and inertia tensor at unit density (about the centre of
     mass, mesh axes) of a watertight mesh; None when it encloses no volume.
+
+    The integrals are trimesh's (`trimesh.triangles.mass_properties`), summed over
+    blocks of triangles about the mesh's box centre (so that memory stays bounded and a
+    mesh far from the origin keeps its digits); the first moments are the tetrahedra's
+    from that centre.
 
     Examples
     --------
@@ -24,18 +34,30 @@ def mesh_mass_properties(mesh) -> dict | None:
     >>> round(float(m["volume"]), 6), [round(float(v), 6) for v in np.diag(m["inertia"])]
     (2.0, [0.333333, 0.833333, 0.833333])
     """
-    if not len(mesh.faces):
+    from trimesh.triangles import mass_properties
+
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    faces = np.asarray(mesh.faces)
+    if not len(faces):
         return None
-    volume = float(mesh.volume)
+    offset = 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+    volume, moment, inertia = 0.0, np.zeros(3), np.zeros((3, 3))
+    for start in range(0, len(faces), MASS_BLOCK):
+        tri = vertices[faces[start:start + MASS_BLOCK]] - offset
+        block = mass_properties(tri, center_mass=np.zeros(3))  # inertia about offset
+        volume += float(block.volume)
+        inertia += block.inertia
+        signed = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])) / 6.0
+        moment += signed @ tri.sum(axis=1) / 4.0
     if not np.isfinite(volume) or abs(volume) <= 0:
         return None
-    if volume < 0:  # wound inwards: the same solid
-        mesh = mesh.copy()
-        mesh.invert()
-    props = mesh.mass_properties
-    return {"source": "mesh", "volume": float(props["volume"]),
-            "center_mass": np.asarray(props["center_mass"], float).tolist(),
-            "inertia": np.asarray(props["inertia"], float).tolist()}
+    if volume < 0:  # wound inwards: the same solid, every integral's sign turned
+        volume, moment, inertia = -volume, -moment, -inertia
+    centre = moment / volume
+    # Parallel axes: from the box centre to the centre of mass.
+    inertia = inertia - volume * (centre @ centre * np.eye(3) - np.outer(centre, centre))
+    return {"source": "mesh", "volume": volume,
+            "center_mass": (centre + offset).tolist(), "inertia": inertia.tolist()}
 
 
 def body_mass(result, density: float) -> tuple[float, np.ndarray, np.ndarray, str]:
