@@ -260,7 +260,9 @@ def test_hull_viewer_draws_turns_and_lists_hulls_in_a_real_browser(tmp_path):
     executable = browser()
     sync_api = pytest.importorskip("playwright.sync_api")
     out = tmp_path / "fuze"
-    assert main(["view", "example:fuze.obj", "--out", str(out), "--no-open"]) == 0
+    # CoACD's 0.05, as docs/3d.md shows it: two hulls (at the default 0.06 of R, one).
+    assert main(["view", "example:fuze.obj", "--epsilon-coacd", "0.05", "--out", str(out),
+                 "--no-open"]) == 0
     assert (out / "hulls.glb").stat().st_size > 1000  # the hulls for other tools too
     problems = []
     with sync_api.sync_playwright() as playwright:
