@@ -146,3 +146,32 @@ def test_tied_principal_moments_leave_the_axes_to_the_shape():
         assert len(in_plane) == 2
         # along the square's sides (x or y) to within 1 degree, not the diagonals
         assert np.abs(in_plane).max(axis=1).min() > np.cos(np.radians(1.0))
+
+
+def test_epsilon_coacd_holds_in_the_users_box():
+    """A bent pipe's principal box runs along its chord, 36 % longer than the box it
+    came in; epsilon_coacd read on it let hulls stray 0.068 in CoACD's units of the
+    user's box at 0.05. The hulls are now held to the shorter of the two boxes, so the
+    fit holds in the user's units (to the judge's sampling); turned so that its own box
+    is the shorter, the pipe gets the bound its own box gives."""
+    import shapely.geometry
+
+    from convexdecomp.solid.measure import collision_hausdorff
+
+    arc = np.linspace(0, np.pi / 2, 30)
+    pipe = trimesh.creation.sweep_polygon(
+        shapely.geometry.Point(0, 0).buffer(0.04, 8),
+        np.column_stack([0.5 * np.cos(arc), 0.5 * np.sin(arc), np.zeros_like(arc)]))
+    result = decompose_solid(pipe, epsilon_coacd=0.05)
+    fit = collision_hausdorff(pipe, list(result.hulls), samples=20_000)
+    assert fit["hausdorff"] <= 0.05 * 1.03, fit
+    side = float(np.ptp(pipe.vertices, axis=0).max())
+    assert result.epsilon_abs == pytest.approx(0.05 * side / 2, rel=1e-5)
+    # its chord along y, as its own frame has it, then turned about the chord
+    chord = trimesh.transformations.rotation_matrix(-np.pi / 4, [0, 0, 1])
+    turned = pipe.copy().apply_transform(chord)
+    own = float(np.ptp(turned.vertices, axis=0)[1])
+    turned.apply_transform(trimesh.transformations.rotation_matrix(0.3, [0, 1, 0]))
+    assert own > 1.3 * side and np.ptp(turned.vertices, axis=0).max() <= own * (1 + 1e-9)
+    again = decompose_solid(turned, epsilon_coacd=0.05)
+    assert again.epsilon_abs == pytest.approx(0.05 * own / 2, rel=1e-3)

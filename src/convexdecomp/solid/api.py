@@ -26,7 +26,15 @@ from .colliders import check_colliders, fit_colliders, simplify_hull_colliders
 from .disjoint import check_disjoint, disjoint_hulls
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
-from .lattice import ShapeFrame, cell_size_rule, grid_extent, point_lattice, pool_grid, shape_axes
+from .lattice import (
+    AXIS_GRID,
+    ShapeFrame,
+    cell_size_rule,
+    grid_extent,
+    point_lattice,
+    pool_grid,
+    shape_axes,
+)
 from .mass import mesh_mass_properties
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
@@ -100,7 +108,8 @@ def decompose_solid(
         The bound in CoACD's convention: units in which the mesh's longest bounding-box
         side is 2 (CoACD's default threshold is 0.05). Meshes: the box along the mesh's
         own axes (:func:`~convexdecomp.solid.lattice.shape_axes`), the same however the
-        mesh is turned; for a mesh given along its own axes, its bounding box.
+        mesh is turned, or the bounding box where that is shorter (so no hull strays
+        further than CoACD's threshold allows in the user's frame).
     resolution : int, optional
         Meshes: cells along the longest bounding-box side; by default 120, whatever
         epsilon (a larger epsilon then cuts the same pieces and stops sooner). Grids and
@@ -195,8 +204,8 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if kind == "mesh":
         # Everything is done in the shape's own frame (ShapeFrame): the same numbers
         # wherever the mesh lies and however it is turned; the result comes back to the
-        # user's at the end. epsilon_coacd is then a fraction of the shape's own box too
-        # (the user's box for a mesh given along its own axes, as CoACD reads it).
+        # user's at the end. epsilon_coacd is then a fraction of the shape's own box too,
+        # or of the user's where that is shorter (_coacd_side).
         user_mesh = data
         frame = ShapeFrame.of(np.asarray(user_mesh.vertices),
                               shape_axes(user_mesh.vertices, user_mesh.faces))
@@ -223,13 +232,19 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         eps_abs = float(epsilon_coacd) * extent / 2
     else:
         eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
+    # The lattice and the cuts take the bound as the shape reads it (the same in every
+    # pose); the hulls are held to the user's where that is tighter (_coacd_side), by the
+    # recuts and joins that hold them to the bound anyway.
+    cut_eps = eps_abs
+    if epsilon_coacd is not None and frame is not None:
+        eps_abs = float(epsilon_coacd) * _coacd_side(extent, user_mesh, unit) / 2
 
     slack = 0.0
     if kind == "mesh":
         if resolution is not None:
             h, rule = extent / resolution, f"resolution {resolution} (given)"
         else:
-            h, rule = cell_size_rule(sides, eps_abs, shape_lattice=True)
+            h, rule = cell_size_rule(sides, cut_eps, shape_lattice=True)
         grid = voxelize(mesh, h, (watertight, wound))
         graph = CellGraph.from_mask(grid.mask, h, grid.origin)
         origin, shape = grid.origin, grid.mask.shape
@@ -267,7 +282,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             progress(SolidProgress(stage, parts, pending, worst / radius))
 
     try:
-        cells = decompose_cells(graph, eps_abs, dirs, method=method, node_limit=node_limit,
+        cells = decompose_cells(graph, cut_eps, dirs, method=method, node_limit=node_limit,
                                 deadline=deadline, max_parts=max_hulls, slack=slack,
                                 strategy=strategy, field=field,
                                 progress=lambda *done: report("cutting", *done))
@@ -370,6 +385,21 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
 #: by its own axes has its faces on the very numbers it had as given (a face on a cell
 #: centre stays on it, not 1e-16 to one side or the other).
 FRAME_GRID = 2.0**-40
+
+
+def _coacd_side(extent: float, user_mesh, unit: float) -> float:
+    """The side epsilon_coacd is a fraction of (over 2): the longest side of the shape's
+    own box (`extent`, the same in every pose), or of the user's bounding box where that
+    is shorter (CoACD's convention: a hull may then stray no further than CoACD's
+    threshold allows in the user's frame; an elbow's principal box runs along its chord,
+    36 % longer than the box it came in). The user's side is rounded to
+    :data:`~convexdecomp.solid.lattice.AXIS_GRID` of the frame's unit, so that the mesh
+    moved anywhere reads the same number."""
+    if user_mesh is None:
+        return extent
+    user = float(np.ptp(np.asarray(user_mesh.vertices), axis=0).max()) / unit
+    user = round(user / AXIS_GRID) * AXIS_GRID
+    return user if user < extent - AXIS_GRID else extent
 
 
 def _mesh_in(mesh, frame: ShapeFrame):

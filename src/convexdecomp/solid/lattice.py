@@ -299,8 +299,8 @@ FLAT_FACES = 1 << 18
 #: principal axes turn with the shape and cost nothing on the whole (nine organic meshes
 #: of the shared set over four poses at 0.05: the same total as the user's axes, the
 #: most / fewest hulls over the poses 1.0 to 1.16 against 1.14 to 1.38). The box along
-#: them is the one epsilon_coacd reads, as for any frame: it can be longer than the
-#: user's (the bunny's longest side 23 % longer: its principal axis runs along a diagonal).
+#: them can be longer than the user's (the bunny's longest side 23 % longer: its principal
+#: axis runs along a diagonal); epsilon_coacd then reads the user's (api._coacd_side).
 FLAT_MIN = 0.1
 #: Principal axes are rounded to this step (far below any angle the hulls feel).
 AXIS_GRID = 2.0**-20
