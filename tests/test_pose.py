@@ -106,6 +106,21 @@ def test_shape_axes_turn_with_the_mesh():
     assert np.allclose(np.abs(np.sum(turned * (axes @ turn.T), axis=1)), 1.0, atol=1e-9)
 
 
+def test_shape_axes_skip_faces_of_no_area():
+    """A face of no area (three points on a line, as exported meshes carry) has no
+    normal: it takes no part in the frame, and the box keeps its own axes, without a
+    0/0 warning on the way (wallhole.obj has one)."""
+    from convexdecomp.solid.lattice import shape_axes
+
+    box = trimesh.creation.box((3.0, 2.0, 1.0))
+    vertices = np.vstack([box.vertices, [[0.0, 0, 0], [0.5, 0, 0], [1.0, 0, 0]]])
+    faces = np.vstack([box.faces, [[8, 9, 10]]])
+    axes = shape_axes(vertices, faces)  # the suite makes a RuntimeWarning an error
+    along = np.abs(axes).argmax(axis=1)  # each axis one of the box's
+    assert sorted(along.tolist()) == [0, 1, 2]
+    assert np.allclose(np.abs(axes), np.eye(3)[along], atol=1e-9)
+
+
 def test_an_organic_shape_gets_its_principal_axes_turned_with_it():
     """A shape with no flat faces along any frame (a ring, its third moment made uneven
     by bumps) takes its principal axes: the same line in every pose, pointing the same

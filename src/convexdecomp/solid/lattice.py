@@ -416,6 +416,7 @@ def _face_axes(normal: np.ndarray, area: np.ndarray) -> np.ndarray | None:
     None if no second one."""
     cos = np.cos(np.radians(FLAT_DEGREES))
     largest = np.argsort(-area, kind="stable")[:FLAT_FACES]
+    largest = largest[area[largest] > 0]  # a face of no area has no normal (zeros)
     n, a = normal[largest], area[largest]
     top = n[:FLAT_CANDIDATES]
     first = top[np.argmax((np.abs(top @ n.T) > cos) @ a)]
