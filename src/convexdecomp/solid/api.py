@@ -226,18 +226,18 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if not (extent > 0 and radius > 0):
         raise InputError("the shape has no extent (all its points coincide): nothing to cut")
     unit = 1.0 if frame is None else frame.scale
+    # `cut_eps` is the bound the lattice and the cuts take, `eps_abs` the one the hulls
+    # are held to. They differ for epsilon_coacd on a mesh alone: the cuts read the
+    # shape's own box (the same in every pose), the hulls the user's where that is
+    # shorter (_coacd_side), by the recuts and joins that hold them to the bound anyway.
     if epsilon_abs is not None:
-        eps_abs = float(epsilon_abs) / unit
+        cut_eps = eps_abs = float(epsilon_abs) / unit
     elif epsilon_coacd is not None:
-        eps_abs = float(epsilon_coacd) * extent / 2
+        cut_eps = eps_abs = float(epsilon_coacd) * extent / 2
+        if frame is not None:
+            eps_abs = float(epsilon_coacd) * _coacd_side(extent, user_mesh, unit) / 2
     else:
-        eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
-    # The lattice and the cuts take the bound as the shape reads it (the same in every
-    # pose); the hulls are held to the user's where that is tighter (_coacd_side), by the
-    # recuts and joins that hold them to the bound anyway.
-    cut_eps = eps_abs
-    if epsilon_coacd is not None and frame is not None:
-        eps_abs = float(epsilon_coacd) * _coacd_side(extent, user_mesh, unit) / 2
+        cut_eps = eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 
     slack = 0.0
     if kind == "mesh":
@@ -395,8 +395,6 @@ def _coacd_side(extent: float, user_mesh, unit: float) -> float:
     36 % longer than the box it came in). The user's side is rounded to
     :data:`~convexdecomp.solid.lattice.AXIS_GRID` of the frame's unit, so that the mesh
     moved anywhere reads the same number."""
-    if user_mesh is None:
-        return extent
     user = float(np.ptp(np.asarray(user_mesh.vertices), axis=0).max()) / unit
     user = round(user / AXIS_GRID) * AXIS_GRID
     return user if user < extent - AXIS_GRID else extent
