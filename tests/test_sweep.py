@@ -1,5 +1,7 @@
 import numpy as np
 from conftest import FRAME, U_SHAPE
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from convexdecomp.directions import half_circle_directions
 from convexdecomp.planar.shape import PlanarShape
@@ -35,3 +37,58 @@ def test_frame_has_one_cycle_and_cycle_chords_are_not_bridges():
     heights = sweep.chord_segment[:, 0] @ sweep.direction
     beside_hole = (heights > 1.01) & (heights < 2.99)
     assert not sweep.chord_is_bridge[beside_hole].any()
+
+
+def _pinched(tilt: float, hole_width: float, hole_height: float):
+    """A square whose triangular hole touches its bottom edge at one shared vertex."""
+    from shapely.geometry import Polygon
+
+    x = 5 + tilt
+    outer = [(0, 0), (x, 0), (10, 0), (10, 10), (0, 10)]
+    hole = [(x, 0), (x - hole_width, hole_height), (x + hole_width, hole_height)]
+    return Polygon(outer, [hole])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(-2, 2), st.floats(0.2, 3), st.floats(0.5, 8),
+       st.floats(0, np.pi), st.sampled_from([0, 1e6, 1e9]))
+def test_a_hole_touching_the_outer_ring_is_swept_in_every_direction(
+        tilt, width, height, angle, offset):
+    # A valid polygon (a part of earcut's water is one) whose rings share a vertex: left
+    # as it is, the edges meeting there cannot be ordered and the sweep raised in most
+    # directions, so that the JSON writer failed on a part the engine had made.
+    from shapely import affinity
+
+    from convexdecomp.mutex import directional_concavity
+
+    polygon = affinity.translate(_pinched(tilt, width, height), offset, offset)
+    assert polygon.is_valid
+    shape = PlanarShape(polygon)
+    directions = np.vstack([half_circle_directions(16),
+                            [[np.cos(angle), np.sin(angle)]]])
+    for d in directions:
+        sweep = shape.sweep(d)
+        # The hole is still a hole: one independent cycle in the level-set graph.
+        assert len(sweep.adjacency) == len(sweep.node_slab)
+        assert 0 <= directional_concavity(sweep) <= 10 + 1e-9
+
+
+def test_every_part_of_a_polygon_with_pinched_parts_is_measurable():
+    # earcut's touching-holes fixture: holes touch each other and the outer ring, so its
+    # parts share points between rings; each is swept in every direction the writer uses.
+    import json
+    from pathlib import Path
+
+    from shapely.geometry import shape as geometry
+
+    from convexdecomp import data, decompose
+    from convexdecomp.io.readers import as_polygonal
+
+    path = data.resolve("polygons:earcut_touching-holes.geojson")
+    feature = json.loads(Path(path).read_text())["features"][0]
+    result = decompose(as_polygonal(geometry(feature["geometry"])), epsilon=0.06)
+    assert np.all(np.isfinite(result.part_directional))
+    for part in result.parts:
+        shape = PlanarShape(part)
+        for d in half_circle_directions(32):
+            shape.sweep(d)

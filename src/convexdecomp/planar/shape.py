@@ -18,6 +18,14 @@ from .sweep import Sweep, SweepError, build_sweep
 
 __all__ = ["PlanarShape", "sweepable_pieces"]
 
+#: Copies of one point on the boundary (a pinch: a hole touching the outer ring, or a
+#: ring touching itself) are swept moved apart by this fraction of the polygon's size,
+#: each out of the polygon along its own corner's bisector. Left as they are, the sweep
+#: cannot order the edges that meet there (two rings cross at a point of no height), and
+#: a valid part of a polygon with holes raised SweepError in every other direction. Far
+#: from the origin the copies move 16 units in the last place at least.
+PINCH_OPENING = 1e-9
+
 
 class PlanarShape:
     """One connected polygon (holes allowed) with its sweeps cached by direction.
@@ -54,20 +62,26 @@ class PlanarShape:
         )
         self.ring_of_vertex = np.repeat(np.arange(len(rings)), sizes)
         self.holes = len(rings) - 1
+        # Far from the origin the opening must still be a few units in the last place.
+        far = float(np.max(np.abs(self.vertices)))
+        self._swept = _opened_pinches(self.vertices, self.edges,
+                                      max(PINCH_OPENING * size, 16 * np.spacing(far)))
         self._sweeps: dict[tuple[float, float], Sweep] = {}
 
     def sweep(self, direction: np.ndarray) -> Sweep:
         """The :class:`Sweep` for `direction`, built once and cached.
 
         If floating-point ties make the sweep inconsistent (which needs two vertices at
-        equal height to many digits), the direction is turned by a few 1e-9 radians.
+        equal height to many digits), the direction is turned by a few 1e-9 radians. A
+        vertex that two rings share (a hole touching the outer ring at a point, a valid
+        polygon) is swept opened by PINCH_OPENING of the polygon's size.
         """
         key = (float(direction[0]), float(direction[1]))
         if key not in self._sweeps:
             d = np.asarray(direction, dtype=float)
             for attempt in range(5):
                 try:
-                    self._sweeps[key] = build_sweep(self.vertices, self.edges, d)
+                    self._sweeps[key] = build_sweep(self._swept, self.edges, d)
                     break
                 except SweepError:
                     if attempt == 4:
@@ -105,3 +119,30 @@ def sweepable_pieces(shape, radius: float) -> list[Polygon]:
         else:
             out.append(component)
     return out
+
+
+def _opened_pinches(vertices: np.ndarray, edges: np.ndarray, step: float) -> np.ndarray:
+    """`vertices` with each copy of a point the boundary passes more than once moved
+    `step` out of the polygon, along the bisector of its own corner (the sum of its two
+    edges' inward normals; the interior lies left of every edge). The copies then part
+    and the pinch opens by about 2 `step`, as a dilation would open it there alone."""
+    _, first, counts = np.unique(vertices, axis=0, return_inverse=True, return_counts=True)
+    shared = np.nonzero(counts[first.ravel()] > 1)[0]
+    if len(shared) == 0:
+        return vertices
+    previous = np.empty(len(vertices), dtype=np.int64)
+    previous[edges[:, 1]] = edges[:, 0]
+    following = np.empty(len(vertices), dtype=np.int64)
+    following[edges[:, 0]] = edges[:, 1]
+    incoming = vertices[shared] - vertices[previous[shared]]
+    outgoing = vertices[following[shared]] - vertices[shared]
+    incoming /= np.linalg.norm(incoming, axis=1, keepdims=True)
+    outgoing /= np.linalg.norm(outgoing, axis=1, keepdims=True)
+    inward = np.column_stack([-incoming[:, 1], incoming[:, 0]]) + np.column_stack(
+        [-outgoing[:, 1], outgoing[:, 0]])
+    norm = np.linalg.norm(inward, axis=1, keepdims=True)
+    # A spike (the boundary turns back on itself) has no bisector: along its edge.
+    inward = np.where(norm > 1e-12, inward / np.maximum(norm, 1e-300), outgoing)
+    opened = vertices.copy()
+    opened[shared] -= step * inward
+    return opened
