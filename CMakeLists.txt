@@ -17,6 +17,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/nearest.cpp
     cpp/lattice.cpp
     cpp/paths.cpp
+    cpp/pockets.cpp
 )
 target_include_directories(_core PRIVATE cpp)
 # The exact fallback of the orientation predicate needs IEEE double arithmetic with no

@@ -1,9 +1,12 @@
 // Depth of boundary samples below the convex hull: for a point inside a convex polygon,
 // the distance to its boundary is the smallest distance to its edge lines.
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "depth.hpp"
+#include "predicates.hpp"
 
 namespace cd {
 
@@ -37,6 +40,150 @@ HullDepths hull_depths(const double* points, index_t n_points, const double* rin
         }
         out.depth[p] = best;
         out.edge[p] = at;
+    }
+    return out;
+}
+
+std::vector<double> convex_hull_ring(const double* points, index_t n) {
+    std::vector<index_t> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    auto x = [&](index_t i) { return points[2 * i]; };
+    auto y = [&](index_t i) { return points[2 * i + 1]; };
+    std::sort(order.begin(), order.end(), [&](index_t a, index_t b) {
+        return x(a) < x(b) || (x(a) == x(b) && y(a) < y(b));
+    });
+    order.erase(std::unique(order.begin(), order.end(), [&](index_t a, index_t b) {
+        return x(a) == x(b) && y(a) == y(b);
+    }), order.end());
+    const index_t m = static_cast<index_t>(order.size());
+    std::vector<index_t> chain(2 * m + 1);
+    index_t k = 0;
+    // Counter-clockwise: the lower chain left to right, then the upper right to left;
+    // a point that does not turn left is dropped (collinear vertices too).
+    for (index_t i = 0; i < m; ++i) {
+        const index_t p = order[i];
+        while (k >= 2 && orient2d(x(chain[k - 2]), y(chain[k - 2]), x(chain[k - 1]),
+                                  y(chain[k - 1]), x(p), y(p)) <= 0) --k;
+        chain[k++] = p;
+    }
+    for (index_t i = m - 2, lower = k + 1; i >= 0; --i) {
+        const index_t p = order[i];
+        while (k >= lower && orient2d(x(chain[k - 2]), y(chain[k - 2]), x(chain[k - 1]),
+                                      y(chain[k - 1]), x(p), y(p)) <= 0) --k;
+        chain[k++] = p;
+    }
+    if (k > 1) --k;  // the last is the first again
+    chain.resize(k);
+    // Clockwise from the lowest (then leftmost) vertex, closed.
+    index_t start = 0;
+    for (index_t i = 1; i < k; ++i) {
+        const index_t a = chain[i], b = chain[start];
+        if (y(a) < y(b) || (y(a) == y(b) && x(a) < x(b))) start = i;
+    }
+    std::vector<double> ring;
+    ring.reserve(2 * (k + 1));
+    for (index_t i = 0; i <= k; ++i) {
+        const index_t p = chain[((start - i) % k + k) % k];
+        ring.push_back(x(p));
+        ring.push_back(y(p));
+    }
+    return ring;
+}
+
+std::vector<double> segmentize_rings(const double* coords, const index_t* offsets,
+                                     index_t n_rings, double spacing) {
+    std::vector<double> out;
+    out.reserve(2 * offsets[n_rings]);
+    for (index_t r = 0; r < n_rings; ++r) {
+        for (index_t i = offsets[r]; i < offsets[r + 1]; ++i) {
+            const double x0 = coords[2 * i], y0 = coords[2 * i + 1];
+            if (i > offsets[r]) {
+                const double px = coords[2 * (i - 1)], py = coords[2 * (i - 1) + 1];
+                const double length = std::sqrt((x0 - px) * (x0 - px) + (y0 - py) * (y0 - py));
+                if (length > spacing) {
+                    const double pieces = std::ceil(length / spacing);
+                    const double step = length / pieces;
+                    for (index_t j = 1; j < static_cast<index_t>(pieces); ++j) {
+                        const double f = (j * step) / length;
+                        out.push_back(px + f * (x0 - px));
+                        out.push_back(py + f * (y0 - py));
+                    }
+                }
+            }
+            out.push_back(x0);
+            out.push_back(y0);
+        }
+    }
+    return out;
+}
+
+namespace {
+
+// Douglas-Peucker on a closed ring (first point == last), as GEOS simplifies a ring with
+// preserve_topology off: the ring as one line from its first point to itself.
+void douglas_peucker(const std::vector<double>& ring, index_t lo, index_t hi, double tol,
+                     std::vector<std::uint8_t>& keep) {
+    if (hi <= lo + 1) return;
+    const double ax = ring[2 * lo], ay = ring[2 * lo + 1];
+    const double bx = ring[2 * hi], by = ring[2 * hi + 1];
+    const double ex = bx - ax, ey = by - ay, ee = ex * ex + ey * ey;
+    double far = -1.0;
+    index_t at = lo;
+    for (index_t i = lo + 1; i < hi; ++i) {
+        const double px = ring[2 * i] - ax, py = ring[2 * i + 1] - ay;
+        double t = ee > 0 ? (px * ex + py * ey) / ee : 0.0;
+        t = std::min(1.0, std::max(0.0, t));
+        const double d = std::hypot(px - t * ex, py - t * ey);
+        if (d > far) {
+            far = d;
+            at = i;
+        }
+    }
+    if (far <= tol) return;
+    keep[at] = 1;
+    douglas_peucker(ring, lo, at, tol, keep);
+    douglas_peucker(ring, at, hi, tol, keep);
+}
+
+}  // namespace
+
+BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, index_t n_rings,
+                               double spacing, index_t exact_hull_vertices) {
+    BoundaryDepths out;
+    std::vector<double> ring = convex_hull_ring(coords + 2 * offsets[0], offsets[1] - offsets[0]);
+    index_t n_ring = static_cast<index_t>(ring.size() / 2);
+    if (n_ring < 4) return out;  // no area: nothing is below its hull
+    double slack = 0.0;
+    if (n_ring > exact_hull_vertices) {
+        // A subset of the hull's vertices: a convex polygon inside it, within the slack.
+        slack = spacing / 4;
+        std::vector<std::uint8_t> keep(n_ring, 0);
+        keep[0] = keep[n_ring - 1] = 1;
+        douglas_peucker(ring, 0, n_ring - 1, slack, keep);
+        std::vector<double> kept;
+        for (index_t i = 0; i < n_ring; ++i) {
+            if (keep[i]) {
+                kept.push_back(ring[2 * i]);
+                kept.push_back(ring[2 * i + 1]);
+            }
+        }
+        ring = std::move(kept);
+        n_ring = static_cast<index_t>(ring.size() / 2);
+    }
+    out.points = segmentize_rings(coords, offsets, n_rings, spacing);
+    const index_t n_points = static_cast<index_t>(out.points.size() / 2);
+    HullDepths d = hull_depths(out.points.data(), n_points, ring.data(), n_ring);
+    out.depth = std::move(d.depth);
+    out.edge = std::move(d.edge);
+    out.normal.resize(2 * n_points);
+    for (index_t p = 0; p < n_points; ++p) {
+        out.depth[p] += slack;
+        const index_t k = out.edge[p];
+        const double ex = ring[2 * (k + 1)] - ring[2 * k];
+        const double ey = ring[2 * (k + 1) + 1] - ring[2 * k + 1];
+        const double norm = std::sqrt(ex * ex + ey * ey);
+        out.normal[2 * p] = ey / norm;
+        out.normal[2 * p + 1] = -ex / norm;
     }
     return out;
 }

@@ -13,6 +13,30 @@ struct HullDepths {
 HullDepths hull_depths(const double* points, index_t n_points, const double* ring,
                        index_t n_ring);
 
+// The convex hull of points (n, 2) as a closed clockwise ring, from the lowest point (the
+// leftmost of those), with no collinear vertices: GEOS's ring, so that ties between equally
+// near hull edges go to the same edge. Andrew's monotone chain on the exact orientation.
+std::vector<double> convex_hull_ring(const double* points, index_t n);
+
+// Samples of closed rings (coords (n, 2), ring r is coords[offsets[r]:offsets[r+1]], each
+// closed) at most `spacing` apart: every edge divided into ceil(length / spacing) equal
+// pieces, as GEOS's densify (shapely.segmentize) divides it, closing points kept.
+std::vector<double> segmentize_rings(const double* coords, const index_t* offsets,
+                                     index_t n_rings, double spacing);
+
+// The depth of a polygon's boundary below its hull (metrics.py): samples at `spacing`,
+// each one's distance to the nearest edge line of the outer ring's hull. A hull of more
+// than `exact_hull_vertices` is measured through its Douglas-Peucker simplification by
+// spacing / 4 (a convex polygon inside it), that slack added to every depth.
+struct BoundaryDepths {
+    std::vector<double> depth;   // (S,)
+    std::vector<double> points;  // (S, 2) the samples
+    std::vector<double> normal;  // (S, 2) unit normal of each sample's nearest hull edge
+    std::vector<index_t> edge;   // (S,) that edge
+};
+BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, index_t n_rings,
+                               double spacing, index_t exact_hull_vertices);
+
 struct ChainPairs {
     std::vector<index_t> start, partner, deepest;
 };

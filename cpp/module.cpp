@@ -12,6 +12,7 @@
 #include "core.hpp"
 #include "cover.hpp"
 #include "paths.hpp"
+#include "pockets.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -344,6 +345,56 @@ NB_MODULE(_core, m) {
           "points"_a, "ring"_a,
           "(depth, edge): each point's distance to the nearest edge line of the closed "
           "convex ring, and that edge.");
+
+    m.def("boundary_depths",
+          [](In<double> coords, In<index_t> offsets, double spacing,
+             index_t exact_hull_vertices) {
+              const index_t n_rings = static_cast<index_t>(offsets.size()) - 1;
+              if (coords.ndim() != 2 || coords.shape(1) != 2 || n_rings < 1 ||
+                  offsets.data()[0] != 0 ||
+                  offsets.data()[n_rings] != static_cast<index_t>(coords.shape(0))) {
+                  throw std::invalid_argument("coords must be (n, 2) and offsets the ring "
+                                              "starts from 0 to n");
+              }
+              for (index_t r = 0; r < n_rings; ++r) {
+                  if (offsets.data()[r + 1] - offsets.data()[r] < 2) {
+                      throw std::invalid_argument("a ring needs two points at least (closed)");
+                  }
+              }
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              cd::BoundaryDepths d = cd::boundary_depths(coords.data(), offsets.data(), n_rings,
+                                                         spacing, exact_hull_vertices);
+              const std::size_t n = d.depth.size();
+              return nb::make_tuple(owned(std::move(d.depth), {n}),
+                                    owned(std::move(d.points), {n, 2}),
+                                    owned(std::move(d.normal), {n, 2}),
+                                    owned(std::move(d.edge), {n}));
+          },
+          "coords"_a, "offsets"_a, "spacing"_a, "exact_hull_vertices"_a,
+          "(depth, points, normal, edge): the boundary of the polygon whose closed rings "
+          "(outer first) are coords[offsets[r]:offsets[r+1]], sampled at `spacing`, each "
+          "sample's depth below the outer ring's hull, that hull edge's unit normal and "
+          "index (empty for a hull of no area).");
+
+    m.def("pocket_pairs",
+          [](In<double> ring, double eps, double factor, double start_spacing, double inset,
+             double slide, index_t bisections, index_t max_span) {
+              if (ring.ndim() != 2 || ring.shape(1) != 2 || ring.shape(0) < 3) {
+                  throw std::invalid_argument("ring must be an (n, 2) array of 3 points or more");
+              }
+              if (!(eps > 0)) throw std::invalid_argument("eps must be positive");
+              const cd::PocketSettings settings{start_spacing, inset, slide, bisections, max_span};
+              cd::PocketPairs p = cd::pocket_pairs(ring.data(), static_cast<index_t>(ring.shape(0)),
+                                                   eps, factor, settings);
+              const std::size_t k = p.a.size() / 2;
+              return nb::make_tuple(owned(std::move(p.a), {k, 2}), owned(std::move(p.b), {k, 2}),
+                                    owned(std::move(p.bottom), {k, 2}));
+          },
+          "ring"_a, "eps"_a, "factor"_a, "start_spacing"_a, "inset"_a, "slide"_a,
+          "bisections"_a, "max_span"_a,
+          "(a, b, bottom): the (factor * eps)-mutex pairs along the pockets deeper than eps "
+          "of the polygon whose outer ring (counter-clockwise, not closed) is `ring`, and "
+          "the deepest vertex of each pair's chain.");
 
     m.def("chain_pairs",
           [](In<double> chain, double eps, index_t max_span) {

@@ -99,30 +99,27 @@ def deep_pockets(part: Polygon, spacing: float, eps: float) -> tuple[np.ndarray,
 
 
 def _boundary_depths(part: Polygon, spacing: float):
-    """Depth of every boundary sample of `part`, with its nearest hull edge's outward
-    normal and index."""
-    hull = part.convex_hull
-    if hull.geom_type != "Polygon":
-        return np.empty(0), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
-    slack = 0.0
-    if len(hull.exterior.coords) > EXACT_HULL_VERTICES:
-        # A detailed part's hull (an exact input: tens of thousands of vertices) is
-        # measured against its Douglas-Peucker simplification by a quarter of the sample
-        # spacing: a subset of its vertices, so a convex polygon inside it and within
-        # that of it. Adding that to every depth keeps each one an upper bound.
-        slack = spacing / 4
-        hull = shapely.simplify(hull, slack, preserve_topology=False)
-    ring = np.ascontiguousarray(hull.exterior.coords, dtype=float)
-    points = np.ascontiguousarray(
-        shapely.get_coordinates(shapely.segmentize(part.boundary, spacing)))
-    edge = ring[1:] - ring[:-1]
-    normal = np.column_stack([edge[:, 1], -edge[:, 0]])
-    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    # Inside a convex polygon, the distance to its boundary is the smallest distance
-    # to its edge lines (compiled: samples x hull edges without temporaries).
-    depth, nearest = _core.hull_depths(points, ring)
-    depth += slack
-    return depth, points, normal[nearest], nearest
+    """Depth of every boundary sample of `part`, with its nearest hull edge's unit normal
+    (into the hull) and index: the compiled core samples the rings, builds the hull and
+    measures (``cpp/depth.cpp``).
+
+    Inside a convex polygon, the distance to its boundary is the smallest distance to its
+    edge lines. A detailed part's hull (an exact input: tens of thousands of vertices) is
+    measured against its Douglas-Peucker simplification by a quarter of the sample
+    spacing: a subset of its vertices, so a convex polygon inside it and within that of
+    it; adding that to every depth keeps each one an upper bound.
+    """
+    coords, offsets = ring_arrays(part)
+    return _core.boundary_depths(coords, offsets, float(spacing), EXACT_HULL_VERTICES)
+
+
+def ring_arrays(part: Polygon) -> tuple[np.ndarray, np.ndarray]:
+    """The closed rings of `part` (outer first) as one (n, 2) array and the ring starts
+    (R + 1,), the layout the compiled core takes polygons in."""
+    rings = shapely.get_rings(part)
+    offsets = np.zeros(len(rings) + 1, dtype=np.int64)
+    np.cumsum(shapely.get_num_coordinates(rings), out=offsets[1:])
+    return np.ascontiguousarray(shapely.get_coordinates(rings)), offsets
 
 
 def hull_excess(part: Polygon) -> float:
