@@ -22,6 +22,156 @@ index_t find(std::vector<index_t>& parent, index_t v) {
 
 }  // namespace
 
+CriticalLevels critical_levels(const double* node_lo, const double* node_hi, index_t n_nodes,
+                               const index_t* adjacency, index_t n_adj, double eps,
+                               double margin) {
+    CriticalLevels out;
+    if (n_nodes == 0) return out;
+    std::vector<index_t> ups(n_nodes, 0), downs(n_nodes, 0);
+    for (index_t m = 0; m < n_adj; ++m) {
+        ++ups[adjacency[2 * m]];
+        ++downs[adjacency[2 * m + 1]];
+    }
+    const double offset = eps * (1.0 + margin);
+    std::vector<double> split_h, merge_h;
+    for (index_t v = 0; v < n_nodes; ++v) {
+        if (ups[v] >= 2) split_h.push_back(node_hi[v]);
+    }
+    for (index_t v = 0; v < n_nodes; ++v) {
+        if (downs[v] >= 2) merge_h.push_back(node_lo[v]);
+    }
+    std::vector<double> level, low, high;
+    for (double h : split_h) {
+        level.push_back(h + offset);
+        low.push_back(h);
+        high.push_back(h + offset);
+    }
+    for (double h : merge_h) {
+        level.push_back(h - offset);
+        low.push_back(h - offset);
+        high.push_back(h);
+    }
+    if (n_adj >= n_nodes && !split_h.empty() && !merge_h.empty()) {
+        // Many splits and merges (pixel or voxel noise) make many nearly equal middles:
+        // one level per eps / 4 of height, with the union of their windows; the first of
+        // each in row-major order of (split, merge) gives the level.
+        struct Middle {
+            double key, mid, split, merge;
+            std::size_t order;
+        };
+        std::vector<Middle> middles;
+        for (double sh : split_h) {
+            for (double mh : merge_h) {
+                if (mh - sh > 2 * offset) {
+                    const double mid = 0.5 * (mh + sh);
+                    middles.push_back({std::nearbyint(mid / (eps / 4)), mid, sh, mh,
+                                       middles.size()});
+                }
+            }
+        }
+        std::stable_sort(middles.begin(), middles.end(),
+                         [](const Middle& a, const Middle& b) { return a.key < b.key; });
+        for (std::size_t i = 0; i < middles.size();) {
+            std::size_t j = i;
+            double lo = INFINITY, hi = -INFINITY;
+            for (; j < middles.size() && middles[j].key == middles[i].key; ++j) {
+                lo = std::min(lo, middles[j].split);
+                hi = std::max(hi, middles[j].merge);
+            }
+            level.push_back(middles[i].mid);  // the first in row-major order (stable)
+            low.push_back(lo);
+            high.push_back(hi);
+            i = j;
+        }
+    }
+    double bottom = INFINITY, top = -INFINITY;
+    for (index_t v = 0; v < n_nodes; ++v) {
+        bottom = std::min(bottom, node_lo[v]);
+        top = std::max(top, node_hi[v]);
+    }
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < level.size(); ++i) {
+        if (level[i] > bottom && level[i] < top) order.push_back(i);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        if (level[a] != level[b]) return level[a] < level[b];
+        if (low[a] != low[b]) return low[a] < low[b];
+        return high[a] < high[b];
+    });
+    for (std::size_t i : order) {
+        out.level.push_back(level[i]);
+        out.window.push_back(low[i]);
+        out.window.push_back(high[i]);
+    }
+    return out;
+}
+
+PointPairs sweep_mutex_pairs(const Sweep& s, double eps, double margin) {
+    PointPairs out;
+    const index_t n_nodes = static_cast<index_t>(s.node_slab.size());
+    const index_t n_adj = static_cast<index_t>(s.chord_level.size());
+    std::vector<double> node_lo(n_nodes), node_hi(n_nodes), chord_h(n_adj);
+    for (index_t v = 0; v < n_nodes; ++v) {
+        node_lo[v] = s.level[s.node_slab[v]];
+        node_hi[v] = s.level[s.node_slab[v] + 1];
+    }
+    for (index_t m = 0; m < n_adj; ++m) chord_h[m] = s.level[s.chord_level[m]];
+    const CriticalLevels levels = critical_levels(node_lo.data(), node_hi.data(), n_nodes,
+                                                  s.adjacency.data(), n_adj, eps, margin);
+    const index_t n_levels = static_cast<index_t>(levels.level.size());
+    if (n_levels == 0) return out;
+    const BandPairs pairs = band_pairs(node_lo.data(), node_hi.data(), n_nodes, chord_h.data(),
+                                       s.adjacency.data(), n_adj, levels.level.data(),
+                                       n_levels, eps);
+    const std::size_t k = pairs.a.size();
+    if (k == 0) return out;
+    // One point per (level, node) entry that takes part in a pair, entries in key order.
+    std::vector<index_t> keys(2 * k);
+    for (std::size_t p = 0; p < k; ++p) {
+        keys[p] = pairs.level[p] * n_nodes + pairs.a[p];
+        keys[k + p] = pairs.level[p] * n_nodes + pairs.b[p];
+    }
+    std::vector<index_t> used(keys);
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    const double dx = s.direction[0], dy = s.direction[1];
+    std::vector<double> px(used.size()), py(used.size()), along(used.size());
+    std::vector<index_t> at(used.size());
+    for (std::size_t i = 0; i < used.size(); ++i) {
+        const index_t node = used[i] % n_nodes;
+        at[i] = used[i] / n_nodes;
+        const double h = levels.level[at[i]];
+        const double pos = static_cast<double>(s.node_slab[node]) + 0.5;
+        const double u = (edge_u_at(s, s.node_left[node], h, pos) +
+                          edge_u_at(s, s.node_right[node], h, pos)) / 2;
+        px[i] = h * dx + u * -dy;
+        py[i] = h * dy + u * dx;
+        along[i] = px[i] * -dy + py[i] * dx;  // position along the level line
+    }
+    // Rank of each entry among its level's entries by position (numpy's lexsort order).
+    std::vector<std::size_t> order(used.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        if (at[a] != at[b]) return at[a] < at[b];
+        return along[a] < along[b];
+    });
+    std::vector<index_t> rank(used.size());
+    for (std::size_t r = 0; r < order.size(); ++r) rank[order[r]] = static_cast<index_t>(r);
+    auto entry = [&](index_t key) {
+        return static_cast<std::size_t>(std::lower_bound(used.begin(), used.end(), key) - used.begin());
+    };
+    for (std::size_t p = 0; p < k; ++p) {
+        const std::size_t ea = entry(keys[p]), eb = entry(keys[k + p]);
+        const index_t gap = rank[ea] - rank[eb];
+        if (gap != 1 && gap != -1) continue;
+        out.a.insert(out.a.end(), {px[ea], py[ea]});
+        out.b.insert(out.b.end(), {px[eb], py[eb]});
+        out.window.insert(out.window.end(), {levels.window[2 * pairs.level[p]],
+                                             levels.window[2 * pairs.level[p] + 1]});
+    }
+    return out;
+}
+
 BandPairs band_pairs(const double* node_lo, const double* node_hi, index_t n_nodes,
                      const double* chord_h, const index_t* adjacency, index_t n_adj,
                      const double* levels, index_t n_levels, double eps) {

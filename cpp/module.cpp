@@ -234,6 +234,42 @@ NB_MODULE(_core, m) {
           "(level, a, b): node pairs crossing a level in different components of the "
           "structure clipped to the open band (level - eps, level + eps).");
 
+    m.def("critical_levels",
+          [](In<double> node_lo, In<double> node_hi, In<index_t> adjacency, double eps,
+             double margin) {
+              check_rows(node_lo.size(), node_hi.size(), "node_lo and node_hi");
+              if (adjacency.size() % 2) throw std::invalid_argument("adjacency must be (m, 2)");
+              const index_t n = static_cast<index_t>(node_lo.size());
+              for (std::size_t i = 0; i < adjacency.size(); ++i) {
+                  if (adjacency.data()[i] < 0 || adjacency.data()[i] >= n) {
+                      throw std::invalid_argument("an adjacency names a node out of range");
+                  }
+              }
+              cd::CriticalLevels c = cd::critical_levels(
+                  node_lo.data(), node_hi.data(), n, adjacency.data(),
+                  static_cast<index_t>(adjacency.size() / 2), eps, margin);
+              const std::size_t k = c.level.size();
+              return nb::make_tuple(owned(std::move(c.level), {k}), owned(std::move(c.window), {k, 2}));
+          },
+          "node_lo"_a, "node_hi"_a, "adjacency"_a, "eps"_a, "margin"_a,
+          "(levels, windows): the heights to look for mutex pairs at and each one's window "
+          "of cut heights, sorted by (level, window).");
+
+    m.def("sweep_mutex_pairs",
+          [](const cd::Sweep& s, double eps, double margin) {
+              cd::PointPairs p;
+              {
+                  nb::gil_scoped_release release;
+                  p = cd::sweep_mutex_pairs(s, eps, margin);
+              }
+              const std::size_t k = p.a.size() / 2;
+              return nb::make_tuple(owned(std::move(p.a), {k, 2}), owned(std::move(p.b), {k, 2}),
+                                    owned(std::move(p.window), {k, 2}));
+          },
+          "sweep"_a, "eps"_a, "margin"_a,
+          "(points_a, points_b, windows): the sweep's epsilon-mutex point pairs (each at its "
+          "node interval's middle, only neighbours along a level) and their cut windows.");
+
     m.def("activate_pairs",
           [](const cd::Sweep& s, In<double> cost, In<index_t> nodes_a, In<index_t> nodes_b,
              In<double> windows, double tolerance,

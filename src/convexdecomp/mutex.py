@@ -38,6 +38,10 @@ def critical_levels(structure, eps: float) -> tuple[np.ndarray, np.ndarray]:
     A node with two or more neighbours above is a split at its top; with two or more
     below, a merge at its bottom. The window of a level runs from its event to the level:
     the cheapest cut separating the pairs found there lies in it (DESIGN.md section 3).
+    With cycles (holes), the middle of each split-merge span longer than 2 eps is a level
+    too; many splits and merges (pixel or voxel noise) make many nearly equal middles, so
+    one level per eps / 4 of height is kept, with the union of their windows. Computed by
+    the compiled core (``cpp/band.cpp``), which the planar sweeps use directly.
 
     Returns
     -------
@@ -54,38 +58,12 @@ def critical_levels(structure, eps: float) -> tuple[np.ndarray, np.ndarray]:
     >>> levels.round(3), windows.round(3)
     (array([1.5]), array([[1. , 1.5]]))
     """
-    adjacency = structure.adjacency
-    n = len(structure.node_lo)
-    ups = np.bincount(adjacency[:, 0], minlength=n)
-    downs = np.bincount(adjacency[:, 1], minlength=n)
-    offset = eps * (1.0 + MARGIN)
-    split_h = structure.node_hi[ups >= 2]
-    merge_h = structure.node_lo[downs >= 2]
-    levels = [split_h + offset, merge_h - offset]
-    windows = [np.column_stack([split_h, split_h + offset]),
-               np.column_stack([merge_h - offset, merge_h])]
-    has_cycles = len(adjacency) >= n
-    if has_cycles and len(split_h) and len(merge_h):
-        span = merge_h[None, :] - split_h[:, None]
-        mids = 0.5 * (merge_h[None, :] + split_h[:, None])
-        s, m = np.nonzero(span > 2 * offset)
-        # Many splits and merges (pixel or voxel noise) make many nearly equal middles:
-        # one level per eps / 4 of height is enough, with the union of their windows.
-        snapped = np.round(mids[s, m] / (eps / 4))
-        key, first, inverse = np.unique(snapped, return_index=True, return_inverse=True)
-        low = np.full(len(key), np.inf)
-        high = np.full(len(key), -np.inf)
-        np.minimum.at(low, inverse, split_h[s])
-        np.maximum.at(high, inverse, merge_h[m])
-        levels.append(mids[s, m][first])
-        windows.append(np.column_stack([low, high]))
-    levels = np.concatenate(levels)
-    windows = np.concatenate(windows)
-    lo, hi = structure.node_lo.min(), structure.node_hi.max()
-    inside = (levels > lo) & (levels < hi)
-    levels, windows = levels[inside], windows[inside]
-    order = np.lexsort((windows[:, 1], windows[:, 0], levels))
-    return levels[order], windows[order]
+    levels, windows = _core.critical_levels(
+        np.ascontiguousarray(structure.node_lo, dtype=float),
+        np.ascontiguousarray(structure.node_hi, dtype=float),
+        np.ascontiguousarray(structure.adjacency, dtype=np.int64).reshape(-1, 2),
+        float(eps), MARGIN)
+    return levels, windows
 
 
 def mutex_node_pairs(
@@ -93,7 +71,6 @@ def mutex_node_pairs(
     eps: float,
     representative: Callable[[np.ndarray, np.ndarray], np.ndarray],
     levels: tuple[np.ndarray, np.ndarray] | None = None,
-    along: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Representative point pairs that are epsilon-mutex for this height function.
 
@@ -108,15 +85,6 @@ def mutex_node_pairs(
         each node at its height.
     levels : (levels, windows), optional
         Heights to test and their cut windows; :func:`critical_levels` by default.
-    along : callable, optional
-        ``along(points)`` is each point's position along its level (in 2D, where the
-        nodes crossing a level are intervals in a row). Given, only the pairs of nodes
-        next to each other on their level are kept: at a level crossing k branches that
-        are all apart, the k - 1 neighbours' pairs instead of all k (k - 1) / 2 (a jagged
-        outline has hundreds of branches at a level, and its rows grew with the cube of
-        its pockets). A part that keeps two branches apart only through a third one cut
-        out between them is too deep, and verification gives it pairs of its own.
-
     Returns
     -------
     points_a, points_b : (P, D) float
@@ -147,21 +115,7 @@ def mutex_node_pairs(
     node, at = used % len(structure.node_lo), used // len(structure.node_lo)
     points = representative(node, levels[at])
     k = len(first)
-    if along is not None:
-        keep = _neighbours(at, np.asarray(along(points), dtype=float), where[:k], where[k:])
-        level_of, where = level_of[keep], np.concatenate([where[:k][keep], where[k:][keep]])
-        k = int(keep.sum())
     return points[where[:k]], points[where[k:]], np.asarray(windows)[level_of]
-
-
-def _neighbours(level: np.ndarray, position: np.ndarray, a: np.ndarray,
-                b: np.ndarray) -> np.ndarray:
-    """(P,) bool: the pairs (a[p], b[p]) of (node, level) entries that are next to each
-    other when the entries of each level are sorted by `position`."""
-    order = np.lexsort((position, level))
-    rank = np.empty(len(order), dtype=np.int64)
-    rank[order] = np.arange(len(order))
-    return np.abs(rank[a] - rank[b]) == 1
 
 
 def directional_concavity(structure) -> float:

@@ -34,7 +34,7 @@ from ..cover import NODE_LIMIT, CoverRows, solve_cover
 from ..directions import direction_of_normal
 from ..memory import MemoryBudgetError, current_budget, format_bytes
 from ..metrics import deep_pockets, depth_concavity
-from ..mutex import MARGIN, mutex_node_pairs
+from ..mutex import MARGIN
 from .cutting import chord_sides, part_index, split_polygon
 from .holes import SLIT_WIDTH, opening_chords, slit_open
 from .merging import merge_parts, shift_joins
@@ -115,10 +115,14 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
     found = []
     for k, d in enumerate(directions):
         check()
-        sweep = shape.sweep(d)
-        level_line = np.array([-sweep.direction[1], sweep.direction[0]])
-        a, b, w = mutex_node_pairs(sweep, eps, _midpoints(sweep),
-                                   along=lambda p, u=level_line: p @ u)
+        # Critical levels, band pairs, a point at the middle of each node's interval,
+        # and of the nodes crossing a level only the pairs of neighbours along it: at a
+        # level crossing k branches that are all apart, the k - 1 neighbours' pairs
+        # instead of all k (k - 1) / 2 (a jagged outline has hundreds of branches at a
+        # level, and its rows grew with the cube of its pockets). A part that keeps two
+        # branches apart only through a third one cut out between them is too deep, and
+        # verification gives it pairs of its own.
+        a, b, w = _core.sweep_mutex_pairs(shape.sweep(d).core, float(eps), MARGIN)
         found.append((a, b, w, np.full(len(a), k)))
     if not shape.holes:  # and the pairs along its pockets' arcs, each in its nearest one
         found.append(pocket_pairs(shape.polygon, eps, np.asarray(directions), POCKET_FACTOR))
@@ -129,15 +133,6 @@ def _turned(directions, angle: float) -> np.ndarray:
     """`directions` (unit vectors) turned by `angle` radians."""
     c, s = np.cos(angle), np.sin(angle)
     return np.asarray(directions, dtype=float) @ np.array([[c, s], [-s, c]])
-
-
-def _midpoints(sweep: Sweep):
-    def representative(nodes: np.ndarray, heights: np.ndarray) -> np.ndarray:
-        heights = np.broadcast_to(np.asarray(heights, dtype=float), nodes.shape)
-        interval = sweep.node_interval(nodes, heights)
-        return sweep.to_xy(heights, interval.mean(axis=1))
-
-    return representative
 
 
 class _Candidates:

@@ -73,9 +73,17 @@ class Sweep:
     def __init__(self, core: _core.Sweep, direction: np.ndarray):
         self.core = core
         self.direction = direction
-        for name in _FIELDS:
-            setattr(self, name, getattr(core, name))
-        self.chord_is_bridge = self.chord_is_bridge.view(bool)
+
+    def __getattr__(self, name: str):
+        # The core's arrays are viewed on first use only: most sweeps of a round are
+        # read by the compiled core alone, and 23 views a sweep were 7 ms a silhouette.
+        if name not in _FIELDS:
+            raise AttributeError(f"'Sweep' object has no attribute {name!r}")
+        value = getattr(self.core, name)
+        if name == "chord_is_bridge":
+            value = value.view(bool)
+        self.__dict__[name] = value
+        return value
 
     @property
     def perp(self) -> np.ndarray:
