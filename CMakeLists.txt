@@ -10,6 +10,7 @@ find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/module.cpp
+    cpp/arrangement.cpp
     cpp/sweep.cpp
     cpp/band.cpp
     cpp/cover.cpp

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "arrangement.hpp"
 #include "band.hpp"
 #include "depth.hpp"
 #include "lattice.hpp"
@@ -411,6 +412,45 @@ NB_MODULE(_core, m) {
           "(outer first) are coords[offsets[r]:offsets[r+1]], sampled at `spacing`, each "
           "sample's depth below the outer ring's hull, that hull edge's unit normal and "
           "index (empty for a hull of no area).");
+
+    m.def("split_faces",
+          [](In<double> coords, In<index_t> offsets, In<double> chords, double snap,
+             double extend) {
+              const index_t n_rings = static_cast<index_t>(offsets.size()) - 1;
+              if (coords.ndim() != 2 || coords.shape(1) != 2 || n_rings < 1 ||
+                  offsets.data()[0] != 0 ||
+                  offsets.data()[n_rings] != static_cast<index_t>(coords.shape(0))) {
+                  throw std::invalid_argument("coords must be (n, 2) and offsets the ring "
+                                              "starts from 0 to n");
+              }
+              for (index_t r = 0; r < n_rings; ++r) {
+                  if (offsets.data()[r + 1] < offsets.data()[r]) {
+                      throw std::invalid_argument("ring offsets must not decrease");
+                  }
+              }
+              if (chords.ndim() != 3 || chords.shape(1) != 2 || chords.shape(2) != 2) {
+                  throw std::invalid_argument("chords must be a (k, 2, 2) array");
+              }
+              cd::Faces f;
+              {
+                  nb::gil_scoped_release release;
+                  f = cd::split_faces(coords.data(), offsets.data(), n_rings, chords.data(),
+                                      static_cast<index_t>(chords.shape(0)), snap, extend);
+              }
+              const std::size_t n = f.node_xy.size() / 2, m = f.ring_node.size();
+              const std::size_t rings = f.ring_start.size(), faces = f.face_start.size();
+              const std::size_t n_area = f.area.size();
+              return nb::make_tuple(owned(std::move(f.node_xy), {n, 2}), owned(std::move(f.ring_node), {m}),
+                                    owned(std::move(f.ring_start), {rings}),
+                                    owned(std::move(f.face_start), {faces}),
+                                    owned(std::move(f.area), {n_area}));
+          },
+          "coords"_a, "offsets"_a, "chords"_a, "snap"_a, "extend"_a,
+          "(node_xy, ring_node, ring_start, face_start, area): the faces inside the polygon "
+          "of closed rings coords[offsets[r]:offsets[r+1]] (outer first) cut by the chords "
+          "(k, 2, 2), largest first: face f's rings are ring_start[face_start[f]:"
+          "face_start[f+1] + 1], each a closed ring of nodes, outer counter-clockwise then "
+          "holes clockwise.");
 
     m.def("pocket_pairs",
           [](In<double> ring, double eps, double factor, double start_spacing, double inset,

@@ -7,7 +7,9 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from .. import _core
 from .._core import NearestPoints
+from ..metrics import ring_arrays
 
 __all__ = ["split_polygon", "snap_to_vertices", "snap_points", "part_index", "chord_sides"]
 
@@ -20,7 +22,11 @@ _SNAP = 1e-7
 
 def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
                   extend: float = 0.0) -> list[Polygon]:
-    """Split `polygon` along chords; returns the faces (parts), largest first.
+    """Split `polygon` along chords; returns the faces (parts), largest first, each with
+    its outer ring counter-clockwise and its holes clockwise.
+
+    The compiled core (``cpp/arrangement.cpp``) nodes the rings and the chords and walks
+    the faces of the graph; shapely only builds the returned polygons.
 
     Parameters
     ----------
@@ -28,31 +34,31 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     segments : (K, 2, 2) float
         Chords whose end points lie on the boundary or on another chord.
     scale : float
-        Size of the shape (R), to set the extension tolerance.
+        Size of the shape (R), to set the snapping and extension tolerances.
     extend : float
         Extend chord ends (other than those at a vertex) by this much more: chords of a
         slit polygon end on the slit's wall, this far from the chord it was cut along.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> halves = split_polygon(box(0, 0, 2, 1), np.array([[[1, 0], [1, 1]]]), 1.0)
+    >>> [p.area for p in halves], [p.exterior.is_ccw for p in halves]
+    ([1.0, 1.0], [True, True])
     """
     if len(segments) == 0:
         return [polygon]
-    segments = np.array(segments, dtype=float)
-    # A half-chord ends at a reflex vertex; computed in floating point it may pass a
-    # hair beside it and miss both edges there. Snap such ends onto the vertex exactly,
-    # and extend the other ends a hair so that they cross the edge they lie on.
-    snap = snap_to_vertices(segments, polygon, _SNAP * scale)
-    a, b = segments[:, 0], segments[:, 1]
-    step = b - a
-    length = np.linalg.norm(step, axis=1, keepdims=True)
-    unit = step / np.where(length > 0, length, 1.0)
-    ext = _EXTEND * scale + extend
-    a = a - unit * ext * ~snap[:, :1]
-    b = b + unit * ext * ~snap[:, 1:]
-    lines = shapely.linestrings(np.stack([a, b], axis=1))
-    noded = shapely.union_all(np.concatenate([[polygon.boundary], lines]))
-    faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
-    inside = shapely.contains(polygon, shapely.point_on_surface(faces))
-    parts = [shapely.orient_polygons(f) for f in faces[inside]]
-    return sorted(parts, key=lambda p: -p.area)
+    # A half-chord ends at a reflex vertex; computed in floating point it may pass a hair
+    # beside it and miss both edges there: ends this near a vertex are put on it, and the
+    # other ends extended a hair so that they cross the edge they lie on.
+    coords, offsets = ring_arrays(polygon)
+    chords = np.ascontiguousarray(np.asarray(segments, dtype=float).reshape(-1, 2, 2))
+    xy, ring_node, ring_start, face_start, _ = _core.split_faces(
+        coords, offsets, chords, _SNAP * scale, _EXTEND * scale + extend)
+    if len(face_start) < 2:
+        return []
+    return list(shapely.from_ragged_array(shapely.GeometryType.POLYGON, xy[ring_node],
+                                          (ring_start, face_start)))
 
 
 def snap_to_vertices(segments: np.ndarray, polygon, tolerance: float) -> np.ndarray:
