@@ -42,12 +42,12 @@ def test_boundary_depths_are_shapely_distances_to_the_hull(polygon, spacing):
     reference = shapely.distance(hull, shapely.points(points))
     np.testing.assert_allclose(depth, reference, rtol=0, atol=1e-9 * size + 1e-12)
     np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-12)
-    # The normal points into the hull: a step along it from a hull vertex stays inside.
+    # The normal points into the hull: the deepest point moved that far against it lands
+    # on the hull's boundary.
     value, where, inward = depth_concavity(polygon, spacing)
     assert value == pytest.approx(depth.max())
     assert hull.distance(Point(where)) == pytest.approx(value, abs=1e-9 * size + 1e-12)
-    corner = shapely.get_coordinates(hull)[edge[np.argmax(depth)]]
-    assert polygon.convex_hull.buffer(1e-9 * size).contains(Point(corner + 1e-3 * inward))
+    assert hull.distance(Point(where - value * inward)) <= 1e-9 * size + 1e-12
 
 
 def test_a_hull_of_no_area_has_no_depth():
