@@ -1,6 +1,7 @@
 """Property tests: parts partition the object, parts stay within epsilon, determinism."""
 
 import numpy as np
+import pytest
 import shapely
 from conftest import assert_decomposition_valid, assert_parts_tile_input
 from hypothesis import HealthCheck, given, settings
@@ -115,6 +116,22 @@ def test_moved_and_scaled_shapes_get_the_same_parts(polygon, power, dx, dy):
               for p in here.parts]
     assert all(a.equals_exact(b, 1e-12 * there.R) for a, b in
                zip(mapped, there.parts, strict=True))
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(star_polygons(), st.integers(1, 11), st.booleans())
+def test_a_ring_started_elsewhere_gets_the_same_parts(polygon, shift, reverse):
+    # The same polygon, its ring listed from another vertex (and the other way round):
+    # the same parts, cut for cut (the engine's own splits start faces anywhere too).
+    ring = shapely.get_coordinates(polygon.exterior)[:-1]
+    ring = np.roll(ring, shift % len(ring), axis=0)
+    listed = Polygon(ring[::-1] if reverse else ring)
+    here, there = decompose(polygon, epsilon=0.1), decompose(listed, epsilon=0.1)
+    assert_decomposition_valid(there)
+    assert len(there.parts) == len(here.parts)
+    assert there.total_cut_length == pytest.approx(here.total_cut_length, rel=1e-12)
+    assert all(a.normalize().equals_exact(b.normalize(), 1e-12 * here.R)
+               for a, b in zip(here.parts, there.parts, strict=True))
 
 
 def test_shapes_far_from_the_origin_hold_epsilon_at_any_scale():

@@ -92,3 +92,20 @@ def test_every_part_of_a_polygon_with_pinched_parts_is_measurable():
         shape = PlanarShape(part)
         for d in half_circle_directions(32):
             shape.sweep(d)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 7), st.booleans())
+def test_a_shape_reads_its_rings_from_their_lowest_vertex(shift, reverse):
+    # Faces of a split start wherever the walk began; the sweeps, pocket pairs and so the
+    # parts of a part must not depend on that.
+    from shapely.geometry import Polygon
+
+    outer = np.array([(0, 0), (4, 0), (4, 3), (2, 1), (0, 3), (-1, 2), (-1, 1), (0, 1.0)])
+    hole = np.array([(3, 0.5), (3.5, 0.5), (3.5, 1)])
+    rolled = np.roll(outer, shift, axis=0)
+    given_ = Polygon(rolled[::-1] if reverse else rolled, [np.roll(hole, shift % 3, axis=0)])
+    shape, reference = PlanarShape(given_), PlanarShape(Polygon(outer, [hole]))
+    np.testing.assert_array_equal(shape.vertices, reference.vertices)
+    np.testing.assert_array_equal(shape.edges, reference.edges)
+    assert tuple(shape.vertices[0]) == (0.0, 0.0)  # the lowest, then leftmost

@@ -50,7 +50,10 @@ class PlanarShape:
         polygon = shapely.remove_repeated_points(polygon, 1e-9 * size)
         polygon = shapely.orient_polygons(polygon)
         rings = [polygon.exterior, *polygon.interiors]
-        coords = [np.asarray(ring.coords)[:-1] for ring in rings]
+        # Each ring from its lowest (then leftmost) vertex: the pairs, and so the parts,
+        # do not depend on where a ring was started (a split's faces start anywhere).
+        coords = [_from_lowest(np.asarray(ring.coords)[:-1]) for ring in rings]
+        polygon = Polygon(coords[0], coords[1:])
         sizes = np.array([len(c) for c in coords])
         starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
         local = [np.arange(n) for n in sizes]
@@ -119,6 +122,11 @@ def sweepable_pieces(shape, radius: float) -> list[Polygon]:
         else:
             out.append(component)
     return out
+
+
+def _from_lowest(ring: np.ndarray) -> np.ndarray:
+    """`ring` (open) turned to start at its lowest vertex, the leftmost of those."""
+    return np.roll(ring, -int(np.lexsort((ring[:, 0], ring[:, 1]))[0]), axis=0)
 
 
 def _opened_pinches(vertices: np.ndarray, edges: np.ndarray, step: float) -> np.ndarray:
