@@ -8,12 +8,18 @@ mutex pairs and candidate cuts they reveal, and an exact set-cover integer progr
 from importlib import import_module
 from typing import TYPE_CHECKING
 
-from .errors import ConvexDecompError, DecompositionTimeout, InputError, ParameterError
+from .errors import (
+    ConvexDecompError,
+    DecompositionTimeout,
+    InputError,
+    ParameterError,
+    RobotError,
+)
 
 __all__ = [
     "decompose", "load_shape", "Decomposition", "Cut", "decompose_solid",
-    "SolidDecomposition",
-    "ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout",
+    "SolidDecomposition", "decompose_robot", "RobotReport",
+    "ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout", "RobotError",
 ]
 __version__ = "0.1.0"
 
@@ -23,12 +29,14 @@ _LAZY = {
     "decompose": ".api", "load_shape": ".planar.api",
     "Decomposition": ".planar.result", "Cut": ".planar.result",
     "decompose_solid": ".solid.api", "SolidDecomposition": ".solid.result",
+    "decompose_robot": ".robot.api", "RobotReport": ".robot.api",
 }
 
 if TYPE_CHECKING:
     from .api import decompose
     from .planar.api import load_shape
     from .planar.result import Cut, Decomposition
+    from .robot.api import RobotReport, decompose_robot
     from .solid.api import decompose_solid
     from .solid.result import SolidDecomposition
 

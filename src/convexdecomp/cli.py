@@ -1,6 +1,6 @@
 """Command line, thin over the API: ``convexdecomp decompose INPUT -o OUT``, ``path INPUT
---from X,Y --to X,Y``, ``batch INPUTS --out DIR``, ``figures --data DIR --out OUT`` and
-``view INPUT``."""
+--from X,Y --to X,Y``, ``batch INPUTS --out DIR``, ``robot IN.urdf -o OUT.urdf``,
+``figures --data DIR --out OUT`` and ``view INPUT``."""
 
 from __future__ import annotations
 
@@ -145,10 +145,100 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seconds allowed per input; past it the input is recorded as timed out")
     b.add_argument("--force", action="store_true",
                    help="overwrite files in OUT that no earlier batch wrote")
+    _add_robot_parser(sub)
     from .data import add_parser as add_data_parser
 
     add_data_parser(sub)
     return parser
+
+
+def _add_robot_parser(sub) -> None:
+    """``robot IN.urdf|IN.xml -o OUT``: every mesh of a robot made convex colliders."""
+    from .robot.cache import CACHE_VARIABLE, default_cache_folder
+
+    r = sub.add_parser(
+        "robot", help="turn a URDF or MJCF robot into one with convex colliders",
+        description="Decompose every collision mesh (or visual mesh) of a URDF or MJCF robot "
+        "into convex colliders and write the robot with them: URDF collision elements become "
+        "one per hull (OBJ files in meshes/LINK/ beside the output); MJCF mesh geoms get "
+        "convex geoms beside them and turn visual-only. Everything else is kept; paths are "
+        "rewritten to load from the output's folder. Exit status 2, with nothing written, "
+        "on broken XML, a missing mesh or an unknown package.")
+    r.add_argument("input", help="a URDF (.urdf) or MJCF (.xml) file")
+    r.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="the output robot (.urdf for a URDF, .xml for an MJCF), outside the "
+                   "input's folder")
+    r.add_argument("--from", dest="source", choices=("collision", "visual"),
+                   default="collision", help="decompose the collision meshes (default) or "
+                   "the visual meshes (robots that ship visual meshes alone)")
+    r.add_argument("--colliders", choices=("hulls", "auto", "primitives"), default="hulls",
+                   help="'hulls' (default); 'auto': a box, sphere, capsule or cylinder where "
+                   "one fits within epsilon; 'primitives': also join parts one covers")
+    bound = r.add_mutually_exclusive_group()
+    bound.add_argument("--epsilon", type=float, default=None,
+                       help="concavity bound as a fraction of each mesh's R (default 0.06)")
+    bound.add_argument("--epsilon-abs", type=float, default=None,
+                       help="concavity bound in the robot's units (metres), after mesh scale")
+    bound.add_argument("--epsilon-coacd", type=float, default=None,
+                       help="concavity bound in CoACD's units (each mesh's longest side is "
+                       "2; CoACD's default threshold is 0.05)")
+    r.add_argument("--resolution", type=int, default=None,
+                   help="cells along each mesh's longest side (default 120)")
+    r.add_argument("--max-hulls", type=int, default=None,
+                   help="at most this many hulls per mesh")
+    r.add_argument("--max-hull-vertices", type=int, default=None,
+                   help="simplify each hull to at most this many vertices, conservatively")
+    r.add_argument("--jobs", type=int, default=None,
+                   help="meshes decomposed in parallel, in worker processes (default: the "
+                   "cores)")
+    r.add_argument("--package", action="append", default=[], metavar="NAME=DIR",
+                   help="where package://NAME/ is, if not above the robot file nor in "
+                   "ROS_PACKAGE_PATH; may be repeated (tried first)")
+    r.add_argument("--cache", default=None, metavar="DIR",
+                   help="cache of decomposed meshes, by content hash (default "
+                   f"${CACHE_VARIABLE}, else {default_cache_folder()})")
+    r.add_argument("--no-cache", action="store_true",
+                   help="neither read nor fill the cache")
+    r.add_argument("--force", action="store_true", help="overwrite an existing output")
+    r.add_argument("--quiet", action="store_true",
+                   help="no progress bar on stderr (it is drawn only on a terminal)")
+
+
+def _robot(args: argparse.Namespace) -> int:
+    """``robot``: decompose a robot's meshes and write the robot with them."""
+    from .robot import decompose_robot
+    from .robot.paths import parse_package_option
+
+    bar = None
+
+    def progress(row, done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            from .batch.progress import Progress
+
+            bar = Progress(total=total)
+        bar.finished("failed" if row.warning and not row.hulls else "done",
+                     parts=row.hulls, seconds=row.seconds)
+
+    show = not args.quiet and sys.stderr.isatty()
+    try:
+        packages = dict(parse_package_option(p) for p in args.package)
+        report = decompose_robot(
+            args.input, args.output, source=args.source, colliders=args.colliders,
+            epsilon=args.epsilon, epsilon_abs=args.epsilon_abs,
+            epsilon_coacd=args.epsilon_coacd, resolution=args.resolution,
+            max_hulls=args.max_hulls, max_hull_vertices=args.max_hull_vertices,
+            jobs=args.jobs, cache=False if args.no_cache else args.cache,
+            packages=packages, force=args.force, progress=progress if show else None)
+    except ConvexDecompError as exc:
+        return _error(exc)
+    finally:
+        if bar is not None:
+            bar.close()
+    print(report.table())
+    for warning in report.warnings:
+        print(f"convexdecomp: warning: {warning}", file=sys.stderr)
+    return 0
 
 
 def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> None:
@@ -262,6 +352,8 @@ def main(argv: list[str] | None = None) -> int:
         return _pictures(args)
     if args.command == "path":
         return _path(args)
+    if args.command == "robot":
+        return _robot(args)
     outputs = [Path(o) for o in args.output] + [Path(p) for p in (args.labels, args.pieces,
                                                                   args.navmesh) if p]
     try:

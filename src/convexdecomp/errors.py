@@ -5,7 +5,8 @@ caller can catch one class. Messages name the offending argument or file, the ba
 and what to do instead.
 """
 
-__all__ = ["ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout"]
+__all__ = ["ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout",
+           "RobotError"]
 
 
 class ConvexDecompError(Exception):
@@ -22,3 +23,9 @@ class ParameterError(ConvexDecompError, ValueError):
 
 class DecompositionTimeout(ConvexDecompError, TimeoutError):
     """The decomposition ran past the `timeout` it was given (checked between stages)."""
+
+
+class RobotError(InputError):
+    """A robot file (URDF, MJCF) cannot be used as it is: broken XML, a mesh that is
+    missing or unreadable, a ``package://`` name that resolves nowhere. The message names
+    the link (or body) and the file, and what to do; nothing has been written."""
