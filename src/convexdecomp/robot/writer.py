@@ -94,6 +94,15 @@ def _replace(parent: ET.Element, old: ET.Element, new: list[ET.Element], keep: b
         parent.insert(position + offset, element)
 
 
+def _append(parent: ET.Element, element: ET.Element) -> None:
+    """Append `element` at its siblings' indentation."""
+    if len(parent):
+        last = parent[-1]
+        element.tail = last.tail
+        last.tail = parent.text if parent.text and not parent.text.strip() else "\n"
+    parent.append(element)
+
+
 def _transform(origin: ET.Element | None) -> np.ndarray:
     import trimesh
 
@@ -214,8 +223,11 @@ def _mjcf(model: RobotModel, outcomes: dict[MeshRef, dict], out: Path) -> dict[P
                     name += "_"
                 taken.add(name)
                 names.append(name)
-                mesh = ET.SubElement(asset, "mesh", name=name, vertex=_numbers(c["vertices"]))
-                mesh.tail = "\n    "
+                # scale 1: the corners are scaled already, and a <mesh> default may
+                # scale every mesh that does not say otherwise
+                mesh = ET.Element("mesh", name=name, scale="1 1 1",
+                                  vertex=_numbers(c["vertices"]))
+                _append(asset, mesh)
             hull_names[ref.mesh_name] = names
         keep = {k: v for k, v in ref.element.attrib.items()
                 if k not in ("name", "mesh", "type", "mass", "density")}
