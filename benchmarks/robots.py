@@ -35,12 +35,12 @@ ROBOTS = {
     "erd/panda": f"erd/{ERD_ROBOTS}/panda_description/urdf/panda.urdf",
     "erd/ur5": f"erd/{ERD_ROBOTS}/ur_description/urdf/ur5_robot.urdf",
     "erd/solo12": f"erd/{ERD_ROBOTS}/solo_description/robots/solo12.urdf",
-    "erd/go1": f"erd/{ERD_ROBOTS}/go1_description/urdf/go1.urdf",
-    "erd/a1": f"erd/{ERD_ROBOTS}/a1_description/urdf/a1.urdf",
+    "erd/bolt": f"erd/{ERD_ROBOTS}/bolt_description/robots/bolt.urdf",
+    "erd/finger_edu": f"erd/{ERD_ROBOTS}/finger_edu_description/robots/finger_edu.urdf",
+    "erd/talos_left_arm": f"erd/{ERD_ROBOTS}/talos_data/robots/talos_left_arm.urdf",
+    "erd/pr2": f"erd/{ERD_ROBOTS}/pr2_description/urdf/pr2.urdf",
+    "erd/so100": f"erd/{ERD_ROBOTS}/so_arm_description/urdf/so100.urdf",
     "erd/z1": f"erd/{ERD_ROBOTS}/z1_description/urdf/z1.urdf",
-    "erd/so101": f"erd/{ERD_ROBOTS}/so_arm_description/urdf/so101.urdf",
-    "erd/kinova": f"erd/{ERD_ROBOTS}/kinova_description/robots/kinova.urdf",
-    "erd/anymal_c": f"erd/{ERD_ROBOTS}/anymal_c_simple_description/urdf/anymal.urdf",
     "erd/xarm7": f"erd/{ERD_ROBOTS}/xarm_description/urdf/xarm7.urdf",
     "rs/panda": f"rs/{RS_ROBOTS}/panda/robot.xml",
     "rs/iiwa": f"rs/{RS_ROBOTS}/iiwa/robot.xml",
@@ -112,7 +112,8 @@ def loads(source: Path, output: Path, kind: str, links: int) -> str:
                           text=True, cwd=output.parent)
     if done.returncode:
         return "no: " + done.stderr.strip().splitlines()[-1][:60]
-    out = json.loads(done.stdout.strip().splitlines()[-1])
+    # pybullet prints its own warnings on stdout: the result is the last JSON line
+    out = json.loads([line for line in done.stdout.splitlines() if line.startswith("{")][-1])
     if kind == "urdf":
         import xml.etree.ElementTree as ET
 
@@ -178,32 +179,40 @@ def main() -> None:
     print(header)
     print("|" + "---|" * (header.count("|") - 1))
     for name in args.robots:
-        source = args.data / ROBOTS[name]
-        with tempfile.TemporaryDirectory() as scratch:
-            scratch = Path(scratch)
-            suffix = ".urdf" if source.suffix == ".urdf" else ".xml"
-            first = decompose_robot(source, scratch / "a" / f"robot{suffix}",
-                                    epsilon_coacd=args.epsilon_coacd, jobs=args.jobs,
-                                    cache=scratch / "cache")
-            second = decompose_robot(source, scratch / "b" / f"robot{suffix}",
-                                     epsilon_coacd=args.epsilon_coacd, jobs=args.jobs,
-                                     cache=scratch / "cache")
-            assert second.cache_hits == first.meshes, (second.cache_hits, first.meshes)
-            ok = loads(source, scratch / "a" / f"robot{suffix}", first.kind, first.links)
-            distinct = [r for r in first.rows if not r.shared]
-            slowest = max(distinct, key=lambda r: r.seconds, default=None)
-            slow = (f"{slowest.link} {slowest.seconds:.2f} ({slowest.triangles} tris)"
-                    if slowest else "-")
-            warned = sum(1 for r in first.rows if r.warning)
-            row = (f"| {name} | {first.links} | {first.meshes} | "
-                   f"{sum(r.triangles for r in distinct):,} | {first.hulls}"
-                   f"{f' ({warned} warned)' if warned else ''} | {first.seconds:.1f} | "
-                   f"{second.seconds:.2f} | {slow} | {ok} |")
-            if args.peers:
-                model = read_robot(source)
-                c_hulls, c_time, v_hulls, v_time = peers(model, first.rows)
-                row += f" {c_hulls} | {c_time:.1f} | {v_hulls} | {v_time:.1f} |"
-            print(row, flush=True)
+        try:
+            print(_row(name, args, decompose_robot, read_robot), flush=True)
+        except Exception as exc:  # one robot's failure is a row, not the end of the table
+            print(f"| {name} | failed: {type(exc).__name__}: {str(exc)[:120]} |", flush=True)
+
+
+def _row(name: str, args, decompose_robot, read_robot) -> str:
+    """One robot's table row."""
+    source = args.data / ROBOTS[name]
+    with tempfile.TemporaryDirectory() as scratch:
+        scratch = Path(scratch)
+        suffix = ".urdf" if source.suffix == ".urdf" else ".xml"
+        first = decompose_robot(source, scratch / "a" / f"robot{suffix}",
+                                epsilon_coacd=args.epsilon_coacd, jobs=args.jobs,
+                                cache=scratch / "cache")
+        second = decompose_robot(source, scratch / "b" / f"robot{suffix}",
+                                 epsilon_coacd=args.epsilon_coacd, jobs=args.jobs,
+                                 cache=scratch / "cache")
+        assert second.cache_hits == first.meshes, (second.cache_hits, first.meshes)
+        ok = loads(source, scratch / "a" / f"robot{suffix}", first.kind, first.links)
+        distinct = [r for r in first.rows if not r.shared]
+        slowest = max(distinct, key=lambda r: r.seconds, default=None)
+        slow = (f"{slowest.link} {slowest.seconds:.2f} ({slowest.triangles} tris)"
+                if slowest else "-")
+        warned = sum(1 for r in first.rows if r.warning)
+        row = (f"| {name} | {first.links} | {first.meshes} | "
+               f"{sum(r.triangles for r in distinct):,} | {first.hulls}"
+               f"{f' ({warned} warned)' if warned else ''} | {first.seconds:.1f} | "
+               f"{second.seconds:.2f} | {slow} | {ok} |")
+        if args.peers:
+            model = read_robot(source)
+            c_hulls, c_time, v_hulls, v_time = peers(model, first.rows)
+            row += f" {c_hulls} | {c_time:.1f} | {v_hulls} | {v_time:.1f} |"
+        return row
 
 
 if __name__ == "__main__":

@@ -455,3 +455,33 @@ def test_mjcf_colliders_are_convex_and_where_the_original_collision_meshes_were(
     for i in hulls:
         start, count = output.mesh_vertadr[i], output.mesh_vertnum[i]
         assert_convex(output.mesh_vert[start:start + count].astype(float), 0.3)
+
+
+def test_the_command_line_prints_the_summary_and_reports_progress(urdf_robot, capsys):
+    root, source, _, _, cache = urdf_robot
+    status = main(["robot", str(source), "-o", str(root / "cli" / "toy.urdf"), "--cache",
+                   str(cache), "--jobs", "1"])
+    captured = capsys.readouterr()
+    assert status == 0 and captured.err == ""  # stderr is no terminal: no bar
+    assert "3 links, 2 meshes" in captured.out and "2 cache hits" in captured.out
+    seen = []
+    decompose_robot(source, root / "progress" / "toy.urdf", cache=cache,
+                    progress=lambda row, done, total: seen.append((row.link, done, total)))
+    assert sorted(link for link, _, _ in seen) == ["arm", "base", "hand"]
+    assert [(done, total) for _, done, total in seen] == [(1, 3), (2, 3), (3, 3)]
+
+
+def test_mjcf_from_visual_adds_colliding_geoms_beside_the_visual_ones(mjcf_robot):
+    mujoco = pytest.importorskip("mujoco")
+    root, source, _, _ = mjcf_robot
+    out = root / "visual" / "toy.xml"
+    report = decompose_robot(source, out, source="visual", cache=root / "cache", jobs=1)
+    assert {r.link for r in report.rows} == {"base", "arm"} and all(r.cached
+                                                                  for r in report.rows)
+    model = mujoco.MjModel.from_xml_path(str(out))
+    new = [g for g in range(model.ngeom)
+           if "_convex_" in (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "")]
+    assert len(new) == report.hulls == 3  # the L in two, the box in one
+    assert all(model.geom_group[g] == 3 and model.geom_contype[g] == 1 for g in new)
+    original = mujoco.MjModel.from_xml_path(str(source))
+    assert model.ngeom == original.ngeom + len(new)  # nothing else changed
