@@ -42,6 +42,9 @@ ROBOTS = {
     "erd/so100": f"erd/{ERD_ROBOTS}/so_arm_description/urdf/so100.urdf",
     "erd/z1": f"erd/{ERD_ROBOTS}/z1_description/urdf/z1.urdf",
     "erd/xarm7": f"erd/{ERD_ROBOTS}/xarm_description/urdf/xarm7.urdf",
+    # COLLADA collision meshes (pip install 'convexdecomp[robot]' for pycollada)
+    "erd/kinova": f"erd/{ERD_ROBOTS}/kinova_description/robots/kinova.urdf",
+    "erd/baxter": f"erd/{ERD_ROBOTS}/baxter_description/urdf/baxter.urdf",
     "rs/panda": f"rs/{RS_ROBOTS}/panda/robot.xml",
     "rs/iiwa": f"rs/{RS_ROBOTS}/iiwa/robot.xml",
     "rs/jaco": f"rs/{RS_ROBOTS}/jaco/robot.xml",
