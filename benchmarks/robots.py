@@ -207,6 +207,8 @@ def _row(name: str, args, decompose_robot, read_robot) -> str:
         slow = (f"{slowest.link} {slowest.seconds:.2f} ({slowest.triangles} tris)"
                 if slowest else "-")
         warned = sum(1 for r in first.rows if r.warning)
+        for warning in first.warnings:
+            print(f"{name}: {warning}", file=sys.stderr)
         row = (f"| {name} | {first.links} | {first.meshes} | "
                f"{sum(r.triangles for r in distinct):,} | {first.hulls}"
                f"{f' ({warned} warned)' if warned else ''} | {first.seconds:.1f} | "

@@ -485,3 +485,15 @@ def test_mjcf_from_visual_adds_colliding_geoms_beside_the_visual_ones(mjcf_robot
     assert all(model.geom_group[g] == 3 and model.geom_contype[g] == 1 for g in new)
     original = mujoco.MjModel.from_xml_path(str(source))
     assert model.ngeom == original.ngeom + len(new)  # nothing else changed
+
+
+def test_namespace_prefixes_are_written_as_the_file_spells_them(tmp_path):
+    folder = tmp_path / "robot"
+    write_meshes(folder)
+    (folder / "r.urdf").write_text(
+        '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><link name="b">'
+        '<collision><geometry><mesh filename="box.stl"/></geometry></collision></link>'
+        '<xacro:property name="x" value="1"/></robot>')
+    decompose_robot(folder / "r.urdf", tmp_path / "out" / "r.urdf", jobs=1, cache=False)
+    text = (tmp_path / "out" / "r.urdf").read_text()
+    assert '<xacro:property name="x" value="1" />' in text and "ns0" not in text

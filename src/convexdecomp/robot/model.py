@@ -69,6 +69,11 @@ class RobotModel:
 def parse_xml(path: Path, what: str = "robot file") -> ET.Element:
     """The root of `path`, comments kept; a RobotError naming the file if it is broken."""
     try:
+        # Namespace prefixes (xacro:, gazebo's) are written back as the file spells them,
+        # not as ns0:, ns1: (ElementTree's registry is global: the same prefix, the same URI).
+        for _, (prefix, uri) in ET.iterparse(path, events=("start-ns",)):
+            if prefix and not prefix.startswith("ns"):
+                ET.register_namespace(prefix, uri)
         parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))
         return ET.parse(path, parser=parser).getroot()
     except ET.ParseError as exc:
