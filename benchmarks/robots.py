@@ -113,10 +113,12 @@ def loads(source: Path, output: Path, kind: str, links: int) -> str:
     argv = [str(output)] if kind == "urdf" else [str(source), str(output)]
     done = subprocess.run([sys.executable, "-c", script, *argv], capture_output=True,
                           text=True, cwd=output.parent)
-    if done.returncode:
-        return "no: " + done.stderr.strip().splitlines()[-1][:60]
-    # pybullet prints its own warnings on stdout: the result is the last JSON line
-    out = json.loads([line for line in done.stdout.splitlines() if line.startswith("{")][-1])
+    # pybullet prints its own warnings on stdout, unflushed lines before the result's
+    start = done.stdout.rfind('{"')
+    if done.returncode or start < 0:
+        said = (done.stderr.strip().splitlines() or ["nothing said"])[-1][:80]
+        return f"no (exit {done.returncode}: {said})"
+    out = json.loads(done.stdout[start:].splitlines()[0])
     if kind == "urdf":
         import xml.etree.ElementTree as ET
 
