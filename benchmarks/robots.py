@@ -114,7 +114,7 @@ def loads(source: Path, output: Path, kind: str, links: int) -> str:
     done = subprocess.run([sys.executable, "-c", script, *argv], capture_output=True,
                           text=True, cwd=output.parent)
     # pybullet prints its own warnings on stdout, unflushed lines before the result's
-    start = done.stdout.rfind('{"')
+    start = max(done.stdout.rfind('{"joints"'), done.stdout.rfind('{"original"'))
     if done.returncode or start < 0:
         said = (done.stderr.strip().splitlines() or ["nothing said"])[-1][:80]
         return f"no (exit {done.returncode}: {said})"
