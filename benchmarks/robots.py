@@ -17,6 +17,7 @@ actuators) and stays finite for 500 steps. ``--peers`` adds CoACD (``coacd``, th
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import subprocess
@@ -130,6 +131,20 @@ def loads(source: Path, output: Path, kind: str, links: int) -> str:
     return "yes" if same and b["finite"] else f"no: {out}"
 
 
+@contextlib.contextmanager
+def _quiet_stdout():
+    """File descriptor 1 to /dev/null for the duration (C code writes there directly)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(os.devnull, "wb") as null:
+        os.dup2(null.fileno(), 1)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def peers(model, rows) -> tuple[int, float, int, float]:
     """CoACD (threshold 0.05) and V-HACD (pybullet, defaults) on the distinct meshes."""
     import coacd
@@ -156,7 +171,8 @@ def peers(model, rows) -> tuple[int, float, int, float]:
             source, target = f"{scratch}/{k}.obj", f"{scratch}/{k}_vhacd.obj"
             mesh.export(source)
             tic = time.perf_counter()
-            p.vhacd(source, target, f"{scratch}/log.txt", physicsClientId=client)
+            with _quiet_stdout():  # V-HACD prints its usage and progress from C
+                p.vhacd(source, target, f"{scratch}/log.txt", physicsClientId=client)
             v_time += time.perf_counter() - tic
             v_hulls += sum(1 for line in open(target) if line.startswith("o "))
     p.disconnect(client)
