@@ -348,6 +348,16 @@ def test_output_inside_the_input_folder_is_refused(urdf_robot, capsys):
     assert not (source.parent / "x").exists()
 
 
+def test_hull_files_among_the_robots_own_meshes_are_refused_even_with_force(urdf_robot,
+                                                                           capsys):
+    root, source, _, _, _ = urdf_robot
+    package = source.parent.parent  # holds meshes/: the output's meshes/ would be it
+    before = tree_hash(root / "src")
+    status = main(["robot", str(source), "-o", str(package / "toy.urdf"), "--force"])
+    assert status == 2 and "never written" in capsys.readouterr().err
+    assert tree_hash(root / "src") == before
+
+
 def test_a_mesh_that_does_not_decompose_keeps_its_element_with_a_warning(tmp_path):
     package = tmp_path / "toy_description"
     write_meshes(package / "meshes")

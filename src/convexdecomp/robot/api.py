@@ -112,6 +112,12 @@ def _check_output(model: RobotModel, out: Path, force: bool) -> None:
     if out.parent == source or source in out.parent.parents:
         raise ParameterError(f"output {str(out)!r} is inside the input robot's folder "
                              f"{str(source)!r}, which is never written; choose another folder")
+    hulls = out.parent / "meshes"
+    inputs = [ref.path for ref in model.meshes] + [path for _, _, path in model.files]
+    if model.kind == "urdf" and any(hulls in path.parents for path in inputs):
+        raise ParameterError(f"output {str(out)!r} would put its hull files in {str(hulls)!r}, "
+                             "among the robot's own meshes, which are never written; choose "
+                             "another folder")
     if not force:
         existing = [out] if out.exists() else []
         if model.kind == "urdf" and (out.parent / "meshes").exists():
@@ -264,7 +270,12 @@ def decompose_robot(
         if error:
             raise RobotError(f"link {ref.link!r}: mesh {ref.reference!r} ({str(ref.path)!r}) "
                              f"{error}; fix or convert the file")
+    inputs = {path for _, _, path in model.files} | {ref.path for ref in model.meshes}
     planned = plan_output(model, {ref: outcomes[keys[ref]] for ref in model.meshes}, out)
+    clash = sorted(str(name) for name in planned if name.resolve() in inputs | {model.path})
+    if clash:  # even with force: an input file is never overwritten
+        raise ParameterError(f"output file {clash[0]} is one of the robot's own files; "
+                             "choose another output folder")
     from ..io.writers import atomic_write_bytes
 
     for name, data in planned.items():  # the robot file is the last key
