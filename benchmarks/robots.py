@@ -9,7 +9,11 @@ each robot: links (URDF links, MJCF bodies), distinct meshes decomposed, their
 triangles, the hulls written, the first run's seconds (a fresh cache), a cached re-run
 into a fresh folder, the slowest mesh, and whether the output loads from its own folder
 in pybullet (URDF) or MuJoCo (MJCF) with the original's joints (and bodies and
-actuators) and stays finite for 500 steps. ``--peers`` adds CoACD (``coacd``, threshold
+actuators) and stays finite for 500 steps; ``box %``, the largest move of a side of a
+link's collision box (its decomposed meshes against their hulls), and ``uncovered %``,
+the largest distance from the original collision surface (2,000 samples per mesh) to
+the union of the link's hulls, both in % of the link's size, for the worst link.
+``--peers`` adds CoACD (``coacd``, threshold
 0.05) and pybullet's V-HACD (``p.vhacd``, its defaults) over the same distinct meshes
 (hulls, seconds).
 """
@@ -26,6 +30,8 @@ import tempfile
 import time
 import zipfile
 from pathlib import Path
+
+import numpy as np
 
 ERD = "example-robot-data"
 ROBOSUITE = "robosuite==1.5.2"
@@ -131,6 +137,108 @@ def loads(source: Path, output: Path, kind: str, links: int) -> str:
     return "yes" if same and b["finite"] else f"no: {out}"
 
 
+def _pose(element) -> np.ndarray:
+    """A URDF element's <origin> as a 4x4 matrix."""
+    import trimesh
+
+    origin = element.find("origin")
+    xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None
+                              else "0 0 0").split()]
+    rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None
+                              else "0 0 0").split()]
+    matrix = trimesh.transformations.euler_matrix(*rpy, axes="sxyz")
+    matrix[:3, 3] = xyz
+    return matrix
+
+
+def _placed(vertices, matrix) -> np.ndarray:
+    return np.asarray(vertices) @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def _urdf_pieces(model, report, out: Path):
+    """Per link: the decomposed original meshes (placed trimeshes) and the hulls' corners
+    (placed), both in the link's frame."""
+    import xml.etree.ElementTree as ET
+
+    import trimesh
+
+    from convexdecomp.robot.jobs import load_scaled_mesh
+
+    originals: dict[str, list] = {}
+    for ref, row in zip(model.meshes, report.rows, strict=True):
+        if row.hulls:
+            mesh = load_scaled_mesh(ref.path, ref.scale)
+            originals.setdefault(ref.link, []).append(
+                trimesh.Trimesh(_placed(mesh.vertices, _pose(ref.element)), mesh.faces,
+                                process=False))
+    hulls: dict[str, list] = {}
+    for link in ET.parse(out).getroot().findall("link"):
+        for collision in link.findall("collision"):
+            mesh = collision.find("geometry/mesh")
+            if mesh is not None and mesh.get("filename", "").startswith("meshes/"):
+                corners = trimesh.load(out.parent / mesh.get("filename"), force="mesh").vertices
+                hulls.setdefault(link.get("name"), []).append(
+                    _placed(corners, _pose(collision)))
+    return originals, hulls
+
+
+def _mjcf_pieces(source: Path, out: Path):
+    """Per body, at the initial pose: the colliding mesh geoms of the original (trimeshes)
+    and the hull geoms of the output (corners)."""
+    import mujoco
+    import trimesh
+
+    def geoms(path: Path, want):
+        model = mujoco.MjModel.from_xml_path(str(path))
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        found: dict[int, list] = {}
+        for g in range(model.ngeom):
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            colliding = model.geom_contype[g] or model.geom_conaffinity[g]
+            if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_MESH or not want(name, colliding):
+                continue
+            m = model.geom_dataid[g]
+            v = model.mesh_vert[model.mesh_vertadr[m]:][:model.mesh_vertnum[m]]
+            v = v @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+            f = model.mesh_face[model.mesh_faceadr[m]:][:model.mesh_facenum[m]]
+            found.setdefault(int(model.geom_bodyid[g]), []).append((v, f))
+        return found
+
+    before = geoms(source, lambda name, colliding: colliding)
+    after = geoms(out, lambda name, colliding: colliding and "_convex_" in name)
+    originals = {b: [trimesh.Trimesh(v, f, process=False) for v, f in pieces]
+                 for b, pieces in before.items() if b in after}
+    return originals, {b: [v for v, _ in pieces] for b, pieces in after.items()}
+
+
+def fit(originals: dict, hulls: dict, samples: int = 2000) -> tuple[float, float]:
+    """The worst link's box change and uncovered surface, as fractions of its size: the
+    largest move of a side of the collision box, and the largest distance from a sample
+    of the original collision surface to the union of the hulls."""
+    import trimesh
+    from scipy.spatial import ConvexHull
+
+    worst_box = worst_cover = 0.0
+    for link, meshes in originals.items():
+        if link not in hulls:
+            continue
+        points = np.vstack([m.vertices for m in meshes])
+        corners = np.vstack(hulls[link])
+        size = float(np.ptp(points, axis=0).max())
+        box = np.array([points.min(0), points.max(0)])
+        worst_box = max(worst_box, float(np.abs(np.array([corners.min(0), corners.max(0)])
+                                                - box).max()) / size)
+        surface = np.vstack([trimesh.sample.sample_surface(m, samples, seed=0)[0]
+                             for m in meshes if m.area > 0])
+        outside = np.full(len(surface), np.inf)
+        for c in hulls[link]:
+            eq = ConvexHull(c).equations
+            outside = np.minimum(outside, (surface @ eq[:, :3].T + eq[:, 3]).max(axis=1))
+        worst_cover = max(worst_cover, float(np.clip(outside, 0, None).max()) / size)
+    return worst_box, worst_cover
+
+
 @contextlib.contextmanager
 def _quiet_stdout():
     """File descriptor 1 to /dev/null for the duration (C code writes there directly)."""
@@ -194,7 +302,7 @@ def main() -> None:
     from convexdecomp.robot.model import read_robot
 
     header = ("| robot | links | meshes | triangles | hulls | s first | s cached | "
-              "slowest mesh (s) | loads, 500 steps |")
+              "slowest mesh (s) | loads, 500 steps | box % | uncovered % |")
     if args.peers:
         header += " CoACD hulls | CoACD s | V-HACD hulls | V-HACD s |"
     print(header)
@@ -219,7 +327,11 @@ def _row(name: str, args, decompose_robot, read_robot) -> str:
                                  epsilon_coacd=args.epsilon_coacd, jobs=args.jobs,
                                  cache=scratch / "cache")
         assert second.cache_hits == first.meshes, (second.cache_hits, first.meshes)
-        ok = loads(source, scratch / "a" / f"robot{suffix}", first.kind, first.links)
+        output = scratch / "a" / f"robot{suffix}"
+        ok = loads(source, output, first.kind, first.links)
+        pieces = (_urdf_pieces(read_robot(source), first, output) if first.kind == "urdf"
+                  else _mjcf_pieces(source, output))
+        box, cover = fit(*pieces)
         distinct = [r for r in first.rows if not r.shared]
         slowest = max(distinct, key=lambda r: r.seconds, default=None)
         slow = (f"{slowest.link} {slowest.seconds:.2f} ({slowest.triangles} tris)"
@@ -230,7 +342,8 @@ def _row(name: str, args, decompose_robot, read_robot) -> str:
         row = (f"| {name} | {first.links} | {first.meshes} | "
                f"{sum(r.triangles for r in distinct):,} | {first.hulls}"
                f"{f' ({warned} warned)' if warned else ''} | {first.seconds:.1f} | "
-               f"{second.seconds:.2f} | {slow} | {ok} |")
+               f"{second.seconds:.2f} | {slow} | {ok} | {100 * box:.2f} | "
+               f"{100 * cover:.2f} |")
         if args.peers:
             model = read_robot(source)
             c_hulls, c_time, v_hulls, v_time = peers(model, first.rows)
