@@ -24,7 +24,7 @@ def command_lines(page: Path, *, runnable: bool = False) -> list[str]:
         if runnable and "# needs:" in line:
             continue
         line = line.split(" # ")[0].strip()
-        command = re.match(r"convexdecomp (decompose|path|figures|view|batch) ", line)
+        command = re.match(r"convexdecomp (decompose|path|figures|view|batch|robot) ", line)
         if inside and command and not re.search(r"[\[\]]|\.\.\.", line):
             lines.append(line)
     return lines
