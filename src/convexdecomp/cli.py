@@ -216,7 +216,7 @@ def _robot(args: argparse.Namespace) -> int:
         if bar is None:
             from .batch.progress import Progress
 
-            bar = Progress(total=total)
+            bar = Progress(total=total, unit="mesh")
         bar.finished("failed" if row.warning and not row.hulls else "done",
                      parts=row.hulls, seconds=row.seconds)
 

@@ -38,7 +38,7 @@ class Progress:
     """
 
     def __init__(self, total: int, skipped: int = 0, *, stream: TextIO | None = None,
-                 interval: float = 10.0):
+                 interval: float = 10.0, unit: str = "shape"):
         self.total, self.skipped = total, skipped
         self.stream = stream if stream is not None else sys.stderr
         self.interval = interval
@@ -51,7 +51,7 @@ class Progress:
         if getattr(self.stream, "isatty", lambda: False)():
             from tqdm import tqdm
 
-            self._bar = tqdm(total=total, initial=skipped, unit="shape", file=self.stream,
+            self._bar = tqdm(total=total, initial=skipped, unit=unit, file=self.stream,
                              dynamic_ncols=True, smoothing=0.1)
 
     @property
