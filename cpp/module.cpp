@@ -43,6 +43,23 @@ void check_rows(std::size_t got, std::size_t want, const char* what) {
     if (got != want) throw std::invalid_argument(std::string(what) + ": lengths differ");
 }
 
+// Closed rings as the core takes polygons: coords (n, 2), ring r is
+// coords[offsets[r]:offsets[r+1]], offsets from 0 to n, each ring `at_least` points.
+index_t check_rings(const In<double>& coords, const In<index_t>& offsets, index_t at_least) {
+    const index_t n_rings = static_cast<index_t>(offsets.size()) - 1;
+    if (coords.ndim() != 2 || coords.shape(1) != 2 || n_rings < 1 || offsets.data()[0] != 0 ||
+        offsets.data()[n_rings] != static_cast<index_t>(coords.shape(0))) {
+        throw std::invalid_argument("coords must be (n, 2) and offsets the ring starts from 0 to n");
+    }
+    for (index_t r = 0; r < n_rings; ++r) {
+        if (offsets.data()[r + 1] - offsets.data()[r] < at_least) {
+            throw std::invalid_argument(at_least > 0 ? "a ring needs two points at least (closed)"
+                                                     : "ring offsets must not decrease");
+        }
+    }
+    return n_rings;
+}
+
 // Nodes are -1 (outside) or a node of the sweep.
 void check_nodes(const cd::Sweep& s, const In<index_t>& nodes) {
     const index_t n = static_cast<index_t>(s.node_slab.size());
@@ -386,18 +403,7 @@ NB_MODULE(_core, m) {
     m.def("boundary_depths",
           [](In<double> coords, In<index_t> offsets, double spacing,
              index_t exact_hull_vertices) {
-              const index_t n_rings = static_cast<index_t>(offsets.size()) - 1;
-              if (coords.ndim() != 2 || coords.shape(1) != 2 || n_rings < 1 ||
-                  offsets.data()[0] != 0 ||
-                  offsets.data()[n_rings] != static_cast<index_t>(coords.shape(0))) {
-                  throw std::invalid_argument("coords must be (n, 2) and offsets the ring "
-                                              "starts from 0 to n");
-              }
-              for (index_t r = 0; r < n_rings; ++r) {
-                  if (offsets.data()[r + 1] - offsets.data()[r] < 2) {
-                      throw std::invalid_argument("a ring needs two points at least (closed)");
-                  }
-              }
+              const index_t n_rings = check_rings(coords, offsets, 2);
               if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
               cd::BoundaryDepths d = cd::boundary_depths(coords.data(), offsets.data(), n_rings,
                                                          spacing, exact_hull_vertices);
@@ -416,18 +422,7 @@ NB_MODULE(_core, m) {
     m.def("split_faces",
           [](In<double> coords, In<index_t> offsets, In<double> chords, double snap,
              double extend) {
-              const index_t n_rings = static_cast<index_t>(offsets.size()) - 1;
-              if (coords.ndim() != 2 || coords.shape(1) != 2 || n_rings < 1 ||
-                  offsets.data()[0] != 0 ||
-                  offsets.data()[n_rings] != static_cast<index_t>(coords.shape(0))) {
-                  throw std::invalid_argument("coords must be (n, 2) and offsets the ring "
-                                              "starts from 0 to n");
-              }
-              for (index_t r = 0; r < n_rings; ++r) {
-                  if (offsets.data()[r + 1] < offsets.data()[r]) {
-                      throw std::invalid_argument("ring offsets must not decrease");
-                  }
-              }
+              const index_t n_rings = check_rings(coords, offsets, 0);
               if (chords.ndim() != 3 || chords.shape(1) != 2 || chords.shape(2) != 2) {
                   throw std::invalid_argument("chords must be a (k, 2, 2) array");
               }
