@@ -81,60 +81,68 @@ def fetch(data: Path) -> None:
 
 
 LOAD_URDF = """
-import json, sys
+import json, sys, time
 import numpy as np
 import pybullet as p
-c = p.connect(p.DIRECT)
-body = p.loadURDF(sys.argv[1], useFixedBase=True, flags=p.URDF_USE_SELF_COLLISION * 0,
-                  physicsClientId=c)
-n = p.getNumJoints(body, physicsClientId=c)
-names = [p.getJointInfo(body, j, physicsClientId=c)[1].decode() for j in range(n)]
-p.setGravity(0, 0, -9.81, physicsClientId=c)
-for _ in range(500):
-    p.stepSimulation(physicsClientId=c)
-pos = [p.getLinkState(body, j, physicsClientId=c)[0] for j in range(n)]
-print(json.dumps({"joints": names, "finite": bool(np.isfinite(np.array(pos)).all()) if n
-                  else True}))
+out = {}
+for key, path in (("original", sys.argv[1]), ("output", sys.argv[2])):
+    c = p.connect(p.DIRECT)
+    body = p.loadURDF(path, useFixedBase=True, physicsClientId=c)
+    n = p.getNumJoints(body, physicsClientId=c)
+    names = [p.getJointInfo(body, j, physicsClientId=c)[1].decode() for j in range(n)]
+    p.setGravity(0, 0, -9.81, physicsClientId=c)
+    start = time.perf_counter()
+    for _ in range(500):
+        p.stepSimulation(physicsClientId=c)
+    rate = 500 / (time.perf_counter() - start)
+    pos = [p.getLinkState(body, j, physicsClientId=c)[0] for j in range(n)]
+    out[key] = {"joints": names, "rate": rate,
+                "finite": bool(np.isfinite(np.array(pos)).all()) if n else True}
+    p.disconnect(physicsClientId=c)
+print(json.dumps(out))
 """
 
 LOAD_MJCF = """
-import json, sys
+import json, sys, time
 import numpy as np
 import mujoco
 out = {}
 for key, path in (("original", sys.argv[1]), ("output", sys.argv[2])):
     m = mujoco.MjModel.from_xml_path(path)
     d = mujoco.MjData(m)
+    start = time.perf_counter()
     for _ in range(500):
         mujoco.mj_step(m, d)
-    out[key] = {"bodies": m.nbody, "joints": m.njnt, "actuators": m.nu,
+    rate = 500 / (time.perf_counter() - start)
+    out[key] = {"bodies": m.nbody, "joints": m.njnt, "actuators": m.nu, "rate": rate,
                 "finite": bool(np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())}
 print(json.dumps(out))
 """
 
 
-def loads(source: Path, output: Path, kind: str, links: int) -> str:
-    """'yes' when the output loads from its folder with the original's joints and stays
-    finite for 500 steps; otherwise what went wrong."""
+def loads(source: Path, output: Path, kind: str, links: int) -> tuple[str, str]:
+    """('yes' when the output loads from its folder with the original's joints and stays
+    finite for 500 steps, otherwise what went wrong; the engine's steps a second with the
+    output's colliders and with the original's, 'ours / original')."""
     script = LOAD_URDF if kind == "urdf" else LOAD_MJCF
-    argv = [str(output)] if kind == "urdf" else [str(source), str(output)]
-    done = subprocess.run([sys.executable, "-c", script, *argv], capture_output=True,
-                          text=True, cwd=output.parent)
+    done = subprocess.run([sys.executable, "-c", script, str(source), str(output)],
+                          capture_output=True, text=True, cwd=output.parent)
     # pybullet prints its own warnings on stdout, unflushed lines before the result's
-    start = max(done.stdout.rfind('{"joints"'), done.stdout.rfind('{"original"'))
+    start = done.stdout.rfind('{"original"')
     if done.returncode or start < 0:
         said = (done.stderr.strip().splitlines() or ["nothing said"])[-1][:80]
-        return f"no (exit {done.returncode}: {said})"
+        return f"no (exit {done.returncode}: {said})", "-"
     out = json.loads(done.stdout[start:].splitlines()[0])
+    a, b = out["original"], out["output"]
+    rates = f"{b['rate']:,.0f} / {a['rate']:,.0f}"
     if kind == "urdf":
         import xml.etree.ElementTree as ET
 
         joints = [j.get("name") for j in ET.parse(source).getroot().findall("joint")]
-        same = sorted(out["joints"]) == sorted(joints)
-        return "yes" if same and out["finite"] else f"no: {out}"
-    a, b = out["original"], out["output"]
+        same = sorted(b["joints"]) == sorted(joints)
+        return ("yes" if same and b["finite"] else f"no: {b}"), rates
     same = all(a[k] == b[k] for k in ("bodies", "joints", "actuators"))
-    return "yes" if same and b["finite"] else f"no: {out}"
+    return ("yes" if same and b["finite"] else f"no: {out}"), rates
 
 
 def _pose(element) -> np.ndarray:
@@ -302,7 +310,8 @@ def main() -> None:
     from convexdecomp.robot.model import read_robot
 
     header = ("| robot | links | meshes | triangles | hulls | s first | s cached | "
-              "slowest mesh (s) | loads, 500 steps | box % | uncovered % |")
+              "slowest mesh (s) | loads, 500 steps | steps/s ours / original | box % | "
+              "uncovered % |")
     if args.peers:
         header += " CoACD hulls | CoACD s | V-HACD hulls | V-HACD s |"
     print(header)
@@ -328,7 +337,7 @@ def _row(name: str, args, decompose_robot, read_robot) -> str:
                                  cache=scratch / "cache")
         assert second.cache_hits == first.meshes, (second.cache_hits, first.meshes)
         output = scratch / "a" / f"robot{suffix}"
-        ok = loads(source, output, first.kind, first.links)
+        ok, rates = loads(source, output, first.kind, first.links)
         pieces = (_urdf_pieces(read_robot(source), first, output) if first.kind == "urdf"
                   else _mjcf_pieces(source, output))
         box, cover = fit(*pieces)
@@ -342,7 +351,7 @@ def _row(name: str, args, decompose_robot, read_robot) -> str:
         row = (f"| {name} | {first.links} | {first.meshes} | "
                f"{sum(r.triangles for r in distinct):,} | {first.hulls}"
                f"{f' ({warned} warned)' if warned else ''} | {first.seconds:.1f} | "
-               f"{second.seconds:.2f} | {slow} | {ok} | {100 * box:.2f} | "
+               f"{second.seconds:.2f} | {slow} | {ok} | {rates} | {100 * box:.2f} | "
                f"{100 * cover:.2f} |")
         if args.peers:
             model = read_robot(source)
