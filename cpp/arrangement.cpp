@@ -9,15 +9,11 @@
 #include <cstring>
 #include <numeric>
 
-#include "predicates.hpp"
+#include "geometry.hpp"
 
 namespace cd {
 
 namespace {
-
-struct XY {
-    double x, y;
-};
 
 // A map from 64-bit keys to indices, open addressing (no allocation per entry: a call
 // makes one per vertex and per edge).
@@ -91,19 +87,18 @@ struct Segment {
     std::vector<std::pair<double, index_t>> inner;  // nodes on it, by parameter along a -> b
 };
 
-int orient(const XY& a, const XY& b, const XY& c) {
-    return orient2d(a.x, a.y, b.x, b.y, c.x, c.y);
-}
-
-bool in_box(const XY& a, const XY& b, const XY& p) {
-    return std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= p.y &&
-           p.y <= std::max(a.y, b.y);
-}
-
 // Where along a -> b the point p lies (its projection), as a fraction.
 double along(const XY& a, const XY& b, const XY& p) {
     const double ex = b.x - a.x, ey = b.y - a.y, ee = ex * ex + ey * ey;
     return ee > 0 ? ((p.x - a.x) * ex + (p.y - a.y) * ey) / ee : 0.0;
+}
+
+// Record `node` as a node inside `segment` if it lies on it exactly (not at its ends).
+void touch(Segment& segment, index_t node, const Nodes& nodes) {
+    const XY &a = nodes.xy[segment.a], &b = nodes.xy[segment.b], &w = nodes.xy[node];
+    if (node != segment.a && node != segment.b && orient(a, b, w) == 0 && in_box(a, b, w)) {
+        segment.inner.emplace_back(along(a, b, w), node);
+    }
 }
 
 // Record where segments s and t meet: a crossing inside both becomes a node on both; an
@@ -131,16 +126,10 @@ void meet(std::vector<Segment>& segments, std::size_t s, std::size_t t, Nodes& n
         segments[t].inner.emplace_back(along(a, b, x), n);
         return;
     }
-    auto on = [&](std::size_t into, index_t node, const XY& u, const XY& v) {
-        const XY& w = nodes.xy[node];
-        if (node != segments[into].a && node != segments[into].b && in_box(u, v, w)) {
-            segments[into].inner.emplace_back(along(u, v, w), node);
-        }
-    };
-    if (o1 == 0) on(s, segments[t].a, p, q);
-    if (o2 == 0) on(s, segments[t].b, p, q);
-    if (o3 == 0) on(t, segments[s].a, a, b);
-    if (o4 == 0) on(t, segments[s].b, a, b);
+    if (o1 == 0) touch(segments[s], segments[t].a, nodes);
+    if (o2 == 0) touch(segments[s], segments[t].b, nodes);
+    if (o3 == 0) touch(segments[t], segments[s].a, nodes);
+    if (o4 == 0) touch(segments[t], segments[s].b, nodes);
 }
 
 // Pairs of segments whose boxes may meet: a uniform grid over the segments' boxes, so
@@ -373,19 +362,8 @@ Faces split_faces(const double* coords, const index_t* offsets, index_t n_rings,
     for (const auto& [s, t] : pairs) {
         if (s < n_ring_segments && t < n_ring_segments) {
             // Ring against ring: only a vertex exactly on another ring's edge.
-            const Segment &p = segments[s], &q = segments[t];
-            for (index_t node : {q.a, q.b}) {
-                if (node != p.a && node != p.b && orient(nodes.xy[p.a], nodes.xy[p.b], nodes.xy[node]) == 0 &&
-                    in_box(nodes.xy[p.a], nodes.xy[p.b], nodes.xy[node])) {
-                    segments[s].inner.emplace_back(along(nodes.xy[p.a], nodes.xy[p.b], nodes.xy[node]), node);
-                }
-            }
-            for (index_t node : {p.a, p.b}) {
-                if (node != q.a && node != q.b && orient(nodes.xy[q.a], nodes.xy[q.b], nodes.xy[node]) == 0 &&
-                    in_box(nodes.xy[q.a], nodes.xy[q.b], nodes.xy[node])) {
-                    segments[t].inner.emplace_back(along(nodes.xy[q.a], nodes.xy[q.b], nodes.xy[node]), node);
-                }
-            }
+            for (index_t node : {segments[t].a, segments[t].b}) touch(segments[s], node, nodes);
+            for (index_t node : {segments[s].a, segments[s].b}) touch(segments[t], node, nodes);
             continue;
         }
         meet(segments, s, t, nodes);

@@ -384,22 +384,6 @@ NB_MODULE(_core, m) {
           "(rows, cols) left after duplicate and dominance removal of a 0/1 matrix given "
           "as sorted column lists (32-bit columns).");
 
-    m.def("hull_depths",
-          [](In<double> points, In<double> ring) {
-              if (points.ndim() != 2 || points.shape(1) != 2 || ring.ndim() != 2 ||
-                  ring.shape(1) != 2 || ring.shape(0) < 2) {
-                  throw std::invalid_argument("points and ring must be (n, 2) arrays, the "
-                                              "ring closed");
-              }
-              cd::HullDepths d = cd::hull_depths(points.data(), static_cast<index_t>(points.shape(0)),
-                                                 ring.data(), static_cast<index_t>(ring.shape(0)));
-              const std::size_t n = points.shape(0);
-              return nb::make_tuple(owned(std::move(d.depth), {n}), owned(std::move(d.edge), {n}));
-          },
-          "points"_a, "ring"_a,
-          "(depth, edge): each point's distance to the nearest edge line of the closed "
-          "convex ring, and that edge.");
-
     m.def("boundary_depths",
           [](In<double> coords, In<index_t> offsets, double spacing,
              index_t exact_hull_vertices) {
@@ -466,23 +450,6 @@ NB_MODULE(_core, m) {
           "(a, b, bottom): the (factor * eps)-mutex pairs along the pockets deeper than eps "
           "of the polygon whose outer ring (counter-clockwise, not closed) is `ring`, and "
           "the deepest vertex of each pair's chain.");
-
-    m.def("chain_pairs",
-          [](In<double> chain, double eps, index_t max_span) {
-              if (chain.ndim() != 2 || chain.shape(1) != 2) {
-                  throw std::invalid_argument("chain must be an (n, 2) array");
-              }
-              cd::ChainPairs p = cd::chain_pairs(chain.data(), static_cast<index_t>(chain.shape(0)),
-                                                 eps, max_span);
-              const std::size_t k = p.start.size();
-              return nb::make_tuple(owned(std::move(p.start), {k}), owned(std::move(p.partner), {k}),
-                                    owned(std::move(p.deepest), {k}));
-          },
-          "chain"_a, "eps"_a, "max_span"_a,
-          "(start, partner, deepest): for each vertex of an open polyline, the first later "
-          "vertex (at most max_span on) whose segment from it has a vertex between them "
-          "more than eps away, and the farthest such vertex (starts without one are left "
-          "out).");
 
     m.def("cell_box",
           [](In<index_t> grid_index, In<index_t> cells) {

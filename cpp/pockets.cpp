@@ -9,20 +9,16 @@
 #include <cmath>
 
 #include "depth.hpp"
-#include "predicates.hpp"
+#include "geometry.hpp"
 
 namespace cd {
 
 namespace {
 
-struct Point {
-    double x, y;
-};
-
 double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
 // Distance from p to the segment ab (GEOS's point-segment distance).
-double point_segment(Point p, Point a, Point b) {
+double point_segment(XY p, XY a, XY b) {
     const double ex = b.x - a.x, ey = b.y - a.y, ee = ex * ex + ey * ey;
     if (ee == 0) return norm(p.x - a.x, p.y - a.y);
     const double t = ((p.x - a.x) * ex + (p.y - a.y) * ey) / ee;
@@ -32,29 +28,23 @@ double point_segment(Point p, Point a, Point b) {
 }
 
 // Whether the closed segments pq and ab share a point (exact orientations).
-bool segments_meet(Point p, Point q, Point a, Point b) {
-    const int o1 = orient2d(p.x, p.y, q.x, q.y, a.x, a.y);
-    const int o2 = orient2d(p.x, p.y, q.x, q.y, b.x, b.y);
-    const int o3 = orient2d(a.x, a.y, b.x, b.y, p.x, p.y);
-    const int o4 = orient2d(a.x, a.y, b.x, b.y, q.x, q.y);
+bool segments_meet(XY p, XY q, XY a, XY b) {
+    const int o1 = orient(p, q, a), o2 = orient(p, q, b);
+    const int o3 = orient(a, b, p), o4 = orient(a, b, q);
     if (o1 * o2 < 0 && o3 * o4 < 0) return true;
-    auto within = [](Point u, Point v, Point w) {  // w on the line uv: inside its box?
-        return std::min(u.x, v.x) <= w.x && w.x <= std::max(u.x, v.x) &&
-               std::min(u.y, v.y) <= w.y && w.y <= std::max(u.y, v.y);
-    };
-    return (o1 == 0 && within(p, q, a)) || (o2 == 0 && within(p, q, b)) ||
-           (o3 == 0 && within(a, b, p)) || (o4 == 0 && within(a, b, q));
+    return (o1 == 0 && in_box(p, q, a)) || (o2 == 0 && in_box(p, q, b)) ||
+           (o3 == 0 && in_box(a, b, p)) || (o4 == 0 && in_box(a, b, q));
 }
 
 // Whether p lies inside the ring (crossing number; a point on it counts as inside, as
 // its distance to the polygon is then 0 anyway).
-bool in_ring(const std::vector<Point>& ring, Point p) {
+bool in_ring(const std::vector<XY>& ring, XY p) {
     bool inside = false;
     const std::size_t n = ring.size();
     for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-        const Point a = ring[j], b = ring[i];
+        const XY a = ring[j], b = ring[i];
         if ((a.y > p.y) != (b.y > p.y)) {
-            const int o = orient2d(a.x, a.y, b.x, b.y, p.x, p.y);
+            const int o = orient(a, b, p);
             if (o == 0) return true;
             if ((o > 0) == (b.y > a.y)) inside = !inside;
         } else if (a.y == p.y && b.y == p.y &&
@@ -66,27 +56,23 @@ bool in_ring(const std::vector<Point>& ring, Point p) {
 }
 
 // Strictly inside the ring (shapely.contains_xy): inside and on no edge.
-bool strictly_in_ring(const std::vector<Point>& ring, Point p) {
+bool strictly_in_ring(const std::vector<XY>& ring, XY p) {
     const std::size_t n = ring.size();
     for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-        const Point a = ring[j], b = ring[i];
-        if (orient2d(a.x, a.y, b.x, b.y, p.x, p.y) == 0 &&
-            std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) &&
-            std::min(a.y, b.y) <= p.y && p.y <= std::max(a.y, b.y)) {
-            return false;
-        }
+        const XY a = ring[j], b = ring[i];
+        if (orient(a, b, p) == 0 && in_box(a, b, p)) return false;
     }
     return in_ring(ring, p);
 }
 
 // Whether the segment pq comes within `reach` of the polygon (shapely.dwithin).
-bool near_polygon(const std::vector<Point>& ring, Point p, Point q, double reach) {
+bool near_polygon(const std::vector<XY>& ring, XY p, XY q, double reach) {
     if (in_ring(ring, p) || in_ring(ring, q)) return true;
     const double x0 = std::min(p.x, q.x) - reach, x1 = std::max(p.x, q.x) + reach;
     const double y0 = std::min(p.y, q.y) - reach, y1 = std::max(p.y, q.y) + reach;
     const std::size_t n = ring.size();
     for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-        const Point a = ring[j], b = ring[i];
+        const XY a = ring[j], b = ring[i];
         if (std::max(a.x, b.x) < x0 || std::min(a.x, b.x) > x1 || std::max(a.y, b.y) < y0 ||
             std::min(a.y, b.y) > y1) {
             continue;
@@ -101,12 +87,12 @@ bool near_polygon(const std::vector<Point>& ring, Point p, Point q, double reach
 
 // The ring as a closed line measured by length (GEOS's length-indexed line).
 struct Boundary {
-    std::vector<Point> ring;       // closed: the first point again at the end
+    std::vector<XY> ring;       // closed: the first point again at the end
     std::vector<double> start;     // length at each vertex
     std::vector<double> span;      // length of the edge from each vertex
     double length = 0.0;
 
-    explicit Boundary(const std::vector<Point>& open) : ring(open) {
+    explicit Boundary(const std::vector<XY>& open) : ring(open) {
         ring.push_back(open.front());
         start.assign(ring.size(), 0.0);
         span.assign(ring.size(), 0.0);
@@ -118,10 +104,10 @@ struct Boundary {
     }
 
     // The length along the ring to the point on it nearest p (the first nearest segment).
-    double locate(Point p) const {
+    double locate(XY p) const {
         double best = INFINITY, at = 0.0;
         for (std::size_t i = 0; i + 1 < ring.size(); ++i) {
-            const Point a = ring[i], b = ring[i + 1];
+            const XY a = ring[i], b = ring[i + 1];
             const double d = point_segment(p, a, b);
             if (d < best) {
                 best = d;
@@ -135,10 +121,10 @@ struct Boundary {
     }
 
     // The point at length `along` (0 <= along <= length).
-    Point at(double along) const {
+    XY at(double along) const {
         std::size_t i = std::upper_bound(start.begin(), start.end(), along) - start.begin();
         i = std::min(std::max<std::size_t>(i, 1), ring.size() - 1);
-        const Point a = ring[i - 1], b = ring[i];
+        const XY a = ring[i - 1], b = ring[i];
         const double t = span[i - 1] > 0 ? (along - start[i - 1]) / span[i - 1] : 0.0;
         if (t <= 0) return a;
         if (t >= 1) return b;
@@ -153,13 +139,13 @@ double wrap(double value, double length) {  // numpy's mod: the result has lengt
 
 // The pair end p on the boundary moved along it by `toward` * slide, then a hair into
 // the polygon, to the left of the boundary's direction there.
-Point inset(const Boundary& boundary, Point p, double eps, double toward,
+XY inset(const Boundary& boundary, XY p, double eps, double toward,
             const PocketSettings& s) {
     const double along = wrap(boundary.locate(p) + toward * s.slide * eps, boundary.length);
-    const Point on = boundary.at(along);
+    const XY on = boundary.at(along);
     const double step = 1e-3 * eps;
-    const Point ahead = boundary.at(wrap(along + step, boundary.length));
-    const Point behind = boundary.at(wrap(along - step, boundary.length));
+    const XY ahead = boundary.at(wrap(along + step, boundary.length));
+    const XY behind = boundary.at(wrap(along - step, boundary.length));
     double tx = ahead.x - behind.x, ty = ahead.y - behind.y;
     const double t = std::max(norm(tx, ty), 1e-300);
     tx /= t;
@@ -169,9 +155,9 @@ Point inset(const Boundary& boundary, Point p, double eps, double toward,
 
 // The first point on the edge chain[partner - 1] -> chain[partner] at which the chain
 // from chain[start] strays more than eps from the segment (bisection).
-Point exact_end(const std::vector<Point>& chain, index_t start, index_t partner, double eps,
+XY exact_end(const std::vector<XY>& chain, index_t start, index_t partner, double eps,
                 index_t bisections) {
-    const Point x = chain[start], q0 = chain[partner - 1], q1 = chain[partner];
+    const XY x = chain[start], q0 = chain[partner - 1], q1 = chain[partner];
     double lo = 0.0, hi = 1.0;
     for (index_t step = 0; step < bisections; ++step) {
         const double mid = (lo + hi) / 2;
@@ -192,7 +178,7 @@ Point exact_end(const std::vector<Point>& chain, index_t start, index_t partner,
 PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double factor,
                          const PocketSettings& s) {
     PocketPairs out;
-    std::vector<Point> polygon(n);
+    std::vector<XY> polygon(n);
     for (index_t i = 0; i < n; ++i) polygon[i] = {coords[2 * i], coords[2 * i + 1]};
     std::vector<double> closed(coords, coords + 2 * n);
     closed.push_back(coords[0]);
@@ -211,7 +197,7 @@ PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double fac
     }
     if (first < 0) return out;
     // Read the ring from a hull vertex, so that no pocket wraps around its end.
-    std::vector<Point> ring(m + 1);
+    std::vector<XY> ring(m + 1);
     std::vector<double> deep(m + 1);
     for (index_t i = 0; i <= m; ++i) {
         const index_t k = (first + i) % m;
@@ -228,18 +214,18 @@ PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double fac
         const index_t lo = hull_at[h], hi = hull_at[h + 1];
         if (hi - lo < 3) continue;
         if (*std::max_element(deep.begin() + lo, deep.begin() + hi) <= eps) continue;
-        const std::vector<Point> chain(ring.begin() + lo, ring.begin() + hi + 1);
+        const std::vector<XY> chain(ring.begin() + lo, ring.begin() + hi + 1);
         std::vector<double> flat;
         flat.reserve(2 * chain.size());
-        for (const Point& p : chain) {
+        for (const XY& p : chain) {
             flat.push_back(p.x);
             flat.push_back(p.y);
         }
         const ChainPairs pairs = chain_pairs(flat.data(), static_cast<index_t>(chain.size()),
                                              bound * (1 + 1e-6), s.max_span);
         for (std::size_t k = 0; k < pairs.start.size(); ++k) {
-            const Point a = chain[pairs.start[k]];
-            const Point b = exact_end(chain, pairs.start[k], pairs.partner[k], bound, s.bisections);
+            const XY a = chain[pairs.start[k]];
+            const XY b = exact_end(chain, pairs.start[k], pairs.partner[k], bound, s.bisections);
             // The segment must run outside the polygon, not within a hair of it. Its ends
             // are boundary samples a rounding to either side, so they are pulled in first.
             const double length = std::max(norm(b.x - a.x, b.y - a.y), 1e-300);
@@ -248,10 +234,10 @@ PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double fac
             if (near_polygon(polygon, {a.x + sx, a.y + sy}, {b.x - sx, b.y - sy}, 1e-9 * eps)) {
                 continue;
             }
-            const Point ia = inset(boundary, a, eps, 1.0, s);
-            const Point ib = inset(boundary, b, eps, -1.0, s);
+            const XY ia = inset(boundary, a, eps, 1.0, s);
+            const XY ib = inset(boundary, b, eps, -1.0, s);
             if (!strictly_in_ring(polygon, ia) || !strictly_in_ring(polygon, ib)) continue;
-            const Point bottom = chain[pairs.deepest[k]];
+            const XY bottom = chain[pairs.deepest[k]];
             out.a.insert(out.a.end(), {ia.x, ia.y});
             out.b.insert(out.b.end(), {ib.x, ib.y});
             out.bottom.insert(out.bottom.end(), {bottom.x, bottom.y});
