@@ -24,7 +24,7 @@ from .io.writers import (
     write_labels,
     write_output,
 )
-from .options import PART_MODES, SOLID_FITS, SOLID_STRATEGIES
+from .options import COLLIDER_MODES, PART_MODES, SOLID_FITS, SOLID_STRATEGIES
 from .solid.exports import SOLID_OUTPUTS
 
 __all__ = ["main", "build_parser", "EXAMPLES"]
@@ -171,17 +171,11 @@ def _add_robot_parser(sub) -> None:
     r.add_argument("--from", dest="source", choices=("collision", "visual"),
                    default="collision", help="decompose the collision meshes (default) or "
                    "the visual meshes (robots that ship visual meshes alone)")
-    r.add_argument("--colliders", choices=("hulls", "auto", "primitives"), default="hulls",
+    r.add_argument("--colliders", choices=COLLIDER_MODES, default="hulls",
                    help="'hulls' (default); 'auto': a box, sphere, capsule or cylinder where "
                    "one fits within epsilon; 'primitives': also join parts one covers")
-    bound = r.add_mutually_exclusive_group()
-    bound.add_argument("--epsilon", type=float, default=None,
-                       help="concavity bound as a fraction of each mesh's R (default 0.06)")
-    bound.add_argument("--epsilon-abs", type=float, default=None,
-                       help="concavity bound in the robot's units (metres), after mesh scale")
-    bound.add_argument("--epsilon-coacd", type=float, default=None,
-                       help="concavity bound in CoACD's units (each mesh's longest side is "
-                       "2; CoACD's default threshold is 0.05)")
+    _add_bound_options(r, "each mesh's R", "the robot's units (metres), after mesh scale",
+                       coacd="each mesh's longest side")
     r.add_argument("--resolution", type=int, default=None,
                    help="cells along each mesh's longest side (default 120)")
     r.add_argument("--max-hulls", type=int, default=None,
@@ -241,17 +235,26 @@ def _robot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> None:
-    """The decomposition options shared by ``decompose`` and ``batch``."""
+def _add_bound_options(parser: argparse.ArgumentParser, relative: str, units: str,
+                       coacd: str | None) -> None:
+    """The one concavity bound a run takes: --epsilon (a fraction of `relative`),
+    --epsilon-abs (in `units`) or, in 3D, --epsilon-coacd (`coacd` taken as 2 long)."""
     bound = parser.add_mutually_exclusive_group()
     bound.add_argument("--epsilon", type=float, default=None,
-                       help="concavity bound as a fraction of R (default 0.06)")
+                       help=f"concavity bound as a fraction of {relative} (default 0.06)")
     bound.add_argument("--epsilon-abs", type=float, default=None,
-                       help="concavity bound in input units (pixels for images)")
-    if solid:
+                       help=f"concavity bound in {units}")
+    if coacd is not None:
         bound.add_argument("--epsilon-coacd", type=float, default=None,
-                           help="3D: concavity bound in CoACD's units (the mesh's longest "
-                           "side is 2; CoACD's default threshold is 0.05)")
+                           help=f"concavity bound in CoACD's units ({coacd} is 2; CoACD's "
+                           "default threshold is 0.05)")
+
+
+def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> None:
+    """The decomposition options shared by ``decompose`` and ``batch``."""
+    _add_bound_options(parser, "R", "input units (pixels for images)",
+                       coacd="3D: the mesh's longest side" if solid else None)
+    if solid:
         parser.add_argument("--resolution", type=int, default=None,
                             help="3D meshes: cells along the longest side (default 120, "
                             "whatever epsilon)")
@@ -269,7 +272,7 @@ def _add_shape_options(parser: argparse.ArgumentParser, solid: bool = False) -> 
                             "hull sticks out of the solid by more than epsilon and the hulls "
                             "cover it (collision-aware); 'part' (default for grids and point "
                             "sets): every hull within epsilon of its own part")
-        parser.add_argument("--colliders", choices=("hulls", "auto", "primitives"),
+        parser.add_argument("--colliders", choices=COLLIDER_MODES,
                             default="hulls",
                             help="3D meshes: 'auto' puts a box, sphere, capsule or cylinder "
                             "on each part where one fits within epsilon, the hull elsewhere; "

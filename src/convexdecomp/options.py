@@ -20,6 +20,9 @@ SOLID_STRATEGIES = ("planes", "reeb")
 #: What epsilon bounds in 3D / n-D: each hull's surface to the whole solid (collision-aware,
 #: the default for meshes) or each hull to its own part (the paper's).
 SOLID_FITS = ("solid", "part")
+#: What a 3D part becomes: its hull, or a primitive where one fits ('auto'), which may
+#: also cover neighbouring parts ('primitives'); the command line's choices too.
+COLLIDER_MODES = ("hulls", "auto", "primitives")
 
 
 def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = None,

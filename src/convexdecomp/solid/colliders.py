@@ -14,13 +14,13 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from ..errors import ParameterError
+from ..options import COLLIDER_MODES
 from ..threads import thread_map
 from .hull_merge import surface_stray, touching_sets
 from .primitives import Collider, fit_primitive
 
 __all__ = ["COLLIDER_MODES", "check_colliders", "fit_colliders", "simplify_hull_colliders"]
 
-COLLIDER_MODES = ("hulls", "auto", "primitives")
 
 
 def check_colliders(colliders: str, kind: str | None = None) -> None:
