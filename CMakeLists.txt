@@ -19,6 +19,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/lattice.cpp
     cpp/paths.cpp
     cpp/pockets.cpp
+    cpp/rounding.cpp
 )
 target_include_directories(_core PRIVATE cpp)
 # The exact fallback of the orientation predicate needs IEEE double arithmetic with no

@@ -9,8 +9,10 @@ tolerance (epsilon * R in pixels), with the time ratio.
                                [--every 1] [--out results.jsonl]
     python benchmarks/mpeg7.py --summarise results.jsonl
 
-Depth of a part is measured the same way for both: the largest distance from its boundary
-to its convex hull's boundary (convexdecomp.metrics.depth_concavity), divided by R. For
+Both tools are timed from the same polygon (the image read into a shape first, by
+``convexdecomp.load_shape``); the read's own time is a line of its own. Depth of a part is
+measured the same way for both: the largest distance from its boundary to its convex
+hull's boundary (convexdecomp.metrics.depth_concavity), divided by R. For
 pymunk the "parts" are its hulls clipped to the shape. Peak MB is the benchmark process's
 resident high-water mark after the runs (both tools run in it).
 """
@@ -31,8 +33,13 @@ from convexdecomp.metrics import depth_concavity, shape_radius
 
 
 def run_ours(path: Path, eps: float) -> dict:
+    # Timed from the shape read, as pymunk is below; the read (image to polygon) is
+    # timed on its own and reported beside it.
     start = time.perf_counter()
-    result = decompose(path, epsilon=eps)
+    shape, _ = load_shape(path)
+    read = time.perf_counter() - start
+    start = time.perf_counter()
+    result = decompose(shape, epsilon=eps)
     seconds = time.perf_counter() - start
     return {
         "rounds": int(result.solver.get("rounds", 0)),
@@ -41,7 +48,7 @@ def run_ours(path: Path, eps: float) -> dict:
         "depth_ok": float(np.mean(result.part_depth <= eps * 1.0001)),
         "n_ok": int(np.sum(result.part_depth <= eps * 1.0001)),
         "cut_length": result.total_cut_length / result.R, "seconds": seconds,
-        "peak_mb": peak_memory_mb(),
+        "read_seconds": read, "peak_mb": peak_memory_mb(),
     }
 
 
@@ -94,6 +101,7 @@ def summarise(rows: list[dict], key: str) -> dict:
         "t_p99": float(np.percentile(seconds, 99)), "t_max": float(seconds.max()),
         "calls": [r["solver_calls"] for r in ok if "solver_calls" in r],
         "rounds": [r["rounds"] for r in ok if "rounds" in r],
+        "read": [r["read_seconds"] for r in ok if "read_seconds" in r],
     }
 
 
@@ -148,6 +156,10 @@ def main() -> None:
             lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x; "
                          f"ours p99 {1000 * ours['t_p99']:.0f} ms, max "
                          f"{1000 * ours['t_max']:.0f} ms")
+            if ours["read"]:
+                lines.append(f"{'image read':<14}{eps:>5.2f}  median "
+                             f"{1000 * np.median(ours['read']):.1f} ms a shape (not in t50: "
+                             "both tools are timed from the polygon)")
             if ours["calls"]:
                 calls, rounds = np.array(ours["calls"]), np.array(ours["rounds"])
                 histogram = ", ".join(f"{k}: {n}" for k, n in

@@ -14,6 +14,7 @@
 #include "cover.hpp"
 #include "paths.hpp"
 #include "pockets.hpp"
+#include "rounding.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -383,6 +384,60 @@ NB_MODULE(_core, m) {
           "indptr"_a, "indices"_a, "n_cols"_a, "cost"_a,
           "(rows, cols) left after duplicate and dominance removal of a 0/1 matrix given "
           "as sorted column lists (32-bit columns).");
+
+    // The roundings of a reduced cover: its dense (R, C) 0/1 matrix, held both ways.
+    auto matrix_of = [](const In<bool>& dense) {
+        if (dense.ndim() != 2) throw std::invalid_argument("the cover must be a 2-D array");
+        return cd::cover_matrix(reinterpret_cast<const std::uint8_t*>(dense.data()),
+                                static_cast<index_t>(dense.shape(0)),
+                                static_cast<index_t>(dense.shape(1)));
+    };
+    auto as_array = [](std::vector<index_t>&& v) {
+        const std::size_t n = v.size();
+        return owned(std::move(v), {n});
+    };
+    m.def("round_cover",
+          [matrix_of, as_array](In<bool> dense, In<double> cost, In<double> x, In<index_t> known) {
+              const cd::CoverMatrix mat = matrix_of(dense);
+              check_rows(cost.size(), static_cast<std::size_t>(mat.n_cols), "cost");
+              check_rows(x.size(), static_cast<std::size_t>(mat.n_cols), "x");
+              for (std::size_t i = 0; i < known.size(); ++i) {
+                  if (known.data()[i] < 0 || known.data()[i] >= mat.n_cols) {
+                      throw std::invalid_argument("a known column is out of range");
+                  }
+              }
+              std::vector<std::vector<index_t>> covers;
+              {
+                  nb::gil_scoped_release release;
+                  covers.push_back(cd::lp_order_cover(mat, cost.data(), x.data()));
+                  covers.push_back(cd::ratio_greedy_cover(mat, cost.data(), {}));
+                  if (known.size()) {
+                      covers.push_back(cd::ratio_greedy_cover(
+                          mat, cost.data(),
+                          std::vector<index_t>(known.data(), known.data() + known.size())));
+                  }
+                  for (auto& c : covers) c = cd::improve_cover(mat, cost.data(), std::move(c));
+              }
+              nb::list out;
+              for (auto& c : covers) out.append(as_array(std::move(c)));
+              return out;
+          },
+          "dense"_a, "cost"_a, "x"_a, "known"_a,
+          "[covers]: the LP-order rounding, Chvatal's greedy and (with `known` columns) "
+          "that greedy after them, each improved by single drops and swaps.");
+    m.def("lp_order_cover",
+          [matrix_of, as_array](In<bool> dense, In<double> cost, In<double> x) {
+              const cd::CoverMatrix mat = matrix_of(dense);
+              check_rows(cost.size(), static_cast<std::size_t>(mat.n_cols), "cost");
+              check_rows(x.size(), static_cast<std::size_t>(mat.n_cols), "x");
+              return as_array(cd::lp_order_cover(mat, cost.data(), x.data()));
+          },
+          "dense"_a, "cost"_a, "x"_a,
+          "The paper's rounding of the LP solution `x`: columns by decreasing value until "
+          "every row is covered, then those the others cover dropped.");
+    m.def("cover_blocks",
+          [matrix_of](In<bool> dense) { return cd::cover_blocks(matrix_of(dense)); },
+          "dense"_a, "Independent sub-covers: components of the row-column graph.");
 
     m.def("boundary_depths",
           [](In<double> coords, In<index_t> offsets, double spacing,

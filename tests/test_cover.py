@@ -3,6 +3,8 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from convexdecomp.cover import solve_cover
 
@@ -76,10 +78,43 @@ def test_cover_rows_take_and_coverage():
 def test_independent_blocks_are_counted():
     # Two blocks: rows 0-1 over columns 0-2, row 2 over columns 3-4 (reduction keeps both).
     matrix = np.array([[1, 1, 0, 0, 0], [0, 1, 1, 0, 0], [0, 0, 0, 1, 1]], dtype=bool)
-    from convexdecomp.cover import _count_blocks
+    from convexdecomp import _core
 
-    assert _count_blocks(matrix) == 2
-    assert _count_blocks(np.ones((3, 3), dtype=bool)) == 1
+    assert _core.cover_blocks(matrix) == 2
+    assert _core.cover_blocks(np.ones((3, 3), dtype=bool)) == 1
+    assert _core.cover_blocks(np.eye(4, dtype=bool)) == 4
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_roundings_are_covers_no_single_drop_or_swap_improves(seed):
+    # Every cover the core's rounding returns covers every row; none has a column that
+    # could go (every column covers some row alone); no lone-row set of a column is
+    # covered by a cheaper column; and the same input gives the same covers.
+    from convexdecomp import _core
+
+    rng = np.random.default_rng(seed)
+    n_rows, n_cols = rng.integers(1, 25), rng.integers(1, 25)
+    matrix = rng.random((n_rows, n_cols)) < rng.uniform(0.05, 0.5)
+    matrix[np.arange(n_rows), rng.integers(0, n_cols, n_rows)] = True
+    cost = rng.integers(1, 4, n_cols).astype(float)  # ties decide
+    x = np.round(rng.random(n_cols) * 2) / 2
+    known = np.nonzero(rng.random(n_cols) < 0.2)[0].astype(np.int64)
+    covers = _core.round_cover(matrix, cost, x, known)
+    assert len(covers) == (3 if len(known) else 2)
+    again = _core.round_cover(matrix, cost, x, known)
+    for cover, repeat in zip(covers, again, strict=True):
+        np.testing.assert_array_equal(cover, repeat)
+        assert matrix[:, cover].any(axis=1).all()
+        times = matrix[:, cover].sum(axis=1)
+        for j in cover:
+            alone = matrix[:, j] & (times == 1)
+            assert alone.any()  # else dropping j would still cover every row
+            fits = matrix[alone].all(axis=0)
+            fits[j] = False
+            assert not (fits & (cost < cost[j] * (1 - 1e-12))).any()
+    lp_order = _core.lp_order_cover(matrix, cost, x)
+    assert matrix[:, lp_order].any(axis=1).all()
 
 
 @pytest.mark.parametrize("seed", range(4))

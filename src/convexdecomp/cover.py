@@ -221,7 +221,7 @@ def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
     rows, cols = _core.reduce_cover(packed.indptr, packed.indices, packed.n_cols, cost)
     sub = packed.dense(rows, cols)
     sub_cost = cost[cols]
-    blocks = _count_blocks(sub)
+    blocks = _core.cover_blocks(sub)
     if (sub.sum(axis=1) == 1).all():  # the reduction decided: each row has one column
         pick = np.nonzero(sub.any(axis=0))[0]
         bound, optimal, calls = float(sub_cost[pick].sum()), True, 0
@@ -257,7 +257,7 @@ def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, settings: _Settings,
     if np.all(np.minimum(x, 1 - x) < 1e-7):
         return np.nonzero(x > 0.5)[0], lp_bound, True, 1
     if settings.method == "lp-greedy":  # the paper's rule, as the paper states it
-        return _greedy(matrix, cost, x), lp_bound, False, 1
+        return _core.lp_order_cover(matrix, cost, x), lp_bound, False, 1
     rounded = _round(matrix, cost, x, known)
     upper = float(cost[rounded].sum())
     if upper <= lp_bound * (1 + 1e-9) + 1e-12:
@@ -347,100 +347,14 @@ def _timeout() -> DecompositionTimeout:
                                 "its timeout")
 
 
-def _count_blocks(matrix: np.ndarray) -> int:
-    """Connected components of the bipartite row-column graph (independent sub-covers),
-    by propagating the smallest row label through shared columns until it settles (the
-    reduced matrix is small; no graph library on the start-up path)."""
-    rows, cols = np.nonzero(matrix)
-    if not len(rows):
-        return 0
-    label = np.arange(matrix.shape[0])
-    while True:
-        col_label = np.full(matrix.shape[1], matrix.shape[0])
-        np.minimum.at(col_label, cols, label[rows])
-        new = label.copy()
-        np.minimum.at(new, rows, col_label[cols])
-        if np.array_equal(new, label):
-            break
-        label = new
-    return len(np.unique(label[np.unique(rows)]))
-
-
-def _greedy(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The paper's rounding: take columns by decreasing LP value `x` until every row is
-    covered, then drop any taken column no longer needed, most expensive first."""
-    covered = np.zeros(matrix.shape[0], dtype=bool)
-    taken: list[int] = []
-    for j in np.lexsort((np.arange(len(cost)), cost, -x)):
-        if covered.all():
-            break
-        if (matrix[:, j] & ~covered).any():
-            taken.append(int(j))
-            covered |= matrix[:, j]
-    taken.sort(key=lambda j: -cost[j])
-    for j in list(taken):
-        rest = [k for k in taken if k != j]
-        if rest and matrix[:, rest].any(axis=1).all():
-            taken = rest
-    return np.array(sorted(taken), dtype=int)
-
-
 def _round(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray,
            known: np.ndarray | None = None) -> np.ndarray:
-    """The cheapest of several covers, each improved by :func:`_improve`: the paper's
-    LP-order rounding, Chvatal's greedy on the cost per newly covered row, and `known`
-    (a cover from an earlier solve) completed by that greedy. Each is a function of its
-    input alone (ties go to the lowest column), so the result is the same anywhere."""
-    covers = [_greedy(matrix, cost, x), _ratio_greedy(matrix, cost)]
-    if known is not None and len(known):
-        covers.append(_ratio_greedy(matrix, cost, known))
-    improved = [_improve(matrix, cost, c) for c in covers]
-    return min(improved, key=lambda c: (float(cost[c].sum()), len(c)))
-
-
-def _ratio_greedy(matrix: np.ndarray, cost: np.ndarray,
-                  taken: np.ndarray | None = None) -> np.ndarray:
-    """Chvatal's greedy: take the column of least cost per row it newly covers until
-    every row is covered, after the columns `taken`. Each column's count of uncovered
-    rows is kept up to date by the rows each pick covers (one pass over the matrix)."""
-    chosen = [] if taken is None else [int(j) for j in taken]
-    covered = matrix[:, chosen].any(axis=1) if chosen else np.zeros(len(matrix), bool)
-    gain = matrix[~covered].sum(axis=0)
-    while not covered.all():
-        ratio = np.where(gain > 0, cost / np.maximum(gain, 1), np.inf)
-        j = int(np.argmin(ratio))
-        chosen.append(j)
-        newly = matrix[:, j] & ~covered
-        covered |= newly
-        gain -= matrix[newly].sum(axis=0)
-    return np.array(sorted(set(chosen)), dtype=int)
-
-
-def _improve(matrix: np.ndarray, cost: np.ndarray, cover: np.ndarray) -> np.ndarray:
-    """A cover no single drop or swap makes cheaper: a taken column that no row needs
-    alone is dropped; one whose rows-covered-only-by-it are all covered by a cheaper
-    column is replaced by the cheapest such. Most expensive first, until nothing moves."""
-    taken = sorted(int(j) for j in cover)
-    times = matrix[:, taken].sum(axis=1).astype(np.int64)
-    moved = True
-    while moved:
-        moved = False
-        for j in sorted(taken, key=lambda j: (-cost[j], j)):
-            alone = matrix[:, j] & (times == 1)
-            if not alone.any():
-                taken.remove(j)
-                times -= matrix[:, j]
-                moved = True
-                continue
-            fits = matrix[alone].all(axis=0)
-            fits[j] = False
-            if not fits.any():
-                continue
-            candidates = np.nonzero(fits)[0]
-            k = int(candidates[np.argmin(cost[candidates])])
-            if cost[k] < cost[j] * (1 - 1e-12) and k not in taken:
-                taken.remove(j)
-                taken.append(k)
-                times += matrix[:, k].astype(np.int64) - matrix[:, j]
-                moved = True
-    return np.array(sorted(taken), dtype=int)
+    """The cheapest of several covers, each improved by single drops and swaps until
+    none makes it cheaper (most expensive column first): the paper's LP-order rounding,
+    Chvatal's greedy on the cost per newly covered row, and `known` (a cover from an
+    earlier solve) completed by that greedy. Each is a function of its input alone
+    (ties go to the lowest column), so the result is the same anywhere; the compiled
+    core builds them (``cpp/rounding.cpp``)."""
+    known = np.empty(0, np.int64) if known is None else np.asarray(known, np.int64)
+    covers = _core.round_cover(matrix, cost, x, known)
+    return min(covers, key=lambda c: (float(cost[c].sum()), len(c)))
