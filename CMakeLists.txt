@@ -14,6 +14,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/sweep.cpp
     cpp/band.cpp
     cpp/cover.cpp
+    cpp/candidates.cpp
     cpp/depth.cpp
     cpp/nearest.cpp
     cpp/lattice.cpp

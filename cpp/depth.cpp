@@ -218,4 +218,39 @@ ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_s
     return out;
 }
 
+FaceDepths face_depths(const double* xy, const index_t* ring_node, const index_t* ring_start,
+                       const index_t* face_start, index_t n_faces, double spacing,
+                       index_t exact_hull_vertices) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    FaceDepths out;
+    out.depth.assign(n_faces, 0.0);
+    out.point.assign(2 * n_faces, nan);
+    out.normal.assign(2 * n_faces, nan);
+    std::vector<double> coords;
+    std::vector<index_t> offsets;
+    for (index_t f = 0; f < n_faces; ++f) {
+        coords.clear();
+        offsets.assign(1, 0);
+        for (index_t r = face_start[f]; r < face_start[f + 1]; ++r) {
+            for (index_t i = ring_start[r]; i < ring_start[r + 1]; ++i) {
+                coords.push_back(xy[2 * ring_node[i]]);
+                coords.push_back(xy[2 * ring_node[i] + 1]);
+            }
+            offsets.push_back(static_cast<index_t>(coords.size() / 2));
+        }
+        const BoundaryDepths d =
+            boundary_depths(coords.data(), offsets.data(), face_start[f + 1] - face_start[f],
+                            spacing, exact_hull_vertices);
+        if (d.depth.empty()) continue;
+        const std::size_t k = static_cast<std::size_t>(
+            std::max_element(d.depth.begin(), d.depth.end()) - d.depth.begin());
+        out.depth[f] = d.depth[k];
+        for (int i = 0; i < 2; ++i) {
+            out.point[2 * f + i] = d.points[2 * k + i];
+            out.normal[2 * f + i] = d.normal[2 * k + i];
+        }
+    }
+    return out;
+}
+
 }  // namespace cd

@@ -37,6 +37,20 @@ struct BoundaryDepths {
 BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, index_t n_rings,
                                double spacing, index_t exact_hull_vertices);
 
+// The deepest boundary sample of each face of an arrangement (faces as split_faces gives
+// them: face f's rings are ring_start[face_start[f]] .. ring_start[face_start[f + 1]],
+// ring r's vertices xy[ring_node[ring_start[r]] .. ring_node[ring_start[r + 1] - 1]]):
+// its depth, point and hull normal, the first of equal depths; depth 0 and NaN point and
+// normal where the hull has no area.
+struct FaceDepths {
+    std::vector<double> depth;   // (F,)
+    std::vector<double> point;   // (F, 2)
+    std::vector<double> normal;  // (F, 2)
+};
+FaceDepths face_depths(const double* xy, const index_t* ring_node, const index_t* ring_start,
+                       const index_t* face_start, index_t n_faces, double spacing,
+                       index_t exact_hull_vertices);
+
 struct ChainPairs {
     std::vector<index_t> start, partner, deepest;
 };

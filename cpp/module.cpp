@@ -1,12 +1,14 @@
 // Python bindings of the compiled core (nanobind): convexdecomp._core.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/vector.h>
 
 #include <string>
 
 #include "arrangement.hpp"
 #include "band.hpp"
+#include "candidates.hpp"
 #include "depth.hpp"
 #include "lattice.hpp"
 #include "nearest.hpp"
@@ -356,6 +358,79 @@ NB_MODULE(_core, m) {
           "and each pair's row: a pair in the same two nodes of every sweep as an earlier "
           "one shares its row. CoverTooLarge past max_entries entries.");
 
+    nb::class_<cd::Candidates>(m, "Candidates")
+        .def(nb::init<double>(), "tolerance"_a)
+        .def("add_sweep",
+             [](cd::Candidates& c, const cd::Sweep& s, In<double> cost, In<bool> blocked) {
+                 const std::size_t m = s.chord_length.size();
+                 check_rows(cost.size(), m, "cost and chords");
+                 check_rows(blocked.size(), m, "blocked and chords");
+                 const auto* flags = reinterpret_cast<const std::uint8_t*>(blocked.data());
+                 return c.add_sweep(&s, std::vector<double>(cost.data(), cost.data() + m),
+                                    std::vector<std::uint8_t>(flags, flags + m));
+             },
+             "sweep"_a, "cost"_a, "blocked"_a, nb::keep_alive<1, 2>(),
+             "Adds a sweep (kept alive with this object), its chords' costs (infinity where "
+             "blocked) and which chords may not be candidates; returns its index.")
+        .def("activate_pairs",
+             [](cd::Candidates& c, In<index_t> direction, In<double> a, In<double> b,
+                In<double> windows, nb::callable check) {
+                 const index_t n = point_rows(a, "points_a");
+                 check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
+                            static_cast<std::size_t>(n), "points_a and points_b");
+                 check_rows(direction.size(), static_cast<std::size_t>(n), "directions and pairs");
+                 check_rows(windows.size(), 2 * static_cast<std::size_t>(n), "windows and pairs");
+                 auto ok = c.activate_pairs(direction.data(), a.data(), b.data(), windows.data(),
+                                            n, [&] { check(); });
+                 return owned(std::move(ok), {static_cast<std::size_t>(n)});
+             },
+             "direction"_a, "points_a"_a, "points_b"_a, "windows"_a, "check"_a,
+             "Makes candidates of the cheapest chords separating each pair in its window, in "
+             "the sweep that found it; returns which pairs some chord separates at all.")
+        .def("activate_from",
+             [](cd::Candidates& c, In<double> corners) {
+                 c.activate_from(corners.data(), point_rows(corners, "corners"));
+             },
+             "corners"_a, "Makes candidates of the chords out of `corners`, in every sweep.")
+        .def("refresh",
+             [](cd::Candidates& c) {
+                 cd::CandidateColumns f = c.refresh();
+                 const std::size_t k = f.length.size();
+                 return nb::make_tuple(owned(std::move(f.segment), {k, 2, 2}),
+                                       owned(std::move(f.length), {k}),
+                                       owned(std::move(f.cost), {k}),
+                                       owned(std::move(f.direction), {k, 2}));
+             },
+             "(segments, lengths, costs, directions) of the candidates, frozen as the "
+             "columns of the rows to come.")
+        .def("rows",
+             [](cd::Candidates& c, In<double> a, In<double> b, std::optional<In<index_t>> pairs,
+                std::optional<In<index_t>> columns, index_t max_entries, index_t block,
+                nb::callable check) {
+                 const index_t n = point_rows(a, "points_a");
+                 check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
+                            static_cast<std::size_t>(n), "points_a and points_b");
+                 if (block < 1) throw std::invalid_argument("block must be positive");
+                 cd::SparseRows rows = c.rows(
+                     a.data(), b.data(), n, pairs ? pairs->data() : nullptr,
+                     pairs ? static_cast<index_t>(pairs->size()) : 0,
+                     columns ? columns->data() : nullptr,
+                     columns ? static_cast<index_t>(columns->size()) : 0, max_entries, block,
+                     [&] { check(); });
+                 const std::size_t nnz = rows.indices.size(), n_rows = rows.indptr.size(),
+                                   n_of = rows.row_of.size();
+                 return nb::make_tuple(owned(std::move(rows.indptr), {n_rows}),
+                                       owned(std::move(rows.indices), {nnz}),
+                                       owned(std::move(rows.row_of), {n_of}));
+             },
+             "points_a"_a, "points_b"_a, "pairs"_a.none(), "columns"_a.none(),
+             "max_entries"_a, "block"_a, "check"_a,
+             "(indptr, indices, row_of): the cover's rows of `pairs` (all when None) over the "
+             "frozen columns (only `columns` when given), `block` pairs at a time; the points "
+             "only ever grow by appending. CoverTooLarge past max_entries entries.")
+        .def_prop_ro("n_sweeps", &cd::Candidates::n_sweeps)
+        .def_prop_ro("n_columns", &cd::Candidates::n_columns);
+
     m.def("reduce_cover",
           [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {
               const std::size_t n_rows = indptr.size() - 1;
@@ -457,6 +532,39 @@ NB_MODULE(_core, m) {
           "(outer first) are coords[offsets[r]:offsets[r+1]], sampled at `spacing`, each "
           "sample's depth below the outer ring's hull, that hull edge's unit normal and "
           "index (empty for a hull of no area).");
+
+    m.def("face_depths",
+          [](In<double> xy, In<index_t> ring_node, In<index_t> ring_start, In<index_t> face_start,
+             double spacing, index_t exact_hull_vertices) {
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              const index_t n_nodes = point_rows(xy, "xy");
+              const index_t n_faces = static_cast<index_t>(face_start.size()) - 1;
+              const index_t n_rings = static_cast<index_t>(ring_start.size()) - 1;
+              if (n_faces < 0 || n_rings < 0 || face_start.data()[0] != 0 ||
+                  face_start.data()[n_faces] != n_rings || ring_start.data()[0] != 0 ||
+                  ring_start.data()[n_rings] != static_cast<index_t>(ring_node.size())) {
+                  throw std::invalid_argument("faces must be given as split_faces gives them");
+              }
+              for (std::size_t i = 0; i < ring_node.size(); ++i) {
+                  if (ring_node.data()[i] < 0 || ring_node.data()[i] >= n_nodes) {
+                      throw std::invalid_argument("a ring names a node that does not exist");
+                  }
+              }
+              cd::FaceDepths d;
+              {
+                  nb::gil_scoped_release release;
+                  d = cd::face_depths(xy.data(), ring_node.data(), ring_start.data(),
+                                      face_start.data(), n_faces, spacing, exact_hull_vertices);
+              }
+              const std::size_t n = d.depth.size();
+              return nb::make_tuple(owned(std::move(d.depth), {n}), owned(std::move(d.point), {n, 2}),
+                                    owned(std::move(d.normal), {n, 2}));
+          },
+          "xy"_a, "ring_node"_a, "ring_start"_a, "face_start"_a, "spacing"_a,
+          "exact_hull_vertices"_a,
+          "(depth, point, normal): each face's deepest boundary sample below its hull (as "
+          "boundary_depths measures it), the first of equal depths; 0 and NaN where the "
+          "hull has no area.");
 
     m.def("split_faces",
           [](In<double> coords, In<index_t> offsets, In<double> chords, double snap,

@@ -310,6 +310,11 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
     h.setOptionValue("mip_allow_restart", False)
     h.setOptionValue("mip_heuristic_run_rins", False)
     h.setOptionValue("mip_heuristic_run_rens", False)
+    if not integer:
+        # The rows come reduced by dominance (cpp/cover.cpp): HiGHS's presolve finds
+        # little more and was three quarters of the LP's time (20 LPs of 89-380 rows from
+        # four silhouettes: 356 ms with it, 99 ms without, the same optimal values).
+        h.setOptionValue("presolve", "off")
     if settings.deadline is not None:
         # The user's timeout only: a run that reaches it raises instead of answering.
         left = settings.deadline - time.perf_counter()

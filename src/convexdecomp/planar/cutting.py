@@ -9,9 +9,10 @@ from shapely.geometry import Polygon
 
 from .. import _core
 from .._core import NearestPoints
-from ..metrics import ring_arrays
+from ..metrics import EXACT_HULL_VERTICES, ring_arrays
 
-__all__ = ["split_polygon", "snap_to_vertices", "snap_points", "part_index", "chord_sides"]
+__all__ = ["split_polygon", "split_with_depths", "snap_to_vertices", "snap_points",
+           "part_index", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
 # points computed in floating point reach across the boundary they lie on.
@@ -48,6 +49,44 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     """
     if len(segments) == 0:
         return [polygon]
+    return _polygons(_faces(polygon, segments, scale, extend))
+
+
+def split_with_depths(polygon: Polygon, segments: np.ndarray, scale: float, spacing: float,
+                      extend: float = 0.0):
+    """:func:`split_polygon` with each face's depth concavity, deepest boundary point and
+    hull normal, as :func:`convexdecomp.metrics.depth_concavity` gives them, measured by
+    the core on the faces' own rings (no polygon read back).
+
+    Returns
+    -------
+    parts : list of shapely.Polygon
+    depths : (F,) float
+    points, normals : (F, 2) float
+        NaN where a face's hull has no area (its depth is 0).
+
+    Examples
+    --------
+    >>> from shapely.geometry import Polygon
+    >>> u = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+    >>> parts, depths, points, normals = split_with_depths(
+    ...     u, np.array([[[1, 1], [1, 0]]]), 3.0, 0.01)  # the left post cut off
+    >>> [p.area for p in parts], depths.round(3).tolist()  # an L is left, 2 / sqrt(5) deep
+    ([4.0, 3.0], [0.894, 0.0])
+    """
+    if len(segments) == 0:  # the polygon as it is, one face
+        coords, offsets = ring_arrays(polygon)
+        faces = (coords, np.arange(len(coords)), offsets, np.array([0, len(offsets) - 1]))
+        depths, points, normals = _core.face_depths(*faces, float(spacing),
+                                                    EXACT_HULL_VERTICES)
+        return [polygon], depths, points, normals
+    faces = _faces(polygon, segments, scale, extend)
+    depths, points, normals = _core.face_depths(*faces, float(spacing), EXACT_HULL_VERTICES)
+    return _polygons(faces), depths, points, normals
+
+
+def _faces(polygon: Polygon, segments: np.ndarray, scale: float, extend: float):
+    """The faces as the core gives them: (nodes, ring nodes, ring starts, face starts)."""
     # A half-chord ends at a reflex vertex; computed in floating point it may pass a hair
     # beside it and miss both edges there: ends this near a vertex are put on it, and the
     # other ends extended a hair so that they cross the edge they lie on.
@@ -55,6 +94,11 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     chords = np.ascontiguousarray(np.asarray(segments, dtype=float).reshape(-1, 2, 2))
     xy, ring_node, ring_start, face_start, _ = _core.split_faces(
         coords, offsets, chords, _SNAP * scale, _EXTEND * scale + extend)
+    return xy, ring_node, ring_start, face_start
+
+
+def _polygons(faces) -> list[Polygon]:
+    xy, ring_node, ring_start, face_start = faces
     if len(face_start) < 2:
         return []
     return list(shapely.from_ragged_array(shapely.GeometryType.POLYGON, xy[ring_node],

@@ -27,22 +27,21 @@ import shapely
 from shapely.geometry import Polygon
 
 from .. import _core
-from .._core import NearestPoints
 from ..clock import Clock
 from ..costs import cut_cost
 from ..cover import NODE_LIMIT, CoverRows, solve_cover
 from ..directions import direction_of_normal
-from ..memory import MemoryBudgetError, current_budget, format_bytes
 from ..metrics import deep_pockets, depth_concavity
 from ..mutex import MARGIN
-from .cutting import chord_sides, part_index, split_polygon
+from .candidates import Candidates
+from .cutting import chord_sides, part_index, split_polygon, split_with_depths
 from .holes import SLIT_WIDTH, opening_chords, slit_open
 from .merging import merge_parts, shift_joins
 from .perceptual import join_limits
 from .pockets import pocket_pairs
 from .refine import refine_cuts
 from .shape import PlanarShape, sweepable_pieces
-from .sweep import Sweep, SweepError
+from .sweep import SweepError
 from .transfer import carry_cuts
 
 __all__ = ["PolygonDecomposition", "decompose_polygon", "carry_back", "shape_mutex_pairs"]
@@ -70,14 +69,6 @@ PART_TURN = 1e-5
 #: (:func:`convexdecomp.planar.shape.sweepable_pieces`); cut ends this near (in R) to a
 #: vertex of the polygon itself are carried onto it.
 PINCH_SNAP = 1e-6
-#: Bytes one cover entry costs at its peak: its 32-bit column in the rows, in the rows as
-#: they grow (a vector doubles) and in the reduction's transposed copy.
-COVER_ENTRY_BYTES = 16
-#: Pairs handed to the compiled core at once (the deadline is checked between blocks).
-PAIR_BLOCK = 20_000
-#: Pairs whose cover rows the compiled core builds at once (the deadline is checked
-#: between blocks; a block of a detailed silhouette's rows takes about a second at most).
-ROW_BLOCK = 2_000
 #: A cover of more pairs than this starts from this many of them, spread evenly, and
 #: takes the rest only where its cuts leave them unseparated (row generation).
 WORKING_PAIRS = 3_000
@@ -133,175 +124,6 @@ def _turned(directions, angle: float) -> np.ndarray:
     """`directions` (unit vectors) turned by `angle` radians."""
     c, s = np.cos(angle), np.sin(angle)
     return np.asarray(directions, dtype=float) @ np.array([[c, s], [-s, c]])
-
-
-class _Candidates:
-    """Candidate chords of a polygon without holes: for each mutex pair, the cheapest
-    chord on each of its two branches within the pair's height window (DESIGN.md
-    section 3, "Size"), and the chords, in every direction, out of the deepest point of
-    each pocket deeper than epsilon (the short cuts; the best cut for a pair seen in one
-    direction is often a chord of another, as at the corner of an L)."""
-
-    def __init__(self, shape: PlanarShape, tolerance: float, cost=None,
-                 walls: tuple[np.ndarray, np.ndarray, float] | None = None):
-        self.shape = shape
-        self.tolerance = tolerance
-        # No candidate may end on a slit's wall (but it may at the slit's ends): the wall
-        # edges, (E,) bool over shape.edges, the slits' end points and how near is at one.
-        self.walls = walls or (np.zeros(len(shape.edges), dtype=bool), np.empty((0, 2)), 0.0)
-        self._blocked: list[np.ndarray] = []
-        # cost(segments, lengths) -> what each chord costs the cover (default: its length)
-        self.cost = cost or (lambda segments, lengths: lengths)
-        self.sweeps: list[Sweep] = []
-        self._chord_cost: list[np.ndarray] = []
-        self._active: list[np.ndarray] = []
-        self._located: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self.refresh()
-
-    def add_direction(self, direction: np.ndarray) -> int:
-        """Index of `direction`, added unless one within 1e-6 rad is already there."""
-        for k, s in enumerate(self.sweeps):
-            d = s.direction
-            if abs(d[0] * direction[1] - d[1] * direction[0]) < 1e-6:
-                return k
-        sweep = self.shape.sweep(direction)
-        self.sweeps.append(sweep)
-        wall_edges, wall_ends, reach = self.walls
-        on_wall = wall_edges[sweep.chord_end_edge].ravel()  # which chord ends lie on a wall
-        if len(wall_ends) and on_wall.any():
-            ends = np.nonzero(on_wall)[0]
-            distance, _ = NearestPoints(wall_ends).query(sweep.chord_segment.reshape(-1, 2)[ends])
-            on_wall[ends[distance <= reach]] = False  # at a slit's end: a polygon vertex
-        blocked = on_wall.reshape(-1, 2).any(axis=1)
-        self._blocked.append(blocked)
-        # A blocked chord costs infinity: the core picks the cheapest chord it may use.
-        cost = np.asarray(self.cost(sweep.chord_segment, sweep.chord_length), dtype=float)
-        self._chord_cost.append(np.where(blocked, np.inf, cost))
-        self._active.append(np.zeros(len(sweep.chord_length), dtype=np.uint8))
-        return len(self.sweeps) - 1
-
-    def activate_pairs(self, direction_index, points_a, points_b, windows,
-                       check=lambda: None) -> np.ndarray:
-        """Make candidates of the cheapest chords that separate each pair within its
-        height window, in the direction that found the pair: one on each of the pair's
-        two branches (DESIGN.md section 2: the cheapest chord of an arc in a window).
-
-        A pair that no chord of its window separates gets the cheapest chord of its
-        direction that does. Returns which pairs some chord separates at all (a pair
-        without one cannot be a row).
-        """
-        separable = np.zeros(len(points_a), dtype=bool)
-        windows = np.ascontiguousarray(windows, dtype=float)
-        for k in np.unique(direction_index):
-            check()  # the deadline, between directions
-            sweep = self.sweeps[k]
-            pairs_k = np.nonzero(direction_index == k)[0]
-            for start in range(0, len(pairs_k), PAIR_BLOCK):
-                check()  # the deadline, between blocks of pairs
-                mine = pairs_k[start:start + PAIR_BLOCK]
-                separable[mine] = _core.activate_pairs(
-                    sweep.core, self._chord_cost[k], sweep.locate(points_a[mine]),
-                    sweep.locate(points_b[mine]), windows[mine], self.tolerance,
-                    self._active[k]).view(bool)
-        return separable
-
-    def activate_from(self, points: np.ndarray) -> None:
-        """Make candidates of the chords, in every direction, that start at the polygon
-        vertex nearest to each point: the short cuts out of a pocket's deepest point
-        (the chord along the pocket's own normal is often the best, and it is a level
-        line of some other direction)."""
-        if len(points) == 0:
-            return
-        corners = self.shape.nearest_vertices(points)
-        for k, sweep in enumerate(self.sweeps):
-            self._active[k] |= sweep.chords_at(corners, self.tolerance)
-
-    def refresh(self) -> None:
-        """Freeze the current candidate list as columns (their order is the column order)."""
-        self.columns = [np.nonzero(a.view(bool) & ~b)[0]
-                        for a, b in zip(self._active, self._blocked, strict=True)]
-        self.segments = self._gather(lambda s: s.chord_segment, (0, 2, 2))
-        self.lengths = self._gather(lambda s: s.chord_length, (0,))
-        blocks = [w[c] for w, c in zip(self._chord_cost, self.columns, strict=True)]
-        self.costs = np.concatenate(blocks) if blocks else np.empty(0)
-        self.directions = self._gather(
-            lambda s: np.repeat(s.direction[None], len(s.chord_length), axis=0), (0, 2))
-
-    def chosen(self, columns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The chords of `columns`: (segments, lengths, directions)."""
-        return self.segments[columns], self.lengths[columns], self.directions[columns]
-
-    def _gather(self, field, empty_shape):
-        blocks = [field(s)[c] for s, c in zip(self.sweeps, self.columns, strict=True)]
-        return np.concatenate(blocks) if blocks else np.empty(empty_shape)
-
-    def rows(self, points_a: np.ndarray, points_b: np.ndarray,
-             pairs: np.ndarray | None = None, columns: np.ndarray | None = None,
-             check=lambda: None) -> tuple[CoverRows, np.ndarray]:
-        """The cover's rows of `pairs` (indices into the pair arrays; all by default) by
-        columns (the candidates in column order), and each of those pairs' row: a row
-        lists the candidates that alone separate a pair (the bridges on its tree path in
-        each candidate's own sweep, found by the compiled core); pairs in the same nodes
-        of every sweep share a row. `columns` keeps only those candidates (the rest are no
-        column): with a cover's columns, a pair's row is empty where it leaves it
-        unseparated.
-
-        The pair arrays only ever grow by appending, and a sweep never changes, so each
-        pair is located once per sweep and the nodes are kept (by prefix) for later rounds.
-        """
-        nodes_a, nodes_b, column_of = [], [], []
-        offset = 0
-        for k, (s, c) in enumerate(zip(self.sweeps, self.columns, strict=True)):
-            known_a, known_b = self._located.get(k, (np.empty(0, int), np.empty(0, int)))
-            if len(known_a) < len(points_a):
-                tail = slice(len(known_a), len(points_a))
-                known_a = np.concatenate([known_a, s.locate(points_a[tail])])
-                known_b = np.concatenate([known_b, s.locate(points_b[tail])])
-                self._located[k] = (known_a, known_b)
-            column = offset + np.arange(len(c))
-            keep = np.ones(len(c), dtype=bool) if columns is None else np.isin(column, columns)
-            chord_column = np.full(len(s.chord_length), -1, dtype=np.int64)
-            chord_column[c[keep]] = column[keep]
-            nodes_a.append(known_a if pairs is None else known_a[pairs])
-            nodes_b.append(known_b if pairs is None else known_b[pairs])
-            column_of.append(chord_column)
-            offset += len(c)
-        # The rows' size is known only as they are built: the core stops at the budget.
-        # They are built a block of pairs at a time, the deadline checked between blocks.
-        max_entries = int(current_budget() // COVER_ENTRY_BYTES)
-        cores = [s.core for s in self.sweeps]
-        indptrs, chunks, rows_of = [np.zeros(1, dtype=np.int64)], [], []
-        entries = n_rows = 0
-        n_pairs = len(points_a) if pairs is None else len(pairs)
-        for start in range(0, n_pairs, ROW_BLOCK):
-            check()
-            block = slice(start, start + ROW_BLOCK)
-            try:
-                indptr, indices, row_of = _core.cover_rows(
-                    cores, [np.ascontiguousarray(n[block]) for n in nodes_a],
-                    [np.ascontiguousarray(n[block]) for n in nodes_b], column_of, offset,
-                    max_entries - entries)
-            except _core.CoverTooLarge:
-                raise MemoryBudgetError(
-                    f"the cover's rows ({n_pairs:,} pairs x {offset:,} candidate cuts) "
-                    f"need more than the memory budget of {format_bytes(current_budget())}; "
-                    "raise epsilon, or raise the budget (--max-memory, max_memory=)") from None
-            rows_of.append(np.asarray(row_of, dtype=np.int64) + n_rows)
-            indptrs.append(np.asarray(indptr[1:], dtype=np.int64) + entries)
-            chunks.append(np.asarray(indices))
-            entries += len(indices)
-            n_rows += len(indptr) - 1
-        indptr = np.concatenate(indptrs)
-        indices = np.concatenate(chunks) if chunks else np.empty(0, dtype=np.int32)
-        row_of = np.concatenate(rows_of) if rows_of else np.empty(0, dtype=np.int64)
-        return CoverRows(indptr, indices, offset), row_of
-
-    def separated(self, points_a: np.ndarray, points_b: np.ndarray, columns: np.ndarray,
-                  check=lambda: None) -> np.ndarray:
-        """(P,) bool: the pairs that some of `columns` alone separates (a cover's rows
-        restricted to its own columns: a few entries a pair)."""
-        rows, row_of = self.rows(points_a, points_b, columns=columns, check=check)
-        return (np.diff(rows.indptr) > 0)[row_of]
 
 
 def decompose_polygon(
@@ -382,8 +204,8 @@ def decompose_polygon(
             chosen += run.decompose(simple)
     stats = run.stats
     segments, lengths, cut_dirs = _stack(chosen)
-    parts = split_polygon(shape.polygon, segments, scale, extend=3 * width)
-    part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+    parts, part_depths, _, _ = split_with_depths(shape.polygon, segments, scale, spacing,
+                                                 extend=3 * width)
     clock.lap("split")
     # A chord that ends on another chord or on a slit can fail to node when the whole
     # polygon is split at once, leaving a part no stage verified.
@@ -451,8 +273,7 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
         [_NO_CHORDS] + [(p.cut_segments, p.cut_lengths, p.cut_directions) for p in pieces])
     segments = carry_cuts(segments, polygon, reach, snap=PINCH_SNAP * scale)
     lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
-    parts = split_polygon(polygon, segments, scale)
-    part_depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+    parts, part_depths, _, _ = split_with_depths(polygon, segments, scale, spacing)
     chosen = [(segments, lengths, cut_dirs)]
     if hold:
         parts, part_depths, chosen = run.hold(parts, part_depths, chosen)
@@ -578,10 +399,11 @@ class _Run:
         best = None
         for length, segment, direction in tried:
             self.clock.check("bisect")
-            sides = split_polygon(shape.polygon, segment[None], self.scale)
+            sides, depths, _, _ = split_with_depths(shape.polygon, segment[None], self.scale,
+                                                    spacing)
             if len(sides) != 2:
                 continue
-            depths = [depth_concavity(side, spacing)[0] for side in sides]
+            depths = depths.tolist()
             if best is None or max(depths) < best[0]:
                 best = (max(depths), length, segment, direction, sides, depths)
             if max(depths) <= self.limit:
@@ -646,7 +468,7 @@ class _Run:
         self.stats["milp_calls"] += solution.stats["milp_calls"]
         return solution
 
-    def _exact(self, shape: PlanarShape, cover: _RoundCover, candidates: _Candidates,
+    def _exact(self, shape: PlanarShape, cover: _RoundCover, candidates: Candidates,
                rounded, chosen: tuple):
         """The cover's exact solution over the final rows, started from the round's
         rounding `rounded` (whose cuts `chosen` left every part within the limit): kept
@@ -662,12 +484,11 @@ class _Run:
             return chosen, rounded
         exact = candidates.chosen(solution.chosen)
         spacing = DEPTH_SPACING * self.eps_abs
-        for part in split_polygon(shape.polygon, exact[0], self.scale):
-            self.clock.check("verify")
-            if depth_concavity(part, spacing)[0] > self.limit:
-                self.clock.lap("verify")
-                return chosen, rounded
+        self.clock.check("verify")
+        _, depths, _, _ = split_with_depths(shape.polygon, exact[0], self.scale, spacing)
         self.clock.lap("verify")
+        if np.any(depths > self.limit):
+            return chosen, rounded
         return exact, solution
 
     def _solve_verify(self, polygon: Polygon, rounds: int, eps_pairs: float):
@@ -676,7 +497,7 @@ class _Run:
         clock, eps_abs, scale = self.clock, self.eps_abs, self.scale
         spacing = DEPTH_SPACING * eps_abs
         shape = PlanarShape(polygon)
-        candidates = _Candidates(shape, tolerance=1e-9 * scale, cost=self.price,
+        candidates = Candidates(shape, tolerance=1e-9 * scale, cost=self.price,
                                  walls=(self._wall_edges(shape), self.walls.reshape(-1, 2),
                                         self.wall_reach))
         for d in self.directions:
@@ -704,12 +525,12 @@ class _Run:
             cover = _RoundCover(self, candidates, pairs_a, pairs_b, working)
             solution = cover.solve()
             chosen = candidates.chosen(solution.chosen)
-            parts = split_polygon(shape.polygon, chosen[0], scale)
+            parts, depths, points, normals = split_with_depths(shape.polygon, chosen[0],
+                                                               scale, spacing)
             clock.lap("split")
             deep_parts, new_a, new_b = [], [], []
-            for part in parts:
+            for part, depth, point, normal in zip(parts, depths, points, normals, strict=True):
                 clock.check("verify")
-                depth, point, normal = depth_concavity(part, spacing)
                 if depth <= self.limit:
                     continue
                 deep_parts.append(part)
@@ -769,7 +590,7 @@ class _RoundCover:
     silhouette has 33,000 pairs and 17,000 candidates, tens of millions of entries):
     building and checking all of them each round was most of its time."""
 
-    def __init__(self, run: _Run, candidates: _Candidates, points_a: np.ndarray,
+    def __init__(self, run: _Run, candidates: Candidates, points_a: np.ndarray,
                  points_b: np.ndarray, working: np.ndarray):
         self.run, self.candidates = run, candidates
         self.points_a, self.points_b = points_a, points_b

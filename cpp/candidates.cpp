@@ -1,0 +1,168 @@
+// Candidate cuts over a polygon's sweeps and the cover's rows over them (candidates.hpp).
+#include <stdexcept>
+
+#include "candidates.hpp"
+
+namespace cd {
+
+index_t Candidates::add_sweep(const Sweep* sweep, std::vector<double> chord_cost,
+                              std::vector<std::uint8_t> blocked) {
+    const std::size_t m = sweep->chord_length.size();
+    if (chord_cost.size() != m || blocked.size() != m) {
+        throw std::invalid_argument("one cost and one blocked flag per chord");
+    }
+    sweeps_.push_back(sweep);
+    cost_.push_back(std::move(chord_cost));
+    blocked_.push_back(std::move(blocked));
+    active_.emplace_back(m, 0);
+    columns_.emplace_back();
+    located_a_.emplace_back();
+    located_b_.emplace_back();
+    return n_sweeps() - 1;
+}
+
+std::vector<std::uint8_t> Candidates::activate_pairs(const index_t* direction, const double* a,
+                                                     const double* b, const double* windows,
+                                                     index_t n_pairs,
+                                                     const std::function<void()>& check) {
+    std::vector<std::uint8_t> separable(n_pairs, 0);
+    std::vector<std::vector<index_t>> by_sweep(sweeps_.size());
+    for (index_t p = 0; p < n_pairs; ++p) {
+        if (direction[p] < 0 || direction[p] >= n_sweeps()) {
+            throw std::invalid_argument("a pair's direction is not a sweep");
+        }
+        by_sweep[direction[p]].push_back(p);
+    }
+    std::vector<double> pa, pb, w;
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        const auto& mine = by_sweep[k];
+        if (mine.empty()) continue;
+        check();
+        pa.clear();
+        pb.clear();
+        w.clear();
+        for (index_t p : mine) {
+            pa.insert(pa.end(), {a[2 * p], a[2 * p + 1]});
+            pb.insert(pb.end(), {b[2 * p], b[2 * p + 1]});
+            w.insert(w.end(), {windows[2 * p], windows[2 * p + 1]});
+        }
+        const index_t n = static_cast<index_t>(mine.size());
+        const Sweep& s = *sweeps_[k];
+        const std::vector<index_t> nodes_a = locate(s, pa.data(), n), nodes_b = locate(s, pb.data(), n);
+        const std::vector<std::uint8_t> ok =
+            cd::activate_pairs(s, cost_[k].data(), nodes_a.data(), nodes_b.data(), w.data(), n,
+                               tolerance_, active_[k].data());
+        for (index_t i = 0; i < n; ++i) separable[mine[i]] = ok[i];
+    }
+    return separable;
+}
+
+void Candidates::activate_from(const double* corners, index_t n_corners) {
+    const double tol2 = tolerance_ * tolerance_;
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        const Sweep& s = *sweeps_[k];
+        for (std::size_t c = 0; c < s.chord_length.size(); ++c) {
+            if (active_[k][c] || !(s.chord_length[c] > 0)) continue;
+            for (index_t j = 0; j < n_corners && !active_[k][c]; ++j) {
+                for (int end = 0; end < 2; ++end) {
+                    const double dx = s.chord_segment[4 * c + 2 * end] - corners[2 * j];
+                    const double dy = s.chord_segment[4 * c + 2 * end + 1] - corners[2 * j + 1];
+                    if (dx * dx + dy * dy <= tol2) active_[k][c] = 1;
+                }
+            }
+        }
+    }
+}
+
+CandidateColumns Candidates::refresh() {
+    CandidateColumns out;
+    n_columns_ = 0;
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        const Sweep& s = *sweeps_[k];
+        auto& cols = columns_[k];
+        cols.clear();
+        for (std::size_t c = 0; c < s.chord_length.size(); ++c) {
+            if (!active_[k][c] || blocked_[k][c]) continue;
+            cols.push_back(static_cast<index_t>(c));
+            out.segment.insert(out.segment.end(), s.chord_segment.begin() + 4 * c,
+                               s.chord_segment.begin() + 4 * c + 4);
+            out.length.push_back(s.chord_length[c]);
+            out.cost.push_back(cost_[k][c]);
+            out.direction.insert(out.direction.end(), {s.direction[0], s.direction[1]});
+        }
+        n_columns_ += static_cast<index_t>(cols.size());
+    }
+    return out;
+}
+
+void Candidates::locate_points(const double* a, const double* b, index_t n_points) {
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        auto& known_a = located_a_[k];
+        auto& known_b = located_b_[k];
+        const index_t have = static_cast<index_t>(known_a.size());
+        if (have >= n_points) continue;
+        const std::vector<index_t> tail_a = locate(*sweeps_[k], a + 2 * have, n_points - have);
+        const std::vector<index_t> tail_b = locate(*sweeps_[k], b + 2 * have, n_points - have);
+        known_a.insert(known_a.end(), tail_a.begin(), tail_a.end());
+        known_b.insert(known_b.end(), tail_b.begin(), tail_b.end());
+    }
+}
+
+SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
+                            const index_t* pairs, index_t n_pairs, const index_t* columns,
+                            index_t n_columns, index_t max_entries, index_t block,
+                            const std::function<void()>& check) {
+    locate_points(a, b, n_points);
+    if (!pairs) n_pairs = n_points;
+    std::vector<std::uint8_t> keep;
+    if (columns) {
+        keep.assign(n_columns_, 0);
+        for (index_t i = 0; i < n_columns; ++i) {
+            if (columns[i] >= 0 && columns[i] < n_columns_) keep[columns[i]] = 1;
+        }
+    }
+    // Each sweep's chords by column (-1 where no column).
+    std::vector<std::vector<index_t>> column_of(sweeps_.size());
+    index_t offset = 0;
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        column_of[k].assign(sweeps_[k]->chord_length.size(), -1);
+        for (index_t c : columns_[k]) {
+            if (!columns || keep[offset]) column_of[k][c] = offset;
+            ++offset;
+        }
+    }
+    SparseRows out;
+    out.n_cols = n_columns_;
+    std::vector<std::vector<index_t>> nodes_a(sweeps_.size()), nodes_b(sweeps_.size());
+    std::vector<const index_t*> pa(sweeps_.size()), pb(sweeps_.size()), pc(sweeps_.size());
+    for (index_t k = 0; k < n_sweeps(); ++k) pc[k] = column_of[k].data();
+    index_t n_rows = 0;
+    for (index_t start = 0; start < n_pairs; start += block) {
+        check();
+        const index_t stop = std::min(n_pairs, start + block);
+        for (index_t k = 0; k < n_sweeps(); ++k) {
+            nodes_a[k].resize(stop - start);
+            nodes_b[k].resize(stop - start);
+            for (index_t i = start; i < stop; ++i) {
+                const index_t p = pairs ? pairs[i] : i;
+                if (p < 0 || p >= n_points) throw std::invalid_argument("a pair is out of range");
+                nodes_a[k][i - start] = located_a_[k][p];
+                nodes_b[k][i - start] = located_b_[k][p];
+            }
+            pa[k] = nodes_a[k].data();
+            pb[k] = nodes_b[k].data();
+        }
+        const index_t entries = static_cast<index_t>(out.indices.size());
+        SparseRows part = cover_rows(sweeps_, pa, pb, pc, stop - start, n_columns_,
+                                     max_entries - entries);
+        for (std::size_t r = 1; r < part.indptr.size(); ++r) {
+            out.indptr.push_back(part.indptr[r] + entries);
+        }
+        out.indices.insert(out.indices.end(), part.indices.begin(), part.indices.end());
+        for (index_t r : part.row_of) out.row_of.push_back(r + n_rows);
+        n_rows += static_cast<index_t>(part.indptr.size()) - 1;
+    }
+    return out;
+}
+
+}  // namespace cd

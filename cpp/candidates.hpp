@@ -1,0 +1,69 @@
+// The candidate cuts of one polygon over all its sweeps (candidates.cpp): which chords
+// are candidates, their order as the cover's columns, and the cover's rows of mutex
+// pairs over them, each pair located once per sweep and kept for later rounds.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "cover.hpp"
+
+namespace cd {
+
+// The frozen candidates, in column order: sweep by sweep, chords by index.
+struct CandidateColumns {
+    std::vector<double> segment;    // (K, 2, 2)
+    std::vector<double> length;     // (K,)
+    std::vector<double> cost;       // (K,)
+    std::vector<double> direction;  // (K, 2)
+};
+
+class Candidates {
+  public:
+    explicit Candidates(double tolerance) : tolerance_(tolerance) {}
+
+    // Adds a sweep (kept by the caller) whose chords cost `chord_cost` (infinity where
+    // blocked) and may not be candidates where `blocked`; returns its index.
+    index_t add_sweep(const Sweep* sweep, std::vector<double> chord_cost,
+                      std::vector<std::uint8_t> blocked);
+
+    // Pair p was found by sweep direction[p]: the cheapest chord separating it within
+    // its window on each branch becomes a candidate (activate_pairs in cover.hpp), sweep
+    // by sweep in increasing order, `check` called before each. Which pairs some chord
+    // of positive length separates.
+    std::vector<std::uint8_t> activate_pairs(const index_t* direction, const double* a,
+                                             const double* b, const double* windows,
+                                             index_t n_pairs,
+                                             const std::function<void()>& check);
+
+    // The chords of positive length out of any of `corners` (within the tolerance), in
+    // every sweep, become candidates.
+    void activate_from(const double* corners, index_t n_corners);
+
+    // Freezes the candidates as the columns of the next rows.
+    CandidateColumns refresh();
+
+    // The rows of pairs `pairs` (all n_points pairs when null) over the frozen columns
+    // (only `columns` when not null), built a block of `block` pairs at a time with
+    // `check` called before each; pairs in the same nodes everywhere share a row within
+    // a block. Points only ever grow by appending: each is located once per sweep.
+    SparseRows rows(const double* a, const double* b, index_t n_points, const index_t* pairs,
+                    index_t n_pairs, const index_t* columns, index_t n_columns,
+                    index_t max_entries, index_t block, const std::function<void()>& check);
+
+    index_t n_sweeps() const { return static_cast<index_t>(sweeps_.size()); }
+    index_t n_columns() const { return n_columns_; }
+
+  private:
+    void locate_points(const double* a, const double* b, index_t n_points);
+
+    double tolerance_;
+    std::vector<const Sweep*> sweeps_;
+    std::vector<std::vector<double>> cost_;
+    std::vector<std::vector<std::uint8_t>> blocked_, active_;
+    std::vector<std::vector<index_t>> columns_;  // per sweep, its frozen candidate chords
+    std::vector<std::vector<index_t>> located_a_, located_b_;
+    index_t n_columns_ = 0;
+};
+
+}  // namespace cd

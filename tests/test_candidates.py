@@ -1,0 +1,78 @@
+"""The candidate chords over all sweeps of a polygon and the cover's rows over them
+(planar/candidates.py over cpp/candidates.cpp), judged by splitting the polygon."""
+
+import numpy as np
+import pytest
+import shapely
+
+from convexdecomp.planar.candidates import Candidates
+from convexdecomp.planar.cutting import part_index, split_polygon
+from convexdecomp.planar.shape import PlanarShape
+
+COMB = shapely.Polygon([(0, 0), (7, 0), (7, 3), (6, 3), (6, 1), (5, 1), (5, 3), (4, 3),
+                        (4, 1), (3, 1), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+# No direction in which a level line runs along an edge: each chord is one cut.
+DIRECTIONS = [np.array([np.cos(t), np.sin(t)]) for t in (0.3, 1.2, 2.0)]
+
+
+def comb_candidates() -> Candidates:
+    candidates = Candidates(PlanarShape(COMB), tolerance=1e-9)
+    for d in DIRECTIONS:
+        candidates.add_direction(d)
+    candidates.activate_from(np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 1.0], [6.0, 1.0]]))
+    candidates.refresh()
+    return candidates
+
+
+def inside_points(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    points = rng.uniform([0, 0], [7, 3], (8 * n, 2))
+    keep = shapely.contains_xy(COMB.buffer(-0.05), points[:, 0], points[:, 1])
+    return points[keep][:n]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_row_lists_exactly_the_candidates_whose_chord_splits_the_pair(seed):
+    candidates = comb_candidates()
+    assert len(candidates.lengths) >= 4
+    a, b = inside_points(40, seed), inside_points(40, seed + 100)
+    rows, row_of = candidates.rows(a, b)
+    dense = rows.dense()[row_of]  # (pairs, columns)
+    assert dense.any() and not dense.all()
+    for j, segment in enumerate(candidates.segments):
+        faces = split_polygon(COMB, segment[None], 7.0)
+        assert len(faces) == 2  # every candidate chord runs inside, end to end
+        apart = part_index(faces, a) != part_index(faces, b)
+        np.testing.assert_array_equal(dense[:, j], apart)
+
+
+def test_rows_of_grown_pairs_match_a_fresh_object_and_columns_restrict_them():
+    # The core locates each pair once per sweep and keeps the nodes: pairs appended
+    # later get the rows a fresh object gives them; `columns` keeps only those columns.
+    a, b = inside_points(60, 7), inside_points(60, 8)
+    kept = comb_candidates()
+    kept.rows(a[:20], b[:20])
+    grown, grown_of = kept.rows(a, b, pairs=np.arange(20, 60))
+    fresh, fresh_of = comb_candidates().rows(a, b, pairs=np.arange(20, 60))
+    np.testing.assert_array_equal(grown.dense()[grown_of], fresh.dense()[fresh_of])
+    some = np.array([0, 2])
+    restricted = kept.separated(a, b, some)
+    full = fresh.dense()[fresh_of]
+    np.testing.assert_array_equal(restricted[20:], full[:, some].any(axis=1))
+
+
+def test_pairs_activate_a_separating_chord_in_their_own_direction():
+    candidates = Candidates(PlanarShape(COMB), tolerance=1e-9)
+    for d in DIRECTIONS:
+        candidates.add_direction(d)
+    # Two teeth tips, apart: some chord of the first sweep separates them.
+    a, b = np.array([[0.5, 2.5]]), np.array([[2.5, 2.5]])
+    ok = candidates.activate_pairs(np.array([0]), a, b, np.array([[0.0, 3.0]]))
+    assert ok.tolist() == [True]
+    candidates.refresh()
+    assert len(candidates.lengths) >= 1
+    assert (candidates.directions == DIRECTIONS[0]).all()
+    rows, row_of = candidates.rows(a, b)
+    assert np.diff(rows.indptr)[row_of].tolist() == [len(candidates.lengths)]
+    with pytest.raises(ValueError, match="direction is not a sweep"):
+        candidates.activate_pairs(np.array([5]), a, b, np.array([[0.0, 3.0]]))
