@@ -4,7 +4,8 @@ A change to the planar engine must give parts no worse than before, and its spee
 only a ratio on this shared, noisy machine. This runs the shapes in blocks, each block
 first with another interpreter (an install of the code before the change, say a
 worktree of main with its own virtual environment) and then with this one, so both see
-the same load; it prints the median wall and CPU time per shape of each, their ratio,
+the same load; it prints the median wall and CPU time per shape of each (from the shape
+read, as benchmarks/mpeg7.py times it), their ratio,
 the mean parts and total cut length, and the shapes whose parts differ.
 
     python benchmarks/same_run.py --python OTHER/.venv/bin/python [--data DIR]
@@ -25,13 +26,14 @@ import numpy as np
 WORKER = r"""
 import hashlib, json, sys, time
 import numpy as np, shapely
-from convexdecomp import decompose
+from convexdecomp import decompose, load_shape
 eps = float(sys.argv[1])
 names = sys.argv[2:]
 decompose(names[0], epsilon=eps)  # imports and first-call costs out of the timing
 for name in names:
+    shape = load_shape(name)[0]  # timed from the polygon, as benchmarks/mpeg7.py does
     wall, cpu = time.perf_counter(), time.process_time()
-    result = decompose(name, epsilon=eps)
+    result = decompose(shape, epsilon=eps)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     coords = np.concatenate([shapely.get_coordinates(p) for p in result.parts])
     print(json.dumps({"name": name, "parts": len(result.parts), "seconds": wall,

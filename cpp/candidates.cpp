@@ -1,5 +1,9 @@
 // Candidate cuts over a polygon's sweeps and the cover's rows over them (candidates.hpp).
+#include <algorithm>
+#include <iterator>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "candidates.hpp"
 
@@ -108,12 +112,82 @@ void Candidates::locate_points(const double* a, const double* b, index_t n_point
     }
 }
 
+SparseRows Candidates::walk_rows(const std::vector<index_t>& pairs,
+                                 const std::vector<std::vector<index_t>>& column_of) const {
+    const std::size_t n = sweeps_.size();
+    std::vector<std::vector<index_t>> nodes_a(n), nodes_b(n);
+    std::vector<const index_t*> pa(n), pb(n), pc(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        for (index_t p : pairs) {
+            nodes_a[k].push_back(located_a_[k][p]);
+            nodes_b[k].push_back(located_b_[k][p]);
+        }
+        pa[k] = nodes_a[k].data();
+        pb[k] = nodes_b[k].data();
+        pc[k] = column_of[k].data();
+    }
+    return cover_rows(sweeps_, pa, pb, pc, static_cast<index_t>(pairs.size()), n_columns_,
+                      std::numeric_limits<index_t>::max());
+}
+
+void Candidates::update_kept_rows() {
+    if (kept_columns_ == columns_) return;
+    if (std::find(is_kept_.begin(), is_kept_.end(), 1) == is_kept_.end()) {
+        kept_columns_ = columns_;
+        return;
+    }
+    // The old columns' new numbers, and the columns that are new (the only ones walked).
+    std::vector<std::int32_t> renumber;
+    std::vector<std::vector<index_t>> new_column_of(sweeps_.size());
+    index_t offset = 0;
+    for (std::size_t k = 0; k < sweeps_.size(); ++k) {
+        const std::vector<index_t>& now = columns_[k];
+        const std::vector<index_t> none;
+        const std::vector<index_t>& before = k < kept_columns_.size() ? kept_columns_[k] : none;
+        new_column_of[k].assign(sweeps_[k]->chord_length.size(), -1);
+        std::size_t i = 0;
+        for (std::size_t j = 0; j < now.size(); ++j) {
+            for (; i < before.size() && before[i] < now[j]; ++i) renumber.push_back(-1);
+            if (i < before.size() && before[i] == now[j]) {
+                renumber.push_back(static_cast<std::int32_t>(offset + j));
+                ++i;
+            } else {
+                new_column_of[k][now[j]] = offset + static_cast<index_t>(j);
+            }
+        }
+        for (; i < before.size(); ++i) renumber.push_back(-1);
+        offset += static_cast<index_t>(now.size());
+    }
+    std::vector<index_t> kept;
+    for (std::size_t p = 0; p < is_kept_.size(); ++p) {
+        if (is_kept_[p]) kept.push_back(static_cast<index_t>(p));
+    }
+    const SparseRows added = walk_rows(kept, new_column_of);
+    std::vector<std::int32_t> merged;
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+        std::vector<std::int32_t>& row = kept_row_[kept[i]];
+        std::vector<std::int32_t> old;
+        old.swap(row);
+        for (std::int32_t& c : old) c = renumber[c];
+        old.erase(std::remove(old.begin(), old.end(), -1), old.end());
+        const index_t r = added.row_of[i];
+        row.reserve(old.size() + (added.indptr[r + 1] - added.indptr[r]));
+        std::merge(old.begin(), old.end(), added.indices.begin() + added.indptr[r],
+                   added.indices.begin() + added.indptr[r + 1], std::back_inserter(row));
+    }
+    kept_columns_ = columns_;
+}
+
 SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
                             const index_t* pairs, index_t n_pairs, const index_t* columns,
                             index_t n_columns, index_t max_entries, index_t block,
                             const std::function<void()>& check) {
     locate_points(a, b, n_points);
     if (!pairs) n_pairs = n_points;
+    for (index_t i = 0; i < n_pairs; ++i) {
+        const index_t p = pairs ? pairs[i] : i;
+        if (p < 0 || p >= n_points) throw std::invalid_argument("a pair is out of range");
+    }
     std::vector<std::uint8_t> keep;
     if (columns) {
         keep.assign(n_columns_, 0);
@@ -131,36 +205,70 @@ SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
             ++offset;
         }
     }
+    if (!columns) {
+        check();
+        update_kept_rows();
+        kept_row_.resize(n_points);
+        is_kept_.resize(n_points, 0);
+    }
     SparseRows out;
     out.n_cols = n_columns_;
     std::vector<std::vector<index_t>> nodes_a(sweeps_.size()), nodes_b(sweeps_.size());
     std::vector<const index_t*> pa(sweeps_.size()), pb(sweeps_.size()), pc(sweeps_.size());
     for (index_t k = 0; k < n_sweeps(); ++k) pc[k] = column_of[k].data();
-    index_t n_rows = 0;
+    std::vector<index_t> block_pairs, row_of, missing;
     for (index_t start = 0; start < n_pairs; start += block) {
         check();
         const index_t stop = std::min(n_pairs, start + block);
+        block_pairs.clear();
+        for (index_t i = start; i < stop; ++i) block_pairs.push_back(pairs ? pairs[i] : i);
         for (index_t k = 0; k < n_sweeps(); ++k) {
-            nodes_a[k].resize(stop - start);
-            nodes_b[k].resize(stop - start);
-            for (index_t i = start; i < stop; ++i) {
-                const index_t p = pairs ? pairs[i] : i;
-                if (p < 0 || p >= n_points) throw std::invalid_argument("a pair is out of range");
-                nodes_a[k][i - start] = located_a_[k][p];
-                nodes_b[k][i - start] = located_b_[k][p];
+            nodes_a[k].clear();
+            nodes_b[k].clear();
+            for (index_t p : block_pairs) {
+                nodes_a[k].push_back(located_a_[k][p]);
+                nodes_b[k].push_back(located_b_[k][p]);
             }
             pa[k] = nodes_a[k].data();
             pb[k] = nodes_b[k].data();
         }
         const index_t entries = static_cast<index_t>(out.indices.size());
-        SparseRows part = cover_rows(sweeps_, pa, pb, pc, stop - start, n_columns_,
-                                     max_entries - entries);
-        for (std::size_t r = 1; r < part.indptr.size(); ++r) {
-            out.indptr.push_back(part.indptr[r] + entries);
+        const index_t n_rows = static_cast<index_t>(out.indptr.size()) - 1;
+        if (columns) {  // a cover's few columns: walked afresh, nothing kept
+            SparseRows part = cover_rows(sweeps_, pa, pb, pc, stop - start, n_columns_,
+                                         max_entries - entries);
+            for (std::size_t r = 1; r < part.indptr.size(); ++r) {
+                out.indptr.push_back(part.indptr[r] + entries);
+            }
+            out.indices.insert(out.indices.end(), part.indices.begin(), part.indices.end());
+            for (index_t r : part.row_of) out.row_of.push_back(r + n_rows);
+            continue;
         }
-        out.indices.insert(out.indices.end(), part.indices.begin(), part.indices.end());
-        for (index_t r : part.row_of) out.row_of.push_back(r + n_rows);
-        n_rows += static_cast<index_t>(part.indptr.size()) - 1;
+        // Every column: the kept rows, the missing ones walked and kept first.
+        const std::vector<index_t> first = first_of_row(pa, pb, stop - start, row_of);
+        missing.clear();
+        for (index_t i : first) {
+            if (!is_kept_[block_pairs[i]]) missing.push_back(block_pairs[i]);
+        }
+        if (!missing.empty()) {
+            const SparseRows walked = walk_rows(missing, column_of);
+            for (std::size_t i = 0; i < missing.size(); ++i) {
+                const index_t r = walked.row_of[i];
+                kept_row_[missing[i]].assign(walked.indices.begin() + walked.indptr[r],
+                                             walked.indices.begin() + walked.indptr[r + 1]);
+                is_kept_[missing[i]] = 1;
+            }
+        }
+        for (index_t i : first) {
+            const std::vector<std::int32_t>& row = kept_row_[block_pairs[i]];
+            if (static_cast<index_t>(out.indices.size() + row.size()) > max_entries) {
+                throw CoverTooLarge("the cover's rows exceed " + std::to_string(max_entries) +
+                                    " entries");
+            }
+            out.indices.insert(out.indices.end(), row.begin(), row.end());
+            out.indptr.push_back(static_cast<index_t>(out.indices.size()));
+        }
+        for (index_t r : row_of) out.row_of.push_back(r + n_rows);
     }
     return out;
 }

@@ -46,7 +46,10 @@ class Candidates {
     // The rows of pairs `pairs` (all n_points pairs when null) over the frozen columns
     // (only `columns` when not null), built a block of `block` pairs at a time with
     // `check` called before each; pairs in the same nodes everywhere share a row within
-    // a block. Points only ever grow by appending: each is located once per sweep.
+    // a block. Points only ever grow by appending: each is located once per sweep. A
+    // pair's row over all columns is kept: after a refresh only the entries of the new
+    // columns are walked, the kept ones renumbered (the columns only ever grow, and keep
+    // their order), so a round costs the rows' new entries, not all of them again.
     SparseRows rows(const double* a, const double* b, index_t n_points, const index_t* pairs,
                     index_t n_pairs, const index_t* columns, index_t n_columns,
                     index_t max_entries, index_t block, const std::function<void()>& check);
@@ -56,6 +59,11 @@ class Candidates {
 
   private:
     void locate_points(const double* a, const double* b, index_t n_points);
+    // Brings every kept row to the current columns.
+    void update_kept_rows();
+    // Computes and keeps the rows of `pairs` (over columns with column_of[k][chord] >= 0).
+    SparseRows walk_rows(const std::vector<index_t>& pairs,
+                         const std::vector<std::vector<index_t>>& column_of) const;
 
     double tolerance_;
     std::vector<const Sweep*> sweeps_;
@@ -64,6 +72,10 @@ class Candidates {
     std::vector<std::vector<index_t>> columns_;  // per sweep, its frozen candidate chords
     std::vector<std::vector<index_t>> located_a_, located_b_;
     index_t n_columns_ = 0;
+    // Each pair's row over all the columns as of kept_columns_ (sweep by sweep), if kept.
+    std::vector<std::vector<std::int32_t>> kept_row_;
+    std::vector<std::uint8_t> is_kept_;
+    std::vector<std::vector<index_t>> kept_columns_;
 };
 
 }  // namespace cd

@@ -79,30 +79,9 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
     SparseRows out;
     out.n_cols = n_cols;
     out.indptr.reserve(n_pairs + 1);
-    out.row_of.reserve(n_pairs);
+    const std::vector<index_t> first = first_of_row(nodes_a, nodes_b, n_pairs, out.row_of);
     std::vector<std::int32_t> row;
-    // Pairs in the same two nodes of every sweep have the same row (pairs at neighbouring
-    // levels mostly do): each distinct row is built once.
-    std::unordered_map<std::uint64_t, index_t> seen;
-    auto same_nodes = [&](index_t p, index_t q) {
-        for (std::size_t k = 0; k < sweeps.size(); ++k) {
-            if (nodes_a[k][p] != nodes_a[k][q] || nodes_b[k][p] != nodes_b[k][q]) return false;
-        }
-        return true;
-    };
-    for (index_t p = 0; p < n_pairs; ++p) {
-        std::uint64_t key = 1469598103934665603ull;  // FNV-1a over the pair's nodes
-        for (std::size_t k = 0; k < sweeps.size(); ++k) {
-            key = (key ^ static_cast<std::uint64_t>(nodes_a[k][p] + 1)) * 1099511628211ull;
-            key = (key ^ static_cast<std::uint64_t>(nodes_b[k][p] + 1)) * 1099511628211ull;
-        }
-        const auto found = seen.find(key);
-        if (found != seen.end() && same_nodes(found->second, p)) {
-            out.row_of.push_back(out.row_of[found->second]);
-            continue;
-        }
-        if (found == seen.end()) seen.emplace(key, p);
-        out.row_of.push_back(static_cast<index_t>(out.indptr.size()) - 1);
+    for (const index_t p : first) {
         row.clear();
         for (std::size_t k = 0; k < sweeps.size(); ++k) {
             const index_t a = nodes_a[k][p], b = nodes_b[k][p];
@@ -129,6 +108,40 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
         out.indptr.push_back(static_cast<index_t>(out.indices.size()));
     }
     return out;
+}
+
+std::vector<index_t> first_of_row(const std::vector<const index_t*>& nodes_a,
+                                  const std::vector<const index_t*>& nodes_b, index_t n_pairs,
+                                  std::vector<index_t>& row_of) {
+    // Pairs in the same two nodes of every sweep have the same row (pairs at neighbouring
+    // levels mostly do): each distinct row is built once.
+    const std::size_t n_sweeps = nodes_a.size();
+    std::unordered_map<std::uint64_t, index_t> seen;
+    auto same_nodes = [&](index_t p, index_t q) {
+        for (std::size_t k = 0; k < n_sweeps; ++k) {
+            if (nodes_a[k][p] != nodes_a[k][q] || nodes_b[k][p] != nodes_b[k][q]) return false;
+        }
+        return true;
+    };
+    std::vector<index_t> first;
+    row_of.clear();
+    row_of.reserve(n_pairs);
+    for (index_t p = 0; p < n_pairs; ++p) {
+        std::uint64_t key = 1469598103934665603ull;  // FNV-1a over the pair's nodes
+        for (std::size_t k = 0; k < n_sweeps; ++k) {
+            key = (key ^ static_cast<std::uint64_t>(nodes_a[k][p] + 1)) * 1099511628211ull;
+            key = (key ^ static_cast<std::uint64_t>(nodes_b[k][p] + 1)) * 1099511628211ull;
+        }
+        const auto found = seen.find(key);
+        if (found != seen.end() && same_nodes(found->second, p)) {
+            row_of.push_back(row_of[found->second]);
+            continue;
+        }
+        if (found == seen.end()) seen.emplace(key, p);
+        row_of.push_back(static_cast<index_t>(first.size()));
+        first.push_back(p);
+    }
+    return first;
 }
 
 namespace {

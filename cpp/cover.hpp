@@ -46,6 +46,13 @@ struct CoverTooLarge : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// Which pairs share a row: the first pair of each distinct row, in order, and each
+// pair's row (row_of). A pair shares the row of an earlier one in the same nodes of every
+// sweep (nodes_a[k][p], nodes_b[k][p]).
+std::vector<index_t> first_of_row(const std::vector<const index_t*>& nodes_a,
+                                  const std::vector<const index_t*>& nodes_b, index_t n_pairs,
+                                  std::vector<index_t>& row_of);
+
 SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
                       const std::vector<const index_t*>& nodes_a,
                       const std::vector<const index_t*>& nodes_b,

@@ -76,3 +76,28 @@ def test_pairs_activate_a_separating_chord_in_their_own_direction():
     assert np.diff(rows.indptr)[row_of].tolist() == [len(candidates.lengths)]
     with pytest.raises(ValueError, match="direction is not a sweep"):
         candidates.activate_pairs(np.array([5]), a, b, np.array([[0.0, 3.0]]))
+
+
+def test_kept_rows_after_new_columns_and_sweeps_match_fresh_rows():
+    # A pair's row is kept over rounds: after a refresh that adds candidates (in old and
+    # new sweeps) only the new columns are walked, the kept entries renumbered. The rows
+    # must equal those of an object that never kept any.
+    a, b = inside_points(50, 11), inside_points(50, 12)
+    more = np.array([np.cos(2.7), np.sin(2.7)])
+    corners = np.array([[2.0, 1.0], [4.0, 1.0]])
+
+    def grown(ask_early: bool):
+        candidates = comb_candidates()
+        if ask_early:
+            candidates.rows(a, b, pairs=np.arange(30))
+        candidates.add_direction(more)
+        candidates.activate_from(corners)
+        candidates.refresh()
+        return candidates.rows(a, b, pairs=np.arange(50))
+
+    kept, kept_of = grown(ask_early=True)
+    fresh, fresh_of = grown(ask_early=False)
+    assert kept.n_cols == fresh.n_cols > len(comb_candidates().lengths)
+    np.testing.assert_array_equal(kept.indptr, fresh.indptr)
+    np.testing.assert_array_equal(kept.indices, fresh.indices)
+    np.testing.assert_array_equal(kept_of, fresh_of)
