@@ -431,6 +431,57 @@ NB_MODULE(_core, m) {
         .def_prop_ro("n_sweeps", &cd::Candidates::n_sweeps)
         .def_prop_ro("n_columns", &cd::Candidates::n_columns);
 
+    // CSR rows (sorted 32-bit columns): a selection of them, and which some columns cover.
+    auto check_csr = [](const In<index_t>& indptr, const In<std::int32_t>& indices) {
+        if (indptr.size() < 1 || indptr.data()[0] != 0 ||
+            indptr.data()[indptr.size() - 1] != static_cast<index_t>(indices.size())) {
+            throw std::invalid_argument("indptr must run from 0 to the number of entries");
+        }
+        for (std::size_t r = 1; r < indptr.size(); ++r) {
+            if (indptr.data()[r] < indptr.data()[r - 1]) {
+                throw std::invalid_argument("indptr must not decrease");
+            }
+        }
+        return static_cast<index_t>(indptr.size()) - 1;
+    };
+    m.def("take_rows",
+          [check_csr](In<index_t> indptr, In<std::int32_t> indices, In<index_t> rows) {
+              const index_t n_rows = check_csr(indptr, indices);
+              std::vector<index_t> out_ptr{0};
+              std::vector<std::int32_t> out;
+              for (std::size_t i = 0; i < rows.size(); ++i) {
+                  const index_t r = rows.data()[i];
+                  if (r < 0 || r >= n_rows) throw std::invalid_argument("a row is out of range");
+                  out.insert(out.end(), indices.data() + indptr.data()[r],
+                             indices.data() + indptr.data()[r + 1]);
+                  out_ptr.push_back(static_cast<index_t>(out.size()));
+              }
+              const std::size_t n = out_ptr.size(), nnz = out.size();
+              return nb::make_tuple(owned(std::move(out_ptr), {n}), owned(std::move(out), {nnz}));
+          },
+          "indptr"_a, "indices"_a, "rows"_a, "(indptr, indices) of only `rows`, in their order.");
+    m.def("rows_covered",
+          [check_csr](In<index_t> indptr, In<std::int32_t> indices, In<index_t> columns,
+                      index_t n_cols) {
+              const index_t n_rows = check_csr(indptr, indices);
+              std::vector<std::uint8_t> chosen(n_cols, 0), out(n_rows, 0);
+              for (std::size_t i = 0; i < columns.size(); ++i) {
+                  const index_t c = columns.data()[i];
+                  if (c < 0 || c >= n_cols) throw std::invalid_argument("a column is out of range");
+                  chosen[c] = 1;
+              }
+              for (index_t r = 0; r < n_rows; ++r) {
+                  for (index_t i = indptr.data()[r]; i < indptr.data()[r + 1] && !out[r]; ++i) {
+                      const std::int32_t c = indices.data()[i];
+                      if (c < 0 || c >= n_cols) throw std::invalid_argument("a column is out of range");
+                      out[r] = chosen[c];
+                  }
+              }
+              return owned(std::move(out), {static_cast<std::size_t>(n_rows)});
+          },
+          "indptr"_a, "indices"_a, "columns"_a, "n_cols"_a,
+          "(R,) 0/1: the rows that some of `columns` covers.");
+
     m.def("reduce_cover",
           [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {
               const std::size_t n_rows = indptr.size() - 1;

@@ -70,18 +70,15 @@ class CoverRows:
 
     def take(self, rows: np.ndarray) -> CoverRows:
         """Only `rows`, in their order."""
-        sizes = self.indptr[rows + 1] - self.indptr[rows]
-        start = np.repeat(self.indptr[rows] - np.cumsum(sizes) + sizes, sizes)
-        indptr = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        return CoverRows(indptr, self.indices[start + np.arange(sizes.sum())], self.n_cols)
+        indptr, indices = _core.take_rows(self.indptr, self.indices,
+                                          np.ascontiguousarray(rows, dtype=np.int64))
+        return CoverRows(indptr, indices, self.n_cols)
 
     def covered_by(self, columns: np.ndarray) -> np.ndarray:
         """(R,) bool: the rows that some of `columns` covers."""
-        chosen = np.zeros(self.n_cols + 1, dtype=np.int64)
-        chosen[columns] = 1
-        hits = np.add.reduceat(chosen[self.indices], self.indptr[:-1]) if len(self.indices) \
-            else np.zeros(self.shape[0], dtype=np.int64)
-        return (hits > 0) & (np.diff(self.indptr) > 0)
+        return _core.rows_covered(self.indptr, self.indices,
+                                  np.ascontiguousarray(columns, dtype=np.int64),
+                                  self.n_cols).view(bool)
 
     def dense(self, rows: np.ndarray | None = None,
               cols: np.ndarray | None = None) -> np.ndarray:
