@@ -196,7 +196,7 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             if (row_cols[order[k]] == row_cols[order[k - 1]]) row_alive[order[k]] = 0;
         }
     }
-    std::vector<index_t> row_size(R), col_size(C), candidates;
+    std::vector<index_t> row_size(R), col_size(C), candidates, dead_rows, dead_cols;
     // Membership tests by bit rows where they fit in 256 MB, else by binary search.
     const index_t words = (C + 63) / 64;
     std::vector<std::uint64_t> bits;
@@ -213,18 +213,33 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
     };
     for (int round = 0; round < 100; ++round) {
         bool changed = false;
-        for (index_t r = 0; r < R; ++r) {
+        // Each live row's live columns and each live column's live rows: counted once,
+        // then kept up to date by the rows and columns the last pass removed (a pass
+        // judges by the sizes as they were when it began).
+        if (round == 0) {
+            for (index_t r = 0; r < R; ++r) {
+                row_size[r] = 0;
+                if (row_alive[r]) {
+                    for (index_t c : row_cols[r]) row_size[r] += col_alive[c];
+                }
+            }
+            for (index_t c = 0; c < C; ++c) {
+                col_size[c] = 0;
+                if (col_alive[c]) {
+                    for (index_t r : col_rows[c]) col_size[c] += row_alive[r];
+                }
+            }
+        }
+        for (index_t r : dead_rows) {
             row_size[r] = 0;
-            if (row_alive[r]) {
-                for (index_t c : row_cols[r]) row_size[r] += col_alive[c];
-            }
+            for (index_t c : row_cols[r]) col_size[c] -= col_alive[c];
         }
-        for (index_t c = 0; c < C; ++c) {
+        for (index_t c : dead_cols) {
             col_size[c] = 0;
-            if (col_alive[c]) {
-                for (index_t r : col_rows[c]) col_size[c] += row_alive[r];
-            }
+            for (index_t r : col_rows[c]) row_size[r] -= row_alive[r];
         }
+        dead_rows.clear();
+        dead_cols.clear();
         // Rows: a row containing every column of another row j is implied by it. The
         // candidates start as the rows of j's rarest column and are filtered by j's
         // other columns, so most rows are dismissed after a few look-ups.
@@ -249,6 +264,7 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
                 // Strictly larger rows go; of equal rows the first stays.
                 if (row_size[i] > row_size[j] || i > j) {
                     row_alive[i] = 0;
+                    dead_rows.push_back(i);
                     changed = true;
                 }
             }
@@ -260,6 +276,7 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             if (!col_alive[j]) continue;
             if (col_size[j] == 0) {
                 col_alive[j] = 0;
+                dead_cols.push_back(j);
                 changed = true;
                 continue;
             }
@@ -283,6 +300,7 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             for (index_t i : candidates) {
                 if (cost[i] < cost[j] || col_size[i] > col_size[j] || i < j) {
                     col_alive[j] = 0;
+                    dead_cols.push_back(j);
                     changed = true;
                     break;
                 }

@@ -116,10 +116,13 @@ def _boundary_depths(part: Polygon, spacing: float):
 def ring_arrays(part: Polygon) -> tuple[np.ndarray, np.ndarray]:
     """The closed rings of `part` (outer first) as one (n, 2) array and the ring starts
     (R + 1,), the layout the compiled core takes polygons in."""
+    coords = np.ascontiguousarray(shapely.get_coordinates(part))  # outer ring, then holes
+    if shapely.get_num_interior_rings(part) == 0:  # most parts: one ring, one call
+        return coords, np.array([0, len(coords)], dtype=np.int64)
     rings = shapely.get_rings(part)
     offsets = np.zeros(len(rings) + 1, dtype=np.int64)
     np.cumsum(shapely.get_num_coordinates(rings), out=offsets[1:])
-    return np.ascontiguousarray(shapely.get_coordinates(rings)), offsets
+    return coords, offsets
 
 
 def hull_excess(part: Polygon) -> float:

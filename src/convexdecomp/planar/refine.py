@@ -29,8 +29,7 @@ from shapely.geometry import LineString, Polygon
 
 from .._core import NearestPoints
 from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
-from ..metrics import depth_concavity
-from .cutting import chord_sides, part_index, split_polygon
+from .cutting import chord_sides, part_index, split_with_depths
 
 __all__ = ["RefinedCuts", "refine_cuts"]
 
@@ -89,9 +88,8 @@ def refine_cuts(
     >>> bar = Polygon([(0, 0), (4, 0), (4.5, 0.5), (5, 0), (9, 0), (9, 2), (5, 2),
     ...                (4.5, 1.5), (4, 2), (0, 2)])
     >>> cut = np.array([[[5.2, 0.0], [5.2, 2.0]]])
-    >>> parts = split_polygon(bar, cut, 9.0)
+    >>> parts, depths, _, _ = split_with_depths(bar, cut, 9.0, 0.01)
     >>> shape = PlanarShape(bar)
-    >>> depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
     >>> out = refine_cuts(bar, parts, depths, cut, np.array([2.0]), np.array([[1.0, 0]]),
     ...                   vertices=shape.vertices, edges=shape.edges, eps_abs=0.6,
     ...                   spacing=0.01, limit=0.6, scale=9.0)
@@ -164,11 +162,11 @@ def refine_cuts(
             if scores[i] >= now * (1 - GAIN):
                 break
             pa, pb = pairs_p[i], pairs_q[i]
-            pieces = _split_in_two(union, pa, pb, scale, tol)
-            if pieces is None:
+            split = _split_in_two(union, pa, pb, scale, tol, spacing)
+            if split is None:
                 continue
+            pieces, piece_depths = split
             out.tried += 1
-            piece_depths = [depth_concavity(piece, spacing)[0] for piece in pieces]
             if max(piece_depths) > limit:
                 continue
             parts[a], parts[b] = pieces
@@ -186,10 +184,11 @@ def refine_cuts(
     return out
 
 
-def _split_in_two(union: Polygon, a: np.ndarray, b: np.ndarray, scale: float,
-                  tol: float) -> tuple[Polygon, Polygon] | None:
-    """The two pieces the chord a-b cuts `union` into, or None if it leaves the polygon,
-    runs along its boundary or does not cut it in exactly two."""
+def _split_in_two(union: Polygon, a: np.ndarray, b: np.ndarray, scale: float, tol: float,
+                  spacing: float) -> tuple[tuple[Polygon, Polygon], list[float]] | None:
+    """The two pieces the chord a-b cuts `union` into and their depths (sampled at
+    `spacing`), or None if it leaves the polygon, runs along its boundary or does not cut
+    it in exactly two."""
     if np.linalg.norm(b - a) <= tol:
         return None
     chord = LineString([a, b])
@@ -198,7 +197,7 @@ def _split_in_two(union: Polygon, a: np.ndarray, b: np.ndarray, scale: float,
     inner = shapely.line_interpolate_point(chord, [0.25, 0.5, 0.75], normalized=True)
     if np.any(shapely.distance(union.boundary, inner) < tol):
         return None
-    pieces = split_polygon(union, np.array([[a, b]]), scale)
+    pieces, depths, _, _ = split_with_depths(union, np.array([[a, b]]), scale, spacing)
     if len(pieces) != 2:
         return None
-    return pieces[0], pieces[1]
+    return (pieces[0], pieces[1]), depths.tolist()
