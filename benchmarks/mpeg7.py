@@ -38,9 +38,9 @@ def run_ours(path: Path, eps: float) -> dict:
     start = time.perf_counter()
     shape, _ = load_shape(path)
     read = time.perf_counter() - start
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = decompose(shape, epsilon=eps)
-    seconds = time.perf_counter() - start
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     return {
         "rounds": int(result.solver.get("rounds", 0)),
         "solver_calls": int(result.solver.get("milp_calls", 0)),
@@ -48,7 +48,7 @@ def run_ours(path: Path, eps: float) -> dict:
         "depth_ok": float(np.mean(result.part_depth <= eps * 1.0001)),
         "n_ok": int(np.sum(result.part_depth <= eps * 1.0001)),
         "cut_length": result.total_cut_length / result.R, "seconds": seconds,
-        "read_seconds": read, "peak_mb": peak_memory_mb(),
+        "read_seconds": read, "cpu_seconds": cpu, "peak_mb": peak_memory_mb(),
     }
 
 
@@ -102,6 +102,7 @@ def summarise(rows: list[dict], key: str) -> dict:
         "calls": [r["solver_calls"] for r in ok if "solver_calls" in r],
         "rounds": [r["rounds"] for r in ok if "rounds" in r],
         "read": [r["read_seconds"] for r in ok if "read_seconds" in r],
+        "cpu": [r["cpu_seconds"] for r in ok if "cpu_seconds" in r],
     }
 
 
@@ -156,6 +157,11 @@ def main() -> None:
             lines.append(f"{'time ratio':<14}{eps:>5.2f}  ours/pymunk median = {ratio:.1f}x; "
                          f"ours p99 {1000 * ours['t_p99']:.0f} ms, max "
                          f"{1000 * ours['t_max']:.0f} ms")
+            if ours["cpu"]:
+                lines.append(f"{'ours CPU':<14}{eps:>5.2f}  median "
+                             f"{1000 * np.median(ours['cpu']):.1f} ms a shape, p99 "
+                             f"{1000 * np.percentile(ours['cpu'], 99):.0f} ms (steadier than "
+                             "wall time on a shared machine)")
             if ours["read"]:
                 lines.append(f"{'image read':<14}{eps:>5.2f}  median "
                              f"{1000 * np.median(ours['read']):.1f} ms a shape (not in t50: "
