@@ -9,6 +9,7 @@
 #include "arrangement.hpp"
 #include "band.hpp"
 #include "candidates.hpp"
+#include "contours.hpp"
 #include "depth.hpp"
 #include "lattice.hpp"
 #include "nearest.hpp"
@@ -481,6 +482,25 @@ NB_MODULE(_core, m) {
           },
           "indptr"_a, "indices"_a, "columns"_a, "n_cols"_a,
           "(R,) 0/1: the rows that some of `columns` covers.");
+
+    m.def("binary_contours",
+          [](In<std::uint8_t> image) {
+              if (image.ndim() != 2 || image.shape(0) < 2 || image.shape(1) < 2) {
+                  throw std::invalid_argument("the image must be a 2-D array, 2 x 2 at least");
+              }
+              cd::Contours c;
+              {
+                  nb::gil_scoped_release release;
+                  c = cd::binary_contours(image.data(), static_cast<index_t>(image.shape(0)),
+                                          static_cast<index_t>(image.shape(1)));
+              }
+              const std::size_t n = c.points.size() / 2, k = c.start.size();
+              return nb::make_tuple(owned(std::move(c.points), {n, 2}), owned(std::move(c.start), {k}));
+          },
+          "image"_a,
+          "(points, start): the 0.5 level lines of a 0/1 image as (row, column) points, "
+          "contour i being points[start[i]:start[i+1]], exactly as "
+          "skimage.measure.find_contours(image, 0.5, positive_orientation='high') gives them.");
 
     m.def("reduce_cover",
           [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {

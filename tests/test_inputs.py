@@ -5,6 +5,8 @@ import numpy as np
 import pytest
 import shapely
 from conftest import POLYGONS, assert_decomposition_valid
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import shape as geojson_shape
 
 from convexdecomp import InputError, decompose, load_shape
@@ -23,6 +25,25 @@ def test_mask_keeps_holes_and_pixel_coordinates():
     # midpoints, so the 8x8 block spans x, y in [2, 10] at its widest.
     assert poly.bounds == (2.0, 2.0, 10.0, 10.0)
     assert poly.area == pytest.approx(64 - 0.5 - (4 - 0.5), abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.2, 0.8), st.integers(2, 40), st.integers(2, 40))
+def test_core_contours_are_skimages_point_for_point(seed, fill, rows, cols):
+    # The core traces the level lines of a 0/1 image as skimage.measure.find_contours
+    # does (the independent judge): the same contours, in the same order, with the same
+    # points, also on noise full of saddles (squares 6 and 9) and touching pixels.
+    from skimage.measure import find_contours
+
+    from convexdecomp import _core
+
+    image = np.random.default_rng(seed).random((rows, cols)) < fill
+    expected = find_contours(image.astype(float), 0.5, positive_orientation="high")
+    points, starts = _core.binary_contours(image.astype(np.uint8))
+    got = np.split(points, starts[1:-1]) if len(starts) > 1 else []
+    assert len(got) == len(expected)
+    for ours, theirs in zip(got, expected, strict=True):
+        np.testing.assert_array_equal(ours, theirs)
 
 
 def test_invert_and_image_file():

@@ -133,7 +133,7 @@ def mask_to_polygons(mask: np.ndarray, *, simplify: float = 0.5) -> MultiPolygon
     >>> round(poly.area, 2), poly.bounds
     (8.5, (1.0, 1.0, 4.0, 4.0))
     """
-    from skimage.measure import find_contours
+    from .. import _core
 
     mask = np.asarray(mask)
     if mask.ndim != 2:
@@ -141,9 +141,12 @@ def mask_to_polygons(mask: np.ndarray, *, simplify: float = 0.5) -> MultiPolygon
     mask = mask.astype(bool)
     if not mask.any():
         raise InputError("the image has no foreground pixels (use --invert if the shape is dark)")
-    padded = np.pad(mask, 1).astype(float)
+    # The level lines of skimage.measure.find_contours(padded, 0.5,
+    # positive_orientation="high"), point for point, traced by the core (skimage joins
+    # the segments in Python: half the time of reading a silhouette).
+    points, starts = _core.binary_contours(np.pad(mask, 1).astype(np.uint8))
     rings = []
-    for contour in find_contours(padded, 0.5, positive_orientation="high"):
+    for contour in np.split(points, starts[1:-1]):
         xy = contour[:, ::-1] - 0.5  # (row, col) of the padded grid -> pixel-corner x, y
         if len(xy) >= 4:
             rings.append(xy)
