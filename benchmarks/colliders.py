@@ -40,7 +40,7 @@ from convexdecomp.solid.disjoint import pairwise_overlap
 from convexdecomp.solid.exports import write_solid_output
 from convexdecomp.solid.mass import mesh_mass_properties, mjcf_inertial
 from convexdecomp.solid.measure import collision_hausdorff
-from convexdecomp.solid.result import obj_lines
+from convexdecomp.solid.text import obj_lines
 from convexdecomp.solid.voxels import load_mesh
 
 SETS = ("ours", "disjoint", "auto", "coacd", "vhacd")

@@ -8,7 +8,7 @@ import trimesh
 from shapely.geometry import Polygon
 
 from convexdecomp.cli import main
-from convexdecomp.solid.exports import simplify_hull
+from convexdecomp.solid import simplify_hull
 
 U_BLOCK = [(0, 0), (1.2, 0), (1.2, 1.0), (0.9, 1.0), (0.9, 0.3), (0.3, 0.3), (0.3, 1.0),
            (0, 1.0)]  # metres

@@ -15,30 +15,31 @@ from .errors import (
     ParameterError,
     RobotError,
 )
+from .version import __version__ as __version__  # re-exported
 
 __all__ = [
     "decompose", "load_shape", "Decomposition", "Cut", "decompose_solid",
     "SolidDecomposition", "decompose_robot", "RobotReport",
     "ConvexDecompError", "InputError", "ParameterError", "DecompositionTimeout", "RobotError",
 ]
-__version__ = "0.1.0"
 
 # Start-up budget: ``import convexdecomp`` loads only the errors; each name below is
 # imported on first use (PEP 562), so a 2D user never loads the 3D engine and vice versa.
 _LAZY = {
     "decompose": ".api", "load_shape": ".planar.api",
-    "Decomposition": ".planar.result", "Cut": ".planar.result",
-    "decompose_solid": ".solid.api", "SolidDecomposition": ".solid.result",
+    "Decomposition": ".planar.decomposition", "Cut": ".planar.result",
+    "decompose_solid": ".solid.api", "SolidDecomposition": ".solid.decomposition",
     "decompose_robot": ".robot.api", "RobotReport": ".robot.api",
 }
 
 if TYPE_CHECKING:
     from .api import decompose
     from .planar.api import load_shape
-    from .planar.result import Cut, Decomposition
+    from .planar.decomposition import Decomposition
+    from .planar.result import Cut
     from .robot.api import RobotReport, decompose_robot
     from .solid.api import decompose_solid
-    from .solid.result import SolidDecomposition
+    from .solid.decomposition import SolidDecomposition
 
 
 def __getattr__(name: str):

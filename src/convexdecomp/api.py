@@ -14,8 +14,8 @@ from .options import check_options
 
 if TYPE_CHECKING:
     from .planar.api import ShapeLike, load_shape
-    from .planar.result import Decomposition
-    from .solid.result import SolidDecomposition
+    from .planar.decomposition import Decomposition
+    from .solid.decomposition import SolidDecomposition
 
 __all__ = ["decompose", "load_shape", "check_options"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["groups", "ranges", "referenced", "cross3", "readonly"]
+__all__ = ["groups", "ranges", "referenced", "cross3", "readonly", "hull_arrays"]
 
 
 def groups(labels: np.ndarray, count: int) -> list[np.ndarray]:
@@ -80,3 +80,22 @@ def readonly(array) -> np.ndarray:
     array = np.array(array, dtype=float)
     array.flags.writeable = False
     return array
+
+
+def hull_arrays(hull) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a hull: a trimesh, or a scipy ConvexHull (its own
+    vertices only, triangles renumbered to them).
+
+    Examples
+    --------
+    >>> from scipy.spatial import ConvexHull
+    >>> square = ConvexHull([[0.5, 0.5], [0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> vertices, edges = hull_arrays(square)
+    >>> len(vertices), int(edges.max())
+    (4, 3)
+    """
+    if hasattr(hull, "faces"):  # trimesh
+        return np.asarray(hull.vertices, dtype=float), np.asarray(hull.faces, dtype=np.int64)
+    remap = np.full(len(hull.points), -1, dtype=np.int64)
+    remap[hull.vertices] = np.arange(len(hull.vertices))
+    return hull.points[hull.vertices], remap[hull.simplices]

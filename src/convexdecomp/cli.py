@@ -15,15 +15,9 @@ from .batch.formats import FORMATS
 from .costs import COSTS
 from .cover import METHODS, NODE_LIMIT
 from .errors import ConvexDecompError
+from .io.files import atomic_write_bytes
 from .io.readers import DEFAULT_MAX_PIXELS, MESH_SUFFIXES, is_solid_input
-from .io.writers import (
-    LAYERS,
-    OUTPUT_SUFFIXES,
-    atomic_write_bytes,
-    check_layers,
-    write_labels,
-    write_output,
-)
+from .io.writers import LAYERS, OUTPUT_SUFFIXES, check_layers, write_labels, write_output
 from .options import COLLIDER_MODES, PART_MODES, SOLID_FITS, SOLID_STRATEGIES
 from .solid.exports import SOLID_OUTPUTS
 
@@ -466,7 +460,8 @@ def _decompose_solid(args: argparse.Namespace) -> int:
     """``decompose`` for a mesh, a grid or a point set."""
     from .io.readers import MESH_SUFFIXES
     from .solid import decompose_solid
-    from .solid.exports import check_output_path, simplify_hull, write_solid_output
+    from .solid.exports import check_output_path, write_solid_output
+    from .solid.hull_simplify import simplify_hull
     from .solid.voxels import load_mesh
 
     for flag, given in (("--labels", args.labels), ("--pieces", args.pieces),

@@ -20,9 +20,10 @@ from pathlib import Path
 
 from .api import decompose
 from .errors import ConvexDecompError, InputError
+from .io.files import atomic_write_bytes
 from .io.readers import geojson_polygonal
-from .io.writers import Drawing, atomic_write_bytes, drawing_of, to_image, to_svg
-from .planar.result import Decomposition
+from .io.writers import Drawing, drawing_of, to_image, to_svg
+from .planar.decomposition import Decomposition
 
 __all__ = ["Panel", "Figure", "compose", "make_figures", "make_view", "write_page",
            "mpeg7_classes",

@@ -10,7 +10,8 @@ from .cover import METHODS, NODE_LIMIT
 from .errors import ParameterError
 from .memory import parse_memory
 
-__all__ = ["check_options", "PART_MODES", "SOLID_FITS", "SOLID_STRATEGIES"]
+__all__ = ["check_options", "check_colliders", "PART_MODES", "SOLID_FITS", "SOLID_STRATEGIES",
+           "COLLIDER_MODES"]
 
 #: What the parts promise: every part within epsilon, or joined where people would not cut.
 PART_MODES = ("epsilon", "perceptual")
@@ -69,3 +70,23 @@ def check_options(*, epsilon: float | None = None, epsilon_abs: float | None = N
         raise ParameterError(f"fit {fit!r} is not valid, must be one of {SOLID_FITS}")
     if max_memory is not None:
         parse_memory(max_memory)
+
+
+def check_colliders(colliders: str, kind: str | None = None) -> None:
+    """Refuse an unknown mode, or primitives for an input that is not a mesh.
+
+    Examples
+    --------
+    >>> check_colliders("auto", "mesh")
+    >>> check_colliders("boxes")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    convexdecomp.errors.ParameterError: colliders 'boxes' is not valid, must be one of ...
+    """
+    if colliders not in COLLIDER_MODES:
+        raise ParameterError(f"colliders {colliders!r} is not valid, must be one of "
+                             + ", ".join(repr(m) for m in COLLIDER_MODES))
+    if colliders != "hulls" and kind is not None and kind != "mesh":
+        raise ParameterError(f"colliders={colliders!r} fits primitives to a mesh's parts; "
+                             f"this input is a {'point set' if kind == 'points' else kind}: "
+                             "give a mesh, or leave colliders='hulls'")

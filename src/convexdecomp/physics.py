@@ -19,7 +19,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .errors import ParameterError
-from .planar.result import Decomposition
+from .planar.decomposition import Decomposition
 
 __all__ = ["PRIMITIVES", "Box", "Circle", "check_max_vertices", "check_primitives",
            "convex_pieces", "fit_primitive", "pieces_document", "simplify_convex_outward",

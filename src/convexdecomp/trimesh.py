@@ -24,8 +24,7 @@ Any other keyword goes to :func:`convexdecomp.decompose_solid` (``epsilon``,
 from __future__ import annotations
 
 from .errors import ParameterError
-from .solid import decompose_solid
-from .solid.exports import simplify_hull
+from .solid import decompose_solid, simplify_hull
 
 __all__ = ["decompose"]
 

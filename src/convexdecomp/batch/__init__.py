@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from ..errors import ParameterError
-from ..io.writers import PARTIAL_MARK, atomic_write_bytes
+from ..io.files import PARTIAL_MARK, atomic_write_bytes
 from ..options import check_options
+from ..version import __version__
 from .executors import WorkerLost, open_executor
 from .formats import FORMATS, output_name
 from .inputs import BatchInput, collect_inputs, sha256_of
@@ -231,8 +232,6 @@ def _run(executor, todo: list[_Job], options, formats, timeout, job=run_job):
 
 def _record(item: BatchInput, record: dict, attempts: int, params: dict, out: Path) -> dict:
     """Write the outputs of one finished job, and return its manifest entry."""
-    from .. import __version__
-
     written = []
     for suffix, data in record.get("outputs", {}).items():
         name = item.key + suffix

@@ -137,7 +137,8 @@ def _solid(path: Path, options, formats, timeout):
     then read back as bytes."""
     from ..io.readers import MESH_SUFFIXES
     from ..solid.api import decompose_solid
-    from ..solid.exports import simplify_hull, write_solid_output
+    from ..solid.exports import write_solid_output
+    from ..solid.hull_simplify import simplify_hull
     from ..solid.voxels import load_mesh
 
     mine = _formats_of(formats, SOLID_FORMATS, "3D")

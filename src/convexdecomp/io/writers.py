@@ -10,28 +10,26 @@ from __future__ import annotations
 import colorsys
 import io
 import json
-import os
 import re
 import secrets
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
 
 from ..errors import ParameterError
+from .files import atomic_write_bytes, plain
 
-if TYPE_CHECKING:  # annotations only: result.py imports this module for its pictures
-    from ..planar.result import Decomposition
+if TYPE_CHECKING:  # annotations only: the writers take a result, it knows none of them
+    from ..planar.result import PlanarResult
 
 __all__ = [
-    "plain", "refuse_existing",
     "write_output", "write_labels", "OUTPUT_SUFFIXES", "part_colors", "label_image",
-    "drawing_of", "to_svg", "to_png", "to_image", "render", "atomic_write_bytes",
-    "PARTIAL_MARK", "LAYERS", "DEFAULT_LAYERS", "Drawing", "check_layers",
-    "polygons_geojson", "Splice",
+    "drawing_of", "to_svg", "to_png", "to_image", "render", "LAYERS", "DEFAULT_LAYERS",
+    "Drawing", "check_layers", "json_contract", "geojson_features", "polygons_geojson",
+    "Splice",
 ]
 
 OUTPUT_SUFFIXES = (".json", ".geojson", ".svg", ".png")
@@ -129,13 +127,13 @@ def check_layers(layers) -> tuple[str, ...]:
     return tuple(layers)
 
 
-def drawing_of(result: Decomposition, *, layers=DEFAULT_LAYERS, reeb_direction=None,
+def drawing_of(result: PlanarResult, *, layers=DEFAULT_LAYERS, reeb_direction=None,
                size: int = 480, margin: int = 10) -> Drawing:
     """The picture of a decomposition, with the chosen `layers` (see LAYERS).
 
     Parameters
     ----------
-    result : Decomposition
+    result : PlanarResult
     layers : sequence of str
         Among ``LAYERS``: parts in distinct colours, cuts in red, the navigation mesh's
         convex polygons (thin grey), each part's convex hull (dashed), the convex graph
@@ -189,7 +187,7 @@ def _rings(polygon) -> list[np.ndarray]:
                                                     for r in polygon.interiors]
 
 
-def _reeb_items(result: Decomposition, direction) -> list:
+def _reeb_items(result: PlanarResult, direction) -> list:
     graphs = result.reeb_graphs(direction)
     arcs = [Line(arc, "#7b2cbf", 1.6, "reeb-arc") for g in graphs for arc in g.arcs]
     nodes = [Dot(p, 3.0, "#7b2cbf", "reeb-node") for g in graphs for p in g.critical_points]
@@ -288,7 +286,7 @@ def to_png(drawing: Drawing, path) -> None:
     to_image(drawing).save(path, format="PNG")
 
 
-def label_image(result: Decomposition) -> np.ndarray:
+def label_image(result: PlanarResult) -> np.ndarray:
     """(H, W) uint16 labels for an image input: 0 background, 1..k the parts.
 
     Each foreground pixel takes the part that contains its centre; pixels whose centre
@@ -309,33 +307,7 @@ def label_image(result: Decomposition) -> np.ndarray:
     return labels.reshape(shape)
 
 
-#: Temporary files are named ``.NAME.partial-XXXX``: whatever a killed run leaves is
-#: recognisable (and removed by ``batch`` on its next start).
-PARTIAL_MARK = ".partial-"
-
-
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write `data` to a temporary file beside `path`, then rename it into place.
-
-    A reader never sees a half-written file at `path`: it holds the old content or the new.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}{PARTIAL_MARK}{secrets.token_hex(6)}"
-    # os.open with 0o666 applies the umask, as any new file would (mkstemp's are 0o600).
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def render(result: Decomposition, fmt: str, **drawing) -> bytes:
+def render(result: PlanarResult, fmt: str, **drawing) -> bytes:
     """The bytes of `result` in format `fmt` (an entry of OUTPUT_SUFFIXES, or "labels").
 
     `drawing` options (layers, reeb_direction, size) go to :func:`drawing_of` for SVG/PNG.
@@ -348,11 +320,12 @@ def render(result: Decomposition, fmt: str, **drawing) -> bytes:
     """
     fmt = fmt.lower()
     if fmt in (".json", ".geojson"):
-        # The contract of to_dict() / to_geojson(), the parts' coordinates written by GEOS.
+        # The contract of json_contract() / geojson_features(), the parts' coordinates
+    # written by GEOS.
         splice = Splice()
         polygons = [splice(text) for text in polygons_geojson(result.parts)]
-        document = (result._contract(polygons) if fmt == ".json"
-                    else result._feature_collection(polygons))
+        document = (json_contract(result, polygons) if fmt == ".json"
+                    else geojson_features(result, polygons))
         return splice.dumps(document).encode()
     if fmt == ".svg":
         return to_svg(drawing_of(result, **drawing)).encode()
@@ -370,7 +343,7 @@ def render(result: Decomposition, fmt: str, **drawing) -> bytes:
         f"format {fmt!r} is not known, must be one of {', '.join(OUTPUT_SUFFIXES)} or labels")
 
 
-def write_output(result: Decomposition, path: str | Path, **drawing) -> None:
+def write_output(result: PlanarResult, path: str | Path, **drawing) -> None:
     """Write `result` in the format named by `path`'s suffix (see OUTPUT_SUFFIXES).
 
     `drawing` options (layers, reeb_direction, size) apply to SVG and PNG.
@@ -384,9 +357,93 @@ def write_output(result: Decomposition, path: str | Path, **drawing) -> None:
     atomic_write_bytes(path, render(result, path.suffix, **drawing))
 
 
-def write_labels(result: Decomposition, path: str | Path) -> None:
+def write_labels(result: PlanarResult, path: str | Path) -> None:
     """Write the 16-bit label image of an image input as PNG."""
     atomic_write_bytes(path, render(result, "labels"))
+
+
+def json_contract(result: PlanarResult, polygons: list | None = None) -> dict[str, Any]:
+    """The JSON contract of a result (docs/usage.md): plain Python types only.
+
+    `polygons` are the parts' "polygon" values, GeoJSON dicts by default (:func:`render`
+    puts stand-ins for GEOS's GeoJSON text there).
+
+    Examples
+    --------
+    >>> from convexdecomp import decompose
+    >>> document = json_contract(decompose([[0, 0], [1, 0], [1, 1], [0, 1]]))
+    >>> len(document["parts"]), document["parts"][0]["polygon"]["type"]
+    (1, 'Polygon')
+    """
+    if polygons is None:
+        polygons = [part_geojson(p) for p in result.parts]
+    return {
+        "epsilon": result.epsilon,
+        "epsilon_abs": result.epsilon_abs,
+        "R": result.R,
+        "seconds": result.seconds,
+        "parts": [
+            {
+                "id": i,
+                "polygon": polygon,
+                "area": part.area,
+                "hull_area": hull.area,
+                "concavity": float(depth),
+                "directional_concavity": float(directional),
+            }
+            for i, (polygon, part, hull, depth, directional) in enumerate(
+                zip(polygons, result.parts, result.hulls, result.part_depth,
+                    result.part_directional, strict=True))
+        ],
+        "cuts": [
+            {
+                "id": i,
+                "segment": np.asarray(c.segment).tolist(),
+                "length": c.length,
+                "direction": np.asarray(c.direction).tolist(),
+            }
+            for i, c in enumerate(result.cuts)
+        ],
+        "graph": {"edges": [list(e) for e in result.graph_edges]},
+        "solver": plain(dict(result.solver)),
+        **({"metadata": plain(dict(result.metadata))} if result.metadata else {}),
+    }
+
+
+def geojson_features(result: PlanarResult, polygons: list | None = None) -> dict[str, Any]:
+    """A GeoJSON FeatureCollection of a result: one Feature per part and per cut
+    (`polygons`: the parts' geometries, as in :func:`json_contract`).
+
+    Examples
+    --------
+    >>> from convexdecomp import decompose
+    >>> features = geojson_features(decompose([[0, 0], [1, 0], [1, 1], [0, 1]]))["features"]
+    >>> [f["properties"]["kind"] for f in features]
+    ['part']
+    """
+    if polygons is None:
+        polygons = [part_geojson(p) for p in result.parts]
+    features = [
+        {"type": "Feature", "geometry": polygon,
+         "properties": {"kind": "part", "id": i, "concavity": float(d)}}
+        for i, (polygon, d) in enumerate(zip(polygons, result.part_depth, strict=True))
+    ]
+    features += [
+        {"type": "Feature",
+         "geometry": {"type": "LineString", "coordinates": np.asarray(c.segment).tolist()},
+         "properties": {"kind": "cut", "id": i, "length": c.length}}
+        for i, c in enumerate(result.cuts)
+    ]
+    return {"type": "FeatureCollection", "features": features}
+
+
+def part_geojson(polygon) -> dict:
+    """GeoJSON of a polygon (rings as coordinate lists, built by numpy: the parts of an
+    exact detailed input hold all its vertices, too many to walk one by one)."""
+    polygon = shapely.orient_polygons(polygon)
+    rings = [polygon.exterior, *polygon.interiors]
+    return {"type": "Polygon",
+            "coordinates": [shapely.get_coordinates(r).tolist() for r in rings]}
 
 
 def polygons_geojson(polygons) -> list[str]:
@@ -432,30 +489,3 @@ class Splice:
         pieces = re.split(rf'"\\u0000{self._token}:(\d+)"', json.dumps(document))
         pieces[1::2] = [self._texts[int(i)] for i in pieces[1::2]]
         return "".join(pieces)
-
-
-def plain(value):
-    """`value` with numpy scalars and arrays, tuples and mappings turned into plain Python
-    (what ``json.dumps`` takes).
-
-    Examples
-    --------
-    >>> plain({"a": np.float64(1.5), "b": (np.arange(2),)})
-    {'a': 1.5, 'b': [[0, 1]]}
-    """
-    if isinstance(value, dict | MappingProxyType):
-        return {str(k): plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return value
-
-
-def refuse_existing(path: str | Path, force: bool) -> None:
-    """Nothing a user has is overwritten without asking: raise if `path` exists and
-    `force` is not given."""
-    if Path(path).exists() and not force:
-        raise ParameterError(f"{str(path)!r} already exists; pass force=True to overwrite it")

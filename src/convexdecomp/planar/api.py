@@ -32,8 +32,9 @@ from ..memory import memory_budget, parse_memory, peak_memory_mb
 from ..metrics import shape_radius
 from ..options import check_options
 from .cutting import snap_points
+from .decomposition import Decomposition
 from .engine import PINCH_SNAP, PolygonDecomposition, carry_back, decompose_polygon
-from .result import Cut, Decomposition
+from .result import Cut
 from .shape import sweepable_pieces
 from .simplify import EPSILON_FRACTION, simplify_within
 

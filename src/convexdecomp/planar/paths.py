@@ -31,7 +31,7 @@ from shapely.geometry import LineString, Polygon
 
 from .. import _core
 from ..errors import InputError, ParameterError
-from ..io.writers import atomic_write_bytes, refuse_existing
+from ..io.files import atomic_write_bytes, refuse_existing
 
 __all__ = ["NavMesh", "navmesh_of_parts", "is_navmesh_file", "FORMAT"]
 

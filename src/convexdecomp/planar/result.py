@@ -1,18 +1,22 @@
-"""The immutable result of a decomposition: parts, cuts, hulls, convex graph, metrics."""
+"""The immutable result of a decomposition: parts, cuts, hulls, convex graph, metrics.
+
+It knows no file format: :mod:`convexdecomp.io.writers` takes a result and writes it,
+and :class:`convexdecomp.planar.decomposition.Decomposition`, the class users get, adds
+the methods that call them (``save``, ``to_dict``, ``to_svg``...).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 
 from ..arrays import readonly
-from ..io.writers import plain, refuse_existing
 from ..metrics import hull_excess
 
 if TYPE_CHECKING:
@@ -20,7 +24,7 @@ if TYPE_CHECKING:
 
     from .paths import NavMesh
 
-__all__ = ["Cut", "Decomposition"]
+__all__ = ["Cut", "PlanarResult"]
 
 
 @dataclass(frozen=True)
@@ -42,31 +46,9 @@ class Cut:
 
 
 @dataclass(frozen=True)
-class Decomposition:
-    """Parts of bounded concavity and the cuts that make them.
-
-    Attributes
-    ----------
-    shape : shapely.Polygon or MultiPolygon
-        The object that was decomposed (input coordinates, after repair/simplification).
-    parts : tuple of shapely.Polygon
-        The parts; together they cover `shape` and they do not overlap.
-    cuts : tuple of Cut
-    epsilon : float
-        Concavity bound as a fraction of R.
-    epsilon_abs : float
-        The same bound in input units.
-    R : float
-        Largest distance from the area centroid of `shape` to its outer boundary.
-    seconds : float
-        Decomposition time (not reading or writing).
-    solver : mapping
-        Statistics: pairs, candidate cuts, rows after reduction, rounds, gap, time per stage.
-    part_depth : (q,) float
-        Depth concavity of each part, in units of R (DESIGN.md section 5).
-    graph_edges : tuple of (int, int, int)
-        (part_a, part_b, cut_id) for each cut between two parts.
-    """
+class PlanarResult:
+    """Parts of bounded concavity and the cuts that make them, without file formats
+    (the attributes are documented on :class:`convexdecomp.Decomposition`)."""
 
     shape: Polygon | MultiPolygon
     parts: tuple[Polygon, ...]
@@ -238,28 +220,6 @@ class Decomposition:
         return [reeb_graph(piece, direction, prune)
                 for piece in sweepable_pieces(self.shape, self.R)]
 
-    def to_svg(self, *, layers=("parts", "cuts"), reeb_direction=None, size: int = 480) -> str:
-        """An SVG picture; `layers` among parts, cuts, hulls, graph, skeleton, reeb.
-
-        Examples
-        --------
-        >>> from convexdecomp import decompose
-        >>> svg = decompose([[0, 0], [2, 0], [2, 1], [0, 1]]).to_svg(layers=("parts", "hulls"))
-        >>> svg.count('class="part"'), svg.count('class="hull"')
-        (1, 1)
-        """
-        from ..io.writers import drawing_of, to_svg
-
-        return to_svg(drawing_of(self, layers=layers, reeb_direction=reeb_direction,
-                                 size=size))
-
-    def to_png(self, path, *, layers=("parts", "cuts"), reeb_direction=None,
-               size: int = 480) -> None:
-        """Write the same picture as :meth:`to_svg` as PNG (a path or a binary file)."""
-        from ..io.writers import drawing_of, to_png
-
-        to_png(drawing_of(self, layers=layers, reeb_direction=reeb_direction, size=size), path)
-
     @property
     def total_cut_length(self) -> float:
         """Sum of the cut lengths, in input units."""
@@ -275,92 +235,8 @@ class Decomposition:
         """area(H(P)) / area(P) - 1 for each part."""
         return readonly([hull_excess(p) for p in self.parts])
 
-    def save(self, path, *, force: bool = False, **drawing) -> None:
-        """Write the result in the format its suffix names (.json, .geojson, .svg, .png);
-        an existing file is kept unless `force`. `drawing`: layers, reeb_direction, size.
-
-        Examples
-        --------
-        >>> import tempfile, pathlib
-        >>> from convexdecomp import decompose
-        >>> path = pathlib.Path(tempfile.mkdtemp()) / "square.json"
-        >>> decompose([[0, 0], [1, 0], [1, 1], [0, 1]]).save(path)
-        >>> path.stat().st_size > 0
-        True
-        """
-        from ..io.writers import write_output
-
-        refuse_existing(path, force)
-        write_output(self, path, **drawing)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON contract (docs/usage.md): plain Python types only."""
-        return self._contract([_geojson(p) for p in self.parts])
-
-    def to_geojson(self) -> dict[str, Any]:
-        """A FeatureCollection: one Feature per part and per cut."""
-        return self._feature_collection([_geojson(p) for p in self.parts])
-
-    def _contract(self, polygons: list) -> dict[str, Any]:
-        """to_dict() with `polygons` as the parts' "polygon" values (the JSON writer puts
-        stand-ins for GEOS's GeoJSON text there)."""
-        return {
-            "epsilon": self.epsilon,
-            "epsilon_abs": self.epsilon_abs,
-            "R": self.R,
-            "seconds": self.seconds,
-            "parts": [
-                {
-                    "id": i,
-                    "polygon": polygon,
-                    "area": part.area,
-                    "hull_area": hull.area,
-                    "concavity": float(depth),
-                    "directional_concavity": float(directional),
-                }
-                for i, (polygon, part, hull, depth, directional) in enumerate(
-                    zip(polygons, self.parts, self.hulls, self.part_depth,
-                        self.part_directional, strict=True))
-            ],
-            "cuts": [
-                {
-                    "id": i,
-                    "segment": np.asarray(c.segment).tolist(),
-                    "length": c.length,
-                    "direction": np.asarray(c.direction).tolist(),
-                }
-                for i, c in enumerate(self.cuts)
-            ],
-            "graph": {"edges": [list(e) for e in self.graph_edges]},
-            "solver": plain(dict(self.solver)),
-            **({"metadata": plain(dict(self.metadata))} if self.metadata else {}),
-        }
-
-    def _feature_collection(self, polygons: list) -> dict[str, Any]:
-        """to_geojson() with `polygons` as the parts' geometries."""
-        features = [
-            {"type": "Feature", "geometry": polygon,
-             "properties": {"kind": "part", "id": i, "concavity": float(d)}}
-            for i, (polygon, d) in enumerate(zip(polygons, self.part_depth, strict=True))
-        ]
-        features += [
-            {"type": "Feature",
-             "geometry": {"type": "LineString", "coordinates": np.asarray(c.segment).tolist()},
-             "properties": {"kind": "cut", "id": i, "length": c.length}}
-            for i, c in enumerate(self.cuts)
-        ]
-        return {"type": "FeatureCollection", "features": features}
-
     def __repr__(self) -> str:
         return (f"Decomposition(parts={len(self.parts)}, cuts={len(self.cuts)}, "
                 f"epsilon={self.epsilon:g}, max_depth={self.max_depth:.4f}, "
                 f"seconds={self.seconds:.3f})")
 
-
-def _geojson(polygon) -> dict:
-    """GeoJSON of a polygon (rings as coordinate lists, built by numpy: the parts of an
-    exact detailed input hold all its vertices, too many to walk one by one)."""
-    polygon = shapely.orient_polygons(polygon)
-    rings = [polygon.exterior, *polygon.interiors]
-    return {"type": "Polygon",
-            "coordinates": [shapely.get_coordinates(r).tolist() for r in rings]}

@@ -91,7 +91,7 @@ class RobotReport:
 
 def _options(epsilon, epsilon_abs, epsilon_coacd, resolution, max_hulls, colliders,
              max_hull_vertices) -> dict[str, Any]:
-    from ..solid.colliders import check_colliders
+    from ..options import check_colliders
 
     given = [v for v in (epsilon, epsilon_abs, epsilon_coacd) if v is not None]
     if len(given) > 1:
@@ -276,7 +276,7 @@ def decompose_robot(
     if clash:  # even with force: an input file is never overwritten
         raise ParameterError(f"output file {clash[0]} is one of the robot's own files; "
                              "choose another output folder")
-    from ..io.writers import atomic_write_bytes
+    from ..io.files import atomic_write_bytes
 
     for name, data in planned.items():  # the robot file is the last key
         atomic_write_bytes(name, data)

@@ -15,7 +15,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..io.writers import atomic_write_bytes
+from ..io.files import atomic_write_bytes
+from ..version import __version__
 
 __all__ = ["CACHE_VARIABLE", "default_cache_folder", "mesh_key", "load_entry", "store_entry"]
 
@@ -51,8 +52,6 @@ def mesh_key(digest: str, scale, options: dict[str, Any]) -> str:
     >>> a == mesh_key("ab" * 32, (1, 1, 2), {"epsilon": 0.06})
     False
     """
-    from .. import __version__
-
     text = json.dumps({"mesh": digest, "scale": [float(s) for s in scale],
                        "options": options, "version": __version__}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()

@@ -78,8 +78,7 @@ def decompose_mesh(path: str, scale, options: dict[str, Any],
     >>> outcome["triangles"], [c["kind"] for c in outcome["colliders"]]
     (12, ['hull'])
     """
-    from ..solid import decompose_solid
-    from ..solid.exports import simplify_hull
+    from ..solid import decompose_solid, simplify_hull
 
     start = time.perf_counter()
     outcome: dict[str, Any] = {"triangles": 0, "seconds": 0.0, "colliders": [],

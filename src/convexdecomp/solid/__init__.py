@@ -10,16 +10,19 @@ from importlib import import_module
 from typing import TYPE_CHECKING
 
 __all__ = ["decompose_solid", "is_solid_input", "SolidDecomposition", "SolidCut",
-           "SolidProgress"]
+           "SolidProgress", "simplify_hull"]
 
 # Start-up budget: importing a submodule (the CLI's ``solid.exports``) must not load the
 # cell engine, scipy.ndimage and the hull code; these names are imported on first use.
 _LAZY = {"decompose_solid": ".api", "is_solid_input": ".api", "SolidProgress": ".api",
-         "SolidDecomposition": ".result", "SolidCut": ".result"}
+         "SolidDecomposition": ".decomposition", "SolidCut": ".result",
+         "simplify_hull": ".hull_simplify"}
 
 if TYPE_CHECKING:
     from .api import SolidProgress, decompose_solid, is_solid_input
-    from .result import SolidCut, SolidDecomposition
+    from .decomposition import SolidDecomposition
+    from .hull_simplify import simplify_hull
+    from .result import SolidCut
 
 
 def __getattr__(name: str):

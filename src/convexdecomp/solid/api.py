@@ -21,8 +21,9 @@ from ..directions import half_sphere_directions
 from ..errors import DecompositionTimeout, InputError, ParameterError
 from ..io.readers import SOLID_SUFFIXES, check_finite, is_solid_input
 from ..memory import memory_budget, parse_memory, peak_memory_mb
-from ..options import check_options
-from .colliders import check_colliders, fit_colliders, simplify_hull_colliders
+from ..options import check_colliders, check_options
+from .colliders import fit_colliders, simplify_hull_colliders
+from .decomposition import SolidDecomposition
 from .disjoint import check_disjoint, disjoint_hulls
 from .hull_merge import SolidDistance, check_hulls, merge_hulls
 from .hulls import TrianglesByCell, cell_lookup, cell_part_hulls, mesh_part_hulls, point_part_hulls
@@ -36,7 +37,7 @@ from .lattice import (
     shape_axes,
 )
 from .mass import mesh_mass_properties
-from .result import SolidCut, SolidDecomposition
+from .result import SolidCut
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
 __all__ = ["decompose_solid", "is_solid_input", "SOLID_SUFFIXES", "SolidProgress"]

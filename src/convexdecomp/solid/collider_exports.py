@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .mass import body_mass, mjcf_inertial, urdf_inertial
-from .result import fixed
+from .text import fixed
 
 __all__ = ["collider_urdf", "collider_mjcf", "mjcf_text", "collider_decimals"]
 

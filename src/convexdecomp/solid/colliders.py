@@ -13,34 +13,14 @@ import heapq
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from ..errors import ParameterError
-from ..options import COLLIDER_MODES
+from ..options import check_colliders
 from ..threads import thread_map
 from .hull_merge import surface_stray, touching_sets
+from .hull_simplify import simplify_hull
 from .primitives import Collider, fit_primitive
 
-__all__ = ["COLLIDER_MODES", "check_colliders", "fit_colliders", "simplify_hull_colliders"]
+__all__ = ["fit_colliders", "simplify_hull_colliders"]
 
-
-
-def check_colliders(colliders: str, kind: str | None = None) -> None:
-    """Refuse an unknown mode, or primitives for an input that is not a mesh.
-
-    Examples
-    --------
-    >>> check_colliders("auto", "mesh")
-    >>> check_colliders("boxes")  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    convexdecomp.errors.ParameterError: colliders 'boxes' is not valid, must be one of ...
-    """
-    if colliders not in COLLIDER_MODES:
-        raise ParameterError(f"colliders {colliders!r} is not valid, must be one of "
-                             + ", ".join(repr(m) for m in COLLIDER_MODES))
-    if colliders != "hulls" and kind is not None and kind != "mesh":
-        raise ParameterError(f"colliders={colliders!r} fits primitives to a mesh's parts; "
-                             f"this input is a {'point set' if kind == 'points' else kind}: "
-                             "give a mesh, or leave colliders='hulls'")
 
 
 def fit_colliders(mode: str, hulls: list, own_points: list[np.ndarray], concavity,
@@ -177,7 +157,7 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
                             ) -> tuple[tuple, list, np.ndarray]:
     """Each hull collider's hull, simplified to the fewest corners (of
     ``SIMPLIFY_VERTICES``) whose hull still meets the bound: the hull holds the old one
-    (:func:`~convexdecomp.solid.exports.simplify_hull`, support planes of its largest
+    (:func:`~convexdecomp.solid.hull_simplify.simplify_hull`, support planes of its largest
     faces), so the part stays covered, and its surface is measured to the solid as the
     hulls are (:func:`~convexdecomp.solid.hull_merge.surface_stray`), within the larger
     of `limit` and the hull's own stray. Primitives and the other hulls are unchanged.
@@ -195,8 +175,6 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
     >>> len(hulls[0].vertices) < 100, bool(out[0].stray <= 0.25)
     (True, True)
     """
-    from .exports import simplify_hull
-
     hulls, concavity = list(hulls), np.asarray(concavity, dtype=float).copy()
 
     def distance_of(k: int):

@@ -9,16 +9,22 @@ from __future__ import annotations
 import io
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..arrays import hull_arrays
 from ..errors import ParameterError
-from ..io.writers import atomic_write_bytes
+from ..io.files import atomic_write_bytes, plain
 from .collider_exports import collider_decimals, mjcf_text
 from .mass import body_mass, mjcf_inertial, urdf_inertial
-from .result import SolidDecomposition, obj_lines
+from .text import obj_lines
 
-__all__ = ["SOLID_OUTPUTS", "write_solid_output", "simplify_hull", "check_output_path"]
+if TYPE_CHECKING:  # annotations only: the exports take a result, it knows none of them
+    from .result import SolidResult
+
+__all__ = ["SOLID_OUTPUTS", "write_solid_output", "check_output_path", "solid_dict",
+           "solid_obj"]
 
 SOLID_OUTPUTS = (".json", ".obj", ".glb", ".npy", ".urdf", ".xml", "FOLDER/")
 #: Density for the mass of URDF / MJCF bodies, kg per cubic unit (water, in metres).
@@ -37,7 +43,7 @@ def check_output_path(path: str | Path) -> str:
     return suffix
 
 
-def write_solid_output(result: SolidDecomposition, path: str | Path, *,
+def write_solid_output(result: SolidResult, path: str | Path, *,
                        visual=None, force: bool = False,
                        written: set[Path] | None = None) -> list[Path]:
     """Write `result` as `path` names it; returns every file written.
@@ -53,7 +59,7 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
         raise ParameterError(f"{kind} holds 3D hulls; this result is {result.dim}D "
                              "(write .json or .npy)")
     if kind == ".json":
-        atomic_write_bytes(path, json.dumps(result.to_dict()).encode())
+        atomic_write_bytes(path, json.dumps(solid_dict(result)).encode())
         return [path]
     if kind == ".npy":
         buffer = io.BytesIO()
@@ -61,7 +67,7 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
         atomic_write_bytes(path, buffer.getvalue())
         return [path]
     if kind == ".obj":
-        atomic_write_bytes(path, result.to_obj().encode())
+        atomic_write_bytes(path, solid_obj(result).encode())
         return [path]
     if kind == ".glb":
         if result.colliders:
@@ -170,61 +176,73 @@ def _mjcf(result, name: str, folder: str, with_visual: bool) -> str:
     return mjcf_text(comment, name, assets, geoms)
 
 
-def simplify_hull(hull, max_vertices: int):
-    """A convex hull of at most `max_vertices` corners that contains `hull`.
-
-    Support planes of the hull along its largest facets' normals (and the six axis
-    directions, so the result is bounded) are intersected; the most facets whose
-    intersection has few enough corners are kept. Every plane touches the hull and has
-    it on its inner side, so the result contains the hull: collision stays conservative.
+def solid_dict(result: SolidResult) -> dict[str, Any]:
+    """The JSON contract of a result: the 2D keys (parts, cuts, graph, solver...) plus
+    ``hulls`` and ``grid``, all in the input's coordinates (plain Python types only).
 
     Examples
     --------
     >>> import trimesh
-    >>> ball = trimesh.creation.icosphere(subdivisions=2)
-    >>> small = simplify_hull(ball, 16)
-    >>> len(small.vertices) <= 16, bool(small.contains(ball.vertices * 0.999).all())
-    (True, True)
+    >>> from convexdecomp import decompose
+    >>> document = solid_dict(decompose(trimesh.creation.box()))
+    >>> len(document["hulls"]), document["dimension"]
+    (1, 3)
     """
-    import trimesh
-    from scipy.spatial import ConvexHull, HalfspaceIntersection
+    cell_volume = result.cell_size ** result.dim if len(result.cells) else 0.0
+    volumes = result.hull_volumes()
+    parts = [
+        {"id": i, "cells": int(len(c)), "volume": float(len(c) * cell_volume),
+         "hull_volume": float(v), "concavity": float(k)}
+        for i, (c, v, k) in enumerate(zip(result.part_cells, volumes, result.part_concavity,
+                                           strict=True))
+    ]
+    cuts = [
+        {"id": i, "normal": c.normal.tolist(), "offset": c.offset, "area": c.area,
+         "parts": list(c.parts), "polygon": c.polygon.tolist(), "kind": c.kind}
+        for i, c in enumerate(result.cuts)
+    ]
+    hulls = []
+    for i, hull in enumerate(result.hulls):
+        vertices, faces = hull_arrays(hull)
+        hulls.append({"id": i, "vertices": vertices.tolist(), "faces": faces.tolist(),
+                      "volume": float(volumes[i]),
+                      "concavity": float(result.part_concavity[i])})
+    extra = ({"colliders": [c.to_dict() for c in result.colliders]}
+             if result.colliders else {})
+    if result.overlap_volume is not None:
+        extra["overlap_volume"] = result.overlap_volume
+    return {
+        "epsilon": result.epsilon, "epsilon_abs": result.epsilon_abs, "R": result.R,
+        "seconds": result.seconds, "dimension": result.dim,
+        "units": "the input's (mesh units, grid cells times cell_size, or point units); "
+                 "frame: the input's",
+        "parts": parts, "cuts": cuts,
+        "graph": {"edges": [list(e) for e in result.graph_edges]},
+        "hulls": hulls,
+        "grid": {"origin": np.asarray(result.origin).tolist(), "cell_size": result.cell_size,
+                 "shape": list(result.grid_shape)},
+        "solver": plain(dict(result.solver)),
+        "metadata": plain(dict(result.metadata)),
+        **extra,
+    }
 
-    if max_vertices < 8:
-        raise ParameterError(f"max_vertices must be at least 8 (a box), got {max_vertices}")
-    if len(hull.vertices) <= max_vertices:
-        return hull
-    vertices = np.asarray(hull.vertices)
-    centre = vertices.mean(axis=0)
-    normals = np.asarray(hull.face_normals)
-    areas = np.asarray(hull.area_faces)
-    # One normal per plane of the hull (coplanar triangles share theirs), largest first.
-    keys = np.round(normals, 6)
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    plane_area = np.bincount(inverse.ravel(), weights=areas)
-    order = np.argsort(-plane_area, kind="stable")
-    candidates = normals[first[order]]
-    box = np.vstack([np.eye(3), -np.eye(3)])
 
-    def polytope(count):
-        n = np.vstack([box, candidates[:count]])
-        offsets = (vertices @ n.T).max(axis=0)
-        halfspaces = np.column_stack([n, -offsets])
-        points = HalfspaceIntersection(halfspaces, centre).intersections
-        # Several planes through one corner give near-copies of it: keep one, or the
-        # hull gets sliver faces that are not convex to rounding.
-        step = 1e-6 * float(np.ptp(vertices, axis=0).max())
-        _, keep = np.unique(np.round(points / step), axis=0, return_index=True)
-        points = points[np.sort(keep)]
-        corners = points[ConvexHull(points).vertices]
-        return trimesh.convex.convex_hull(corners)
+def solid_obj(result: SolidResult) -> str:
+    """Wavefront OBJ text of a result, one object (``o hull_i``) per hull (3D only).
 
-    best = polytope(0)
-    low, high = 0, len(candidates)
-    while low < high:  # the most planes with at most max_vertices corners
-        mid = (low + high + 1) // 2
-        trial = polytope(mid)
-        if len(trial.vertices) <= max_vertices:
-            best, low = trial, mid
-        else:
-            high = mid - 1
-    return best
+    Examples
+    --------
+    >>> import trimesh
+    >>> from convexdecomp import decompose
+    >>> solid_obj(decompose(trimesh.creation.box())).count("o hull_")
+    1
+    """
+    if result.dim != 3:
+        raise ValueError(f"OBJ holds 3D geometry; this result is {result.dim}D")
+    lines = ["# convexdecomp: one convex hull per part, in the input's units"]
+    first = 1
+    for i, hull in enumerate(result.hulls):
+        vertices, faces = hull_arrays(hull)
+        lines += obj_lines(vertices, faces, f"hull_{i}", first)
+        first += len(vertices)
+    return "\n".join(lines) + "\n"

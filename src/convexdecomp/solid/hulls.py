@@ -11,10 +11,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from ..arrays import cross3, groups, ranges, referenced
+from ..arrays import cross3, groups, hull_arrays, ranges, referenced
 from ..cells.graph import cell_corners
 from ..threads import thread_map
-from .result import hull_arrays
 
 __all__ = ["mesh_part_hulls", "point_part_hulls", "cell_part_hulls", "cell_lookup", "hull_mesh",
            "TrianglesByCell"]

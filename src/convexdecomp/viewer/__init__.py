@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.writers import atomic_write_bytes
+from ..io.files import atomic_write_bytes
 
 __all__ = ["write_hull_viewer", "MAX_SHOWN_FACES"]
 
