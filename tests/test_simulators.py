@@ -111,6 +111,18 @@ def test_simplified_hull_still_contains_the_original():
     assert small.volume >= hull.volume
 
 
+def test_simplified_hull_ignores_a_sliver_face_without_a_normal():
+    # A hull with a zero-area triangle (trimesh gives it a zero normal) once made qhull
+    # refuse every trial that took that "plane" (a machined part's hull did this).
+    box = trimesh.creation.box().subdivide()
+    faces = np.vstack([box.faces, [[0, 1, 1]]])
+    hull = trimesh.Trimesh(box.vertices, faces, process=False)
+    assert not np.linalg.norm(hull.face_normals, axis=1).min() > 0
+    small = simplify_hull(hull, 8)
+    assert len(small.vertices) == 8
+    assert np.allclose(small.bounds, box.bounds)
+
+
 # 2D: the --pieces JSON loaded in Box2D and pymunk (issue 30, item 4) ------------------------
 
 def metre_frame(result, document):

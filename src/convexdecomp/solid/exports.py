@@ -197,6 +197,10 @@ def simplify_hull(hull, max_vertices: int):
     centre = vertices.mean(axis=0)
     normals = np.asarray(hull.face_normals)
     areas = np.asarray(hull.area_faces)
+    # A sliver triangle has no normal (trimesh gives it zeros): its "plane" would be
+    # 0 <= 0, which every point lies on, and qhull refuses the whole intersection.
+    real = np.linalg.norm(normals, axis=1) > 0.5
+    normals, areas = normals[real], areas[real]
     # One normal per plane of the hull (coplanar triangles share theirs), largest first.
     keys = np.round(normals, 6)
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
