@@ -119,9 +119,9 @@ def _solid_hull(hull) -> bool:
     return True
 
 
-def _drop(xml: Path, mesh, steps: int, repeats: int = 3) -> float:
-    """Seconds for `steps` MuJoCo steps of the body dropped on a plane (best of
-    `repeats`, each from the same start)."""
+def floor_model(xml: Path, mesh):
+    """The MuJoCo model of the MJCF body `xml` above a plane, its lowest point 5 % of the
+    mesh's size over it (also benchmarks/resting.py's)."""
     import mujoco
 
     spec = mujoco.MjSpec.from_file(str(xml))
@@ -130,7 +130,15 @@ def _drop(xml: Path, mesh, steps: int, repeats: int = 3) -> float:
     floor.size = [0, 0, 1]
     size = float(np.ptp(mesh.vertices, axis=0).max())
     spec.bodies[1].pos = [0, 0, 0.05 * size - float(mesh.bounds[0, 2])]
-    model = spec.compile()
+    return spec.compile()
+
+
+def _drop(xml: Path, mesh, steps: int, repeats: int = 3) -> float:
+    """Seconds for `steps` MuJoCo steps of the body dropped on a plane (best of
+    `repeats`, each from the same start)."""
+    import mujoco
+
+    model = floor_model(xml, mesh)
     best = np.inf
     for _ in range(repeats):
         state = mujoco.MjData(model)
@@ -323,12 +331,17 @@ def main(argv=None) -> None:
     rows = []
     for path in _meshes(args.data, args.only):
         for row in measure(path, args.threshold, args.steps, args.samples, cache):
-            rows.append(row)
-            print(json.dumps(row), flush=True)
-            if args.out:
-                with open(args.out, "a") as out:
-                    out.write(json.dumps(row) + "\n")
+            rows.append(emit(row, args.out))
     print(summarise(rows))
+
+
+def emit(row: dict, out: str | None) -> dict:
+    """Print a row as a JSON line, and append it to the file `out` names (if any)."""
+    print(json.dumps(row), flush=True)
+    if out:
+        with open(out, "a") as file:
+            file.write(json.dumps(row) + "\n")
+    return row
 
 
 def _rows(path: Path) -> list[dict]:
