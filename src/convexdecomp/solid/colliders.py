@@ -1,8 +1,11 @@
 """The colliders of a mesh's parts: ``colliders="hulls" | "auto" | "primitives"``.
 
-``auto`` puts the best fitting primitive (:mod:`.primitives`) wherever one meets the
-hulls' bound, the hull elsewhere. ``primitives`` then also joins touching parts that one
-primitive covers within the bound, least stray first, as the hulls are joined
+``auto`` puts a primitive (:mod:`.primitives`) wherever one meets the hulls' bound and
+keeps to the faces of the mesh's convex hull the body can rest on (:mod:`.envelope`: it
+rests on a floor as the mesh does), the hull elsewhere; of those, the one that rests on
+those faces on the fewest points (an engine's contacts), then the best fitting.
+``primitives`` then also joins touching parts that one primitive covers within the
+bound, least stray first, as the hulls are joined
 (:func:`~convexdecomp.solid.hull_merge.merge_hulls`).
 """
 
@@ -16,6 +19,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 from ..errors import ParameterError
 from ..options import COLLIDER_MODES
 from ..threads import thread_map
+from .envelope import ENVELOPE_TOLERANCE, Envelope, mass_centre
 from .hull_merge import surface_stray, touching_sets
 from .primitives import Collider, fit_primitive
 
@@ -93,6 +97,9 @@ def fit_colliders(mode: str, hulls: list, own_points: list[np.ndarray], concavit
             return solid
         return cKDTree(np.concatenate([part_points[i] for i in members]))
 
+    envelope = Envelope(hulls, ENVELOPE_TOLERANCE * eps_abs, mass_centre(hulls, solid),
+                        own_points)
+
     def fit(members: tuple) -> Collider | None:
         usable = [i for i in members if len(hulls[i].faces)]
         if len(usable) < len(members):
@@ -117,7 +124,8 @@ def fit_colliders(mode: str, hulls: list, own_points: list[np.ndarray], concavit
             if surface_stray(joined, [distance_of(members)], eps_abs,
                              stop_above=2 * limit) > 2 * limit:
                 return None
-        return fit_primitive(enclose, distance_of(members), own, eps_abs, limit, members)
+        return fit_primitive(enclose, distance_of(members), own, eps_abs, limit, members,
+                             adjust=envelope.fit, contacts=envelope.contacts)
 
     single = thread_map(lambda i: fit((i,)), range(n))
     groups: dict[int, tuple] = {i: (i,) for i in range(n)}
@@ -180,7 +188,11 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
     (:func:`~convexdecomp.solid.exports.simplify_hull`, support planes of its largest
     faces), so the part stays covered, and its surface is measured to the solid as the
     hulls are (:func:`~convexdecomp.solid.hull_merge.surface_stray`), within the larger
-    of `limit` and the hull's own stray. Primitives and the other hulls are unchanged.
+    of `limit` and the hull's own stray. Growing, it must not pass a face of the
+    mesh's convex hull that the body can rest on
+    (:class:`~convexdecomp.solid.envelope.Envelope`), and a hull that stands on one
+    keeps its corners (a flat base of simplified hulls rocked in MuJoCo). Primitives and
+    the other hulls are unchanged.
 
     Returns the colliders (their strays updated), the hulls and the concavity.
 
@@ -198,6 +210,7 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
     from .exports import simplify_hull
 
     hulls, concavity = list(hulls), np.asarray(concavity, dtype=float).copy()
+    envelope = Envelope(hulls, ENVELOPE_TOLERANCE * eps_abs, mass_centre(hulls, solid))
 
     def distance_of(k: int):
         return solid if solid is not None else cKDTree(part_points[k])
@@ -205,10 +218,17 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
     def simplest(k: int):
         hull = hulls[k]
         bound = max(limit, float(concavity[k]))
+        if envelope.stands_on(hull.vertices):
+            # MuJoCo rests a hull on a plane on four of its corners there (the deepest
+            # and the three of most area with it), picked anew each step: a coarser
+            # face changes which, and a flat base of simplified hulls rocked.
+            return hull, float(concavity[k])
         for count in SIMPLIFY_VERTICES:
             if count >= len(hull.vertices):
                 break
             trial = simplify_hull(hull, count)
+            if envelope.sticks_out(trial.vertices):
+                continue  # more planes of its own bring it back inside
             stray = surface_stray(trial, [distance_of(k)], eps_abs, stop_above=bound)
             if stray <= bound:
                 return trial, max(float(concavity[k]), stray)

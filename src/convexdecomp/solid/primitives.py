@@ -9,7 +9,10 @@ left uncovered). A candidate is kept only where it meets the bound the hulls mee
 (:func:`collider_stray`): its surface no further than epsilon from the solid (the same
 :class:`~convexdecomp.solid.hull_merge.SolidDistance` the hulls are measured with) and no
 point of the part (the mesh points its hull is built from) further than epsilon outside
-it. Of the candidates that pass, the best fitting (least stray) is taken.
+it. Of the candidates that pass, the best fitting (least stray) is taken; where the part
+lies on faces the body can rest on (:mod:`.envelope`), each candidate is first put onto
+them, and the one resting there on the fewest points wins before the fit: a leg's
+capsule (one contact) over its box (four).
 """
 
 from __future__ import annotations
@@ -124,6 +127,30 @@ class Collider:
             radial = np.linalg.norm(local[:, :2], axis=1) - self.radius
             axial = np.abs(local[:, 2]) - self.half_height
             return np.hypot(np.maximum(radial, 0), np.maximum(axial, 0))
+        raise ValueError(f"a {self.kind} collider has no closed form")
+
+    def support(self, directions: np.ndarray) -> np.ndarray:
+        """The farthest the primitive reaches along each unit direction, max of d . x over
+        it (exact: the closed form of each kind).
+
+        Examples
+        --------
+        >>> pill = Collider("capsule", (0,), radius=0.5, half_height=1.0)
+        >>> pill.support(np.array([[0.0, 0, 1], [1, 0, 0]])).tolist()
+        [1.5, 0.5]
+        """
+        d = np.asarray(directions, dtype=float).reshape(-1, 3)
+        local = d @ self.rotation  # the directions in the primitive's own axes
+        reach = d @ np.asarray(self.centre, dtype=float)
+        if self.kind == "box":
+            return reach + np.abs(local) @ np.asarray(self.half_extents, dtype=float)
+        if self.kind == "sphere":
+            return reach + self.radius
+        axial = self.half_height * np.abs(local[:, 2])
+        if self.kind == "capsule":
+            return reach + axial + self.radius
+        if self.kind == "cylinder":
+            return reach + axial + self.radius * np.hypot(local[:, 0], local[:, 1])
         raise ValueError(f"a {self.kind} collider has no closed form")
 
     def mesh(self, sections: int = SECTIONS):
@@ -376,7 +403,8 @@ def collider_stray(collider: Collider, solid, part_points: np.ndarray, eps_abs: 
 
 
 def fit_primitive(vertices: np.ndarray, solid, part_points: np.ndarray, eps_abs: float,
-                  limit: float, parts: tuple = (0,)) -> Collider | None:
+                  limit: float, parts: tuple = (0,), adjust=None,
+                  contacts=None) -> Collider | None:
     """The best fitting primitive of a part within `limit`, or None.
 
     Parameters
@@ -390,6 +418,14 @@ def fit_primitive(vertices: np.ndarray, solid, part_points: np.ndarray, eps_abs:
         The part's own points, which the primitive must cover within `limit`.
     eps_abs, limit : float
         Epsilon (sets the sampling) and the bound a candidate must meet.
+    adjust : callable, optional
+        Each candidate goes through it before it is measured, and is dropped where it
+        gives None (the stable faces of the mesh's hull:
+        :meth:`~convexdecomp.solid.envelope.Envelope.fit`).
+    contacts : callable, optional
+        How many points a candidate rests on
+        (:meth:`~convexdecomp.solid.envelope.Envelope.contacts`): the fewest wins, before
+        the fit.
 
     Examples
     --------
@@ -407,13 +443,20 @@ def fit_primitive(vertices: np.ndarray, solid, part_points: np.ndarray, eps_abs:
             trial = candidate.inset(fraction * limit)
             if trial is None:
                 break
+            if adjust is not None:
+                trial = adjust(trial)
+                if trial is None:
+                    continue
             stray = collider_stray(trial, solid, part_points, eps_abs, stop_above=limit)
             if stray <= limit:
                 # Strays a tenth of the bound apart are a tie: the sampled measure puts
                 # a surface that lies on the mesh's up to half a sample spacing off it,
                 # and an inset one in the solid's inner cells at 0, so it would favour
-                # insets. Then the least inset, then the cheapest kind.
+                # insets. Then the least inset, then the cheapest kind; first of all,
+                # the fewest points it rests on (each a contact an engine solves for).
                 key = (round(10 * stray / limit), fraction, PRIMITIVE_KINDS.index(trial.kind))
+                if contacts is not None:
+                    key = (contacts(trial), *key)
                 if best_key is None or key < best_key:
                     best, best_key = _replace(trial, stray=stray), key
             # Moving in further leaves about that much of the part uncovered: no better.
