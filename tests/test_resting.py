@@ -2,6 +2,8 @@
 collider on a face of the mesh's hull the body can rest on reaches that face and none
 passes it, so a chair stands level on all its legs."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import trimesh
@@ -144,3 +146,28 @@ def test_only_hulls_off_the_faces_it_rests_on_are_simplified():
                                           solid)
     assert len(hulls[0].vertices) < 100  # off the floor: fewer corners
     assert len(hulls[1].vertices) == len(drum.vertices)  # on it: all its own
+
+
+def test_hulls_standing_on_the_floor_keep_every_digit_in_mjcf(tmp_path):
+    import re
+
+    # A hexagonal foot (no primitive within the bound) under an offset post.
+    foot = trimesh.creation.cylinder(radius=0.5, height=0.1, sections=6)
+    post = trimesh.creation.box((0.15, 0.15, 0.8)).apply_translation((0.2, 0, 0.45))
+    lamp = trimesh.util.concatenate([foot, post])
+    result = decompose_solid(lamp, epsilon_coacd=EPS, colliders="auto")
+    floor = lamp.bounds[0, 2]
+    hulls = [c for c in result.colliders if not c.is_primitive]
+    standing = [c for c in hulls if result.hulls[c.parts[0]].vertices[:, 2].min() < floor + 1e-9]
+    assert standing and all(c.exact for c in standing)
+    assert not any(c.exact for c in hulls if c not in standing)
+    # The same hulls unmarked are rounded to the collider files' step (<= epsilon / 1000).
+    unmarked = replace(result, colliders=tuple(replace(c, exact=False)
+                                               for c in result.colliders))
+    for body, exact in ((result, True), (unmarked, False)):
+        text = write_solid_output(body, tmp_path / f"lamp_{exact}.xml")[0].read_text()
+        for c in standing:
+            found = re.search(rf'<mesh name="hull_{c.parts[0]}" vertex="([^"]*)"', text)
+            written = np.array(found.group(1).split(), dtype=float).reshape(-1, 3)
+            gap = np.abs(written - result.hulls[c.parts[0]].vertices).max()
+            assert gap == 0 if exact else 0 < gap <= result.epsilon_abs / 1000

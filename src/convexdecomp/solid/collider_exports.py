@@ -144,7 +144,10 @@ def collider_mjcf(result, name: str, folder: str, with_visual: bool,
             # The hull's corners inline, no faces: MuJoCo takes the convex hull of a
             # mesh's vertices anyway (and makes the faces itself when none are given).
             p = c.parts[0]
-            corners = " ".join(fixed(np.asarray(result.hulls[p].vertices).ravel(), d))
+            vertices = np.asarray(result.hulls[p].vertices, dtype=float).ravel()
+            # A hull standing on a face the body rests on keeps every digit (`exact`).
+            corners = " ".join(np.char.mod("%.17g", vertices).tolist() if c.exact
+                               else fixed(vertices, d))
             assets.append(f'    <mesh name="hull_{p}" vertex="{corners}"/>')
             geoms.append(f'      <geom name="hull_{p}" type="mesh" mesh="hull_{p}" {common}/>')
             continue

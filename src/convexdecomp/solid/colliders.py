@@ -191,8 +191,9 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
     of `limit` and the hull's own stray. Growing, it must not pass a face of the
     mesh's convex hull that the body can rest on
     (:class:`~convexdecomp.solid.envelope.Envelope`), and a hull that stands on one
-    keeps its corners (a flat base of simplified hulls rocked in MuJoCo). Primitives and
-    the other hulls are unchanged.
+    keeps its corners and is marked `exact` (a flat base of simplified hulls rocked in
+    MuJoCo, and one of rounded corners jittered). Primitives and the other hulls are
+    unchanged.
 
     Returns the colliders (their strays updated), the hulls and the concavity.
 
@@ -218,7 +219,7 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
     def simplest(k: int):
         hull = hulls[k]
         bound = max(limit, float(concavity[k]))
-        if envelope.stands_on(hull.vertices):
+        if k in standing:
             # MuJoCo rests a hull on a plane on four of its corners there (the deepest
             # and the three of most area with it), picked anew each step: a coarser
             # face changes which, and a flat base of simplified hulls rocked.
@@ -235,10 +236,12 @@ def simplify_hull_colliders(colliders: tuple, hulls: list, concavity, eps_abs: f
         return hull, float(concavity[k])
 
     chosen = [c.parts[0] for c in colliders if not c.is_primitive and len(hulls[c.parts[0]].faces)]
+    standing = {k for k in chosen if envelope.stands_on(hulls[k].vertices)}
     for k, (hull, stray) in zip(chosen, thread_map(simplest, chosen), strict=True):
         hulls[k], concavity[k] = hull, stray
     from dataclasses import replace
 
-    out = tuple(c if c.is_primitive else replace(c, stray=float(concavity[c.parts[0]]))
+    out = tuple(c if c.is_primitive else replace(c, stray=float(concavity[c.parts[0]]),
+                                                 exact=c.parts[0] in standing)
                 for c in colliders)
     return out, hulls, concavity

@@ -80,7 +80,8 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
         only = []  # MJCF carries its hull colliders' corners inline
     meshes = _write_folder(result, folder, visual=visual, force=force, written=written,
                            only=only,
-                           decimals=collider_decimals(result) if result.colliders else None)
+                           decimals=collider_decimals(result) if result.colliders else None,
+                           exact={c.parts[0] for c in result.colliders if c.exact})
     relative = folder.name
     if result.colliders:
         from .collider_exports import collider_mjcf, collider_urdf
@@ -97,7 +98,7 @@ def write_solid_output(result: SolidDecomposition, path: str | Path, *,
 
 def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
                   written: set[Path], only: list[int] | None = None,
-                  decimals: int | None = None) -> list[Path]:
+                  decimals: int | None = None, exact: set | None = None) -> list[Path]:
     hulls = list(range(len(result.hulls))) if only is None else only
     if hulls or visual is not None:
         folder.mkdir(parents=True, exist_ok=True)
@@ -109,8 +110,8 @@ def _write_folder(result, folder: Path, *, visual=None, force: bool = False,
         raise ParameterError(f"{existing[0]} already exists; pass --force to overwrite")
     for name, i in zip(names, hulls, strict=False):
         hull = result.hulls[i]
-        atomic_write_bytes(name, _obj_text(hull.vertices, hull.faces, f"hull_{i}",
-                                           decimals))
+        places = None if exact and i in exact else decimals  # exact: all its digits
+        atomic_write_bytes(name, _obj_text(hull.vertices, hull.faces, f"hull_{i}", places))
     if visual is not None:
         atomic_write_bytes(names[-1], _obj_text(visual.vertices, visual.faces, "visual"))
     return names

@@ -57,6 +57,10 @@ class Collider:
     stray : float
         Its fit, in mesh units: the larger of how far its surface lies from the solid
         and how far the part's points lie outside it (hulls: the part's concavity).
+    exact : bool
+        A hull that stands on a face the body rests on: collider files write its corners
+        with all their digits, as the default output does (rounded, a flat base jittered
+        in MuJoCo where its own hulls rest).
     """
 
     kind: str
@@ -67,6 +71,7 @@ class Collider:
     radius: float = 0.0
     half_height: float = 0.0
     stray: float = 0.0
+    exact: bool = False
 
     @property
     def is_primitive(self) -> bool:
