@@ -140,8 +140,9 @@ def test_every_reader_refuses_broken_files_in_one_line(suffix, cut, garble, mode
 # --- the memory budget ---------------------------------------------------------------
 
 def test_memory_budget_names_the_array_and_the_option(tmp_path, capsys):
+    ring = trimesh.creation.annulus(r_min=0.5, r_max=1.0, height=0.5)  # not convex
     with pytest.raises(MemoryBudgetError, match="the voxel grid .*--max-memory"):
-        decompose_solid(EXAMPLES / "fuze.obj", max_memory="1M")
+        decompose_solid(ring, max_memory="1M")
     code, err = run_cli(["decompose", EXAMPLES / "fork-1.gif", "--max-memory", "10k",
                          "-o", tmp_path / "a.json"], capsys)
     assert_refused(code, err, "reading image", "memory budget of 10.0 kB", "--max-memory")

@@ -226,8 +226,10 @@ def test_small_meshes_run(path):
     assert result.n_parts >= 1
     assert all(len(h.faces) for h in result.hulls)
     samples, _ = trimesh.sample.sample_surface(mesh, 500, seed=0)
-    # Every surface sample is inside some hull or within a cell of one.
-    inside = points_in_hulls(samples, result.hulls, tolerance=result.cell_size)
+    # Every surface sample is inside some hull or within a cell of one (a mesh within
+    # epsilon of its own hull has no cells: rounding then).
+    tolerance = max(result.cell_size, 1e-9 * float(np.ptp(mesh.vertices, axis=0).max()))
+    inside = points_in_hulls(samples, result.hulls, tolerance=tolerance)
     assert inside.mean() > 0.99
 
 

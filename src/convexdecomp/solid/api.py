@@ -36,6 +36,7 @@ from .lattice import (
     shape_axes,
 )
 from .mass import mesh_mass_properties
+from .own_hull import own_hulls_within
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
@@ -207,11 +208,24 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         # user's at the end. epsilon_coacd is then a fraction of the shape's own box too,
         # or of the user's where that is shorter (_coacd_side).
         user_mesh = data
+        watertight, wound = closed_surface(user_mesh)  # the frame keeps the faces
+        fast = watertight and fit == "solid" and colliders == "hulls" and not disjoint
+        if fast:
+            # The convex fast path, first in the user's frame at a bound at most the
+            # asked one (the shape's frame costs more than the whole test): a mesh
+            # shown within epsilon of its own hull is that hull, without a lattice
+            # (own_hull.py: a proof over the whole hull surface, not a sample; the
+            # collision-aware fit alone, which bounds the hull's surface, not its inside).
+            low, user_radius = _fast_bound(user_mesh, wound, epsilon, epsilon_abs,
+                                           epsilon_coacd)
+            found = own_hulls_within(user_mesh, low, wound)
+            if found is not None:
+                return _own_hull_result(found, low, user_radius, meta, user_mesh,
+                                        directions, strategy, progress, start)
         frame = ShapeFrame.of(np.asarray(user_mesh.vertices),
                               shape_axes(user_mesh.vertices, user_mesh.faces))
         mesh = _mesh_in(user_mesh, frame)
         sides = np.ptp(mesh.vertices, axis=0)
-        watertight, wound = closed_surface(mesh)
         centre = solid_centroid(mesh) if wound else None
         radius = _radius(mesh.vertices, mesh.vertices.mean(axis=0) if centre is None
                          else centre)
@@ -239,6 +253,13 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     else:
         cut_eps = eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 
+    if kind == "mesh" and fast and eps_abs * unit > low * (1 + 1e-9):
+        # The fast path again at the whole bound (epsilon_coacd on the shape's box).
+        found = own_hulls_within(mesh, eps_abs, wound)
+        if found is not None:
+            result = _own_hull_result(found, eps_abs, radius, meta, user_mesh,
+                                      directions, strategy, progress, start)
+            return replace(_to_user(result, frame), seconds=time.perf_counter() - start)
     slack = 0.0
     if kind == "mesh":
         if resolution is not None:
@@ -378,6 +399,48 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if frame is None:
         return result
     return replace(_to_user(result, frame), seconds=time.perf_counter() - start)
+
+
+def _fast_bound(user_mesh, wound: bool, epsilon, epsilon_abs, epsilon_coacd
+                ) -> tuple[float, float]:
+    """A bound at most the one the hulls are held to, in the user's units, from the
+    mesh as given (no frame), and R. epsilon_coacd reads the shape's box there, whose
+    longest side is at least the bounding box's over sqrt(3) (its diagonal is at least
+    the shape's diameter), or the user's where shorter (:func:`_coacd_side`)."""
+    vertices = np.asarray(user_mesh.vertices, dtype=float)
+    centre = solid_centroid(user_mesh) if wound else None
+    radius = _radius(vertices, vertices.mean(axis=0) if centre is None else centre)
+    if epsilon_abs is not None:
+        return float(epsilon_abs), radius
+    if epsilon_coacd is not None:
+        side = float(np.ptp(vertices, axis=0).max()) / np.sqrt(3.0)
+        return float(epsilon_coacd) * side / 2 * (1 - 1e-6), radius  # below any rounding
+    return (0.06 if epsilon is None else float(epsilon)) * radius, radius
+
+
+def _own_hull_result(found: list, eps_abs: float, radius: float, meta: dict, user_mesh,
+                     directions: int, strategy: str, progress, start: float
+                     ) -> SolidDecomposition:
+    """The result of a mesh whose pieces are within `eps_abs` of their own hulls
+    (`found`: (hull, stray) per part): those hulls, no lattice (no cells, cuts or cell
+    size: ``metadata["own_hull"]``)."""
+    if progress is not None:
+        progress(SolidProgress("hulls", len(found), 0, max(s for _, s in found) / radius))
+    meta.update(own_hull=True, watertight=True, cell_size=0.0, cells=0,
+                cell_size_rule="none: the mesh is within epsilon of its own hull")
+    mass = mesh_mass_properties(user_mesh)
+    if mass is not None:
+        meta["mass_properties"] = mass
+    solver = {"rounds": 0, "own_hull": True, "directions": int(directions),
+              "strategy": strategy, "fit": meta["fit"], "peak_memory_mb": peak_memory_mb()}
+    return SolidDecomposition(
+        epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
+        seconds=time.perf_counter() - start, cells=np.empty((0, 3), dtype=np.int64),
+        points=np.empty((0, 3)), part_of=np.empty(0, dtype=np.int64), cell_size=0.0,
+        origin=np.zeros(3), grid_shape=(), cuts=(),
+        part_concavity=np.array([s for _, s in found]) / radius,
+        hulls=tuple(h for h, _ in found), graph_edges=(), solver=MappingProxyType(solver),
+        metadata=MappingProxyType(meta))
 
 
 #: A mesh's vertices in its frame are rounded to this fraction of the unit (about 1e-12

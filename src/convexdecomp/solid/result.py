@@ -133,6 +133,9 @@ class SolidDecomposition:
 
     def label_grid(self) -> np.ndarray:
         """Grid of part numbers: 0 outside, 1..P for the parts (grids and meshes)."""
+        if self.metadata.get("own_hull"):
+            raise ValueError("this mesh is within epsilon of its own hull, found without a "
+                             "grid (metadata['own_hull']); write .json or .obj instead")
         if not len(self.cells):
             raise ValueError("a point set has no grid; use part_of")
         labels = np.zeros(self.grid_shape, dtype=np.int32)
