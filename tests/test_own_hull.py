@@ -6,8 +6,7 @@ import pytest
 import trimesh
 
 from convexdecomp import decompose_solid
-from convexdecomp.solid.own_hull import own_hull_within, own_hulls_within, \
-    point_triangle_distance
+from convexdecomp.solid.own_hull import own_hull_within, own_hulls_within, point_triangle_distance
 
 
 def _dented_sphere(depth: float) -> trimesh.Trimesh:

@@ -33,6 +33,11 @@ several closed pieces (whose solid is what the winding number says), each piece 
 outward (positive volume: then the solid is the union of the pieces' insides). The
 fast path is for such meshes alone.
 
+Refused at once, to leave the lattice's time as it was: a mesh of over
+:data:`MAX_TRIANGLES` triangles (its hull alone costs a second), and a consistently
+wound mesh with more air under its hull than an epsilon-thick skin of the hull's area
+holds (most concave shapes; a refusal never weakens a bound, the lattice decides).
+
 A mesh of several pieces, not within epsilon of its hull as a whole, is tried piece by
 piece (:func:`own_hulls_within`): when every piece is within epsilon of its own hull,
 those hulls are the result (each covers its piece, so together they cover the solid),
@@ -64,6 +69,8 @@ EXACT_ABOVE = 0.25
 EXACT_BLOCK = 1 << 20
 #: Most pieces a side of a piece is split into in one round.
 MAX_SPLIT = 8
+#: Most triangles a mesh may have for the fast path.
+MAX_TRIANGLES = 200_000
 #: Most closed pieces a mesh may have for the fast path (piece pairs are tried).
 MAX_BODIES = 16
 #: A mesh triangle lies on a hull facet when its centre is this close to the facet's
@@ -92,6 +99,8 @@ def own_hulls_within(mesh, eps_abs: float, wound: bool = False):
     """
     vertices = np.asarray(mesh.vertices, dtype=float)
     faces = np.asarray(mesh.faces)
+    if len(faces) > MAX_TRIANGLES:
+        return None  # the hull alone costs a second there, against the lattice's ten
     body = _bodies(vertices, faces)
     count = int(body.max()) + 1
     if count > 1:
@@ -150,8 +159,8 @@ def _within(vertices: np.ndarray, faces: np.ndarray, eps_abs: float, wound: bool
 
 def own_hull_within(mesh, eps_abs: float, wound: bool = False):
     """`mesh`'s convex hull and its stray (the bound shown: no point of the hull's
-    surface is further from the mesh's surface), when that is at most `eps_abs`; None when that is not shown
-    (see the module notes). `mesh` must be watertight for this to bound the distance to
+    surface is further from the mesh's surface), when that is at most `eps_abs`; None
+    when that is not shown (see the module notes). `mesh` must be watertight for this to bound the distance to
     its solid; `wound`: its faces are consistently wound too (then a convex mesh is
     recognised at once, :func:`_covers_hull`).
 
@@ -171,8 +180,14 @@ def own_hull_within(mesh, eps_abs: float, wound: bool = False):
     if hull is None:
         return None
     triangles = vertices[np.asarray(mesh.faces)]
-    if wound and _covers_hull(triangles, hull):
-        return hull, 0.0
+    if wound:
+        gap = float(hull.volume) - _volume(triangles)
+        if gap > float(hull.area) * eps_abs:
+            # More air under the hull than an epsilon-thick skin holds: refused at
+            # once (a quick refusal: the lattice decides, so no bound depends on it).
+            return None
+        if _covers_hull(triangles, hull):
+            return hull, 0.0
     surface = _Surface(triangles)
     pieces = np.asarray(hull.vertices, dtype=float)[hull.faces]
     corner = np.zeros(pieces.shape[:2])  # the hull's corners are the mesh's vertices
