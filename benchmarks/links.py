@@ -5,6 +5,7 @@
     python benchmarks/links.py [--data DIR] [--robots NAME ...] [--max-triangles N]
                                [--epsilon-coacd E] [--repeat K] [--json FILE]
                                [--meshes FILE]
+    python benchmarks/links.py --compare BEFORE.json AFTER.json
 
 Each mesh is read and scaled as the robot layer reads it (``robot.jobs.load_scaled_mesh``)
 and decomposed by ``decompose_solid`` with the robot layer's options (``epsilon_coacd``
@@ -15,6 +16,8 @@ also writes the rows, so that two runs (two versions of the code) can be compare
 ``--meshes FILE`` keeps the scaled meshes found (vertices, faces) in FILE on the first
 run and reads them from it on the next, so that a version of the code installed without
 the ``robot`` extra (pycollada, for the COLLADA meshes) times the same meshes.
+``--compare`` prints two such runs side by side (hulls and seconds), with the median and
+the largest of each, for all meshes and for those one hull came out of in both.
 """
 
 from __future__ import annotations
@@ -75,6 +78,25 @@ def time_mesh(row: dict, epsilon_coacd: float, repeat: int) -> dict:
             "hulls": hulls, "seconds": statistics.median(seconds)}
 
 
+def compare(before: list[dict], after: list[dict]) -> str:
+    """Two runs' rows side by side, then the median and largest seconds of each."""
+    lines = ["| robot | link | triangles | hulls before | hulls after | s before | s after |",
+             "|---|---|---|---|---|---|---|"]
+    for a, b in zip(before, after, strict=True):
+        lines.append(f"| {a['robot']} | {a['link']} | {a['triangles']:,} | {a['hulls']} | "
+                     f"{b['hulls']} | {a['seconds']:.3f} | {b['seconds']:.3f} |")
+    one = [(a, b) for a, b in zip(before, after, strict=True)
+           if a["hulls"] == 1 and b["hulls"] == 1]
+    for name, pairs in (("all", list(zip(before, after, strict=True))),
+                        ("one hull in both", one)):
+        for k, label in ((0, "before"), (1, "after")):
+            s = [p[k]["seconds"] for p in pairs]
+            hulls = sum(p[k]["hulls"] for p in pairs if isinstance(p[k]["hulls"], int))
+            lines.append(f"\n{name} ({len(s)} meshes), {label}: median {statistics.median(s):.3f}"
+                         f" s, max {max(s):.2f} s, total {sum(s):.1f} s, {hulls} hulls")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path,
@@ -85,7 +107,12 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--json", type=Path, help="also write the rows here")
     parser.add_argument("--meshes", type=Path, help="keep / read the meshes found here")
+    parser.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"),
+                        help="print two --json runs side by side")
     args = parser.parse_args()
+    if args.compare:
+        print(compare(*(json.loads(p.read_text()) for p in args.compare)))
+        return
     if args.meshes is not None and args.meshes.exists():
         rows = json.loads(args.meshes.read_text())
     else:

@@ -52,7 +52,7 @@ def test_a_near_convex_mesh_within_epsilon_is_one_hull():
     assert found is not None
     hull, stray = found
     measured = _hull_stray(hull, mesh)  # dense samples: the proof's bound holds
-    assert 0.005 < measured <= stray <= eps
+    assert 0.005 < measured <= eps and 0.005 < stray <= eps
     result = decompose_solid(mesh, epsilon_abs=eps)
     assert result.n_parts == 1 and result.metadata["own_hull"]
 

@@ -36,7 +36,7 @@ from .lattice import (
     shape_axes,
 )
 from .mass import mesh_mass_properties
-from .own_hull import own_hulls_within
+from .own_hull import MAX_PIECES, own_hulls_within
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
@@ -59,6 +59,10 @@ class SolidProgress(NamedTuple):
 #: Below this many cells of concavity left to a part on the lattice, the result says
 #: that epsilon is too fine for it (the lattice measures concavity to about half a cell).
 LATTICE_WARNING_CELLS = 1.5
+#: Meshes: the most hull pieces the fast path's first proof may hold at once when its
+#: bound is below the asked one (epsilon_coacd in the user's frame); the one at the
+#: whole bound gets own_hull.MAX_PIECES.
+FIRST_PIECES = 1 << 8
 #: Meshes: a part must be within epsilon with this many cells to spare. The solid's cells
 #: include those the surface passes through, whose centres lie up to about a cell
 #: outside it, so the lattice sees each hull up to about a cell closer to the part than
@@ -157,6 +161,10 @@ def decompose_solid(
     Returns
     -------
     SolidDecomposition
+        A watertight mesh shown within epsilon of its own hull (or its closed pieces of
+        theirs) with ``fit="solid"`` and ``colliders="hulls"`` is those hulls at once,
+        without a lattice (:mod:`convexdecomp.solid.own_hull`): ``metadata["own_hull"]``,
+        no cells or cuts.
 
     Examples
     --------
@@ -218,7 +226,11 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
             # collision-aware fit alone, which bounds the hull's surface, not its inside).
             low, user_radius = _fast_bound(user_mesh, wound, epsilon, epsilon_abs,
                                            epsilon_coacd)
-            found = own_hulls_within(user_mesh, low, wound)
+            # Little room to spare at a lower bound (epsilon_coacd: the frame's box may
+            # be longer) makes a long proof: it is given few pieces, the whole bound in
+            # the frame gets them all.
+            found = own_hulls_within(user_mesh, low, wound, MAX_PIECES
+                                     if epsilon_coacd is None else FIRST_PIECES)
             if found is not None:
                 return _own_hull_result(found, low, user_radius, meta, user_mesh,
                                         directions, strategy, progress, start)

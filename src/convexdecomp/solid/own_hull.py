@@ -20,11 +20,9 @@ two bounds:
 The hull's triangles are cut into smaller ones like them until every piece is within
 epsilon (the mesh is one hull), or a corner is found further than epsilon from the mesh,
 or the pieces grow too many (then the lattice decides, as before). A corner's distance
-is its distance to the :data:`NEAREST` mesh triangles whose centres are nearest it (at
-least its distance to the mesh), and the exact distance where that is more than
-:data:`EXACT_ABOVE` of epsilon (to every triangle whose centre can be near enough)
-and wherever a mesh is found further than epsilon from its hull; the one-triangle
-bound tries the :data:`NEAREST` triangles whose centres are nearest the piece's.
+is exact (to the :data:`NEAREST` mesh triangles whose centres are nearest it, then to
+every triangle whose centre is near enough to be nearer); the one-triangle bound tries
+the :data:`NEAREST` triangles whose centres are nearest the piece's.
 
 The distance to the mesh's surface bounds the distance to its solid only where every
 point of the surface lies on the solid: a watertight mesh (each surface point lies
@@ -62,9 +60,6 @@ MAX_PIECES = 1 << 15
 #: Piece centres whose exact distance is found first at each round (the furthest by a
 #: quick bound), so that a mesh far from its hull is told at once.
 FIRST_TESTED = 16
-#: A corner's distance is made exact (not only to the nearest few triangles) when the
-#: nearest few are further than this fraction of epsilon.
-EXACT_ABOVE = 0.25
 #: Point-triangle pairs screened at a time for the exact distances.
 EXACT_BLOCK = 1 << 20
 #: Most pieces a side of a piece is split into in one round.
@@ -78,11 +73,13 @@ MAX_BODIES = 16
 PLANE_TOLERANCE = 1e-9
 
 
-def own_hulls_within(mesh, eps_abs: float, wound: bool = False):
+def own_hulls_within(mesh, eps_abs: float, wound: bool = False,
+                     max_pieces: int = MAX_PIECES):
     """The hulls of a watertight mesh's pieces, as few as the pair joins make, and each
     one's stray, when each is shown within `eps_abs` of the mesh's surface (see the
     module notes); None when that is not shown (the lattice decides). `wound`: the
-    mesh's faces are consistently wound (a mesh of several pieces must be).
+    mesh's faces are consistently wound (a mesh of several pieces must be);
+    `max_pieces`: the most hull pieces a proof may hold at once.
 
     Examples
     --------
@@ -109,10 +106,10 @@ def own_hulls_within(mesh, eps_abs: float, wound: bool = False):
         pieces = [faces[body == k] for k in range(count)]
         if min(_volume(vertices[f]) for f in pieces) <= 0:
             return None  # a piece wound inward: the solid is not the pieces' union
-    whole = _within(vertices, faces, eps_abs, wound)
+    whole = _within(vertices, faces, eps_abs, wound, max_pieces)
     if whole is not None or count == 1:
         return None if whole is None else [whole]
-    found = [_within(vertices, f, eps_abs, wound) for f in pieces]
+    found = [_within(vertices, f, eps_abs, wound, max_pieces) for f in pieces]
     if any(f is None for f in found):
         return None
     joined = True
@@ -121,7 +118,7 @@ def own_hulls_within(mesh, eps_abs: float, wound: bool = False):
         for i in range(len(pieces)):
             for j in range(i + 1, len(pieces)):
                 both = np.concatenate([pieces[i], pieces[j]])
-                union = _within(vertices, both, eps_abs, wound)
+                union = _within(vertices, both, eps_abs, wound, max_pieces)
                 if union is not None:
                     pieces[i], found[i] = both, union
                     del pieces[j], found[j]
@@ -149,20 +146,25 @@ def _volume(triangles: np.ndarray) -> float:
     return float(np.einsum("ij,ij->i", a, cross3(b, c)).sum()) / 6.0
 
 
-def _within(vertices: np.ndarray, faces: np.ndarray, eps_abs: float, wound: bool):
+def _within(vertices: np.ndarray, faces: np.ndarray, eps_abs: float, wound: bool,
+            max_pieces: int):
     """:func:`own_hull_within` of the mesh of `faces` (their vertices alone)."""
     import trimesh
 
     used, renumbered = referenced(vertices, faces)
-    return own_hull_within(trimesh.Trimesh(used, renumbered, process=False), eps_abs, wound)
+    return own_hull_within(trimesh.Trimesh(used, renumbered, process=False), eps_abs, wound,
+                           max_pieces)
 
 
-def own_hull_within(mesh, eps_abs: float, wound: bool = False):
-    """`mesh`'s convex hull and its stray (the bound shown: no point of the hull's
-    surface is further from the mesh's surface), when that is at most `eps_abs`; None
-    when that is not shown (see the module notes). `mesh` must be watertight for this to bound the distance to
-    its solid; `wound`: its faces are consistently wound too (then a convex mesh is
-    recognised at once, :func:`_covers_hull`).
+def own_hull_within(mesh, eps_abs: float, wound: bool = False,
+                    max_pieces: int = MAX_PIECES):
+    """`mesh`'s convex hull and its stray (the largest distance to the mesh's surface
+    measured at the pieces' corners and centres), when no point of the hull's surface is
+    shown further than `eps_abs` from the mesh's surface; None when that is not shown
+    (see the module notes). `mesh` must be watertight for this
+    to bound the distance to its solid; `wound`: its faces are consistently wound too
+    (then a convex mesh is recognised at once, :func:`_covers_hull`); `max_pieces`: the
+    most pieces the proof may hold at once.
 
     Examples
     --------
@@ -193,13 +195,15 @@ def own_hull_within(mesh, eps_abs: float, wound: bool = False):
     corner = np.zeros(pieces.shape[:2])  # the hull's corners are the mesh's vertices
     stray = 0.0
     while len(pieces):
-        if len(pieces) > MAX_PIECES:
+        if len(pieces) > max_pieces:
             return None
         radius = _corner_radius(pieces)
         bound = np.minimum(corner.max(axis=1) + radius, surface.single_bound(pieces))
         open_ = bound > eps_abs
-        if (~open_).any():
-            stray = max(stray, float(bound[~open_].max()))
+        if (~open_).any():  # the stray reported: as measured at the corners and centres
+            done = ~open_
+            centre = surface.distance(pieces[done].mean(axis=1))  # exact
+            stray = max(stray, float(corner[done].max()), float(centre.max()))
         if not open_.any():
             break
         pieces, corner, radius = pieces[open_], corner[open_], radius[open_]
@@ -212,7 +216,7 @@ def own_hull_within(mesh, eps_abs: float, wound: bool = False):
         room = np.maximum(eps_abs - corner.max(axis=1), eps_abs / 4)
         splits = np.clip(np.ceil(radius / room), 2, MAX_SPLIT).astype(int)
         pieces, points, where = _split(pieces, splits)
-        found = surface.distance(points, EXACT_ABOVE * eps_abs)
+        found = surface.distance(points)
         if found.max() > eps_abs:
             return None
         corner = found[where]
@@ -276,14 +280,13 @@ class _Surface:
         d = self._to(points, near.ravel(), np.repeat(np.arange(n), self.k))
         return d.reshape(n, -1).min(axis=1)
 
-    def distance(self, points: np.ndarray, exact_above: float = 0.0) -> np.ndarray:
-        """A bound of each point's distance to the mesh's surface: :meth:`bound`, made
-        the exact distance where that is above `exact_above` (to every triangle whose
-        centre is near enough)."""
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """Each point's exact distance to the mesh's surface: :meth:`bound`, then the
+        distance to every triangle whose centre is near enough to be nearer."""
         from scipy.spatial.distance import cdist
 
         best = self.bound(points)
-        far = np.nonzero(best > exact_above)[0]
+        far = np.nonzero(best > 0)[0]  # on the surface already: nothing is nearer
         step = max(1, EXACT_BLOCK // len(self.triangles))
         for start in range(0, len(far), step):
             block = far[start:start + step]
@@ -317,32 +320,46 @@ def point_triangle_distance(points: np.ndarray, triangles: np.ndarray) -> np.nda
     >>> point_triangle_distance(points, np.stack([triangle] * 3)).round(6).tolist()
     [0.5, 1.0, 1.414214]
     """
-    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    ab, ac, ap = b - a, c - a, points - a
-    normal = cross3(ab, ac)
-    square = np.einsum("ij,ij->i", normal, normal)
+    # Coordinates as rows (3, n): each operation then runs over contiguous numbers,
+    # several times faster than over the columns of (n, 3) arrays.
+    p = np.ascontiguousarray(points.T, dtype=float)
+    a, b, c = (np.ascontiguousarray(triangles[:, k].T, dtype=float) for k in range(3))
+    ab, ac, ap = b - a, c - a, p - a
+    normal = _cross(ab, ac)
+    square = _dot(normal, normal)
     # Barycentric signs of the point's projection: cross products of sides and point.
-    inside = (np.einsum("ij,ij->i", cross3(ab, ap), normal) >= 0) \
-        & (np.einsum("ij,ij->i", cross3(c - b, points - b), normal) >= 0) \
-        & (np.einsum("ij,ij->i", cross3(-ac, points - c), normal) >= 0) & (square > 0)
-    distance = np.empty(len(points))
-    distance[inside] = np.abs(np.einsum("ij,ij->i", ap[inside], normal[inside])) \
-        / np.sqrt(square[inside])
+    inside = (_dot(_cross(ab, ap), normal) >= 0) & (_dot(_cross(c - b, p - b), normal) >= 0) \
+        & (_dot(_cross(a - c, p - c), normal) >= 0) & (square > 0)
+    distance = np.empty(p.shape[1])
+    distance[inside] = np.abs(_dot(ap[:, inside], normal[:, inside])) / np.sqrt(square[inside])
     out = ~inside
-    p, a, b, c = points[out], a[out], b[out], c[out]
+    p, a, b, c = p[:, out], a[:, out], b[:, out], c[:, out]
     distance[out] = np.minimum(np.minimum(_segment_distance(p, a, b),
                                           _segment_distance(p, b, c)),
                                _segment_distance(p, c, a))
     return distance
 
 
+def _cross(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Cross products of (3, n) rows of coordinates."""
+    return np.stack([u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                     u[0] * w[1] - u[1] * w[0]])
+
+
+def _dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Dot products of (3, n) rows of coordinates."""
+    return u[0] * w[0] + u[1] * w[1] + u[2] * w[2]
+
+
 def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from (3, n) points to the segments a-b."""
     ab = b - a
-    length = np.einsum("ij,ij->i", ab, ab)
+    length = _dot(ab, ab)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(np.einsum("ij,ij->i", points - a, ab) / length, 0.0, 1.0)
+        t = np.clip(_dot(points - a, ab) / length, 0.0, 1.0)
     t = np.where(length > 0, t, 0.0)
-    return np.linalg.norm(points - a - t[:, None] * ab, axis=1)
+    gap = points - a - t * ab
+    return np.sqrt(_dot(gap, gap))
 
 
 def _sides(triangles: np.ndarray) -> np.ndarray:
