@@ -36,7 +36,7 @@ from .lattice import (
     shape_axes,
 )
 from .mass import mesh_mass_properties
-from .own_hull import MAX_PIECES, own_hulls_within
+from .own_hull import MAX_PIECES, MAX_TRIANGLES, own_hulls_within
 from .result import SolidCut, SolidDecomposition
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
@@ -216,8 +216,11 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         # user's at the end. epsilon_coacd is then a fraction of the shape's own box too,
         # or of the user's where that is shorter (_coacd_side).
         user_mesh = data
-        watertight, wound = closed_surface(user_mesh)  # the frame keeps the faces
-        fast = watertight and fit == "solid" and colliders == "hulls" and not disjoint
+        fast = (fit == "solid" and colliders == "hulls" and not disjoint
+                and len(user_mesh.faces) <= MAX_TRIANGLES)
+        if fast:
+            watertight, wound = closed_surface(user_mesh)  # the frame keeps the faces
+            fast = watertight
         if fast:
             # The convex fast path, first in the user's frame at a bound at most the
             # asked one (the shape's frame costs more than the whole test): a mesh
@@ -238,6 +241,7 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
                               shape_axes(user_mesh.vertices, user_mesh.faces))
         mesh = _mesh_in(user_mesh, frame)
         sides = np.ptp(mesh.vertices, axis=0)
+        watertight, wound = closed_surface(mesh)
         centre = solid_centroid(mesh) if wound else None
         radius = _radius(mesh.vertices, mesh.vertices.mean(axis=0) if centre is None
                          else centre)
