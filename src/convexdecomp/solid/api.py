@@ -37,6 +37,7 @@ from .lattice import (
     shape_axes,
 )
 from .mass import mesh_mass_properties
+from .own_hull import MAX_PIECES, MAX_TRIANGLES, own_hulls_within
 from .result import SolidCut
 from .voxels import closed_surface, load_mesh, solid_centroid, voxelize
 
@@ -59,6 +60,10 @@ class SolidProgress(NamedTuple):
 #: Below this many cells of concavity left to a part on the lattice, the result says
 #: that epsilon is too fine for it (the lattice measures concavity to about half a cell).
 LATTICE_WARNING_CELLS = 1.5
+#: Meshes: the most hull pieces the fast path's first proof may hold at once when its
+#: bound is below the asked one (epsilon_coacd in the user's frame); the one at the
+#: whole bound gets own_hull.MAX_PIECES.
+FIRST_PIECES = 1 << 8
 #: Meshes: a part must be within epsilon with this many cells to spare. The solid's cells
 #: include those the surface passes through, whose centres lie up to about a cell
 #: outside it, so the lattice sees each hull up to about a cell closer to the part than
@@ -157,6 +162,10 @@ def decompose_solid(
     Returns
     -------
     SolidDecomposition
+        A watertight mesh shown within epsilon of its own hull (or its closed pieces of
+        theirs) with ``fit="solid"`` and ``colliders="hulls"`` is those hulls at once,
+        without a lattice (:mod:`convexdecomp.solid.own_hull`): ``metadata["own_hull"]``,
+        no cells or cuts.
 
     Examples
     --------
@@ -208,6 +217,27 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
         # user's at the end. epsilon_coacd is then a fraction of the shape's own box too,
         # or of the user's where that is shorter (_coacd_side).
         user_mesh = data
+        fast = (fit == "solid" and colliders == "hulls" and not disjoint
+                and len(user_mesh.faces) <= MAX_TRIANGLES)
+        if fast:
+            watertight, wound = closed_surface(user_mesh)  # the frame keeps the faces
+            fast = watertight
+        if fast:
+            # The convex fast path, first in the user's frame at a bound at most the
+            # asked one (the shape's frame costs more than the whole test): a mesh
+            # shown within epsilon of its own hull is that hull, without a lattice
+            # (own_hull.py: a proof over the whole hull surface, not a sample; the
+            # collision-aware fit alone, which bounds the hull's surface, not its inside).
+            low, user_radius = _fast_bound(user_mesh, wound, epsilon, epsilon_abs,
+                                           epsilon_coacd)
+            # Little room to spare at a lower bound (epsilon_coacd: the frame's box may
+            # be longer) makes a long proof: it is given few pieces, the whole bound in
+            # the frame gets them all.
+            found = own_hulls_within(user_mesh, low, wound, MAX_PIECES
+                                     if epsilon_coacd is None else FIRST_PIECES)
+            if found is not None:
+                return _own_hull_result(found, low, user_radius, meta, user_mesh,
+                                        directions, strategy, progress, start)
         frame = ShapeFrame.of(np.asarray(user_mesh.vertices),
                               shape_axes(user_mesh.vertices, user_mesh.faces))
         mesh = _mesh_in(user_mesh, frame)
@@ -240,6 +270,13 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     else:
         cut_eps = eps_abs = (0.06 if epsilon is None else float(epsilon)) * radius
 
+    if kind == "mesh" and fast and eps_abs * unit > low * (1 + 1e-9):
+        # The fast path again at the whole bound (epsilon_coacd on the shape's box).
+        found = own_hulls_within(mesh, eps_abs, wound)
+        if found is not None:
+            result = _own_hull_result(found, eps_abs, radius, meta, user_mesh,
+                                      directions, strategy, progress, start)
+            return replace(_to_user(result, frame), seconds=time.perf_counter() - start)
     slack = 0.0
     if kind == "mesh":
         if resolution is not None:
@@ -379,6 +416,48 @@ def _decompose_solid(source, epsilon, epsilon_abs, epsilon_coacd, resolution, ce
     if frame is None:
         return result
     return replace(_to_user(result, frame), seconds=time.perf_counter() - start)
+
+
+def _fast_bound(user_mesh, wound: bool, epsilon, epsilon_abs, epsilon_coacd
+                ) -> tuple[float, float]:
+    """A bound at most the one the hulls are held to, in the user's units, from the
+    mesh as given (no frame), and R. epsilon_coacd reads the shape's box there, whose
+    longest side is at least the bounding box's over sqrt(3) (its diagonal is at least
+    the shape's diameter), or the user's where shorter (:func:`_coacd_side`)."""
+    vertices = np.asarray(user_mesh.vertices, dtype=float)
+    centre = solid_centroid(user_mesh) if wound else None
+    radius = _radius(vertices, vertices.mean(axis=0) if centre is None else centre)
+    if epsilon_abs is not None:
+        return float(epsilon_abs), radius
+    if epsilon_coacd is not None:
+        side = float(np.ptp(vertices, axis=0).max()) / np.sqrt(3.0)
+        return float(epsilon_coacd) * side / 2 * (1 - 1e-6), radius  # below any rounding
+    return (0.06 if epsilon is None else float(epsilon)) * radius, radius
+
+
+def _own_hull_result(found: list, eps_abs: float, radius: float, meta: dict, user_mesh,
+                     directions: int, strategy: str, progress, start: float
+                     ) -> SolidDecomposition:
+    """The result of a mesh whose pieces are within `eps_abs` of their own hulls
+    (`found`: (hull, stray) per part): those hulls, no lattice (no cells, cuts or cell
+    size: ``metadata["own_hull"]``)."""
+    if progress is not None:
+        progress(SolidProgress("hulls", len(found), 0, max(s for _, s in found) / radius))
+    meta.update(own_hull=True, watertight=True, cell_size=0.0, cells=0,
+                cell_size_rule="none: the mesh is within epsilon of its own hull")
+    mass = mesh_mass_properties(user_mesh)
+    if mass is not None:
+        meta["mass_properties"] = mass
+    solver = {"rounds": 0, "own_hull": True, "directions": int(directions),
+              "strategy": strategy, "fit": meta["fit"], "peak_memory_mb": peak_memory_mb()}
+    return SolidDecomposition(
+        epsilon=eps_abs / radius, epsilon_abs=eps_abs, R=radius,
+        seconds=time.perf_counter() - start, cells=np.empty((0, 3), dtype=np.int64),
+        points=np.empty((0, 3)), part_of=np.empty(0, dtype=np.int64), cell_size=0.0,
+        origin=np.zeros(3), grid_shape=(), cuts=(),
+        part_concavity=np.array([s for _, s in found]) / radius,
+        hulls=tuple(h for h, _ in found), graph_edges=(), solver=MappingProxyType(solver),
+        metadata=MappingProxyType(meta))
 
 
 #: A mesh's vertices in its frame are rounded to this fraction of the unit (about 1e-12
