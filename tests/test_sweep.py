@@ -50,7 +50,9 @@ def _pinched(tilt: float, hole_width: float, hole_height: float):
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.floats(-2, 2), st.floats(0.2, 3), st.floats(0.5, 8),
+# The hole's corners stay inside the square: |tilt| + width < 5 (at 2 + 3 a corner lies on
+# the square's side, and the polygon is invalid).
+@given(st.floats(-2, 2), st.floats(0.2, 2.9), st.floats(0.5, 8),
        st.floats(0, np.pi), st.sampled_from([0, 1e6, 1e9]))
 def test_a_hole_touching_the_outer_ring_is_swept_in_every_direction(
         tilt, width, height, angle, offset):
