@@ -62,19 +62,8 @@ std::vector<std::uint8_t> Candidates::activate_pairs(const index_t* direction, c
 }
 
 void Candidates::activate_from(const double* corners, index_t n_corners) {
-    const double tol2 = tolerance_ * tolerance_;
     for (index_t k = 0; k < n_sweeps(); ++k) {
-        const Sweep& s = *sweeps_[k];
-        for (std::size_t c = 0; c < s.chord_length.size(); ++c) {
-            if (active_[k][c] || !(s.chord_length[c] > 0)) continue;
-            for (index_t j = 0; j < n_corners && !active_[k][c]; ++j) {
-                for (int end = 0; end < 2; ++end) {
-                    const double dx = s.chord_segment[4 * c + 2 * end] - corners[2 * j];
-                    const double dy = s.chord_segment[4 * c + 2 * end + 1] - corners[2 * j + 1];
-                    if (dx * dx + dy * dy <= tol2) active_[k][c] = 1;
-                }
-            }
-        }
+        mark_chords_at(*sweeps_[k], corners, n_corners, tolerance_, active_[k].data());
     }
 }
 
@@ -112,22 +101,28 @@ void Candidates::locate_points(const double* a, const double* b, index_t n_point
     }
 }
 
+Candidates::PairNodes Candidates::nodes_of(const std::vector<index_t>& pairs) const {
+    PairNodes nodes;
+    nodes.a.resize(sweeps_.size());
+    nodes.b.resize(sweeps_.size());
+    for (std::size_t k = 0; k < sweeps_.size(); ++k) {
+        for (index_t p : pairs) {
+            nodes.a[k].push_back(located_a_[k][p]);
+            nodes.b[k].push_back(located_b_[k][p]);
+        }
+        nodes.pa.push_back(nodes.a[k].data());
+        nodes.pb.push_back(nodes.b[k].data());
+    }
+    return nodes;
+}
+
 SparseRows Candidates::walk_rows(const std::vector<index_t>& pairs,
                                  const std::vector<std::vector<index_t>>& column_of) const {
-    const std::size_t n = sweeps_.size();
-    std::vector<std::vector<index_t>> nodes_a(n), nodes_b(n);
-    std::vector<const index_t*> pa(n), pb(n), pc(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        for (index_t p : pairs) {
-            nodes_a[k].push_back(located_a_[k][p]);
-            nodes_b[k].push_back(located_b_[k][p]);
-        }
-        pa[k] = nodes_a[k].data();
-        pb[k] = nodes_b[k].data();
-        pc[k] = column_of[k].data();
-    }
-    return cover_rows(sweeps_, pa, pb, pc, static_cast<index_t>(pairs.size()), n_columns_,
-                      std::numeric_limits<index_t>::max());
+    std::vector<const index_t*> pc;
+    for (const auto& c : column_of) pc.push_back(c.data());
+    const PairNodes nodes = nodes_of(pairs);
+    return cover_rows(sweeps_, nodes.pa, nodes.pb, pc, static_cast<index_t>(pairs.size()),
+                      n_columns_, std::numeric_limits<index_t>::max());
 }
 
 void Candidates::update_kept_rows() {
@@ -213,25 +208,17 @@ SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
     }
     SparseRows out;
     out.n_cols = n_columns_;
-    std::vector<std::vector<index_t>> nodes_a(sweeps_.size()), nodes_b(sweeps_.size());
-    std::vector<const index_t*> pa(sweeps_.size()), pb(sweeps_.size()), pc(sweeps_.size());
-    for (index_t k = 0; k < n_sweeps(); ++k) pc[k] = column_of[k].data();
+    std::vector<const index_t*> pc;
+    for (const auto& c : column_of) pc.push_back(c.data());
     std::vector<index_t> block_pairs, row_of, missing;
     for (index_t start = 0; start < n_pairs; start += block) {
         check();
         const index_t stop = std::min(n_pairs, start + block);
         block_pairs.clear();
         for (index_t i = start; i < stop; ++i) block_pairs.push_back(pairs ? pairs[i] : i);
-        for (index_t k = 0; k < n_sweeps(); ++k) {
-            nodes_a[k].clear();
-            nodes_b[k].clear();
-            for (index_t p : block_pairs) {
-                nodes_a[k].push_back(located_a_[k][p]);
-                nodes_b[k].push_back(located_b_[k][p]);
-            }
-            pa[k] = nodes_a[k].data();
-            pb[k] = nodes_b[k].data();
-        }
+        const PairNodes nodes = nodes_of(block_pairs);
+        const std::vector<const index_t*>& pa = nodes.pa;
+        const std::vector<const index_t*>& pb = nodes.pb;
         const index_t entries = static_cast<index_t>(out.indices.size());
         const index_t n_rows = static_cast<index_t>(out.indptr.size()) - 1;
         if (columns) {  // a cover's few columns: walked afresh, nothing kept

@@ -59,6 +59,12 @@ class Candidates {
 
   private:
     void locate_points(const double* a, const double* b, index_t n_points);
+    // The nodes of `pairs` in every sweep, with a pointer to each sweep's list.
+    struct PairNodes {
+        std::vector<std::vector<index_t>> a, b;
+        std::vector<const index_t*> pa, pb;
+    };
+    PairNodes nodes_of(const std::vector<index_t>& pairs) const;
     // Brings every kept row to the current columns.
     void update_kept_rows();
     // Computes and keeps the rows of `pairs` (over columns with column_of[k][chord] >= 0).

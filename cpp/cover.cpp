@@ -11,6 +11,21 @@
 
 namespace cd {
 
+void mark_chords_at(const Sweep& s, const double* corners, index_t n_corners,
+                    double tolerance, std::uint8_t* out) {
+    const double tol2 = tolerance * tolerance;
+    for (std::size_t c = 0; c < s.chord_length.size(); ++c) {
+        if (out[c] || !(s.chord_length[c] > 0)) continue;
+        for (index_t j = 0; j < n_corners && !out[c]; ++j) {
+            for (int end = 0; end < 2; ++end) {
+                const double dx = s.chord_segment[4 * c + 2 * end] - corners[2 * j];
+                const double dy = s.chord_segment[4 * c + 2 * end + 1] - corners[2 * j + 1];
+                if (dx * dx + dy * dy <= tol2) out[c] = 1;
+            }
+        }
+    }
+}
+
 std::vector<std::uint8_t> activate_pairs(const Sweep& s, const double* cost,
                                          const index_t* nodes_a, const index_t* nodes_b,
                                          const double* windows, index_t n_pairs,

@@ -30,6 +30,11 @@ void walk_separating(const Sweep& s, index_t a, index_t b, Visit&& visit) {
     }
 }
 
+// Sets out[c] for every chord c of positive length with an end within `tolerance` of
+// one of `corners` (n_corners, 2): the chords out of those vertices.
+void mark_chords_at(const Sweep& s, const double* corners, index_t n_corners,
+                    double tolerance, std::uint8_t* out);
+
 // The cheapest separating chord on each branch of each pair within its height window
 // (any separating chord of the direction when none is in the window) is made active.
 // Returns which pairs some chord of positive length separates at all.

@@ -196,19 +196,10 @@ NB_MODULE(_core, m) {
 
     m.def("chords_at",
           [](const cd::Sweep& s, In<double> corners, double tolerance) {
-              const std::size_t m = s.chord_length.size(), k = corners.size() / 2;
+              const std::size_t m = s.chord_length.size();
               std::vector<std::uint8_t> out(m, 0);
-              const double tol2 = tolerance * tolerance;
-              for (std::size_t c = 0; c < m; ++c) {
-                  if (!(s.chord_length[c] > 0)) continue;
-                  for (std::size_t j = 0; j < k && !out[c]; ++j) {
-                      for (int end = 0; end < 2; ++end) {
-                          const double dx = s.chord_segment[4 * c + 2 * end] - corners.data()[2 * j];
-                          const double dy = s.chord_segment[4 * c + 2 * end + 1] - corners.data()[2 * j + 1];
-                          if (dx * dx + dy * dy <= tol2) out[c] = 1;
-                      }
-                  }
-              }
+              cd::mark_chords_at(s, corners.data(), static_cast<index_t>(corners.size() / 2),
+                                 tolerance, out.data());
               return owned(std::move(out), {m});
           },
           "sweep"_a, "corners"_a, "tolerance"_a,
