@@ -310,7 +310,8 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
     if not integer:
         # The rows come reduced by dominance (cpp/cover.cpp): HiGHS's presolve finds
         # little more and was three quarters of the LP's time (20 LPs of 89-380 rows from
-        # four silhouettes: 356 ms with it, 99 ms without, the same optimal values).
+        # four silhouettes: 356 ms with it, 99 ms without, the same optimal values; where
+        # the LP has several optima it may return another, and the rounding follows it).
         h.setOptionValue("presolve", "off")
     if settings.deadline is not None:
         # The user's timeout only: a run that reaches it raises instead of answering.
