@@ -117,13 +117,23 @@ Candidates::PairNodes Candidates::nodes_of(const std::vector<index_t>& pairs) co
 }
 
 SparseRows Candidates::walk_rows(const std::vector<index_t>& pairs,
-                                 const std::vector<std::vector<index_t>>& column_of) const {
-    std::vector<const index_t*> pc;
-    for (const auto& c : column_of) pc.push_back(c.data());
+                                 const std::vector<const index_t*>& column_of,
+                                 const std::vector<Climb>& climbs) const {
     const PairNodes nodes = nodes_of(pairs);
-    return cover_rows(sweeps_, nodes.pa, nodes.pb, pc, static_cast<index_t>(pairs.size()),
-                      n_columns_, std::numeric_limits<index_t>::max());
+    return cover_rows(sweeps_, climbs, nodes.pa, nodes.pb, column_of,
+                      static_cast<index_t>(pairs.size()), n_columns_,
+                      std::numeric_limits<index_t>::max());
 }
+
+namespace {
+
+std::vector<const index_t*> pointers(const std::vector<std::vector<index_t>>& arrays) {
+    std::vector<const index_t*> out;
+    for (const auto& a : arrays) out.push_back(a.data());
+    return out;
+}
+
+}  // namespace
 
 void Candidates::update_kept_rows() {
     if (kept_columns_ == columns_) return;
@@ -157,7 +167,8 @@ void Candidates::update_kept_rows() {
     for (std::size_t p = 0; p < is_kept_.size(); ++p) {
         if (is_kept_[p]) kept.push_back(static_cast<index_t>(p));
     }
-    const SparseRows added = walk_rows(kept, new_column_of);
+    const std::vector<const index_t*> pc = pointers(new_column_of);
+    const SparseRows added = walk_rows(kept, pc, climbs(sweeps_, pc));
     std::vector<std::int32_t> merged;
     for (std::size_t i = 0; i < kept.size(); ++i) {
         std::vector<std::int32_t>& row = kept_row_[kept[i]];
@@ -208,8 +219,8 @@ SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
     }
     SparseRows out;
     out.n_cols = n_columns_;
-    std::vector<const index_t*> pc;
-    for (const auto& c : column_of) pc.push_back(c.data());
+    const std::vector<const index_t*> pc = pointers(column_of);
+    std::vector<Climb> climb;  // built at the first pair that needs walking
     std::vector<index_t> block_pairs, row_of, missing;
     for (index_t start = 0; start < n_pairs; start += block) {
         check();
@@ -222,7 +233,8 @@ SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
         const index_t entries = static_cast<index_t>(out.indices.size());
         const index_t n_rows = static_cast<index_t>(out.indptr.size()) - 1;
         if (columns) {  // a cover's few columns: walked afresh, nothing kept
-            SparseRows part = cover_rows(sweeps_, pa, pb, pc, stop - start, n_columns_,
+            if (climb.empty()) climb = climbs(sweeps_, pc);
+            SparseRows part = cover_rows(sweeps_, climb, pa, pb, pc, stop - start, n_columns_,
                                          max_entries - entries);
             for (std::size_t r = 1; r < part.indptr.size(); ++r) {
                 out.indptr.push_back(part.indptr[r] + entries);
@@ -238,7 +250,8 @@ SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
             if (!is_kept_[block_pairs[i]]) missing.push_back(block_pairs[i]);
         }
         if (!missing.empty()) {
-            const SparseRows walked = walk_rows(missing, column_of);
+            if (climb.empty()) climb = climbs(sweeps_, pc);
+            const SparseRows walked = walk_rows(missing, pc, climb);
             for (std::size_t i = 0; i < missing.size(); ++i) {
                 const index_t r = walked.row_of[i];
                 kept_row_[missing[i]].assign(walked.indices.begin() + walked.indptr[r],

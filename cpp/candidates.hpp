@@ -69,7 +69,8 @@ class Candidates {
     void update_kept_rows();
     // Computes and keeps the rows of `pairs` (over columns with column_of[k][chord] >= 0).
     SparseRows walk_rows(const std::vector<index_t>& pairs,
-                         const std::vector<std::vector<index_t>>& column_of) const;
+                         const std::vector<const index_t*>& column_of,
+                         const std::vector<Climb>& climbs) const;
 
     double tolerance_;
     std::vector<const Sweep*> sweeps_;

@@ -37,6 +37,9 @@ struct Sweep {
     std::vector<index_t> chord_end_edge;  // (M, 2)
     std::vector<index_t> preorder_pos, subtree_size;  // (N,)
     std::vector<index_t> parent_edge, depth;          // (N,) the depth-first tree
+    // The same tree by preorder position (walks over it then read memory in order):
+    // each position's parent position (-1 at the root), tree edge to it and subtree size.
+    std::vector<index_t> pre_parent, pre_edge, pre_size;  // (N,)
 };
 
 // Euler intervals of a depth-first tree of an undirected graph and its bridges.

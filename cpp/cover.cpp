@@ -59,38 +59,34 @@ std::vector<std::uint8_t> activate_pairs(const Sweep& s, const double* cost,
     return separable;
 }
 
+std::vector<Climb> climbs(const std::vector<const Sweep*>& sweeps,
+                          const std::vector<const index_t*>& column_of) {
+    // Built once per set of columns (not per block of pairs): with it a row costs its own
+    // entries, whatever the length of the tree path or the number of candidates.
+    std::vector<Climb> out(sweeps.size());
+    for (std::size_t k = 0; k < sweeps.size(); ++k) {
+        const Sweep& s = *sweeps[k];
+        const std::size_t n = s.pre_edge.size();
+        Climb& c = out[k];
+        c.up.assign(n, -1);
+        c.up_parent.assign(n, -1);
+        for (std::size_t i = 0; i < n; ++i) {  // parents before children
+            const index_t m = s.pre_edge[i];
+            if (m < 0) continue;
+            c.up_parent[i] = c.up[s.pre_parent[i]];
+            const bool candidate = s.chord_is_bridge[m] && column_of[k][m] >= 0;
+            c.up[i] = candidate ? static_cast<index_t>(i) : c.up_parent[i];
+        }
+    }
+    return out;
+}
+
 SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
+                      const std::vector<Climb>& climbs,
                       const std::vector<const index_t*>& nodes_a,
                       const std::vector<const index_t*>& nodes_b,
                       const std::vector<const index_t*>& column_of, index_t n_pairs,
                       index_t n_cols, index_t max_entries) {
-    // Per sweep, each node's nearest ancestor-or-self whose tree edge to its parent is a
-    // candidate bridge (-1 if none): a pair's row climbs from each of its nodes through
-    // those alone, as long as the other node is not below, so a row costs its own
-    // entries, whatever the length of the tree path or the number of candidates.
-    struct Climb {
-        std::vector<index_t> up;         // (N,) nearest candidate ancestor-or-self
-        std::vector<index_t> up_parent;  // (N,) the same for the node's parent
-    };
-    std::vector<Climb> per_sweep(sweeps.size());
-    for (std::size_t k = 0; k < sweeps.size(); ++k) {
-        const Sweep& s = *sweeps[k];
-        const std::size_t n = s.preorder_pos.size();
-        std::vector<index_t> by_preorder(n);
-        for (std::size_t v = 0; v < n; ++v) by_preorder[s.preorder_pos[v]] = static_cast<index_t>(v);
-        Climb& c = per_sweep[k];
-        c.up.assign(n, -1);
-        c.up_parent.assign(n, -1);
-        for (const index_t v : by_preorder) {  // parents before children
-            const index_t m = s.parent_edge[v];
-            if (m < 0) continue;
-            const index_t parent = s.adjacency[2 * m] == v ? s.adjacency[2 * m + 1]
-                                                           : s.adjacency[2 * m];
-            c.up_parent[v] = c.up[parent];
-            const bool candidate = s.chord_is_bridge[m] && column_of[k][m] >= 0;
-            c.up[v] = candidate ? v : c.up[parent];
-        }
-    }
     SparseRows out;
     out.n_cols = n_cols;
     out.indptr.reserve(n_pairs + 1);
@@ -102,14 +98,13 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
             const index_t a = nodes_a[k][p], b = nodes_b[k][p];
             if (a < 0 || b < 0) continue;
             const Sweep& s = *sweeps[k];
-            const Climb& c = per_sweep[k];
-            const auto below = [&](index_t x, index_t v) {  // v in the subtree of x
-                return s.preorder_pos[v] >= s.preorder_pos[x] &&
-                       s.preorder_pos[v] < s.preorder_pos[x] + s.subtree_size[x];
-            };
-            for (const auto& [from, other] : {std::pair{a, b}, std::pair{b, a}}) {
-                for (index_t x = c.up[from]; x >= 0 && !below(x, other); x = c.up_parent[x]) {
-                    row.push_back(static_cast<std::int32_t>(column_of[k][s.parent_edge[x]]));
+            const Climb& c = climbs[k];
+            const index_t pa = s.preorder_pos[a], pb = s.preorder_pos[b];
+            for (const auto& [from, other] : {std::pair{pa, pb}, std::pair{pb, pa}}) {
+                // up the candidates above `from` while `other` is not in their subtree
+                for (index_t x = c.up[from]; x >= 0 && !(other >= x && other < x + s.pre_size[x]);
+                     x = c.up_parent[x]) {
+                    row.push_back(static_cast<std::int32_t>(column_of[k][s.pre_edge[x]]));
                 }
             }
         }

@@ -58,7 +58,17 @@ std::vector<index_t> first_of_row(const std::vector<const index_t*>& nodes_a,
                                   const std::vector<const index_t*>& nodes_b, index_t n_pairs,
                                   std::vector<index_t>& row_of);
 
+// Per sweep, by preorder position: the nearest ancestor-or-self whose tree edge to its
+// parent is a candidate bridge (a chord with a column), and the same for the parent
+// (-1 if none). A pair's row climbs from each of its nodes through those alone.
+struct Climb {
+    std::vector<index_t> up, up_parent;  // (N,)
+};
+std::vector<Climb> climbs(const std::vector<const Sweep*>& sweeps,
+                          const std::vector<const index_t*>& column_of);
+
 SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
+                      const std::vector<Climb>& climbs,
                       const std::vector<const index_t*>& nodes_a,
                       const std::vector<const index_t*>& nodes_b,
                       const std::vector<const index_t*>& column_of, index_t n_pairs,

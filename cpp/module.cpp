@@ -334,8 +334,8 @@ NB_MODULE(_core, m) {
               cd::SparseRows rows;
               {
                   nb::gil_scoped_release release;
-                  rows = cd::cover_rows(sweeps, pa, pb, pc, static_cast<index_t>(n_pairs), n_cols,
-                                        max_entries);
+                  rows = cd::cover_rows(sweeps, cd::climbs(sweeps, pc), pa, pb, pc,
+                                        static_cast<index_t>(n_pairs), n_cols, max_entries);
               }
               const std::size_t nnz = rows.indices.size();
               const std::size_t n_rows = rows.indptr.size();

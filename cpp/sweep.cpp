@@ -249,6 +249,18 @@ Sweep build_sweep(const double* xy, index_t n_vertices, const index_t* edges,
     s.chord_is_bridge = std::move(t.is_bridge);
     s.parent_edge = std::move(t.parent_edge);
     s.depth = std::move(t.depth);
+    s.pre_parent.assign(n_nodes, -1);
+    s.pre_edge.assign(n_nodes, -1);
+    s.pre_size.assign(n_nodes, 0);
+    for (index_t v = 0; v < n_nodes; ++v) {
+        const index_t i = s.preorder_pos[v], m = s.parent_edge[v];
+        s.pre_edge[i] = m;
+        s.pre_size[i] = s.subtree_size[v];
+        if (m >= 0) {
+            s.pre_parent[i] = s.preorder_pos[s.adjacency[2 * m] == v ? s.adjacency[2 * m + 1]
+                                                                     : s.adjacency[2 * m]];
+        }
+    }
     return s;
 }
 
