@@ -18,6 +18,7 @@
 #include "paths.hpp"
 #include "pockets.hpp"
 #include "rounding.hpp"
+#include "slide.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -594,6 +595,62 @@ NB_MODULE(_core, m) {
           "(outer first) are coords[offsets[r]:offsets[r+1]], sampled at `spacing`, each "
           "sample's depth below the outer ring's hull, that hull edge's unit normal and "
           "index (empty for a hull of no area).");
+
+    m.def("slide_cut",
+          [](In<double> behind, In<double> part, In<double> cut, In<double> far,
+             double union_depth, double limit, double tol, double spacing,
+             index_t exact_hull_vertices, double tolerance, index_t evals) -> nb::object {
+              const auto ring = [](const In<double>& r, const char* name) {
+                  if (point_rows(r, name) < 4) {
+                      throw std::invalid_argument(std::string(name) + " must be a closed ring");
+                  }
+                  return std::vector<double>(r.data(), r.data() + r.size());
+              };
+              if (cut.size() != 4 || far.size() != 4) {
+                  throw std::invalid_argument("cut and far must be (2, 2) segments");
+              }
+              const std::vector<double> b = ring(behind, "behind"), p = ring(part, "part");
+              const cd::SlideSettings settings{limit, tol, spacing, exact_hull_vertices,
+                                               tolerance, evals};
+              std::optional<cd::Slid> s;
+              {
+                  nb::gil_scoped_release release;
+                  s = cd::slide_cut(b, p, cut.data(), far.data(), union_depth, settings);
+              }
+              if (!s) return nb::none();
+              const std::size_t ng = s->grown.size() / 2, nr = s->rest.size() / 2;
+              return nb::make_tuple(owned(std::vector<double>(s->chord, s->chord + 4), {2, 2}),
+                                    owned(std::move(s->grown), {ng, 2}), s->grown_depth,
+                                    owned(std::move(s->rest), {nr, 2}), s->rest_depth);
+          },
+          "behind"_a, "part"_a, "cut"_a, "far"_a, "union_depth"_a, "limit"_a, "tol"_a,
+          "spacing"_a, "exact_hull_vertices"_a, "tolerance"_a, "evals"_a,
+          "(chord, grown ring, its depth, rest ring, its depth) of `cut` slid from `behind` "
+          "into `part` towards `far` (closed rings, (n, 2)), or None (slide.hpp).");
+
+    m.def("join_rings",
+          [](In<double> a, In<double> b, double spacing, index_t exact_hull_vertices)
+              -> nb::object {
+              if (point_rows(a, "a") < 4 || point_rows(b, "b") < 4) {
+                  throw std::invalid_argument("a and b must be closed rings");
+              }
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              std::optional<std::vector<double>> j;
+              double depth = 0.0;
+              {
+                  nb::gil_scoped_release release;
+                  j = cd::join_rings(std::vector<double>(a.data(), a.data() + a.size()),
+                                     std::vector<double>(b.data(), b.data() + b.size()));
+                  if (j) depth = cd::clockwise_depth(*j, spacing, exact_hull_vertices);
+              }
+              if (!j) return nb::none();
+              const std::size_t n = j->size() / 2;
+              return nb::make_tuple(owned(std::move(*j), {n, 2}), depth);
+          },
+          "a"_a, "b"_a, "spacing"_a, "exact_hull_vertices"_a,
+          "(ring, depth): the union of two closed rings that share a stretch of boundary, "
+          "counter-clockwise (n, 2), and its depth concavity; None where they share none or "
+          "would touch at a vertex too (slide.hpp).");
 
     m.def("face_depths",
           [](In<double> xy, In<index_t> ring_node, In<index_t> ring_start, In<index_t> face_start,

@@ -16,10 +16,11 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from ..metrics import depth_concavity
+from .. import _core
+from ..metrics import EXACT_HULL_VERTICES
 from .cutting import chord_sides, part_index
 
-__all__ = ["ShiftedCuts", "merge_parts", "shift_joins"]
+__all__ = ["ShiftedCuts", "join_parts", "merge_parts", "shift_joins"]
 
 
 def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
@@ -90,15 +91,11 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
             key = (a, b, version[a], version[b], float(limits[k]))
             if key in failed:
                 continue
-            union = shapely.union(parts[a], parts[b])
-            if union.geom_type != "Polygon":
+            joined_part = join_parts(parts[a], parts[b], spacing)
+            if joined_part is None or joined_part[1] > limits[k]:
                 failed.add(key)
                 continue
-            depth = depth_concavity(union, spacing)[0]
-            if depth > limits[k]:
-                failed.add(key)
-                continue
-            parts[a], depths[a] = shapely.orient_polygons(union), depth
+            parts[a], depths[a] = joined_part
             root[b] = a
             version[a] += 1
             joined += 1
@@ -106,6 +103,30 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
     keep = [i for i in range(len(parts)) if find(i) == i]
     order_parts = sorted(keep, key=lambda i: -parts[i].area)
     return [parts[i] for i in order_parts], depths[order_parts], joined
+
+
+def join_parts(a: Polygon, b: Polygon, spacing: float) -> tuple[Polygon, float] | None:
+    """The union of two parts across their cut (counter-clockwise) and its depth
+    concavity, or None where they share no stretch of boundary or the union would not be
+    one polygon without holes (they meet elsewhere too).
+
+    Parts of a partition share their cuts' points exactly, so the union is the two
+    boundaries spliced along the shared stretch (``cpp/slide.cpp``), measured as GEOS's
+    union would be.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> joined, depth = join_parts(box(0, 0, 1, 1), box(1, 0, 2, 1), 0.01)
+    >>> joined.area, depth
+    (2.0, 0.0)
+    """
+    if shapely.get_num_interior_rings(a) or shapely.get_num_interior_rings(b):
+        return None  # a part around a hole joins nothing (no partition part has one)
+    found = _core.join_rings(shapely.get_coordinates(a.exterior),
+                             shapely.get_coordinates(b.exterior), float(spacing),
+                             EXACT_HULL_VERTICES)
+    return None if found is None else (Polygon(found[0]), found[1])
 
 
 @dataclass
@@ -157,6 +178,7 @@ def shift_joins(polygon: Polygon, parts: list[Polygon], depths: np.ndarray,
     >>> rays = np.column_stack([np.cos(angles), np.sin(angles)])
     >>> cuts = np.stack([0.5 * rays, rays], axis=1)
     >>> from convexdecomp.planar.cutting import split_polygon
+    >>> from convexdecomp.metrics import depth_concavity
     >>> parts = split_polygon(ring, cuts, 1.0)
     >>> depths = np.array([depth_concavity(p, 0.005)[0] for p in parts])
     >>> out = shift_joins(ring, parts, depths, cuts, np.full(4, 0.5), rays, spacing=0.005,
@@ -204,9 +226,6 @@ class _Shifter:
         self.tol = 1e-6 * scale
         self.boundary = polygon.boundary
         self.joined = self.moved = 0
-
-    def depth(self, part: Polygon) -> float:
-        return depth_concavity(part, self.spacing)[0]
 
     def run(self) -> None:
         if len(self.segments) < 2:
@@ -343,12 +362,12 @@ class _Shifter:
         here = seq[0]  # the index the part in hand is kept under
         for step, k in enumerate(cuts):
             ahead = seq[step + 1]
-            union = shapely.union(parts[here], parts[ahead])
+            union = join_parts(parts[here], parts[ahead], self.spacing)
             depth = np.inf
-            if union.geom_type == "Polygon":
-                depth = self.depth(union)
+            if union is not None:
+                depth = union[1]
                 if depth <= self.limit:
-                    parts[here], depths[here] = shapely.orient_polygons(union), depth
+                    parts[here], depths[here] = union
                     parts[ahead] = None
                     removed.append(k)
                     continue
@@ -391,97 +410,14 @@ class _Shifter:
         of `behind` (t = 0) to `union_depth` (t = 1, the whole union, too deep); the root
         is found by regula falsi on the square root of the depth (a sagitta grows as the
         square of its arc, so that is nearly linear in t), bracketed, to SLIDE_TOLERANCE.
+        The compiled core does it on the two rings (``cpp/slide.cpp``).
         """
-        coords = np.asarray(part.exterior.coords)
-        ring = shapely.LineString(coords)
-        length = ring.length
-        cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(coords, axis=0), axis=1))])
-        pos = shapely.line_locate_point(ring, shapely.points(np.vstack([cut, far])))
-        cut_len = float(np.linalg.norm(cut[1] - cut[0]))
-        far_len = float(np.linalg.norm(far[1] - far[0]))
-        near = 1e-6 * length + self.tol
-        if abs(((pos[1] - pos[0]) % length) - cut_len) < near:
-            u, v = pos[0], pos[1]
-        elif abs(((pos[0] - pos[1]) % length) - cut_len) < near:
-            u, v = pos[1], pos[0]
-        else:
-            return None  # the cut is not one edge of the part
-        ahead = (pos[2:] - v) % length
-        w1, w2 = (pos[2], pos[3]) if ahead[0] <= ahead[1] else (pos[3], pos[2])
-        if abs(((w2 - w1) % length) - far_len) > near:
+        slid = _core.slide_cut(
+            shapely.get_coordinates(behind.exterior), shapely.get_coordinates(part.exterior),
+            np.ascontiguousarray(cut, dtype=float), np.ascontiguousarray(far, dtype=float),
+            float(union_depth), self.limit, self.tol, self.spacing, EXACT_HULL_VERTICES,
+            SLIDE_TOLERANCE, SLIDE_EVALS)
+        if slid is None:
             return None
-        len1, len2 = (w1 - v) % length, (u - w2) % length
-        if len1 <= near or len2 <= near:
-            return None
-
-        vertices, at_vertex = coords[:-1], cum[:-1]
-        snap = 1e-12 * length
-
-        def point(position: float) -> np.ndarray:
-            """The ring's point at `position`: a vertex exactly where it is one."""
-            position %= length
-            k = min(int(np.searchsorted(cum, position, side="right")) - 1, len(vertices) - 1)
-            if position - cum[k] <= snap:
-                return vertices[k]
-            if cum[k + 1] - position <= snap:
-                return coords[k + 1]
-            f = (position - cum[k]) / (cum[k + 1] - cum[k])
-            return coords[k] + f * (coords[k + 1] - coords[k])
-
-        def path(start: float, end: float) -> np.ndarray:
-            """The ring's points from position `start` forwards to `end`."""
-            span = (end - start) % length
-            ahead = (at_vertex - start) % length
-            inside = np.nonzero((ahead > snap) & (ahead < span - snap))[0]
-            inside = inside[np.argsort(ahead[inside])]
-            return np.vstack([point(start), vertices[inside], point(end)])
-
-        area = part.area
-        fits = {}
-
-        def grown_at(t: float):
-            """(grown part, its depth, rest of `part`) with the cut at t, or None where
-            that chord leaves the part."""
-            if t not in fits:
-                e1, e2 = (v + t * len1) % length, (u - t * len2) % length
-                slice_ring, rest_ring = np.vstack([path(v, e1), path(e2, u)]), path(e1, e2)
-                found = None
-                # A chord so close to an end that a side keeps under three corners makes
-                # no slice (shapely refuses such a ring).
-                slice_, rest = ((Polygon(slice_ring), Polygon(rest_ring))
-                                if min(len(slice_ring), len(rest_ring)) >= 3 else (None, None))
-                if (slice_ is not None and slice_.is_valid and rest.is_valid
-                        and abs(slice_.area + rest.area - area) <= 1e-9 * area):
-                    grown = shapely.union(behind, slice_)
-                    if grown.geom_type == "Polygon":
-                        found = (np.array([point(e2), point(e1)]),
-                                 shapely.orient_polygons(grown), self.depth(grown),
-                                 shapely.orient_polygons(rest))
-                fits[t] = found
-            return fits[t]
-
-        root = np.sqrt(self.limit)
-        lo, f_lo = 0.0, np.sqrt(max(self.depth(behind), 0.0)) - root
-        hi, f_hi = 1.0, np.sqrt(union_depth) - root
-        best = None
-        for _ in range(SLIDE_EVALS):
-            if hi - lo <= SLIDE_TOLERANCE:
-                break
-            t = lo - f_lo * (hi - lo) / (f_hi - f_lo) if f_hi > f_lo else (lo + hi) / 2
-            t = min(max(t, lo + 0.1 * (hi - lo)), hi - 0.01 * (hi - lo))
-            found = grown_at(t)
-            if found is None:
-                hi, f_hi = t, np.inf
-                continue
-            f = np.sqrt(found[2]) - root
-            if f <= 0:
-                lo, f_lo, best = t, f, found
-            else:
-                hi, f_hi = t, f
-        if best is None:
-            return None
-        chord, grown, depth, rest = best
-        rest_depth = self.depth(rest)
-        if rest_depth > self.limit:
-            return None
-        return chord, grown, depth, rest, rest_depth
+        chord, grown, grown_depth, rest, rest_depth = slid
+        return chord, Polygon(grown), grown_depth, Polygon(rest), rest_depth
