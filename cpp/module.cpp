@@ -4,6 +4,7 @@
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/vector.h>
 
+#include <limits>
 #include <string>
 
 #include "arrangement.hpp"
@@ -18,6 +19,7 @@
 #include "paths.hpp"
 #include "pockets.hpp"
 #include "rounding.hpp"
+#include "recut.hpp"
 #include "slide.hpp"
 
 namespace nb = nanobind;
@@ -634,14 +636,14 @@ NB_MODULE(_core, m) {
               if (point_rows(a, "a") < 4 || point_rows(b, "b") < 4) {
                   throw std::invalid_argument("a and b must be closed rings");
               }
-              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              if (!(spacing >= 0)) throw std::invalid_argument("spacing must be 0 or more");
               std::optional<std::vector<double>> j;
-              double depth = 0.0;
+              double depth = std::numeric_limits<double>::quiet_NaN();
               {
                   nb::gil_scoped_release release;
                   j = cd::join_rings(std::vector<double>(a.data(), a.data() + a.size()),
                                      std::vector<double>(b.data(), b.data() + b.size()));
-                  if (j) depth = cd::clockwise_depth(*j, spacing, exact_hull_vertices);
+                  if (j && spacing > 0) depth = cd::clockwise_depth(*j, spacing, exact_hull_vertices);
               }
               if (!j) return nb::none();
               const std::size_t n = j->size() / 2;
@@ -649,8 +651,9 @@ NB_MODULE(_core, m) {
           },
           "a"_a, "b"_a, "spacing"_a, "exact_hull_vertices"_a,
           "(ring, depth): the union of two closed rings that share a stretch of boundary, "
-          "counter-clockwise (n, 2), and its depth concavity; None where they share none or "
-          "would touch at a vertex too (slide.hpp).");
+          "counter-clockwise (n, 2), and its depth concavity sampled at `spacing` (NaN for "
+          "spacing 0: not measured); None where they share none or would touch at a vertex "
+          "too (slide.hpp).");
 
     m.def("face_depths",
           [](In<double> xy, In<index_t> ring_node, In<index_t> ring_start, In<index_t> face_start,
@@ -712,6 +715,35 @@ NB_MODULE(_core, m) {
           "(k, 2, 2), largest first: face f's rings are ring_start[face_start[f]:"
           "face_start[f+1] + 1], each a closed ring of nodes, outer counter-clockwise then "
           "holes clockwise.");
+
+    m.def("split_in_two",
+          [](In<double> coords, In<index_t> offsets, In<double> a, In<double> b, double snap,
+             double extend, double tol, double spacing, index_t exact_hull_vertices)
+              -> nb::object {
+              const index_t n_rings = check_rings(coords, offsets, 1);
+              if (a.size() != 2 || b.size() != 2) throw std::invalid_argument("a and b must be points");
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              std::optional<cd::TwoPieces> t;
+              {
+                  nb::gil_scoped_release release;
+                  t = cd::split_in_two(coords.data(), offsets.data(), n_rings, a.data(), b.data(),
+                                       snap, extend, tol, spacing, exact_hull_vertices);
+              }
+              if (!t) return nb::none();
+              cd::Faces& f = t->faces;
+              const std::size_t n = f.node_xy.size() / 2, m = f.ring_node.size();
+              const std::size_t rings = f.ring_start.size(), faces = f.face_start.size();
+              return nb::make_tuple(owned(std::move(f.node_xy), {n, 2}), owned(std::move(f.ring_node), {m}),
+                                    owned(std::move(f.ring_start), {rings}),
+                                    owned(std::move(f.face_start), {faces}),
+                                    owned(std::move(t->depth), {2}));
+          },
+          "coords"_a, "offsets"_a, "a"_a, "b"_a, "snap"_a, "extend"_a, "tol"_a, "spacing"_a,
+          "exact_hull_vertices"_a,
+          "(node_xy, ring_node, ring_start, face_start, depths): the two faces (as "
+          "split_faces gives them) that the chord a-b cuts the polygon into, and their "
+          "depths; None where it is shorter than tol, leaves the polygon, runs along its "
+          "boundary or does not cut it in two (recut.hpp).");
 
     m.def("pocket_pairs",
           [](In<double> ring, double eps, double factor, double start_spacing, double inset,

@@ -200,9 +200,22 @@ std::optional<Ring> join_rings(const Ring& a_in, const Ring& b_in) {
         j = at(j, nb);
         return a[2 * i] == b[2 * j] && a[2 * i + 1] == b[2 * j + 1];
     };
+    // b's vertices in order of position, to find where a's edges end in b
+    std::vector<index_t> by_point(nb);
+    std::iota(by_point.begin(), by_point.end(), 0);
+    const auto point_less = [&](index_t x, index_t y) {
+        return b[2 * x] < b[2 * y] || (b[2 * x] == b[2 * y] && b[2 * x + 1] < b[2 * y + 1]);
+    };
+    std::sort(by_point.begin(), by_point.end(), point_less);
     for (index_t i = 0; i < na; ++i) {
-        for (index_t j = 0; j < nb; ++j) {
-            if (!(same(i, j + 1) && same(i + 1, j))) continue;
+        const index_t next = (i + 1) % na;
+        const double x = a[2 * next], y = a[2 * next + 1];
+        auto found = std::lower_bound(by_point.begin(), by_point.end(), x, [&](index_t k, double) {
+            return b[2 * k] < x || (b[2 * k] == x && b[2 * k + 1] < y);
+        });
+        for (; found != by_point.end() && b[2 * *found] == x && b[2 * *found + 1] == y; ++found) {
+            const index_t j = *found;  // b's vertex j is a's vertex i + 1
+            if (!same(i, j + 1)) continue;
             // The whole shared stretch (a cut split where another ends on it): a runs
             // from vertex s to e along it, b the other way.
             index_t f = 0, g = 0;

@@ -11,7 +11,7 @@ from .. import _core
 from .._core import NearestPoints
 from ..metrics import EXACT_HULL_VERTICES, ring_arrays
 
-__all__ = ["split_polygon", "split_with_depths", "snap_to_vertices", "snap_points",
+__all__ = ["split_polygon", "split_with_depths", "split_in_two", "snap_to_vertices", "snap_points",
            "part_index", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
@@ -83,6 +83,36 @@ def split_with_depths(polygon: Polygon, segments: np.ndarray, scale: float, spac
     faces = _faces(polygon, segments, scale, extend)
     depths, points, normals = _core.face_depths(*faces, float(spacing), EXACT_HULL_VERTICES)
     return _polygons(faces), depths, points, normals
+
+
+def split_in_two(ring: np.ndarray, a: np.ndarray, b: np.ndarray, scale: float, tol: float,
+                 spacing: float) -> tuple[tuple[Polygon, Polygon], list[float]] | None:
+    """The two pieces (largest first) that the chord a-b cuts the polygon of the closed
+    `ring` (n, 2) into, and their depths sampled at `spacing`; None if the chord is
+    shorter than `tol`, leaves the polygon by more than `tol`, runs along its boundary
+    (within `tol` at a quarter, half or three quarters of its length) or does not cut it
+    in exactly two. The core tests and splits (``cpp/recut.cpp``).
+
+    Examples
+    --------
+    >>> ring = np.array([(0, 0), (2, 0), (2, 1), (0, 1), (0, 0)], dtype=float)
+    >>> (left, right), depths = split_in_two(ring, np.array([1.0, 0]), np.array([1.0, 1]),
+    ...                                      2.0, 1e-9, 0.01)
+    >>> left.area, right.area, depths
+    (1.0, 1.0, [0.0, 0.0])
+    >>> split_in_two(ring, np.array([0.0, 0]), np.array([2.0, 0]), 2.0, 1e-9, 0.01) is None
+    True
+    """
+    ring = np.ascontiguousarray(ring, dtype=float)
+    found = _core.split_in_two(ring, np.array([0, len(ring)], dtype=np.int64),
+                               np.ascontiguousarray(a, dtype=float),
+                               np.ascontiguousarray(b, dtype=float), _SNAP * scale,
+                               _EXTEND * scale, float(tol), float(spacing), EXACT_HULL_VERTICES)
+    if found is None:
+        return None
+    *faces, depths = found
+    first, second = _polygons(faces)
+    return (first, second), depths.tolist()
 
 
 def _faces(polygon: Polygon, segments: np.ndarray, scale: float, extend: float):

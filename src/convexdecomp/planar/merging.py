@@ -105,10 +105,11 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
     return [parts[i] for i in order_parts], depths[order_parts], joined
 
 
-def join_parts(a: Polygon, b: Polygon, spacing: float) -> tuple[Polygon, float] | None:
+def join_parts(a: Polygon, b: Polygon, spacing: float = 0.0) -> tuple[Polygon, float] | None:
     """The union of two parts across their cut (counter-clockwise) and its depth
-    concavity, or None where they share no stretch of boundary or the union would not be
-    one polygon without holes (they meet elsewhere too).
+    concavity sampled at `spacing` (NaN for 0: not measured), or None where they share no
+    stretch of boundary or the union would not be one polygon without holes (they meet
+    elsewhere too).
 
     Parts of a partition share their cuts' points exactly, so the union is the two
     boundaries spliced along the shared stretch (``cpp/slide.cpp``), measured as GEOS's

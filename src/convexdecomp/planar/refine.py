@@ -25,11 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import Polygon
 
 from .._core import NearestPoints
 from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
-from .cutting import chord_sides, part_index, split_with_depths
+from .cutting import chord_sides, part_index, split_in_two
+from .merging import join_parts
 
 __all__ = ["RefinedCuts", "refine_cuts"]
 
@@ -84,6 +85,7 @@ def refine_cuts(
     A bar with a notch in each side, cut beside the notches: the cut moves to join them.
 
     >>> from shapely.geometry import Polygon
+    >>> from convexdecomp.planar.cutting import split_with_depths
     >>> from convexdecomp.planar.shape import PlanarShape
     >>> bar = Polygon([(0, 0), (4, 0), (4.5, 0.5), (5, 0), (9, 0), (9, 2), (5, 2),
     ...                (4.5, 1.5), (4, 2), (0, 2)])
@@ -134,9 +136,13 @@ def refine_cuts(
         a, b = (int(i) for i in owner[k])
         if held[k] or a < 0 or b < 0 or a == b or not on_boundary[k].any():
             continue
-        union = shapely.union(parts[a], parts[b])
-        if union.geom_type != "Polygon":
+        joined = join_parts(parts[a], parts[b])
+        if joined is None:
             continue
+        union = joined[0]
+        # the union's ring as GEOS's union returns it (clockwise), which the pieces are
+        # measured and noded on, as before the joins were compiled
+        union_ring = shapely.get_coordinates(union.exterior)[::-1].copy()
         p, q = segments[k]
         reach = max(SLIDE_FRACTION * lengths[k], eps_abs)
         union_edge = union.boundary
@@ -162,7 +168,7 @@ def refine_cuts(
             if scores[i] >= now * (1 - GAIN):
                 break
             pa, pb = pairs_p[i], pairs_q[i]
-            split = _split_in_two(union, pa, pb, scale, tol, spacing)
+            split = split_in_two(union_ring, pa, pb, scale, tol, spacing)
             if split is None:
                 continue
             pieces, piece_depths = split
@@ -182,22 +188,3 @@ def refine_cuts(
             break
     out.parts, out.depths = parts, depths
     return out
-
-
-def _split_in_two(union: Polygon, a: np.ndarray, b: np.ndarray, scale: float, tol: float,
-                  spacing: float) -> tuple[tuple[Polygon, Polygon], list[float]] | None:
-    """The two pieces the chord a-b cuts `union` into and their depths (sampled at
-    `spacing`), or None if it leaves the polygon, runs along its boundary or does not cut
-    it in exactly two."""
-    if np.linalg.norm(b - a) <= tol:
-        return None
-    chord = LineString([a, b])
-    if not union.buffer(tol).covers(chord):
-        return None
-    inner = shapely.line_interpolate_point(chord, [0.25, 0.5, 0.75], normalized=True)
-    if np.any(shapely.distance(union.boundary, inner) < tol):
-        return None
-    pieces, depths, _, _ = split_with_depths(union, np.array([[a, b]]), scale, spacing)
-    if len(pieces) != 2:
-        return None
-    return (pieces[0], pieces[1]), depths.tolist()
