@@ -282,19 +282,9 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
 
     n_rows, n_cols = matrix.shape
     r, c = np.nonzero(matrix.T)  # column-wise: r is the column, c the row
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = n_cols, n_rows
-    lp.col_cost_ = cost
-    lp.col_lower_ = np.zeros(n_cols)
-    lp.col_upper_ = np.ones(n_cols)
-    lp.row_lower_ = np.ones(n_rows)
-    lp.row_upper_ = np.full(n_rows, highspy.kHighsInf)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n_cols))])
-    lp.a_matrix_.index_ = c
-    lp.a_matrix_.value_ = np.ones(len(c))
-    if integer:
-        lp.integrality_ = [highspy.HighsVarType.kInteger] * n_cols
+    col_start = np.zeros(n_cols + 1, dtype=np.int32)
+    np.cumsum(np.bincount(r, minlength=n_cols), out=col_start[1:])
+    kind = highspy.HighsVarType.kInteger if integer else highspy.HighsVarType.kContinuous
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     h.setOptionValue("threads", 1)
@@ -319,7 +309,13 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
         if left <= 0:
             raise _timeout()
         h.setOptionValue("time_limit", left)
-    h.passModel(lp)
+    # The model as flat arrays (a HighsLp's attributes are converted one by one: a
+    # quarter of a small LP's time went there).
+    h.passModel(n_cols, n_rows, len(c), int(highspy.MatrixFormat.kColwise),
+                int(highspy.ObjSense.kMinimize), 0.0, np.ascontiguousarray(cost, dtype=float),
+                np.zeros(n_cols), np.ones(n_cols), np.ones(n_rows),
+                np.full(n_rows, highspy.kHighsInf), col_start, c.astype(np.int32),
+                np.ones(len(c)), np.full(n_cols, int(kind), dtype=np.int32))
     if start is not None:
         incumbent = highspy.HighsSolution()
         values = np.zeros(n_cols)
