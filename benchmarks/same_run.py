@@ -6,7 +6,8 @@ first with another interpreter (an install of the code before the change, say a
 worktree of main with its own virtual environment) and then with this one, so both see
 the same load; it prints the median wall and CPU time per shape of each (from the shape
 read, as benchmarks/mpeg7.py times it), their ratio,
-the mean parts and total cut length, and the shapes whose parts differ.
+the mean parts and total cut length, and the shapes whose parts differ (as polygons:
+wherever their rings start).
 
     python benchmarks/same_run.py --python OTHER/.venv/bin/python [--data DIR]
                                   [--eps 0.06] [--every 1] [--blocks 4]
@@ -35,10 +36,16 @@ for name in names:
     wall, cpu = time.perf_counter(), time.process_time()
     result = decompose(shape, epsilon=eps)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    coords = np.concatenate([shapely.get_coordinates(p) for p in result.parts])
+    # Each part's outer ring from its lowest (then leftmost) vertex, counter-clockwise,
+    # the parts by that vertex: the same polygons hash the same wherever a ring starts.
+    rings = []
+    for part in shapely.orient_polygons(result.parts):
+        ring = np.round(shapely.get_coordinates(part.exterior)[:-1], 9)
+        rings.append(np.roll(ring, -int(np.lexsort((ring[:, 0], ring[:, 1]))[0]), axis=0))
+    rings.sort(key=lambda r: (r[0, 1], r[0, 0], len(r)))
     print(json.dumps({"name": name, "parts": len(result.parts), "seconds": wall,
                       "cpu": cpu, "cut": result.total_cut_length / result.R,
-                      "hash": hashlib.sha1(np.round(coords, 9).tobytes()).hexdigest()}))
+                      "hash": hashlib.sha1(np.concatenate(rings).tobytes()).hexdigest()}))
 """
 
 

@@ -221,6 +221,10 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
         return std::binary_search(row_cols[r].begin(), row_cols[r].end(),
                                   static_cast<std::int32_t>(c));
     };
+    // Only what the last pass touched can change (and is looked at again): a row can
+    // imply more rows only once one of its columns has gone, a column can be dominated
+    // only once one of its rows has gone; every other verdict stands as it was.
+    std::vector<std::uint8_t> row_dirty(R, 1), col_dirty(C, 1);
     for (int round = 0; round < 100; ++round) {
         bool changed = false;
         // Each live row's live columns and each live column's live rows: counted once,
@@ -242,11 +246,17 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
         }
         for (index_t r : dead_rows) {
             row_size[r] = 0;
-            for (index_t c : row_cols[r]) col_size[c] -= col_alive[c];
+            for (index_t c : row_cols[r]) {
+                col_size[c] -= col_alive[c];
+                col_dirty[c] = 1;
+            }
         }
         for (index_t c : dead_cols) {
             col_size[c] = 0;
-            for (index_t r : col_rows[c]) row_size[r] -= row_alive[r];
+            for (index_t r : col_rows[c]) {
+                row_size[r] -= row_alive[r];
+                row_dirty[r] = 1;
+            }
         }
         dead_rows.clear();
         dead_cols.clear();
@@ -254,7 +264,8 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
         // candidates start as the rows of j's rarest column and are filtered by j's
         // other columns, so most rows are dismissed after a few look-ups.
         for (index_t j = 0; j < R; ++j) {
-            if (!row_alive[j] || row_size[j] == 0) continue;
+            if (!row_alive[j] || row_size[j] == 0 || !row_dirty[j]) continue;
+            row_dirty[j] = 0;
             index_t rarest = -1;
             for (index_t c : row_cols[j]) {
                 if (col_alive[c] && (rarest < 0 || col_size[c] < col_size[rarest])) rarest = c;
@@ -283,7 +294,8 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
         // Columns: a column whose alive rows are all rows of a no-more-expensive column
         // is never needed (of equal ones the cheapest, then the first, stays).
         for (index_t j = 0; j < C; ++j) {
-            if (!col_alive[j]) continue;
+            if (!col_alive[j] || !col_dirty[j]) continue;
+            col_dirty[j] = 0;
             if (col_size[j] == 0) {
                 col_alive[j] = 0;
                 dead_cols.push_back(j);
