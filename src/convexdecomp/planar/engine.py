@@ -123,7 +123,10 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
 def _turned(directions, angle: float) -> np.ndarray:
     """`directions` (unit vectors) turned by `angle` radians."""
     c, s = np.cos(angle), np.sin(angle)
-    return np.asarray(directions, dtype=float) @ np.array([[c, s], [-s, c]])
+    # Elementwise, not a matrix product: BLAS may fuse the multiply-adds, and which it
+    # does depends on the processor (and its worker threads then spin on the cores).
+    d = np.asarray(directions, dtype=float).reshape(-1, 2)
+    return np.column_stack([d[:, 0] * c - d[:, 1] * s, d[:, 0] * s + d[:, 1] * c])
 
 
 def decompose_polygon(

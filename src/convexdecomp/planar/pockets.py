@@ -109,7 +109,10 @@ def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
     if len(a) == 0:
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
     normal = np.column_stack([a[:, 1] - b[:, 1], b[:, 0] - a[:, 0]])
-    index = np.argmax(np.abs(normal @ np.asarray(directions).T), axis=1)
+    directions = np.asarray(directions, dtype=float)
+    # elementwise, not through BLAS (see engine._turned)
+    along = normal[:, :1] * directions[:, 0] + normal[:, 1:] * directions[:, 1]
+    index = np.argmax(np.abs(along), axis=1)
     d = np.asarray(directions)[index]
     # The window: the heights of the chain (its two ends and its deepest point) along
     # the assigned direction, widened by their span on each side.
