@@ -134,8 +134,14 @@ def _opened_pinches(vertices: np.ndarray, edges: np.ndarray, step: float) -> np.
     `step` out of the polygon, along the bisector of its own corner (the sum of its two
     edges' inward normals; the interior lies left of every edge). The copies then part
     and the pinch opens by about 2 `step`, as a dilation would open it there alone."""
-    _, first, counts = np.unique(vertices, axis=0, return_inverse=True, return_counts=True)
-    shared = np.nonzero(counts[first.ravel()] > 1)[0]
+    # The copies: equal to a neighbour in lexicographic order (np.unique by rows sorts
+    # a structured copy, and was a third of building a part's shape).
+    order = np.lexsort((vertices[:, 1], vertices[:, 0]))
+    same = np.all(vertices[order[1:]] == vertices[order[:-1]], axis=1)
+    copy = np.zeros(len(vertices), dtype=bool)
+    copy[1:] |= same
+    copy[:-1] |= same
+    shared = np.sort(order[copy])
     if len(shared) == 0:
         return vertices
     previous = np.empty(len(vertices), dtype=np.int64)
