@@ -46,7 +46,8 @@ class PlanarShape:
     def __init__(self, polygon: Polygon):
         # Vertices a hair apart (noding leaves some ~1e-14 apart) make slivers of slabs
         # whose crossings cannot be ordered in floating point: merge them first.
-        size = max(polygon.bounds[2] - polygon.bounds[0], polygon.bounds[3] - polygon.bounds[1])
+        x0, y0, x1, y1 = polygon.bounds
+        size = max(x1 - x0, y1 - y0)
         polygon = shapely.remove_repeated_points(polygon, 1e-9 * size)
         polygon = shapely.orient_polygons(polygon)
         rings = [polygon.exterior, *polygon.interiors]
