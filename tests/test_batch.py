@@ -227,8 +227,8 @@ def dying_job(name, data, options, formats, timeout):
 
 
 def test_a_dead_worker_costs_only_its_own_input(tmp_path):
-    from convexdecomp.batch import _Job, _run
     from convexdecomp.batch.executors import ProcessPool
+    from convexdecomp.batch.run import _Job, _run
 
     inputs = write_inputs(tmp_path / "in", bad=False)
     (inputs / "die.wkt").write_text(U_SHAPE.wkt)

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import os
-import secrets
 from pathlib import Path
 from types import MappingProxyType
 
@@ -26,7 +25,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}{PARTIAL_MARK}{secrets.token_hex(6)}"
+    tmp = path.parent / f".{path.name}{PARTIAL_MARK}{os.urandom(6).hex()}"
     # os.open with 0o666 applies the umask, as any new file would (mkstemp's are 0o600).
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:

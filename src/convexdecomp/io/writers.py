@@ -10,8 +10,8 @@ from __future__ import annotations
 import colorsys
 import io
 import json
+import os
 import re
-import secrets
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -477,7 +477,7 @@ class Splice:
     """
 
     def __init__(self) -> None:
-        self._token = secrets.token_hex(8)
+        self._token = os.urandom(8).hex()
         self._texts: list[str] = []
 
     def __call__(self, text: str) -> str:
