@@ -5,7 +5,6 @@ area (3D, n-D) of the cuts is minimal, from many height functions, their Reeb gr
 mutex pairs and candidate cuts they reveal, and an exact set-cover integer program.
 """
 
-from importlib import import_module
 from typing import TYPE_CHECKING
 
 from .errors import (
@@ -15,6 +14,7 @@ from .errors import (
     ParameterError,
     RobotError,
 )
+from .lazy import lazy_names
 from .version import __version__ as __version__  # re-exported
 
 __all__ = [
@@ -42,14 +42,4 @@ if TYPE_CHECKING:
     from .solid.decomposition import SolidDecomposition
 
 
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(_LAZY[name], __name__), name)
-    globals()[name] = value  # later look-ups do not come back here
-    return value
-
-
-def __dir__() -> list[str]:
-    # As if the names were imported eagerly; without the two helpers imported above.
-    return sorted((set(globals()) - {"TYPE_CHECKING", "import_module"}) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)

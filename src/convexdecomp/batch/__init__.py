@@ -8,9 +8,9 @@ what is done, so a killed run resumes where it stopped.
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import TYPE_CHECKING
 
+from ..lazy import lazy_names
 from .formats import FORMATS, output_name
 
 __all__ = ["run_batch", "BatchSummary", "FORMATS", "output_name"]
@@ -23,13 +23,4 @@ if TYPE_CHECKING:
     from .run import BatchSummary, run_batch
 
 
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(_LAZY[name], __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted((set(globals()) - {"TYPE_CHECKING", "import_module"}) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)

@@ -6,8 +6,9 @@ geometry; :mod:`.exports` writes them for simulators; :mod:`.measure` scores any
 hulls against a mesh the same way (collision-aware two-sided Hausdorff distance).
 """
 
-from importlib import import_module
 from typing import TYPE_CHECKING
+
+from ..lazy import lazy_names
 
 __all__ = ["decompose_solid", "is_solid_input", "SolidDecomposition", "SolidCut",
            "SolidProgress", "simplify_hull"]
@@ -25,14 +26,4 @@ if TYPE_CHECKING:
     from .result import SolidCut
 
 
-def __getattr__(name: str):
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(_LAZY[name], __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    # As if the names were imported eagerly; without the two helpers imported above.
-    return sorted((set(globals()) - {"TYPE_CHECKING", "import_module"}) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)
