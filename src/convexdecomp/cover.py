@@ -36,6 +36,8 @@ NODE_LIMIT = 1_000
 #: time (the median silhouette's cover has about 100,000 entries).
 ROW_GENERATION_ENTRIES = 5_000_000
 ROW_BATCH = 1_000
+#: Branch-and-bound runs without presolve up to this many columns (see _solve_highs).
+SMALL_MILP_COLUMNS = 100
 
 
 @dataclass(frozen=True)
@@ -297,11 +299,15 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
     h.setOptionValue("mip_allow_restart", False)
     h.setOptionValue("mip_heuristic_run_rins", False)
     h.setOptionValue("mip_heuristic_run_rens", False)
-    if not integer:
+    if not integer or n_cols <= SMALL_MILP_COLUMNS:
         # The rows come reduced by dominance (cpp/cover.cpp): HiGHS's presolve finds
         # little more and was three quarters of the LP's time (20 LPs of 89-380 rows from
         # four silhouettes: 356 ms with it, 99 ms without, the same optimal values; where
         # the LP has several optima it may return another, and the rounding follows it).
+        # A small branch-and-bound likewise (35 MILPs of 8-156 columns from MPEG-7
+        # rounds: 0.85 s with it, 0.47 s without those of at most 100 columns, the same
+        # covers); on larger ones presolve pays (six of 330-620 columns: 1.7x slower
+        # without it).
         h.setOptionValue("presolve", "off")
     if settings.deadline is not None:
         # The user's timeout only: a run that reaches it raises instead of answering.
