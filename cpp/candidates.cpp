@@ -184,39 +184,68 @@ void Candidates::update_kept_rows() {
     kept_columns_ = columns_;
 }
 
+std::vector<std::vector<index_t>> Candidates::column_numbers(
+    const std::vector<std::uint8_t>* keep) const {
+    std::vector<std::vector<index_t>> column_of(sweeps_.size());
+    index_t offset = 0;
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        column_of[k].assign(sweeps_[k]->chord_length.size(), -1);
+        for (index_t c : columns_[k]) {
+            if (!keep || (*keep)[offset]) column_of[k][c] = offset;
+            ++offset;
+        }
+    }
+    return column_of;
+}
+
+std::vector<std::uint8_t> Candidates::separated(const double* a, const double* b,
+                                                index_t n_points, const index_t* columns,
+                                                index_t n_columns,
+                                                const std::function<void()>& check) {
+    locate_points(a, b, n_points);
+    std::vector<std::uint8_t> keep(n_columns_, 0);
+    for (index_t i = 0; i < n_columns; ++i) {
+        if (columns[i] >= 0 && columns[i] < n_columns_) keep[columns[i]] = 1;
+    }
+    const std::vector<std::vector<index_t>> column_of = column_numbers(&keep);
+    const std::vector<const index_t*> pc = pointers(column_of);
+    check();
+    const std::vector<Climb> climb = climbs(sweeps_, pc);
+    // A pair is separated where the nearest kept bridge above one of its nodes does not
+    // have the other node below it too (the rest above it then do not either).
+    std::vector<std::uint8_t> out(n_points, 0);
+    for (index_t p = 0; p < n_points; ++p) {
+        if (p % 4096 == 0) check();
+        for (std::size_t k = 0; k < sweeps_.size() && !out[p]; ++k) {
+            const index_t na = located_a_[k][p], nb = located_b_[k][p];
+            if (na < 0 || nb < 0) continue;
+            const Sweep& s = *sweeps_[k];
+            const Climb& c = climb[k];
+            const index_t pa = s.preorder_pos[na], pb = s.preorder_pos[nb];
+            const auto apart = [&](index_t from, index_t other) {
+                const index_t x = c.up[from];
+                return x >= 0 && !(other >= x && other < x + s.pre_size[x]);
+            };
+            out[p] = apart(pa, pb) || apart(pb, pa);
+        }
+    }
+    return out;
+}
+
 SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
-                            const index_t* pairs, index_t n_pairs, const index_t* columns,
-                            index_t n_columns, index_t max_entries, index_t block,
-                            const std::function<void()>& check) {
+                            const index_t* pairs, index_t n_pairs, index_t max_entries,
+                            index_t block, const std::function<void()>& check) {
     locate_points(a, b, n_points);
     if (!pairs) n_pairs = n_points;
     for (index_t i = 0; i < n_pairs; ++i) {
         const index_t p = pairs ? pairs[i] : i;
         if (p < 0 || p >= n_points) throw std::invalid_argument("a pair is out of range");
     }
-    std::vector<std::uint8_t> keep;
-    if (columns) {
-        keep.assign(n_columns_, 0);
-        for (index_t i = 0; i < n_columns; ++i) {
-            if (columns[i] >= 0 && columns[i] < n_columns_) keep[columns[i]] = 1;
-        }
-    }
-    // Each sweep's chords by column (-1 where no column).
-    std::vector<std::vector<index_t>> column_of(sweeps_.size());
-    index_t offset = 0;
-    for (index_t k = 0; k < n_sweeps(); ++k) {
-        column_of[k].assign(sweeps_[k]->chord_length.size(), -1);
-        for (index_t c : columns_[k]) {
-            if (!columns || keep[offset]) column_of[k][c] = offset;
-            ++offset;
-        }
-    }
-    if (!columns) {
-        check();
-        update_kept_rows();
-        kept_row_.resize(n_points);
-        is_kept_.resize(n_points, 0);
-    }
+    const std::vector<std::vector<index_t>> column_of = column_numbers(nullptr);
+    check();
+    update_kept_rows();
+    kept_row_.resize(n_points);
+    is_kept_.resize(n_points, 0);
     SparseRows out;
     out.n_cols = n_columns_;
     const std::vector<const index_t*> pc = pointers(column_of);
@@ -230,20 +259,8 @@ SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
         const PairNodes nodes = nodes_of(block_pairs);
         const std::vector<const index_t*>& pa = nodes.pa;
         const std::vector<const index_t*>& pb = nodes.pb;
-        const index_t entries = static_cast<index_t>(out.indices.size());
         const index_t n_rows = static_cast<index_t>(out.indptr.size()) - 1;
-        if (columns) {  // a cover's few columns: walked afresh, nothing kept
-            if (climb.empty()) climb = climbs(sweeps_, pc);
-            SparseRows part = cover_rows(sweeps_, climb, pa, pb, pc, stop - start, n_columns_,
-                                         max_entries - entries);
-            for (std::size_t r = 1; r < part.indptr.size(); ++r) {
-                out.indptr.push_back(part.indptr[r] + entries);
-            }
-            out.indices.insert(out.indices.end(), part.indices.begin(), part.indices.end());
-            for (index_t r : part.row_of) out.row_of.push_back(r + n_rows);
-            continue;
-        }
-        // Every column: the kept rows, the missing ones walked and kept first.
+        // The kept rows, the missing ones walked and kept first.
         const std::vector<index_t> first = first_of_row(pa, pb, stop - start, row_of);
         missing.clear();
         for (index_t i : first) {

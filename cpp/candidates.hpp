@@ -43,16 +43,21 @@ class Candidates {
     // Freezes the candidates as the columns of the next rows.
     CandidateColumns refresh();
 
-    // The rows of pairs `pairs` (all n_points pairs when null) over the frozen columns
-    // (only `columns` when not null), built a block of `block` pairs at a time with
-    // `check` called before each; pairs in the same nodes everywhere share a row within
-    // a block. Points only ever grow by appending: each is located once per sweep. A
+    // The rows of pairs `pairs` (all n_points pairs when null) over the frozen columns,
+    // built a block of `block` pairs at a time with `check` called before each; pairs in
+    // the same nodes everywhere share a row within a block. Points only ever grow by appending: each is located once per sweep. A
     // pair's row over all columns is kept: after a refresh only the entries of the new
     // columns are walked, the kept ones renumbered (the columns only ever grow, and keep
     // their order), so a round costs the rows' new entries, not all of them again.
     SparseRows rows(const double* a, const double* b, index_t n_points, const index_t* pairs,
-                    index_t n_pairs, const index_t* columns, index_t n_columns,
-                    index_t max_entries, index_t block, const std::function<void()>& check);
+                    index_t n_pairs, index_t max_entries, index_t block,
+                    const std::function<void()>& check);
+
+    // Which of the n_points pairs some of `columns` (frozen column numbers) alone
+    // separates: a cover's test of the pairs outside its rows, a few look-ups a pair.
+    std::vector<std::uint8_t> separated(const double* a, const double* b, index_t n_points,
+                                        const index_t* columns, index_t n_columns,
+                                        const std::function<void()>& check);
 
     index_t n_sweeps() const { return static_cast<index_t>(sweeps_.size()); }
     index_t n_columns() const { return n_columns_; }
@@ -65,6 +70,8 @@ class Candidates {
         std::vector<const index_t*> pa, pb;
     };
     PairNodes nodes_of(const std::vector<index_t>& pairs) const;
+    // Each sweep's chords by column (-1 where none, or where `keep` is given and not set).
+    std::vector<std::vector<index_t>> column_numbers(const std::vector<std::uint8_t>* keep) const;
     // Brings every kept row to the current columns.
     void update_kept_rows();
     // Computes and keeps the rows of `pairs` (over columns with column_of[k][chord] >= 0).

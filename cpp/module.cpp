@@ -400,17 +400,14 @@ NB_MODULE(_core, m) {
              "columns of the rows to come.")
         .def("rows",
              [](cd::Candidates& c, In<double> a, In<double> b, std::optional<In<index_t>> pairs,
-                std::optional<In<index_t>> columns, index_t max_entries, index_t block,
-                nb::callable check) {
+                index_t max_entries, index_t block, nb::callable check) {
                  const index_t n = point_rows(a, "points_a");
                  check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
                             static_cast<std::size_t>(n), "points_a and points_b");
                  if (block < 1) throw std::invalid_argument("block must be positive");
                  cd::SparseRows rows = c.rows(
                      a.data(), b.data(), n, pairs ? pairs->data() : nullptr,
-                     pairs ? static_cast<index_t>(pairs->size()) : 0,
-                     columns ? columns->data() : nullptr,
-                     columns ? static_cast<index_t>(columns->size()) : 0, max_entries, block,
+                     pairs ? static_cast<index_t>(pairs->size()) : 0, max_entries, block,
                      [&] { check(); });
                  const std::size_t nnz = rows.indices.size(), n_rows = rows.indptr.size(),
                                    n_of = rows.row_of.size();
@@ -418,11 +415,25 @@ NB_MODULE(_core, m) {
                                        owned(std::move(rows.indices), {nnz}),
                                        owned(std::move(rows.row_of), {n_of}));
              },
-             "points_a"_a, "points_b"_a, "pairs"_a.none(), "columns"_a.none(),
-             "max_entries"_a, "block"_a, "check"_a,
+             "points_a"_a, "points_b"_a, "pairs"_a.none(), "max_entries"_a, "block"_a,
+             "check"_a,
              "(indptr, indices, row_of): the cover's rows of `pairs` (all when None) over the "
-             "frozen columns (only `columns` when given), `block` pairs at a time; the points "
-             "only ever grow by appending. CoverTooLarge past max_entries entries.")
+             "frozen columns, `block` pairs at a time; the points only ever grow by "
+             "appending. CoverTooLarge past max_entries entries.")
+        .def("separated",
+             [](cd::Candidates& c, In<double> a, In<double> b, In<index_t> columns,
+                nb::callable check) {
+                 const index_t n = point_rows(a, "points_a");
+                 check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
+                            static_cast<std::size_t>(n), "points_a and points_b");
+                 std::vector<std::uint8_t> out =
+                     c.separated(a.data(), b.data(), n, columns.data(),
+                                 static_cast<index_t>(columns.size()), [&] { check(); });
+                 return owned(std::move(out), {static_cast<std::size_t>(n)});
+             },
+             "points_a"_a, "points_b"_a, "columns"_a, "check"_a,
+             "(P,) uint8: the pairs that some of `columns` (frozen column numbers) alone "
+             "separates; the points only ever grow by appending.")
         .def_prop_ro("n_sweeps", &cd::Candidates::n_sweeps)
         .def_prop_ro("n_columns", &cd::Candidates::n_columns);
 

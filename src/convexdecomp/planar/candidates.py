@@ -123,14 +123,11 @@ class Candidates:
         return self.segments[columns], self.lengths[columns], self.directions[columns]
 
     def rows(self, points_a: np.ndarray, points_b: np.ndarray,
-             pairs: np.ndarray | None = None, columns: np.ndarray | None = None,
-             check=_no_check) -> tuple[CoverRows, np.ndarray]:
+             pairs: np.ndarray | None = None, check=_no_check) -> tuple[CoverRows, np.ndarray]:
         """The cover's rows of `pairs` (indices into the pair arrays; all by default) by
         columns (the candidates in column order), and each of those pairs' row: a row
         lists the candidates that alone separate a pair (the bridges on its tree path in
         each candidate's own sweep); pairs in the same nodes of every sweep share a row.
-        `columns` keeps only those candidates (the rest are no column): with a cover's
-        columns, a pair's row is empty where it leaves it unseparated.
 
         The pair arrays only ever grow by appending, and a sweep never changes, so the
         core locates each pair once per sweep and keeps its nodes for later rounds.
@@ -141,7 +138,6 @@ class Candidates:
             indptr, indices, row_of = self.core.rows(
                 _points(points_a), _points(points_b),
                 None if pairs is None else np.ascontiguousarray(pairs, dtype=np.int64),
-                None if columns is None else np.ascontiguousarray(columns, dtype=np.int64),
                 max_entries, ROW_BLOCK, check)
         except _core.CoverTooLarge:
             n_pairs = len(points_a) if pairs is None else len(pairs)
@@ -154,10 +150,11 @@ class Candidates:
 
     def separated(self, points_a: np.ndarray, points_b: np.ndarray, columns: np.ndarray,
                   check=_no_check) -> np.ndarray:
-        """(P,) bool: the pairs that some of `columns` alone separates (a cover's rows
-        restricted to its own columns: a few entries a pair)."""
-        rows, row_of = self.rows(points_a, points_b, columns=columns, check=check)
-        return (np.diff(rows.indptr) > 0)[row_of]
+        """(P,) bool: the pairs that some of `columns` alone separates (per sweep, the
+        nearest chosen bridge above either node: a few look-ups a pair)."""
+        return self.core.separated(_points(points_a), _points(points_b),
+                                   np.ascontiguousarray(columns, dtype=np.int64),
+                                   check).view(bool)
 
 
 def _points(points: np.ndarray) -> np.ndarray:
