@@ -69,6 +69,14 @@ def test_a_2d_api_call_loads_nothing_of_3d():
     assert not loaded & set(HEAVY_3D + ("skimage", "PIL"))
 
 
+def test_a_polygon_with_holes_loads_no_scipy():
+    # its opening tree is a union-find of our own: scipy.cluster's took 0.6 s to import
+    code = ("from shapely.geometry import box\nimport convexdecomp\n"
+            "ring = box(0, 0, 4, 4).difference(box(1, 1, 3, 3))\n"
+            "assert len(convexdecomp.decompose(ring, epsilon=0.05).parts) >= 4")
+    assert "scipy" not in loaded_after(code)
+
+
 def test_the_lazy_names_are_the_public_ones():
     for name in convexdecomp.__all__:
         assert getattr(convexdecomp, name) is not None

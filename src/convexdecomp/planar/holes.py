@@ -20,6 +20,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from .shape import PlanarShape
+from .unionfind import UnionFind
 
 __all__ = ["SLIT_WIDTH", "opening_chords", "slit_open"]
 
@@ -70,16 +71,13 @@ def opening_chords(shape: PlanarShape, directions: np.ndarray, cost=None):
     segments = np.array([f[0] for f in found])
     lengths = np.array([f[1] for f in found])
     price = lengths if cost is None else cost(segments, lengths)
-    # Start-up budget: scipy.cluster is loaded only for shapes with holes.
-    from scipy.cluster.hierarchy import DisjointSet
-
-    tree = DisjointSet(range(shape.holes + 1))
+    tree = UnionFind(shape.holes + 1)
     taken: list[int] = []
     for k in np.lexsort((lengths, price)).tolist():
         a, b = found[k][3], found[k][4]
         if tree.connected(a, b) or _crosses_any(segments[k], segments[taken]):
             continue
-        tree.merge(a, b)
+        tree.join(a, b)
         taken.append(k)
         if len(taken) == shape.holes:
             break

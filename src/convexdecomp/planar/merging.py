@@ -19,6 +19,7 @@ from shapely.geometry import Polygon
 from .. import _core
 from ..metrics import EXACT_HULL_VERTICES
 from .cutting import chord_sides, part_index
+from .unionfind import UnionFind
 
 __all__ = ["ShiftedCuts", "join_parts", "merge_parts", "shift_joins"]
 
@@ -66,14 +67,7 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
     side_a, side_b = chord_sides(segments, offset)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
     limits = np.broadcast_to(np.asarray(limit, dtype=float), (len(segments),))
-    root = list(range(len(parts)))
-
-    def find(i: int) -> int:
-        while root[i] != i:
-            root[i] = root[root[i]]
-            i = root[i]
-        return i
-
+    sets = UnionFind(len(parts))
     version = [0] * len(parts)
     failed: set[tuple[int, int, int, int, float]] = set()
     joined = 0
@@ -84,7 +78,7 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
         for k in order.tolist():
             if ia[k] < 0 or ib[k] < 0:
                 continue
-            a, b = find(int(ia[k])), find(int(ib[k]))
+            a, b = sets.find(int(ia[k])), sets.find(int(ib[k]))
             if a == b:
                 continue
             a, b = min(a, b), max(a, b)
@@ -96,11 +90,11 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
                 failed.add(key)
                 continue
             parts[a], depths[a] = joined_part
-            root[b] = a
+            sets.join(a, b)  # a, the smaller, names the joined part
             version[a] += 1
             joined += 1
             changed = True
-    keep = [i for i in range(len(parts)) if find(i) == i]
+    keep = [i for i in range(len(parts)) if sets.find(i) == i]
     order_parts = sorted(keep, key=lambda i: -parts[i].area)
     return [parts[i] for i in order_parts], depths[order_parts], joined
 
