@@ -7,7 +7,7 @@
 #include <numeric>
 
 #include "depth.hpp"
-#include "predicates.hpp"
+#include "geometry.hpp"
 #include "slide.hpp"
 
 namespace cd {
@@ -53,114 +53,65 @@ void close(Ring& r) {  // as shapely's Polygon closes an open ring
     if (n >= 2 && (r[0] != r[n - 2] || r[1] != r[n - 1])) r.insert(r.end(), {r[0], r[1]});
 }
 
-// GEOS's LengthIndexOfPoint: the position along the ring of the nearest point to p,
-// the first segment of least distance.
-double locate_on(const Ring& r, const double* p) {
-    double best = std::numeric_limits<double>::infinity(), at = 0.0, start = 0.0;
-    for (index_t i = 0; i + 1 < n_points(r); ++i) {
-        const double ax = r[2 * i], ay = r[2 * i + 1], bx = r[2 * i + 2], by = r[2 * i + 3];
-        const double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
-        const double seg = std::sqrt(len2);
-        double distance, fraction;
-        if (ax == bx && ay == by) {
-            distance = std::hypot(p[0] - ax, p[1] - ay);
-            fraction = 0.0;
-        } else {
-            const double f = ((p[0] - ax) * dx + (p[1] - ay) * dy) / len2;
-            if (f <= 0) {
-                distance = std::sqrt((p[0] - ax) * (p[0] - ax) + (p[1] - ay) * (p[1] - ay));
-            } else if (f >= 1) {
-                distance = std::sqrt((p[0] - bx) * (p[0] - bx) + (p[1] - by) * (p[1] - by));
-            } else {
-                const double s = ((ay - p[1]) * dx - (ax - p[0]) * dy) / len2;
-                distance = std::fabs(s) * seg;
-            }
-            fraction = (p[0] == ax && p[1] == ay) ? 0.0 : (p[0] == bx && p[1] == by) ? 1.0 : f;
-        }
-        const double measure = fraction <= 0 ? start : fraction <= 1 ? start + fraction * seg
-                                                                    : start + seg;
-        if (distance < best && measure > -1.0) {
-            best = distance;
-            at = measure;
-        }
-        start += seg;
-    }
-    return at;
-}
-
-// Whether the closed segments ab and cd meet.
-bool segments_meet(const double* a, const double* b, const double* c, const double* d) {
-    const int o1 = orient2d(a[0], a[1], b[0], b[1], c[0], c[1]);
-    const int o2 = orient2d(a[0], a[1], b[0], b[1], d[0], d[1]);
-    const int o3 = orient2d(c[0], c[1], d[0], d[1], a[0], a[1]);
-    const int o4 = orient2d(c[0], c[1], d[0], d[1], b[0], b[1]);
-    if (o1 * o2 < 0 && o3 * o4 < 0) return true;
-    const auto within = [](const double* p, const double* q, const double* x) {
-        return std::min(p[0], q[0]) <= x[0] && x[0] <= std::max(p[0], q[0]) &&
-               std::min(p[1], q[1]) <= x[1] && x[1] <= std::max(p[1], q[1]);
-    };
-    return (o1 == 0 && within(a, b, c)) || (o2 == 0 && within(a, b, d)) ||
-           (o3 == 0 && within(c, d, a)) || (o4 == 0 && within(c, d, b));
-}
-
 // Whether a closed ring that is simple but for its edge `chord` (from point chord to
 // chord + 1) is simple: the chord meets no other edge, and folds back on neither
 // neighbour. The rest of the ring is a stretch of a simple ring, so that is the test.
 bool simple_with_chord(const Ring& r, index_t chord) {
     const index_t m = n_points(r) - 1;  // edges
     if (m < 3) return false;
-    const double* p = &r[2 * chord];
-    const double* q = &r[2 * (chord + 1)];
+    const auto at = [&](index_t i) { return XY{r[2 * i], r[2 * i + 1]}; };
+    const XY p = at(chord), q = at(chord + 1);
     for (index_t k = 0; k < m; ++k) {
         if (k == chord) continue;
-        const double* a = &r[2 * k];
-        const double* b = &r[2 * (k + 1)];
+        const XY a = at(k), b = at(k + 1);
         const bool before = (k + 1) % m == chord, after = (chord + 1) % m == k;
         if (!before && !after) {
             if (segments_meet(p, q, a, b)) return false;
             continue;
         }
         // a neighbour shares one end with the chord: only folding back onto it meets it
-        const double* s = before ? p : q;    // the shared end
-        const double* o = before ? a : b;    // the neighbour's other end
-        const double* far = before ? q : p;  // the chord's other end
-        if (orient2d(o[0], o[1], s[0], s[1], far[0], far[1]) == 0 &&
-            (o[0] - s[0]) * (far[0] - s[0]) + (o[1] - s[1]) * (far[1] - s[1]) > 0) {
+        const XY s = before ? p : q;    // the shared end
+        const XY o = before ? a : b;    // the neighbour's other end
+        const XY far = before ? q : p;  // the chord's other end
+        if (orient(o, s, far) == 0 && (o.x - s.x) * (far.x - s.x) + (o.y - s.y) * (far.y - s.y) > 0) {
             return false;
         }
     }
     return true;
 }
 
-// The ring's geometry along its length: positions of its vertices and points between.
+// The ring's geometry along its length (GEOS's length-indexed line), and points of it
+// that are vertices exactly where they are one.
 struct Walk {
-    const Ring& coords;
-    std::vector<double> cum;  // (n + 1,) position of each point
+    LengthIndexedRing line;
     double length, snap;
 
-    explicit Walk(const Ring& r) : coords(r), cum(n_points(r), 0.0) {
-        for (index_t i = 1; i < n_points(r); ++i) {
-            const double dx = r[2 * i] - r[2 * i - 2], dy = r[2 * i + 1] - r[2 * i - 1];
-            cum[i] = cum[i - 1] + std::sqrt(dx * dx + dy * dy);
-        }
-        length = cum.back();
-        snap = 1e-12 * length;
-    }
-    index_t n_vertices() const { return n_points(coords) - 1; }
+    explicit Walk(const Ring& r) : line(open_points(r)), length(line.length), snap(1e-12 * length) {}
 
-    void point(double position, Ring& out) const {  // a vertex exactly where it is one
+    static std::vector<XY> open_points(const Ring& r) {
+        std::vector<XY> out;
+        for (index_t i = 0; i + 1 < n_points(r); ++i) out.push_back({r[2 * i], r[2 * i + 1]});
+        return out;
+    }
+    index_t n_vertices() const { return static_cast<index_t>(line.ring.size()) - 1; }
+    void put(const XY& v, Ring& out) const { out.insert(out.end(), {v.x, v.y}); }
+
+    double locate(const double* p) const { return line.locate({p[0], p[1]}); }
+
+    void point(double position, Ring& out) const {
+        const std::vector<double>& cum = line.start;
         position = py_mod(position, length);
         index_t k = static_cast<index_t>(std::upper_bound(cum.begin(), cum.end(), position) -
                                          cum.begin()) - 1;
         k = std::min(k, n_vertices() - 1);
+        const XY a = line.ring[k], b = line.ring[k + 1];
         if (position - cum[k] <= snap) {
-            out.insert(out.end(), {coords[2 * k], coords[2 * k + 1]});
+            put(a, out);
         } else if (cum[k + 1] - position <= snap) {
-            out.insert(out.end(), {coords[2 * k + 2], coords[2 * k + 3]});
+            put(b, out);
         } else {
             const double f = (position - cum[k]) / (cum[k + 1] - cum[k]);
-            out.insert(out.end(), {coords[2 * k] + f * (coords[2 * k + 2] - coords[2 * k]),
-                                   coords[2 * k + 1] + f * (coords[2 * k + 3] - coords[2 * k + 1])});
+            put({a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)}, out);
         }
     }
 
@@ -168,13 +119,13 @@ struct Walk {
         const double span = py_mod(end - start, length);
         std::vector<std::pair<double, index_t>> inside;
         for (index_t k = 0; k < n_vertices(); ++k) {
-            const double ahead = py_mod(cum[k] - start, length);
+            const double ahead = py_mod(line.start[k] - start, length);
             if (ahead > snap && ahead < span - snap) inside.emplace_back(ahead, k);
         }
         std::stable_sort(inside.begin(), inside.end(),
                          [](const auto& x, const auto& y) { return x.first < y.first; });
         point(start, out);
-        for (const auto& [_, k] : inside) out.insert(out.end(), {coords[2 * k], coords[2 * k + 1]});
+        for (const auto& [_, k] : inside) put(line.ring[k], out);
         point(end, out);
     }
 };
@@ -251,9 +202,9 @@ std::optional<Slid> slide_cut(const Ring& behind, const Ring& part, const double
     const Walk ring(part);
     const double length = ring.length;
     double pos[4];
-    for (int i = 0; i < 4; ++i) pos[i] = locate_on(part, i < 2 ? cut + 2 * i : far + 2 * (i - 2));
-    const double cut_len = std::hypot(cut[2] - cut[0], cut[3] - cut[1]);
-    const double far_len = std::hypot(far[2] - far[0], far[3] - far[1]);
+    for (int i = 0; i < 4; ++i) pos[i] = ring.locate(i < 2 ? cut + 2 * i : far + 2 * (i - 2));
+    const double cut_len = norm(cut[2] - cut[0], cut[3] - cut[1]);
+    const double far_len = norm(far[2] - far[0], far[3] - far[1]);
     const double near = 1e-6 * length + set.tol;
     double u, v;
     if (std::fabs(py_mod(pos[1] - pos[0], length) - cut_len) < near) {
