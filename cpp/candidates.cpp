@@ -169,7 +169,6 @@ void Candidates::update_kept_rows() {
     }
     const std::vector<const index_t*> pc = pointers(new_column_of);
     const SparseRows added = walk_rows(kept, pc, climbs(sweeps_, pc));
-    std::vector<std::int32_t> merged;
     for (std::size_t i = 0; i < kept.size(); ++i) {
         std::vector<std::int32_t>& row = kept_row_[kept[i]];
         std::vector<std::int32_t> old;

@@ -46,6 +46,16 @@ nb::ndarray<nb::numpy, const T> view(const std::vector<T>& v, const cd::Sweep* s
     return nb::ndarray<nb::numpy, const T>(v.data(), shape, nb::find(const_cast<cd::Sweep*>(self)));
 }
 
+// (node_xy, ring_node, ring_start, face_start, last): faces as split_faces gives them,
+// and one more array about them (their areas, or their depths).
+nb::tuple faces_tuple(cd::Faces&& f, nb::object last) {
+    const std::size_t n = f.node_xy.size() / 2, m = f.ring_node.size();
+    const std::size_t rings = f.ring_start.size(), faces = f.face_start.size();
+    return nb::make_tuple(owned(std::move(f.node_xy), {n, 2}), owned(std::move(f.ring_node), {m}),
+                          owned(std::move(f.ring_start), {rings}),
+                          owned(std::move(f.face_start), {faces}), last);
+}
+
 void check_rows(std::size_t got, std::size_t want, const char* what) {
     if (got != want) throw std::invalid_argument(std::string(what) + ": lengths differ");
 }
@@ -712,13 +722,9 @@ NB_MODULE(_core, m) {
                   f = cd::split_faces(coords.data(), offsets.data(), n_rings, chords.data(),
                                       static_cast<index_t>(chords.shape(0)), snap, extend);
               }
-              const std::size_t n = f.node_xy.size() / 2, m = f.ring_node.size();
-              const std::size_t rings = f.ring_start.size(), faces = f.face_start.size();
               const std::size_t n_area = f.area.size();
-              return nb::make_tuple(owned(std::move(f.node_xy), {n, 2}), owned(std::move(f.ring_node), {m}),
-                                    owned(std::move(f.ring_start), {rings}),
-                                    owned(std::move(f.face_start), {faces}),
-                                    owned(std::move(f.area), {n_area}));
+              nb::object area = nb::cast(owned(std::move(f.area), {n_area}));
+              return faces_tuple(std::move(f), area);
           },
           "coords"_a, "offsets"_a, "chords"_a, "snap"_a, "extend"_a,
           "(node_xy, ring_node, ring_start, face_start, area): the faces inside the polygon "
@@ -741,13 +747,7 @@ NB_MODULE(_core, m) {
                                        snap, extend, tol, spacing, exact_hull_vertices);
               }
               if (!t) return nb::none();
-              cd::Faces& f = t->faces;
-              const std::size_t n = f.node_xy.size() / 2, m = f.ring_node.size();
-              const std::size_t rings = f.ring_start.size(), faces = f.face_start.size();
-              return nb::make_tuple(owned(std::move(f.node_xy), {n, 2}), owned(std::move(f.ring_node), {m}),
-                                    owned(std::move(f.ring_start), {rings}),
-                                    owned(std::move(f.face_start), {faces}),
-                                    owned(std::move(t->depth), {2}));
+              return faces_tuple(std::move(t->faces), nb::cast(owned(std::move(t->depth), {2})));
           },
           "coords"_a, "offsets"_a, "a"_a, "b"_a, "snap"_a, "extend"_a, "tol"_a, "spacing"_a,
           "exact_hull_vertices"_a,
