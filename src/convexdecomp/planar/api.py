@@ -33,8 +33,9 @@ from ..metrics import shape_radius
 from ..options import check_options
 from .cutting import snap_points
 from .decomposition import Decomposition
-from .engine import PINCH_SNAP, PolygonDecomposition, carry_back, decompose_polygon
+from .engine import PolygonDecomposition, carry_back, decompose_polygon
 from .result import Cut
+from .run import PINCH_SNAP
 from .shape import sweepable_pieces
 from .simplify import EPSILON_FRACTION, simplify_within
 
