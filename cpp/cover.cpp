@@ -306,21 +306,21 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             for (index_t r : col_rows[j]) {
                 if (row_alive[r] && (shortest < 0 || row_size[r] < row_size[shortest])) shortest = r;
             }
-            candidates.clear();
-            for (index_t i : row_cols[shortest]) {
-                if (i != j && col_alive[i] && col_size[i] >= col_size[j] && cost[i] <= cost[j]) {
-                    candidates.push_back(i);
+            // Whether some column that may replace j (no dearer, as many rows, and of
+            // equals the cheapest, then the first) has every alive row of j: the first
+            // found decides, so each candidate is tested row by row until one fails.
+            auto contains_j = [&](index_t i) {
+                for (index_t r : col_rows[j]) {
+                    if (row_alive[r] && r != shortest && !row_has(r, i)) return false;
                 }
-            }
-            for (index_t r : col_rows[j]) {
-                if (candidates.empty()) break;
-                if (!row_alive[r] || r == shortest) continue;
-                candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
-                                                [&](index_t i) { return !row_has(r, i); }),
-                                 candidates.end());
-            }
-            for (index_t i : candidates) {
-                if (cost[i] < cost[j] || col_size[i] > col_size[j] || i < j) {
+                return true;
+            };
+            for (index_t i : row_cols[shortest]) {
+                if (i == j || !col_alive[i] || col_size[i] < col_size[j] || cost[i] > cost[j]) {
+                    continue;
+                }
+                if (!(cost[i] < cost[j] || col_size[i] > col_size[j] || i < j)) continue;
+                if (contains_j(i)) {
                     col_alive[j] = 0;
                     dead_cols.push_back(j);
                     changed = true;
