@@ -517,22 +517,32 @@ NB_MODULE(_core, m) {
           "contour i being points[start[i]:start[i+1]], exactly as "
           "skimage.measure.find_contours(image, 0.5, positive_orientation='high') gives them.");
 
+    // A cover's rows as sorted column lists (CSR without values): the number of rows,
+    // after checking that every column is in range and each row's are sorted and unique.
+    auto check_cover_rows = [](const In<index_t>& indptr, const In<std::int32_t>& indices,
+                               index_t n_cols) {
+        if (indptr.size() < 1) throw std::invalid_argument("indptr needs at least one entry");
+        const std::size_t n_rows = indptr.size() - 1;
+        if (indptr.data()[0] != 0 || indptr.data()[n_rows] != static_cast<index_t>(indices.size())) {
+            throw std::invalid_argument("indptr must run from 0 to the number of entries");
+        }
+        for (std::size_t r = 0; r < n_rows; ++r) {
+            if (indptr.data()[r + 1] < indptr.data()[r]) {
+                throw std::invalid_argument("indptr must not decrease");
+            }
+            for (index_t i = indptr.data()[r]; i < indptr.data()[r + 1]; ++i) {
+                const std::int32_t c = indices.data()[i];
+                if (c < 0 || c >= n_cols || (i > indptr.data()[r] && c <= indices.data()[i - 1])) {
+                    throw std::invalid_argument("row columns must be sorted, unique, in range");
+                }
+            }
+        }
+        return n_rows;
+    };
     m.def("reduce_cover",
-          [](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {
-              const std::size_t n_rows = indptr.size() - 1;
-              if (indptr.size() < 1 || static_cast<index_t>(cost.size()) != n_cols ||
-                  indptr.data()[n_rows] != static_cast<index_t>(indices.size())) {
-                  throw std::invalid_argument("rows and costs do not match");
-              }
-              for (std::size_t r = 0; r < n_rows; ++r) {
-                  for (index_t i = indptr.data()[r]; i < indptr.data()[r + 1]; ++i) {
-                      const std::int32_t c = indices.data()[i];
-                      if (c < 0 || c >= n_cols || (i > indptr.data()[r] && c <= indices.data()[i - 1])) {
-                          throw std::invalid_argument("row columns must be sorted, unique, "
-                                                      "in range");
-                      }
-                  }
-              }
+          [check_cover_rows](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {
+              const std::size_t n_rows = check_cover_rows(indptr, indices, n_cols);
+              check_rows(cost.size(), static_cast<std::size_t>(n_cols), "cost");
               cd::Reduced r;
               {
                   nb::gil_scoped_release release;
@@ -546,20 +556,20 @@ NB_MODULE(_core, m) {
           "(rows, cols) left after duplicate and dominance removal of a 0/1 matrix given "
           "as sorted column lists (32-bit columns).");
 
-    // The roundings of a reduced cover: its dense (R, C) 0/1 matrix, held both ways.
-    auto matrix_of = [](const In<bool>& dense) {
-        if (dense.ndim() != 2) throw std::invalid_argument("the cover must be a 2-D array");
-        return cd::cover_matrix(reinterpret_cast<const std::uint8_t*>(dense.data()),
-                                static_cast<index_t>(dense.shape(0)),
-                                static_cast<index_t>(dense.shape(1)));
+    // The roundings of a reduced cover: its rows (as reduce_cover takes them), held both ways.
+    auto matrix_of = [check_cover_rows](const In<index_t>& indptr, const In<std::int32_t>& indices,
+                                        index_t n_cols) {
+        const std::size_t n_rows = check_cover_rows(indptr, indices, n_cols);
+        return cd::cover_matrix(indptr.data(), indices.data(), static_cast<index_t>(n_rows), n_cols);
     };
     auto as_array = [](std::vector<index_t>&& v) {
         const std::size_t n = v.size();
         return owned(std::move(v), {n});
     };
     m.def("round_cover",
-          [matrix_of, as_array](In<bool> dense, In<double> cost, In<double> x, In<index_t> known) {
-              const cd::CoverMatrix mat = matrix_of(dense);
+          [matrix_of, as_array](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols,
+                                In<double> cost, In<double> x, In<index_t> known) {
+              const cd::CoverMatrix mat = matrix_of(indptr, indices, n_cols);
               check_rows(cost.size(), static_cast<std::size_t>(mat.n_cols), "cost");
               check_rows(x.size(), static_cast<std::size_t>(mat.n_cols), "x");
               for (std::size_t i = 0; i < known.size(); ++i) {
@@ -583,22 +593,26 @@ NB_MODULE(_core, m) {
               for (auto& c : covers) out.append(as_array(std::move(c)));
               return out;
           },
-          "dense"_a, "cost"_a, "x"_a, "known"_a,
+          "indptr"_a, "indices"_a, "n_cols"_a, "cost"_a, "x"_a, "known"_a,
           "[covers]: the LP-order rounding, Chvatal's greedy and (with `known` columns) "
           "that greedy after them, each improved by single drops and swaps.");
     m.def("lp_order_cover",
-          [matrix_of, as_array](In<bool> dense, In<double> cost, In<double> x) {
-              const cd::CoverMatrix mat = matrix_of(dense);
+          [matrix_of, as_array](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols,
+                                In<double> cost, In<double> x) {
+              const cd::CoverMatrix mat = matrix_of(indptr, indices, n_cols);
               check_rows(cost.size(), static_cast<std::size_t>(mat.n_cols), "cost");
               check_rows(x.size(), static_cast<std::size_t>(mat.n_cols), "x");
               return as_array(cd::lp_order_cover(mat, cost.data(), x.data()));
           },
-          "dense"_a, "cost"_a, "x"_a,
+          "indptr"_a, "indices"_a, "n_cols"_a, "cost"_a, "x"_a,
           "The paper's rounding of the LP solution `x`: columns by decreasing value until "
           "every row is covered, then those the others cover dropped.");
     m.def("cover_blocks",
-          [matrix_of](In<bool> dense) { return cd::cover_blocks(matrix_of(dense)); },
-          "dense"_a, "Independent sub-covers: components of the row-column graph.");
+          [matrix_of](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols) {
+              return cd::cover_blocks(matrix_of(indptr, indices, n_cols));
+          },
+          "indptr"_a, "indices"_a, "n_cols"_a,
+          "Independent sub-covers: components of the row-column graph.");
 
     m.def("boundary_depths",
           [](In<double> coords, In<index_t> offsets, double spacing,

@@ -7,19 +7,16 @@
 
 namespace cd {
 
-CoverMatrix cover_matrix(const std::uint8_t* dense, index_t n_rows, index_t n_cols) {
+CoverMatrix cover_matrix(const index_t* indptr, const std::int32_t* indices, index_t n_rows,
+                         index_t n_cols) {
     CoverMatrix m;
     m.n_rows = n_rows;
     m.n_cols = n_cols;
     m.row_cols.resize(n_rows);
     m.col_rows.resize(n_cols);
-    for (index_t r = 0; r < n_rows; ++r) {
-        for (index_t c = 0; c < n_cols; ++c) {
-            if (dense[r * n_cols + c]) {
-                m.row_cols[r].push_back(c);
-                m.col_rows[c].push_back(r);
-            }
-        }
+    for (index_t r = 0; r < n_rows; ++r) {  // rows in order: each column's rows increase
+        m.row_cols[r].assign(indices + indptr[r], indices + indptr[r + 1]);
+        for (index_t c : m.row_cols[r]) m.col_rows[c].push_back(r);
     }
     return m;
 }

@@ -17,8 +17,9 @@ struct CoverMatrix {
     std::vector<std::vector<index_t>> row_cols, col_rows;
 };
 
-// From a dense row-major (n_rows, n_cols) 0/1 matrix.
-CoverMatrix cover_matrix(const std::uint8_t* dense, index_t n_rows, index_t n_cols);
+// From sorted column lists: row r is indices[indptr[r]:indptr[r + 1]] (CSR, no values).
+CoverMatrix cover_matrix(const index_t* indptr, const std::int32_t* indices, index_t n_rows,
+                         index_t n_cols);
 
 // The paper's rounding: columns by decreasing LP value x (then cost, then index) while
 // they cover a new row, then each taken column, most expensive first, dropped if the

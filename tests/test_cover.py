@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from convexdecomp.cover import solve_cover
+from convexdecomp.cover import CoverRows, solve_cover
 
 
 def brute_force(matrix, cost):
@@ -75,14 +75,35 @@ def test_cover_rows_take_and_coverage():
     np.testing.assert_array_equal(rows.covered_by(np.array([2])), [True, False, False])
 
 
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_rows_restricted_to_columns_and_read_by_column(seed):
+    rng = np.random.default_rng(seed)
+    dense = rng.random((rng.integers(0, 12), rng.integers(1, 12))) < 0.3  # empty rows too
+    rows = CoverRows.from_dense(dense)
+    cols = np.sort(rng.choice(dense.shape[1], rng.integers(0, dense.shape[1] + 1),
+                              replace=False))
+    np.testing.assert_array_equal(rows.columns(cols).dense(), dense[:, cols])
+    start, row = rows.by_column()
+    col, row_expected = np.nonzero(dense.T)  # by column, then row
+    np.testing.assert_array_equal(row, row_expected)
+    np.testing.assert_array_equal(np.diff(start), np.bincount(col, minlength=dense.shape[1]))
+
+
 def test_independent_blocks_are_counted():
     # Two blocks: rows 0-1 over columns 0-2, row 2 over columns 3-4 (reduction keeps both).
     matrix = np.array([[1, 1, 0, 0, 0], [0, 1, 1, 0, 0], [0, 0, 0, 1, 1]], dtype=bool)
     from convexdecomp import _core
 
-    assert _core.cover_blocks(matrix) == 2
-    assert _core.cover_blocks(np.ones((3, 3), dtype=bool)) == 1
-    assert _core.cover_blocks(np.eye(4, dtype=bool)) == 4
+    def blocks(dense):
+        rows = CoverRows.from_dense(dense)
+        return _core.cover_blocks(rows.indptr, rows.indices, rows.n_cols)
+
+    assert blocks(matrix) == 2
+    assert blocks(np.ones((3, 3), dtype=bool)) == 1
+    assert blocks(np.eye(4, dtype=bool)) == 4
+    with pytest.raises(ValueError, match="sorted, unique, in range"):
+        _core.cover_blocks(np.array([0, 2]), np.array([1, 0], dtype=np.int32), 2)
 
 
 @settings(max_examples=200, deadline=None)
@@ -100,9 +121,10 @@ def test_roundings_are_covers_no_single_drop_or_swap_improves(seed):
     cost = rng.integers(1, 4, n_cols).astype(float)  # ties decide
     x = np.round(rng.random(n_cols) * 2) / 2
     known = np.nonzero(rng.random(n_cols) < 0.2)[0].astype(np.int64)
-    covers = _core.round_cover(matrix, cost, x, known)
+    rows = CoverRows.from_dense(matrix)
+    covers = _core.round_cover(rows.indptr, rows.indices, rows.n_cols, cost, x, known)
     assert len(covers) == (3 if len(known) else 2)
-    again = _core.round_cover(matrix, cost, x, known)
+    again = _core.round_cover(rows.indptr, rows.indices, rows.n_cols, cost, x, known)
     for cover, repeat in zip(covers, again, strict=True):
         np.testing.assert_array_equal(cover, repeat)
         assert matrix[:, cover].any(axis=1).all()
@@ -113,7 +135,7 @@ def test_roundings_are_covers_no_single_drop_or_swap_improves(seed):
             fits = matrix[alone].all(axis=0)
             fits[j] = False
             assert not (fits & (cost < cost[j] * (1 - 1e-12))).any()
-    lp_order = _core.lp_order_cover(matrix, cost, x)
+    lp_order = _core.lp_order_cover(rows.indptr, rows.indices, rows.n_cols, cost, x)
     assert matrix[:, lp_order].any(axis=1).all()
 
 

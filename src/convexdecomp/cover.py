@@ -82,6 +82,27 @@ class CoverRows:
                                   np.ascontiguousarray(columns, dtype=np.int64),
                                   self.n_cols).view(bool)
 
+    def columns(self, cols: np.ndarray) -> CoverRows:
+        """Only the sorted columns `cols`, numbered 0, 1, ... in their order (each row
+        keeps its entries in those columns)."""
+        position = np.full(self.n_cols, -1, dtype=np.int32)
+        position[cols] = np.arange(len(cols), dtype=np.int32)
+        mapped = position[self.indices]
+        kept = mapped >= 0
+        row = np.repeat(np.arange(self.shape[0]), np.diff(self.indptr))
+        indptr = np.zeros(self.shape[0] + 1, dtype=np.int64)
+        np.cumsum(np.bincount(row[kept], minlength=self.shape[0]), out=indptr[1:])
+        return CoverRows(indptr, mapped[kept], len(cols))
+
+    def by_column(self) -> tuple[np.ndarray, np.ndarray]:
+        """The matrix column-wise: (start, rows), column c's rows (increasing) being
+        ``rows[start[c]:start[c + 1]]``."""
+        order = np.argsort(self.indices, kind="stable")  # rows stay in order
+        row = np.repeat(np.arange(self.shape[0], dtype=np.int32), np.diff(self.indptr))
+        start = np.zeros(self.n_cols + 1, dtype=np.int32)
+        np.cumsum(np.bincount(self.indices, minlength=self.n_cols), out=start[1:])
+        return start, row[order]
+
     def dense(self, rows: np.ndarray | None = None,
               cols: np.ndarray | None = None) -> np.ndarray:
         """The (R, C) boolean array, or only `rows` and `cols` of it."""
@@ -218,11 +239,13 @@ def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
                start: np.ndarray | None) -> CoverSolution:
     """Reduce every row of `packed` at once and solve what is left."""
     rows, cols = _core.reduce_cover(packed.indptr, packed.indices, packed.n_cols, cost)
-    sub = packed.dense(rows, cols)
+    # What is left stays sparse: a jagged star's reduced cover has millions of cells
+    # and a few in a hundred set, and dense it took longer than its LP.
+    sub = packed.take(rows).columns(cols)
     sub_cost = cost[cols]
-    blocks = _core.cover_blocks(sub)
-    if (sub.sum(axis=1) == 1).all():  # the reduction decided: each row has one column
-        pick = np.nonzero(sub.any(axis=0))[0]
+    blocks = _core.cover_blocks(sub.indptr, sub.indices, sub.n_cols)
+    if (np.diff(sub.indptr) == 1).all():  # the reduction decided: each row has one column
+        pick = np.unique(sub.indices)
         bound, optimal, calls = float(sub_cost[pick].sum()), True, 0
     else:
         # The known cover in the reduced columns: a dropped column's rows are a subset
@@ -239,7 +262,7 @@ def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
     )
 
 
-def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, settings: _Settings,
+def _solve_reduced(matrix: CoverRows, cost: np.ndarray, settings: _Settings,
                    known: np.ndarray | None):
     """(picked columns, lower bound, proven optimal, solver calls) of a reduced cover.
 
@@ -256,7 +279,8 @@ def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, settings: _Settings,
     if np.all(np.minimum(x, 1 - x) < 1e-7):
         return np.nonzero(x > 0.5)[0], lp_bound, True, 1
     if settings.method == "lp-greedy":  # the paper's rule, as the paper states it
-        return _core.lp_order_cover(matrix, cost, x), lp_bound, False, 1
+        return (_core.lp_order_cover(matrix.indptr, matrix.indices, matrix.n_cols, cost, x),
+                lp_bound, False, 1)
     rounded = _round(matrix, cost, x, known)
     upper = float(cost[rounded].sum())
     if upper <= lp_bound * (1 + 1e-9) + 1e-12:
@@ -266,16 +290,16 @@ def _solve_reduced(matrix: np.ndarray, cost: np.ndarray, settings: _Settings,
     keep = reduced_cost <= upper - lp_bound + 1e-9 * max(1.0, abs(upper))
     keep[rounded] = True
     cols = np.nonzero(keep)[0]
-    y, bound, optimal, _ = _solve_highs(matrix[:, cols], cost[cols], integer=True,
+    y, bound, optimal, _ = _solve_highs(matrix.columns(cols), cost[cols], integer=True,
                                         settings=settings,
                                         start=np.searchsorted(cols, rounded))
     pick = cols[np.nonzero(y > 0.5)[0]] if y is not None else None
-    if pick is None or not matrix[:, pick].any(axis=1).all() or cost[pick].sum() > upper:
+    if pick is None or not matrix.covered_by(pick).all() or cost[pick].sum() > upper:
         return rounded, lp_bound, False, 2  # the node limit left a worse incumbent
     return pick, max(bound, lp_bound), optimal, 2
 
 
-def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
+def _solve_highs(matrix: CoverRows, cost: np.ndarray, *, integer: bool,
                  settings: _Settings, start: np.ndarray | None = None):
     """(x, lower bound, proven optimal, reduced costs) of the cover program, HiGHS silent
     and bounded by nodes only; `start` (columns) is handed to branch-and-bound as its
@@ -283,9 +307,7 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
     import highspy  # only when a cover needs the solver (start-up budget)
 
     n_rows, n_cols = matrix.shape
-    r, c = np.nonzero(matrix.T)  # column-wise: r is the column, c the row
-    col_start = np.zeros(n_cols + 1, dtype=np.int32)
-    np.cumsum(np.bincount(r, minlength=n_cols), out=col_start[1:])
+    col_start, row_index = matrix.by_column()
     kind = highspy.HighsVarType.kInteger if integer else highspy.HighsVarType.kContinuous
     h = highspy.Highs()
     h.setOptionValue("output_flag", False)
@@ -317,11 +339,11 @@ def _solve_highs(matrix: np.ndarray, cost: np.ndarray, *, integer: bool,
         h.setOptionValue("time_limit", left)
     # The model as flat arrays (a HighsLp's attributes are converted one by one: a
     # quarter of a small LP's time went there).
-    h.passModel(n_cols, n_rows, len(c), int(highspy.MatrixFormat.kColwise),
+    h.passModel(n_cols, n_rows, len(row_index), int(highspy.MatrixFormat.kColwise),
                 int(highspy.ObjSense.kMinimize), 0.0, np.ascontiguousarray(cost, dtype=float),
                 np.zeros(n_cols), np.ones(n_cols), np.ones(n_rows),
-                np.full(n_rows, highspy.kHighsInf), col_start, c.astype(np.int32),
-                np.ones(len(c)), np.full(n_cols, int(kind), dtype=np.int32))
+                np.full(n_rows, highspy.kHighsInf), col_start, row_index,
+                np.ones(len(row_index)), np.full(n_cols, int(kind), dtype=np.int32))
     if start is not None:
         incumbent = highspy.HighsSolution()
         values = np.zeros(n_cols)
@@ -352,7 +374,7 @@ def _timeout() -> DecompositionTimeout:
                                 "its timeout")
 
 
-def _round(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray,
+def _round(matrix: CoverRows, cost: np.ndarray, x: np.ndarray,
            known: np.ndarray | None = None) -> np.ndarray:
     """The cheapest of several covers, each improved by single drops and swaps until
     none makes it cheaper (most expensive column first): the paper's LP-order rounding,
@@ -361,5 +383,5 @@ def _round(matrix: np.ndarray, cost: np.ndarray, x: np.ndarray,
     (ties go to the lowest column), so the result is the same anywhere; the compiled
     core builds them (``cpp/rounding.cpp``)."""
     known = np.empty(0, np.int64) if known is None else np.asarray(known, np.int64)
-    covers = _core.round_cover(matrix, cost, x, known)
+    covers = _core.round_cover(matrix.indptr, matrix.indices, matrix.n_cols, cost, x, known)
     return min(covers, key=lambda c: (float(cost[c].sum()), len(c)))
