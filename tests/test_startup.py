@@ -5,6 +5,7 @@ package's engines) ended up in ``sys.modules``: a deterministic stand-in for sta
 time, which benchmarks/startup.py measures.
 """
 
+import importlib
 import json
 import subprocess
 import sys
@@ -15,7 +16,8 @@ import convexdecomp
 
 #: Never needed by a 2D command.
 HEAVY_3D = ("trimesh", "igl", "cc3d", "dask", "distributed", "networkx", "matplotlib",
-            "convexdecomp.cells", "convexdecomp.solid.api", "scipy.ndimage")
+            "convexdecomp.cells", "convexdecomp.solid.api", "convexdecomp.robot.api",
+            "scipy.ndimage")
 #: Nor by ``import convexdecomp`` or the parser, which need no engine at all.
 HEAVY = HEAVY_3D + ("numpy", "scipy", "PIL", "skimage", "highspy", "convexdecomp.planar",
                     "convexdecomp.api")
@@ -83,5 +85,10 @@ def test_the_lazy_names_are_the_public_ones():
         assert name in dir(convexdecomp)
     assert convexdecomp.load_shape is convexdecomp.api.load_shape
     assert convexdecomp.SolidDecomposition is convexdecomp.solid.SolidDecomposition
+    robot = importlib.import_module("convexdecomp.robot")
+    for name in robot.__all__:  # the robot package's, on first use too
+        assert getattr(robot, name) is getattr(importlib.import_module(".api", robot.__name__),
+                                               name)
+        assert name in dir(robot)
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         convexdecomp.nothing  # noqa: B018

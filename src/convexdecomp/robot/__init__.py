@@ -8,6 +8,17 @@ references, :mod:`.jobs` decomposes one mesh with the public
 engine knows nothing of robots.
 """
 
-from .api import LinkReport, RobotReport, decompose_robot
+from typing import TYPE_CHECKING
+
+from ..lazy import lazy_names
 
 __all__ = ["decompose_robot", "RobotReport", "LinkReport"]
+
+# Start-up budget: the command line reads the cache's constants (``robot.cache``) for its
+# help text; the robot reader, writer and XML parser are imported on first use.
+_LAZY = {name: ".api" for name in __all__}
+
+if TYPE_CHECKING:
+    from .api import LinkReport, RobotReport, decompose_robot
+
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, __all__)
