@@ -88,12 +88,16 @@ CandidateColumns Candidates::refresh() {
     return out;
 }
 
-void Candidates::locate_points(const double* a, const double* b, index_t n_points) {
+void Candidates::locate_points(const double* a, const double* b, index_t n_points,
+                               const std::function<void()>& check) {
     for (index_t k = 0; k < n_sweeps(); ++k) {
         auto& known_a = located_a_[k];
         auto& known_b = located_b_[k];
         const index_t have = static_cast<index_t>(known_a.size());
         if (have >= n_points) continue;
+        // Between sweeps, the deadline: a jagged star's first rows locate 100,000 points
+        // in 60 sweeps (a second and more); each sweep keeps what it has located.
+        check();
         const std::vector<index_t> tail_a = locate(*sweeps_[k], a + 2 * have, n_points - have);
         const std::vector<index_t> tail_b = locate(*sweeps_[k], b + 2 * have, n_points - have);
         known_a.insert(known_a.end(), tail_a.begin(), tail_a.end());
@@ -201,7 +205,7 @@ std::vector<std::uint8_t> Candidates::separated(const double* a, const double* b
                                                 index_t n_points, const index_t* columns,
                                                 index_t n_columns,
                                                 const std::function<void()>& check) {
-    locate_points(a, b, n_points);
+    locate_points(a, b, n_points, check);
     std::vector<std::uint8_t> keep(n_columns_, 0);
     for (index_t i = 0; i < n_columns; ++i) {
         if (columns[i] >= 0 && columns[i] < n_columns_) keep[columns[i]] = 1;
@@ -234,7 +238,7 @@ std::vector<std::uint8_t> Candidates::separated(const double* a, const double* b
 SparseRows Candidates::rows(const double* a, const double* b, index_t n_points,
                             const index_t* pairs, index_t n_pairs, index_t max_entries,
                             index_t block, const std::function<void()>& check) {
-    locate_points(a, b, n_points);
+    locate_points(a, b, n_points, check);
     if (!pairs) n_pairs = n_points;
     for (index_t i = 0; i < n_pairs; ++i) {
         const index_t p = pairs ? pairs[i] : i;

@@ -63,7 +63,10 @@ class Candidates {
     index_t n_columns() const { return n_columns_; }
 
   private:
-    void locate_points(const double* a, const double* b, index_t n_points);
+    // Each of the n_points pairs' points located in every sweep (those not yet located),
+    // `check` called before each sweep.
+    void locate_points(const double* a, const double* b, index_t n_points,
+                       const std::function<void()>& check);
     // The nodes of `pairs` in every sweep, with a pointer to each sweep's list.
     struct PairNodes {
         std::vector<std::vector<index_t>> a, b;

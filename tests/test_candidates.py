@@ -101,3 +101,37 @@ def test_kept_rows_after_new_columns_and_sweeps_match_fresh_rows():
     np.testing.assert_array_equal(kept.indptr, fresh.indptr)
     np.testing.assert_array_equal(kept.indices, fresh.indices)
     np.testing.assert_array_equal(kept_of, fresh_of)
+
+
+@pytest.mark.parametrize("which", ["rows", "separated"])
+def test_the_deadline_is_checked_between_sweeps_while_points_are_located(which):
+    # Locating new points is the first thing both calls do, sweep by sweep (a jagged
+    # star's first rows locate 100,000 points in 60 sweeps, a second and more): the
+    # deadline is checked before each sweep, and a call stopped there leaves what was
+    # located valid.
+    a, b = inside_points(40, 7), inside_points(40, 8)
+
+    def call(candidates, check):
+        if which == "rows":
+            return candidates.rows(a, b, check=check)
+        return candidates.separated(a, b, np.arange(len(candidates.lengths)), check)
+
+    candidates = comb_candidates()
+    calls = []
+    call(candidates, lambda: calls.append(1))
+    first = len(calls)
+    call(candidates, lambda: calls.append(1))  # the points are located already
+    assert first - (len(calls) - first) == len(DIRECTIONS)  # one check per sweep more
+
+    class Late(Exception):
+        pass
+
+    def late():
+        raise Late
+
+    stopped = comb_candidates()
+    with pytest.raises(Late):
+        call(stopped, late)
+    rows, row_of = stopped.rows(a, b)
+    fresh, fresh_of = comb_candidates().rows(a, b)
+    np.testing.assert_array_equal(rows.dense()[row_of], fresh.dense()[fresh_of])
