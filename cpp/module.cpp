@@ -908,6 +908,22 @@ NB_MODULE(_core, m) {
           },
           "node_lo"_a, "node_hi"_a, "adjacency"_a,
           "Largest directional concavity over the splits and merges of a Reeb structure.");
+    m.def("sweep_directional_concavity",
+          [](const cd::Sweep& s) {
+              // The same figure from a sweep's own arrays: a node spans its slab.
+              const std::size_t n = s.node_slab.size();
+              std::vector<double> lo(n), hi(n);
+              for (std::size_t i = 0; i < n; ++i) {
+                  lo[i] = s.level[s.node_slab[i]];
+                  hi[i] = s.level[s.node_slab[i] + 1];
+              }
+              return cd::directional_concavity(lo.data(), hi.data(), static_cast<index_t>(n),
+                                               s.adjacency.data(),
+                                               static_cast<index_t>(s.adjacency.size() / 2));
+          },
+          "sweep"_a,
+          "directional_concavity of a sweep's Reeb structure (its nodes' slabs and "
+          "adjacencies), without reading them out.");
 
     m.def("merge_convex",
           [](In<double> xy, In<index_t> triangles, In<index_t> face) {

@@ -3,6 +3,7 @@ from conftest import FRAME, U_SHAPE
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from convexdecomp import _core
 from convexdecomp.directions import half_circle_directions
 from convexdecomp.planar.shape import PlanarShape
 
@@ -73,6 +74,8 @@ def test_a_hole_touching_the_outer_ring_is_swept_in_every_direction(
         # The hole is still a hole: one independent cycle in the level-set graph.
         assert len(sweep.adjacency) == len(sweep.node_slab)
         assert 0 <= directional_concavity(sweep) <= 10 + 1e-9
+        # the core's reading of the sweep itself gives the same figure
+        assert _core.sweep_directional_concavity(sweep.core) == directional_concavity(sweep)
 
 
 def test_every_part_of_a_polygon_with_pinched_parts_is_measurable():

@@ -154,8 +154,8 @@ class PlanarResult:
         outline's parts are swept as a few hundred vertices, and each figure is within
         twice that tolerance of the part's own.
         """
+        from .. import _core
         from ..directions import half_circle_directions
-        from ..mutex import directional_concavity
         from .shape import PlanarShape
 
         directions = half_circle_directions(int(self.solver.get("base_directions", 16)))
@@ -165,7 +165,10 @@ class PlanarResult:
         for part in self.parts:
             copy = part.simplify(tolerance, preserve_topology=True) if tolerance else part
             shape = PlanarShape(copy)
-            values.append(max(directional_concavity(shape.sweep(d)) for d in directions))
+            # mutex.directional_concavity on the sweep, read by the core from the sweep
+            # itself (its arrays read out a sweep at a time were most of this loop)
+            values.append(max(_core.sweep_directional_concavity(shape.sweep(d).core)
+                              for d in directions))
         return readonly(np.array(values) / self.R)
 
     @cached_property
