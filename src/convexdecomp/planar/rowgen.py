@@ -58,12 +58,17 @@ class RoundCover:
                                             check=self._check)
         sizes = np.diff(rows.indptr)
         self.unservable[pairs[sizes[row_of] == 0]] = True
-        rows = rows.take(np.nonzero(sizes)[0])
+        # Copied only where something changes: a gear-like silhouette's first rows of a
+        # round are 17 million entries, and three copies of them were 0.6 s of its 4.
+        if not sizes.all():
+            rows = rows.take(np.nonzero(sizes)[0])
         built = self.built
+        if built.shape[0] == 0:
+            self.built = CoverRows(rows.indptr, rows.indices, built.n_cols)
+            return
         self.built = CoverRows(
             np.concatenate([built.indptr, rows.indptr[1:] + built.indptr[-1]]),
-            np.concatenate([built.indices, rows.indices.astype(built.indices.dtype)]),
-            built.n_cols)
+            np.concatenate([built.indices, rows.indices]), built.n_cols)
 
     def _record(self) -> None:
         """The largest cover the rounds solved: ``solver["cover_rows"]``, its entries."""
