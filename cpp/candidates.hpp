@@ -45,10 +45,11 @@ class Candidates {
 
     // The rows of pairs `pairs` (all n_points pairs when null) over the frozen columns,
     // built a block of `block` pairs at a time with `check` called before each; pairs in
-    // the same nodes everywhere share a row within a block. Points only ever grow by appending: each is located once per sweep. A
-    // pair's row over all columns is kept: after a refresh only the entries of the new
-    // columns are walked, the kept ones renumbered (the columns only ever grow, and keep
-    // their order), so a round costs the rows' new entries, not all of them again.
+    // the same nodes everywhere share a row within a block. Points only ever grow by
+    // appending: each is located once per sweep. A pair's row over all columns is kept:
+    // after a refresh only the entries of the new columns are walked, the kept ones
+    // renumbered (the columns only ever grow, and keep their order), so a round costs
+    // the rows' new entries, not all of them again.
     SparseRows rows(const double* a, const double* b, index_t n_points, const index_t* pairs,
                     index_t n_pairs, index_t max_entries, index_t block,
                     const std::function<void()>& check);

@@ -540,7 +540,8 @@ NB_MODULE(_core, m) {
         return n_rows;
     };
     m.def("reduce_cover",
-          [check_cover_rows](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols, In<double> cost) {
+          [check_cover_rows](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols,
+                             In<double> cost) {
               const std::size_t n_rows = check_cover_rows(indptr, indices, n_cols);
               check_rows(cost.size(), static_cast<std::size_t>(n_cols), "cost");
               cd::Reduced r;

@@ -83,40 +83,38 @@ class CoverRows:
                                   self.n_cols).view(bool)
 
     def columns(self, cols: np.ndarray) -> CoverRows:
-        """Only the sorted columns `cols`, numbered 0, 1, ... in their order (each row
-        keeps its entries in those columns)."""
+        """Only the columns `cols`, numbered 0, 1, ... in their order (each row keeps
+        its entries in those columns; sorted `cols` keep each row's sorted)."""
         position = np.full(self.n_cols, -1, dtype=np.int32)
         position[cols] = np.arange(len(cols), dtype=np.int32)
         mapped = position[self.indices]
         kept = mapped >= 0
-        row = np.repeat(np.arange(self.shape[0]), np.diff(self.indptr))
         indptr = np.zeros(self.shape[0] + 1, dtype=np.int64)
-        np.cumsum(np.bincount(row[kept], minlength=self.shape[0]), out=indptr[1:])
+        np.cumsum(np.bincount(self._entry_rows()[kept], minlength=self.shape[0]),
+                  out=indptr[1:])
         return CoverRows(indptr, mapped[kept], len(cols))
 
     def by_column(self) -> tuple[np.ndarray, np.ndarray]:
         """The matrix column-wise: (start, rows), column c's rows (increasing) being
         ``rows[start[c]:start[c + 1]]``."""
         order = np.argsort(self.indices, kind="stable")  # rows stay in order
-        row = np.repeat(np.arange(self.shape[0], dtype=np.int32), np.diff(self.indptr))
         start = np.zeros(self.n_cols + 1, dtype=np.int32)
         np.cumsum(np.bincount(self.indices, minlength=self.n_cols), out=start[1:])
-        return start, row[order]
+        return start, self._entry_rows()[order]
 
     def dense(self, rows: np.ndarray | None = None,
               cols: np.ndarray | None = None) -> np.ndarray:
         """The (R, C) boolean array, or only `rows` and `cols` of it."""
         part = self if rows is None else self.take(np.asarray(rows))
-        row = np.repeat(np.arange(part.shape[0]), np.diff(part.indptr))
-        col = part.indices
         if cols is not None:
-            position = np.full(self.n_cols, -1, dtype=np.int64)
-            position[cols] = np.arange(len(cols))
-            col = position[col]
-            row, col = row[col >= 0], col[col >= 0]
-        out = np.zeros((part.shape[0], self.n_cols if cols is None else len(cols)), dtype=bool)
-        out[row, col] = True
+            part = part.columns(np.asarray(cols))
+        out = np.zeros(part.shape, dtype=bool)
+        out[part._entry_rows(), part.indices] = True
         return out
+
+    def _entry_rows(self) -> np.ndarray:
+        """(entries,) int32: the row of each entry."""
+        return np.repeat(np.arange(self.shape[0], dtype=np.int32), np.diff(self.indptr))
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """Names a package imports on first use (PEP 562), for the start-up budget: ``import
-convexdecomp`` loads no engine, and the command line reads constants of the solid and
-batch packages without loading their engines.
+convexdecomp`` loads no engine, and the command line reads constants of the solid, batch
+and robot packages without loading their engines.
 
 Examples
 --------

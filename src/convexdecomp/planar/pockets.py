@@ -110,7 +110,7 @@ def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
         return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
     normal = np.column_stack([a[:, 1] - b[:, 1], b[:, 0] - a[:, 0]])
     directions = np.asarray(directions, dtype=float)
-    # elementwise, not through BLAS (see engine._turned)
+    # elementwise, not through BLAS (see rounds.turned)
     along = normal[:, :1] * directions[:, 0] + normal[:, 1:] * directions[:, 1]
     index = np.argmax(np.abs(along), axis=1)
     d = np.asarray(directions)[index]
