@@ -194,11 +194,15 @@ ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_s
         const double sx = chain[2 * s], sy = chain[2 * s + 1];
         for (index_t t = s + 2; t < n && t - s <= max_span; ++t) {
             const double ex = chain[2 * t] - sx, ey = chain[2 * t + 1] - sy;
-            const double length = std::hypot(ex, ey);
-            if (length == 0) continue;
-            // |cross| / length is the distance to the segment's line; compare unscaled.
-            const double limit = eps * length;
-            double far = limit;
+            // |cross| / length is the distance to the segment's line; compare unscaled,
+            // against eps * hypot (what decides). The square root of the squares is
+            // within a few units in the last place of hypot, and much faster: the scan
+            // keeps the farthest vertex (the first of equals) above a bound just below it,
+            // and hypot itself settles only a near tie.
+            const double squares = ex * ex + ey * ey;
+            if (squares == 0) continue;
+            const double rough = eps * std::sqrt(squares);
+            double far = rough * (1 - 1e-12);
             index_t at = -1;
             for (index_t k = s + 1; k < t; ++k) {
                 const double c = std::fabs((chain[2 * k] - sx) * ey - (chain[2 * k + 1] - sy) * ex);
@@ -207,7 +211,9 @@ ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_s
                     at = k;
                 }
             }
-            if (at >= 0) {
+            const bool strays =
+                at >= 0 && (far > rough * (1 + 1e-12) || far > eps * std::hypot(ex, ey));
+            if (strays) {
                 out.start.push_back(s);
                 out.partner.push_back(t);
                 out.deepest.push_back(at);

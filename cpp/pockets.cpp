@@ -20,7 +20,7 @@ bool strictly_in_ring(const std::vector<XY>& ring, XY p) {
     const std::size_t n = ring.size();
     for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
         const XY a = ring[j], b = ring[i];
-        if (orient(a, b, p) == 0 && in_box(a, b, p)) return false;
+        if (in_box(a, b, p) && orient(a, b, p) == 0) return false;  // the cheap test first
     }
     return in_ring(ring, p);
 }

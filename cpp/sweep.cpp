@@ -100,7 +100,7 @@ Sweep build_sweep(const double* xy, index_t n_vertices, const index_t* edges,
     s.edge_du.resize(n_edges);
     s.edge_rank_lo.resize(n_edges);
     s.edge_rank_hi.resize(n_edges);
-    std::vector<index_t> per_slab(n_slabs + 1, 0);
+    std::vector<index_t> per_slab(n_slabs + 1, 0), crossing_change(n_levels, 0);
     for (index_t e = 0; e < n_edges; ++e) {
         const index_t a = edges[2 * e], b = edges[2 * e + 1];
         const bool forward = rank[a] < rank[b];
@@ -112,13 +112,15 @@ Sweep build_sweep(const double* xy, index_t n_vertices, const index_t* edges,
         s.edge_u0[e] = u[low[e]];
         s.edge_dh[e] = h[high[e]] - h[low[e]];
         s.edge_du[e] = u[high[e]] - u[low[e]];
-        for (index_t k = s.edge_rank_lo[e]; k < s.edge_rank_hi[e]; ++k) ++per_slab[k + 1];
+        ++crossing_change[s.edge_rank_lo[e]];  // the edge crosses slabs lo .. hi - 1
+        --crossing_change[s.edge_rank_hi[e]];
     }
-    for (index_t k = 0; k < n_slabs; ++k) {
-        if (per_slab[k + 1] % 2) {
+    for (index_t k = 0, crossing = 0; k < n_slabs; ++k) {
+        crossing += crossing_change[k];
+        if (crossing % 2) {
             throw SweepError("odd number of boundary crossings in a slab (degenerate ties)");
         }
-        per_slab[k + 1] += per_slab[k];
+        per_slab[k + 1] = per_slab[k] + crossing;
     }
     s.cross_start = per_slab;  // (L,) = slabs + 1
     const index_t n_cross = s.cross_start[n_slabs];
@@ -196,17 +198,29 @@ Sweep build_sweep(const double* xy, index_t n_vertices, const index_t* edges,
         node_of[slot] = node;
         side_of[slot] = static_cast<std::int8_t>(i % 2);
     }
+    // Each node of slab k touches, in slab k + 1, the node its left edge bounds there and
+    // the node its right edge bounds (when the edge goes on): read node by node, these
+    // come sorted by lower node, and of one lower node the left one first (edges do not
+    // cross), so no sort is needed; a node whose two edges both go on into the same node
+    // touches it once.
     std::vector<std::pair<index_t, index_t>> adjacency;
-    for (index_t e = 0; e < n_edges; ++e) {
-        for (index_t slot = edge_offset[e]; slot + 1 < edge_offset[e + 1]; ++slot) {
-            if (side_of[slot] != side_of[slot + 1]) {
+    adjacency.reserve(n_nodes + 1);
+    for (index_t node = 0; node < n_nodes; ++node) {
+        const index_t k = s.node_slab[node];
+        index_t found[2] = {-1, -1};
+        for (int side = 0; side < 2; ++side) {
+            const index_t e = side ? s.node_right[node] : s.node_left[node];
+            if (s.edge_rank_hi[e] <= k + 1) continue;  // the edge ends at the level
+            const index_t slot = edge_offset[e] + (k + 1 - s.edge_rank_lo[e]);
+            if (side_of[slot] != side) {
                 throw SweepError("an edge changes sides between slabs (degenerate ties)");
             }
-            adjacency.emplace_back(node_of[slot], node_of[slot + 1]);
+            found[side] = node_of[slot];
         }
+        if (found[0] >= 0 && found[1] >= 0 && found[1] < found[0]) std::swap(found[0], found[1]);
+        if (found[0] >= 0) adjacency.emplace_back(node, found[0]);
+        if (found[1] >= 0 && found[1] != found[0]) adjacency.emplace_back(node, found[1]);
     }
-    std::sort(adjacency.begin(), adjacency.end());
-    adjacency.erase(std::unique(adjacency.begin(), adjacency.end()), adjacency.end());
     const index_t n_adj = static_cast<index_t>(adjacency.size());
     s.adjacency.resize(2 * n_adj);
     s.chord_level.resize(n_adj);
