@@ -16,6 +16,7 @@
 #include "nearest.hpp"
 #include "core.hpp"
 #include "cover.hpp"
+#include "partpairs.hpp"
 #include "paths.hpp"
 #include "pockets.hpp"
 #include "rounding.hpp"
@@ -125,6 +126,13 @@ index_t point_rows(const In<double>& points, const char* what) {
         throw std::invalid_argument(std::string(what) + " must be an (n, 2) array");
     }
     return static_cast<index_t>(points.shape(0));
+}
+
+// Pairs with their windows and directions as numpy arrays.
+nb::tuple directed(cd::DirectedPairs&& p) {
+    const std::size_t k = p.direction.size();
+    return nb::make_tuple(owned(std::move(p.a), {k, 2}), owned(std::move(p.b), {k, 2}),
+                          owned(std::move(p.window), {k, 2}), owned(std::move(p.direction), {k}));
 }
 
 }  // namespace
@@ -771,25 +779,49 @@ NB_MODULE(_core, m) {
           "depths; None where it is shorter than tol, leaves the polygon, runs along its "
           "boundary or does not cut it in two (recut.hpp).");
 
+    m.def("part_pairs",
+          [](In<double> ring, In<double> directions, double eps, double margin,
+             double pocket_factor, double start_spacing, double inset, double slide,
+             index_t bisections, index_t max_span, nb::callable check) {
+              const index_t n = point_rows(ring, "ring");
+              if (n < 4) throw std::invalid_argument("ring must be closed, of 4 points or more");
+              if (!(eps > 0)) throw std::invalid_argument("eps must be positive");
+              const index_t n_dirs = point_rows(directions, "directions");
+              const cd::PartPairSettings settings{
+                  eps, margin, pocket_factor,
+                  cd::PocketSettings{start_spacing, inset, slide, bisections, max_span}};
+              if (n_dirs == 0) throw std::invalid_argument("directions must not be empty");
+              return directed(cd::part_pairs(ring.data(), n, directions.data(), n_dirs, settings,
+                                             [&] { check(); }));
+          },
+          "ring"_a, "directions"_a, "eps"_a, "margin"_a, "pocket_factor"_a, "start_spacing"_a,
+          "inset"_a, "slide"_a, "bisections"_a, "max_span"_a, "check"_a,
+          "(points_a, points_b, windows, direction_index): the mutex pairs of the part whose "
+          "outer ring is `ring` (closed, counter-clockwise) in every direction and along its "
+          "pockets, the part prepared as PlanarShape prepares a polygon (partpairs.hpp).");
+
     m.def("pocket_pairs",
-          [](In<double> ring, double eps, double factor, double start_spacing, double inset,
-             double slide, index_t bisections, index_t max_span) {
+          [](In<double> ring, In<double> directions, double eps, double factor,
+             double start_spacing, double inset, double slide, index_t bisections,
+             index_t max_span) {
               if (ring.ndim() != 2 || ring.shape(1) != 2 || ring.shape(0) < 3) {
                   throw std::invalid_argument("ring must be an (n, 2) array of 3 points or more");
               }
               if (!(eps > 0)) throw std::invalid_argument("eps must be positive");
+              const index_t n_dirs = point_rows(directions, "directions");
+              if (n_dirs == 0) throw std::invalid_argument("directions must not be empty");
               const cd::PocketSettings settings{start_spacing, inset, slide, bisections, max_span};
-              cd::PocketPairs p = cd::pocket_pairs(ring.data(), static_cast<index_t>(ring.shape(0)),
-                                                   eps, factor, settings);
-              const std::size_t k = p.a.size() / 2;
-              return nb::make_tuple(owned(std::move(p.a), {k, 2}), owned(std::move(p.b), {k, 2}),
-                                    owned(std::move(p.bottom), {k, 2}));
+              cd::DirectedPairs p = cd::directed_pocket_pairs(
+                  ring.data(), static_cast<index_t>(ring.shape(0)), directions.data(), n_dirs,
+                  eps, factor, settings);
+              return directed(std::move(p));
           },
-          "ring"_a, "eps"_a, "factor"_a, "start_spacing"_a, "inset"_a, "slide"_a,
-          "bisections"_a, "max_span"_a,
-          "(a, b, bottom): the (factor * eps)-mutex pairs along the pockets deeper than eps "
-          "of the polygon whose outer ring (counter-clockwise, not closed) is `ring`, and "
-          "the deepest vertex of each pair's chain.");
+          "ring"_a, "directions"_a, "eps"_a, "factor"_a, "start_spacing"_a, "inset"_a,
+          "slide"_a, "bisections"_a, "max_span"_a,
+          "(points_a, points_b, windows, direction_index): the (factor * eps)-mutex pairs "
+          "along the pockets deeper than eps of the polygon whose outer ring "
+          "(counter-clockwise, not closed) is `ring`, each given the direction nearest its "
+          "own and its window of cut heights there (pockets.hpp).");
 
     m.def("cell_box",
           [](In<index_t> grid_index, In<index_t> cells) {

@@ -159,4 +159,35 @@ PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double fac
     return out;
 }
 
+DirectedPairs directed_pocket_pairs(const double* ring, index_t n, const double* directions,
+                                    index_t n_dirs, double eps, double factor,
+                                    const PocketSettings& settings) {
+    const PocketPairs pockets = pocket_pairs(ring, n, eps, factor, settings);
+    DirectedPairs out;
+    for (std::size_t p = 0; p < pockets.a.size() / 2; ++p) {
+        const double ax = pockets.a[2 * p], ay = pockets.a[2 * p + 1];
+        const double bx = pockets.b[2 * p], by = pockets.b[2 * p + 1];
+        const double nx = ay - by, ny = bx - ax;
+        index_t best = 0;
+        double best_along = -1.0;
+        for (index_t k = 0; k < n_dirs; ++k) {
+            const double along = std::fabs(nx * directions[2 * k] + ny * directions[2 * k + 1]);
+            if (along > best_along) {
+                best_along = along;
+                best = k;
+            }
+        }
+        const double dx = directions[2 * best], dy = directions[2 * best + 1];
+        const double h[3] = {ax * dx + ay * dy, bx * dx + by * dy,
+                             pockets.bottom[2 * p] * dx + pockets.bottom[2 * p + 1] * dy};
+        const double lo = std::min({h[0], h[1], h[2]}), hi = std::max({h[0], h[1], h[2]});
+        const double span = hi - lo;
+        out.a.insert(out.a.end(), {ax, ay});
+        out.b.insert(out.b.end(), {bx, by});
+        out.window.insert(out.window.end(), {lo - span, hi + span});
+        out.direction.push_back(best);
+    }
+    return out;
+}
+
 }  // namespace cd

@@ -93,4 +93,6 @@ def test_bad_ring_arrays_are_refused_by_name():
     with pytest.raises(ValueError, match="spacing"):
         _core.boundary_depths(np.zeros((4, 2)), np.array([0, 4]), 0.0, 1000)
     with pytest.raises(ValueError, match="ring"):
-        _core.pocket_pairs(np.zeros((2, 2)), 1.0, 1.0, 0.25, 1e-4, 1e-2, 20, 1024)
+        _core.pocket_pairs(np.zeros((2, 2)), np.eye(2), 1.0, 1.0, 0.25, 1e-4, 1e-2, 20, 1024)
+    with pytest.raises(ValueError, match="directions"):
+        _core.pocket_pairs(np.eye(3)[:, :2], np.empty((0, 2)), 1.0, 1.0, 0.25, 1e-4, 1e-2, 20, 1024)

@@ -3,6 +3,8 @@ part holds a point (DESIGN.md section 2, planar backend, step 5)."""
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
@@ -11,8 +13,8 @@ from .. import _core
 from .._core import NearestPoints
 from ..metrics import EXACT_HULL_VERTICES, ring_arrays
 
-__all__ = ["split_polygon", "split_with_depths", "split_in_two", "snap_to_vertices", "snap_points",
-           "part_index", "chord_sides"]
+__all__ = ["Faces", "face_depths", "split_polygon", "split_with_depths", "split_in_two",
+           "snap_to_vertices", "snap_points", "part_index", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
 # points computed in floating point reach across the boundary they lie on.
@@ -52,11 +54,76 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
     return _polygons(_faces(polygon, segments, scale, extend))
 
 
+class Faces(NamedTuple):
+    """The faces of a split as the core gives them (``cpp/arrangement.hpp``): the graph's
+    nodes (N, 2), every ring's nodes (closed), the rings' starts and the faces' starts
+    (each face's outer ring first, counter-clockwise)."""
+
+    xy: np.ndarray
+    ring_node: np.ndarray
+    ring_start: np.ndarray
+    face_start: np.ndarray
+
+    def outer_ring(self, face: int) -> np.ndarray:
+        """(n, 2) float: the closed outer ring of `face`."""
+        r = self.face_start[face]
+        return self.xy[self.ring_node[self.ring_start[r]:self.ring_start[r + 1]]]
+
+    def holes(self, face: int) -> int:
+        """How many holes `face` has."""
+        return int(self.face_start[face + 1] - self.face_start[face] - 1)
+
+    def polygons(self, faces=None) -> list[Polygon]:
+        """The polygons of `faces` (indices; all by default), in that order."""
+        if faces is None:
+            return _polygons(self)
+        faces = np.asarray(faces, dtype=np.int64)
+        if len(faces) == 0:
+            return []
+        first, last = self.face_start[faces], self.face_start[faces + 1]
+        rings = np.concatenate([np.arange(a, b) for a, b in zip(first, last, strict=True)])
+        starts, ends = self.ring_start[rings], self.ring_start[rings + 1]
+        nodes = np.concatenate([self.ring_node[a:b] for a, b in zip(starts, ends, strict=True)])
+        ring_start = np.concatenate([[0], np.cumsum(ends - starts)])
+        face_start = np.concatenate([[0], np.cumsum(last - first)])
+        return _polygons(Faces(self.xy, nodes, ring_start, face_start))
+
+
+def face_depths(polygon: Polygon, segments: np.ndarray, scale: float, spacing: float,
+                extend: float = 0.0):
+    """The faces that `segments` split `polygon` into, as :class:`Faces` (no polygon
+    built), with each face's depth concavity, deepest boundary point and hull normal,
+    as :func:`convexdecomp.metrics.depth_concavity` gives them (measured by the core on
+    the faces' own rings).
+
+    Returns
+    -------
+    faces : Faces
+    depths : (F,) float
+    points, normals : (F, 2) float
+        NaN where a face's hull has no area (its depth is 0).
+
+    Examples
+    --------
+    >>> from shapely.geometry import Polygon
+    >>> u = Polygon([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)])
+    >>> faces, depths, _, _ = face_depths(u, np.array([[[1, 1], [1, 0]]]), 3.0, 0.01)
+    >>> len(faces.face_start) - 1, depths.round(3).tolist()  # an L and the left post
+    (2, [0.894, 0.0])
+    """
+    if len(segments) == 0:  # the polygon as it is, one face
+        coords, offsets = ring_arrays(polygon)
+        faces = Faces(coords, np.arange(len(coords)), offsets, np.array([0, len(offsets) - 1]))
+    else:
+        faces = _faces(polygon, segments, scale, extend)
+    depths, points, normals = _core.face_depths(*faces, float(spacing), EXACT_HULL_VERTICES)
+    return faces, depths, points, normals
+
+
 def split_with_depths(polygon: Polygon, segments: np.ndarray, scale: float, spacing: float,
                       extend: float = 0.0):
     """:func:`split_polygon` with each face's depth concavity, deepest boundary point and
-    hull normal, as :func:`convexdecomp.metrics.depth_concavity` gives them, measured by
-    the core on the faces' own rings (no polygon read back).
+    hull normal (:func:`face_depths`, the faces built as polygons).
 
     Returns
     -------
@@ -74,15 +141,9 @@ def split_with_depths(polygon: Polygon, segments: np.ndarray, scale: float, spac
     >>> [p.area for p in parts], depths.round(3).tolist()  # an L is left, 2 / sqrt(5) deep
     ([4.0, 3.0], [0.894, 0.0])
     """
-    if len(segments) == 0:  # the polygon as it is, one face
-        coords, offsets = ring_arrays(polygon)
-        faces = (coords, np.arange(len(coords)), offsets, np.array([0, len(offsets) - 1]))
-        depths, points, normals = _core.face_depths(*faces, float(spacing),
-                                                    EXACT_HULL_VERTICES)
-        return [polygon], depths, points, normals
-    faces = _faces(polygon, segments, scale, extend)
-    depths, points, normals = _core.face_depths(*faces, float(spacing), EXACT_HULL_VERTICES)
-    return _polygons(faces), depths, points, normals
+    faces, depths, points, normals = face_depths(polygon, segments, scale, spacing, extend)
+    parts = [polygon] if len(segments) == 0 else faces.polygons()
+    return parts, depths, points, normals
 
 
 def split_in_two(ring: np.ndarray, a: np.ndarray, b: np.ndarray, scale: float, tol: float,
@@ -115,8 +176,8 @@ def split_in_two(ring: np.ndarray, a: np.ndarray, b: np.ndarray, scale: float, t
     return (first, second), depths.tolist()
 
 
-def _faces(polygon: Polygon, segments: np.ndarray, scale: float, extend: float):
-    """The faces as the core gives them: (nodes, ring nodes, ring starts, face starts)."""
+def _faces(polygon: Polygon, segments: np.ndarray, scale: float, extend: float) -> Faces:
+    """The faces as the core gives them."""
     # A half-chord ends at a reflex vertex; computed in floating point it may pass a hair
     # beside it and miss both edges there: ends this near a vertex are put on it, and the
     # other ends extended a hair so that they cross the edge they lie on.
@@ -124,7 +185,7 @@ def _faces(polygon: Polygon, segments: np.ndarray, scale: float, extend: float):
     chords = np.ascontiguousarray(np.asarray(segments, dtype=float).reshape(-1, 2, 2))
     xy, ring_node, ring_start, face_start, _ = _core.split_faces(
         coords, offsets, chords, _SNAP * scale, _EXTEND * scale + extend)
-    return xy, ring_node, ring_start, face_start
+    return Faces(xy, ring_node, ring_start, face_start)
 
 
 def _polygons(faces) -> list[Polygon]:

@@ -46,7 +46,7 @@ from shapely.geometry import Polygon
 
 from .. import _core
 
-__all__ = ["pocket_pairs"]
+__all__ = ["pocket_pairs", "POCKET_SETTINGS"]
 
 #: Pair starts along a pocket, as a fraction of epsilon (the chain's vertices all count
 #: for the distance, so this only sets how evenly the rows are spread).
@@ -66,6 +66,8 @@ BISECTIONS = 20
 #: A pair's two points are at most this many samples apart (256 epsilon of boundary): the
 #: scan per start is quadratic in its span, and a pocket's sub-arcs are far shorter.
 MAX_SPAN = 1024
+#: The settings above, in the order the core takes them.
+POCKET_SETTINGS = (START_SPACING, INSET, SLIDE, BISECTIONS, MAX_SPAN)
 
 
 def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
@@ -104,19 +106,5 @@ def pocket_pairs(polygon: Polygon, eps: float, directions: np.ndarray,
     """
     polygon = shapely.orient_polygons(polygon)
     ring = np.ascontiguousarray(shapely.get_coordinates(polygon.exterior)[:-1])
-    a, b, bottom = _core.pocket_pairs(ring, float(eps), float(factor), START_SPACING, INSET,
-                                      SLIDE, BISECTIONS, MAX_SPAN)
-    if len(a) == 0:
-        return np.empty((0, 2)), np.empty((0, 2)), np.empty((0, 2)), np.empty(0, dtype=int)
-    normal = np.column_stack([a[:, 1] - b[:, 1], b[:, 0] - a[:, 0]])
-    directions = np.asarray(directions, dtype=float)
-    # elementwise, not through BLAS (see rounds.turned)
-    along = normal[:, :1] * directions[:, 0] + normal[:, 1:] * directions[:, 1]
-    index = np.argmax(np.abs(along), axis=1)
-    d = np.asarray(directions)[index]
-    # The window: the heights of the chain (its two ends and its deepest point) along
-    # the assigned direction, widened by their span on each side.
-    h = np.column_stack([np.einsum("ij,ij->i", p, d) for p in (a, b, bottom)])
-    span = h.max(axis=1) - h.min(axis=1)
-    windows = np.column_stack([h.min(axis=1) - span, h.max(axis=1) + span])
-    return a, b, windows, index
+    directions = np.ascontiguousarray(directions, dtype=float).reshape(-1, 2)
+    return _core.pocket_pairs(ring, directions, float(eps), float(factor), *POCKET_SETTINGS)

@@ -25,14 +25,13 @@ from ..directions import direction_of_normal
 from ..metrics import deep_pockets
 from ..mutex import MARGIN
 from .candidates import Candidates
-from .cutting import split_with_depths
-from .pockets import pocket_pairs
+from .cutting import face_depths
+from .pockets import POCKET_SETTINGS, pocket_pairs
 from .rowgen import RoundCover, first_working_set
 from .run import NO_CHORDS, Run
-from .shape import PlanarShape, sweepable_pieces
-from .sweep import SweepError
+from .shape import PlanarShape
 
-__all__ = ["solve_verify", "shape_mutex_pairs", "turned"]
+__all__ = ["solve_verify", "shape_mutex_pairs", "part_mutex_pairs", "turned"]
 
 #: A part found deeper than epsilon is swept again with this smaller bound, so that the
 #: cuts its pairs call for leave a margin instead of landing just short again.
@@ -81,30 +80,23 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
         cover = RoundCover(run, candidates, pairs_a, pairs_b, working)
         solution = cover.solve()
         chosen = candidates.chosen(solution.chosen)
-        parts, depths, points, normals = split_with_depths(shape.polygon, chosen[0],
-                                                           scale, spacing)
+        faces, depths, points, normals = face_depths(shape.polygon, chosen[0], scale, spacing)
         clock.lap("split")
-        deep_parts, new_a, new_b = [], [], []
-        for part, depth, point, normal in zip(parts, depths, points, normals, strict=True):
+        deep = np.nonzero(depths > run.limit)[0]
+        new_a, new_b = [], []
+        for face in deep if round_index < rounds - 1 else ():  # no round left to use pairs
             clock.check("verify")
-            if depth <= run.limit:
-                continue
-            deep_parts.append(part)
-            if round_index == rounds - 1:
-                continue  # no round left to use its pairs
-            candidates.add_direction(direction_of_normal(normal))
-            candidates.activate_from(point[None])
+            if faces.holes(face):  # chords from the boundary to the boundary enclose none
+                raise AssertionError("a part of a polygon without holes has a hole")
+            candidates.add_direction(direction_of_normal(normals[face]))
+            candidates.activate_from(points[face][None])
             part_dirs = turned([s.direction for s in candidates.sweeps], PART_TURN)
-            for piece in sweepable_pieces(part, scale):  # a part may touch itself
-                try:
-                    a, b, w, k = shape_mutex_pairs(PlanarShape(piece), part_dirs,
-                                                   VERIFY_FACTOR * eps_abs,
-                                                   lambda: clock.check("verify"))
-                except SweepError:
-                    continue
-                ok = candidates.activate_pairs(k, a, b, w, lambda: clock.check("verify"))
-                new_a.append(a[ok])
-                new_b.append(b[ok])
+            a, b, w, k = part_mutex_pairs(faces.outer_ring(face), part_dirs,
+                                          VERIFY_FACTOR * eps_abs, lambda: clock.check("verify"))
+            ok = candidates.activate_pairs(k, a, b, w, lambda: clock.check("verify"))
+            new_a.append(a[ok])
+            new_b.append(b[ok])
+        deep_parts = faces.polygons(deep)
         clock.lap("verify")
         if not deep_parts:
             # The rows now hold every part: only here does the exact cover decide
@@ -141,7 +133,7 @@ def _exact(run: Run, shape: PlanarShape, cover: RoundCover, candidates: Candidat
         return chosen, rounded
     exact = candidates.chosen(solution.chosen)
     run.clock.check("verify")
-    _, depths, _, _ = split_with_depths(shape.polygon, exact[0], run.scale, run.spacing)
+    _, depths, _, _ = face_depths(shape.polygon, exact[0], run.scale, run.spacing)
     run.clock.lap("verify")
     if np.any(depths > run.limit):
         return chosen, rounded
@@ -175,6 +167,29 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
     if not shape.holes:  # and the pairs along its pockets' arcs, each in its nearest one
         found.append(pocket_pairs(shape.polygon, eps, np.asarray(directions), POCKET_FACTOR))
     return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
+
+
+def part_mutex_pairs(ring: np.ndarray, directions: np.ndarray, eps: float,
+                     check=lambda: None):
+    """:func:`shape_mutex_pairs` of the part whose outer ring is `ring` (closed,
+    counter-clockwise; no holes), in one call of the core (``cpp/partpairs.cpp``): the
+    part prepared as :class:`PlanarShape` prepares a polygon, swept in every direction
+    (`check` before each) and along its pockets; no pairs at all where a sweep fails (as
+    a :class:`~convexdecomp.planar.sweep.SweepError` out of its shape).
+
+    Examples
+    --------
+    >>> ring = np.array([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3),
+    ...                  (0, 0)], dtype=float)  # a U, its notch 2 deep
+    >>> a, b, windows, k = part_mutex_pairs(ring, np.array([[0.0, 1.0], [1.0, 0.0]]), 0.5)
+    >>> a[0].round(3).tolist(), b[0].round(3).tolist(), int(k[0])  # the posts, at one height
+    ([2.5, 1.5], [0.5, 1.5], 0)
+    >>> len(a)  # and 21 along the notch's sides, from its pockets
+    22
+    """
+    return _core.part_pairs(np.ascontiguousarray(ring, dtype=float),
+                            np.ascontiguousarray(directions, dtype=float).reshape(-1, 2),
+                            float(eps), MARGIN, POCKET_FACTOR, *POCKET_SETTINGS, check)
 
 
 def turned(directions, angle: float) -> np.ndarray:
