@@ -122,15 +122,8 @@ def face_depths(polygon: Polygon, segments: np.ndarray, scale: float, spacing: f
 
 def split_with_depths(polygon: Polygon, segments: np.ndarray, scale: float, spacing: float,
                       extend: float = 0.0):
-    """:func:`split_polygon` with each face's depth concavity, deepest boundary point and
-    hull normal (:func:`face_depths`, the faces built as polygons).
-
-    Returns
-    -------
-    parts : list of shapely.Polygon
-    depths : (F,) float
-    points, normals : (F, 2) float
-        NaN where a face's hull has no area (its depth is 0).
+    """:func:`face_depths` with the faces built as polygons (`polygon` itself where
+    there are no segments): (parts, depths, points, normals).
 
     Examples
     --------
