@@ -70,7 +70,8 @@ def boundary_concavity(vertices: np.ndarray, edges: np.ndarray, radius: float) -
 
 
 def concave_extremes(vertices: np.ndarray, edges: np.ndarray, radius: float,
-                     least: float = EXTREME_LEAST) -> np.ndarray:
+                     least: float = EXTREME_LEAST,
+                     concavity: np.ndarray | None = None) -> np.ndarray:
     """Indices of the vertices at the boundary's concave extremes: where the concavity
     k (:func:`boundary_concavity`, over `radius`) is largest within `radius` along the
     boundary and at least `least`; of a run of vertices sharing the largest value, the
@@ -84,7 +85,8 @@ def concave_extremes(vertices: np.ndarray, edges: np.ndarray, radius: float,
     >>> concave_extremes(notch, edges, 0.1).tolist()
     [3]
     """
-    concavity = boundary_concavity(vertices, edges, radius)
+    if concavity is None:  # else the caller's boundary_concavity over the same radius
+        concavity = boundary_concavity(vertices, edges, radius)
     _, arc = _turning(vertices, edges)
     found = []
     for order, s, length in _rings(edges, arc):
@@ -145,6 +147,16 @@ def _rings(edges: np.ndarray, step: np.ndarray):
     """Each ring (a cycle of the edges) once: its vertices in order, the arc length at
     each, and its length."""
     nxt = edges[:, 1]
+    # Rings as PlanarShape lists them: each a block of vertices in order, its last edge
+    # back to its first (read at once; else the edges are followed one by one).
+    ends = np.nonzero(nxt != np.arange(1, len(nxt) + 1))[0]
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    if len(ends) and ends[-1] == len(nxt) - 1 and np.array_equal(nxt[ends], starts):
+        for start, end in zip(starts.tolist(), ends.tolist(), strict=True):
+            order = np.arange(start, end + 1)
+            s = np.concatenate([[0.0], np.cumsum(step[order])])
+            yield order, s[:-1], s[-1]
+        return
     seen = np.zeros(len(nxt), dtype=bool)
     for start in range(len(nxt)):
         if seen[start]:

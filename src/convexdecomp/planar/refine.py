@@ -107,7 +107,7 @@ def refine_cuts(
         return out
     tol = 1e-6 * scale
     concavity = boundary_concavity(vertices, edges, eps_abs)
-    extremes = concave_extremes(vertices, edges, eps_abs)
+    extremes = concave_extremes(vertices, edges, eps_abs, concavity=concavity)
     boundary = polygon.boundary
     on_boundary = shapely.distance(boundary, shapely.points(segments.reshape(-1, 2))) < tol
     on_boundary = on_boundary.reshape(-1, 2)
