@@ -198,7 +198,8 @@ ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_s
             // against eps * hypot (what decides). The square root of the squares is
             // within a few units in the last place of hypot, and much faster: the scan
             // keeps the farthest vertex (the first of equals) above a bound just below it,
-            // and hypot itself settles only a near tie.
+            // and hypot itself settles only a near tie (for coordinates whose squares
+            // neither underflow nor overflow, below 1e154).
             const double squares = ex * ex + ey * ey;
             if (squares == 0) continue;
             const double rough = eps * std::sqrt(squares);

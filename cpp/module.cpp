@@ -784,7 +784,11 @@ NB_MODULE(_core, m) {
              double pocket_factor, double start_spacing, double inset, double slide,
              index_t bisections, index_t max_span, nb::callable check) {
               const index_t n = point_rows(ring, "ring");
-              if (n < 4) throw std::invalid_argument("ring must be closed, of 4 points or more");
+              if (n < 4 || ring.data()[0] != ring.data()[2 * n - 2] ||
+                  ring.data()[1] != ring.data()[2 * n - 1]) {
+                  throw std::invalid_argument(
+                      "ring must be closed (its first point again at the end), of 4 points or more");
+              }
               if (!(eps > 0)) throw std::invalid_argument("eps must be positive");
               const index_t n_dirs = point_rows(directions, "directions");
               const cd::PartPairSettings settings{

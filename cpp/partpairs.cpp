@@ -125,6 +125,7 @@ bool sweep_turned(const std::vector<double>& xy, const std::vector<index_t>& edg
                               static_cast<index_t>(edges.size() / 2), dx, dy);
             return true;
         } catch (const SweepError&) {
+            // The C library's atan2, cos and sin, as PlanarShape.sweep takes them (math).
             const double angle = std::atan2(dy, dx) + 1e-9 * (attempt + 1);
             dx = std::cos(angle);
             dy = std::sin(angle);
@@ -142,12 +143,19 @@ void append(std::vector<double>& to, const std::vector<double>& from) {
 DirectedPairs part_pairs(const double* closed, index_t n, const double* directions,
                          index_t n_dirs, const PartPairSettings& settings,
                          const std::function<void()>& check) {
+    if (n_dirs <= 0) return DirectedPairs{};
     std::vector<XY> ring(n);
     for (index_t i = 0; i < n; ++i) ring[i] = {closed[2 * i], closed[2 * i + 1]};
     const double size = box_size(ring);
     ring = without_repeats(ring, 1e-9 * size);
     if (signed_area2(ring) < 0) std::reverse(ring.begin(), ring.end());
     ring.pop_back();  // open
+    // A sliver left with fewer than three corners or an edge of no length (GEOS keeps a
+    // ring's first four points) has no pairs: such an edge has no bisector to open along.
+    if (ring.size() < 3) return DirectedPairs{};
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+        if (same(ring[i], ring[(i + 1) % ring.size()])) return DirectedPairs{};
+    }
     ring = from_lowest(ring);
     double far = 0.0;
     for (const XY& p : ring) far = std::max(far, std::max(std::fabs(p.x), std::fabs(p.y)));

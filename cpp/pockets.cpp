@@ -162,8 +162,9 @@ PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double fac
 DirectedPairs directed_pocket_pairs(const double* ring, index_t n, const double* directions,
                                     index_t n_dirs, double eps, double factor,
                                     const PocketSettings& settings) {
-    const PocketPairs pockets = pocket_pairs(ring, n, eps, factor, settings);
     DirectedPairs out;
+    if (n_dirs <= 0) return out;  // no direction to give a pair (the binding refuses it)
+    const PocketPairs pockets = pocket_pairs(ring, n, eps, factor, settings);
     for (std::size_t p = 0; p < pockets.a.size() / 2; ++p) {
         const double ax = pockets.a[2 * p], ay = pockets.a[2 * p + 1];
         const double bx = pockets.b[2 * p], by = pockets.b[2 * p + 1];

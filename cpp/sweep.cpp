@@ -217,6 +217,8 @@ Sweep build_sweep(const double* xy, index_t n_vertices, const index_t* edges,
             }
             found[side] = node_of[slot];
         }
+        // (Should a tie the exact predicates leave undecided order them the other way,
+        // the pair is still listed in order.)
         if (found[0] >= 0 && found[1] >= 0 && found[1] < found[0]) std::swap(found[0], found[1]);
         if (found[0] >= 0) adjacency.emplace_back(node, found[0]);
         if (found[1] >= 0 && found[1] != found[0]) adjacency.emplace_back(node, found[1]);

@@ -12,6 +12,7 @@ from shapely.geometry import Polygon
 from convexdecomp import _core
 from convexdecomp.directions import half_circle_directions
 from convexdecomp.planar.cutting import face_depths, split_polygon
+from convexdecomp.planar.pockets import pocket_pairs
 from convexdecomp.planar.rounds import PART_TURN, part_mutex_pairs, shape_mutex_pairs, turned
 from convexdecomp.planar.shape import PlanarShape
 
@@ -22,8 +23,9 @@ def _assert_same_pairs(ring: np.ndarray, eps: float) -> int:
     found = part_mutex_pairs(ring, DIRECTIONS, eps)
     judge = shape_mutex_pairs(PlanarShape(Polygon(ring)), DIRECTIONS, eps)
     for ours, theirs in zip(found, judge, strict=True):
-        assert ours.dtype == theirs.dtype
-        np.testing.assert_array_equal(ours, theirs)
+        assert ours.dtype == theirs.dtype and ours.shape == theirs.shape
+        # bit for bit (a -0 is not a 0 here)
+        np.testing.assert_array_equal(ours.view(np.uint64), theirs.view(np.uint64))
     return len(found[0])
 
 
@@ -82,6 +84,29 @@ def test_a_face_subset_builds_the_same_polygons():
     assert shapely.equals_exact(picked[0], every[2], 0.0)
     assert shapely.equals_exact(picked[1], every[0], 0.0)
     assert faces.polygons([]) == []
+
+
+def test_pocket_pairs_take_the_direction_nearest_their_normal_the_first_of_equals():
+    ring = np.array([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)], float)
+    twice = np.repeat(DIRECTIONS, 2, axis=0)  # every direction twice: ties throughout
+    a, b, windows, index = pocket_pairs(Polygon(ring), 0.5, twice)
+    assert len(a) > 0 and np.all(index % 2 == 0)  # the first of each tie
+    normal = np.column_stack([a[:, 1] - b[:, 1], b[:, 0] - a[:, 0]])
+    along = np.abs(normal[:, :1] * twice[:, 0] + normal[:, 1:] * twice[:, 1])
+    np.testing.assert_array_equal(index, np.argmax(along, axis=1))
+    d = twice[index]
+    heights = np.column_stack([np.einsum("ij,ij->i", p, d) for p in (a, b)])
+    assert np.all(windows[:, 0] <= heights.min(axis=1))  # both ends inside the window
+    assert np.all(windows[:, 1] >= heights.max(axis=1))
+
+
+def test_a_sliver_or_an_open_ring():
+    # Corners a hair apart dropped as GEOS drops them: a ring of no area is left.
+    sliver = np.array([(0, 0), (1, 0), (1, 1e-12), (1, 2e-12), (0, 0)], dtype=float)
+    assert [len(x) for x in part_mutex_pairs(sliver, DIRECTIONS, 0.1)] == [0, 0, 0, 0]
+    u_open = np.array([(0, 0), (3, 0), (3, 3), (2, 3), (2, 1), (1, 1), (1, 3), (0, 3)], float)
+    with pytest.raises(ValueError, match="closed"):
+        part_mutex_pairs(u_open, DIRECTIONS, 0.5)
 
 
 def test_bad_part_arrays_are_refused_by_name():

@@ -57,7 +57,8 @@ def split_polygon(polygon: Polygon, segments: np.ndarray, scale: float,
 class Faces(NamedTuple):
     """The faces of a split as the core gives them (``cpp/arrangement.hpp``): the graph's
     nodes (N, 2), every ring's nodes (closed), the rings' starts and the faces' starts
-    (each face's outer ring first, counter-clockwise)."""
+    (each face's outer ring first, counter-clockwise; of an unsplit polygon, its rings as
+    they are)."""
 
     xy: np.ndarray
     ring_node: np.ndarray

@@ -70,7 +70,7 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
     pairs_a, pairs_b = pairs_a[usable], pairs_b[usable]
     clock.lap("pairs")
     chosen = NO_CHORDS
-    deep_parts: list[Polygon] = []
+    faces, deep = None, np.empty(0, dtype=np.int64)
     working = first_working_set(len(pairs_a))
     for round_index in range(rounds):
         run.stats["rounds"] += 1
@@ -84,6 +84,7 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
         clock.lap("split")
         deep = np.nonzero(depths > run.limit)[0]
         new_a, new_b = [], []
+        clock.check("verify")
         for face in deep if round_index < rounds - 1 else ():  # no round left to use pairs
             clock.check("verify")
             if faces.holes(face):  # chords from the boundary to the boundary enclose none
@@ -96,9 +97,8 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
             ok = candidates.activate_pairs(k, a, b, w, lambda: clock.check("verify"))
             new_a.append(a[ok])
             new_b.append(b[ok])
-        deep_parts = faces.polygons(deep)
         clock.lap("verify")
-        if not deep_parts:
+        if not len(deep):
             # The rows now hold every part: only here does the exact cover decide
             # something, started from the rounding; it replaces it if its parts hold.
             chosen, solution = _exact(run, shape, cover, candidates, solution, chosen)
@@ -110,6 +110,8 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
         pairs_a = np.concatenate([pairs_a, *new_a])
         pairs_b = np.concatenate([pairs_b, *new_b])
         working = np.concatenate([cover.working, np.ones(len(pairs_a) - len(working), bool)])
+    # the parts the rounds left deep, for bisection
+    deep_parts: list[Polygon] = [] if faces is None else faces.polygons(deep)
     run.stats["gap"] = max(run.stats.get("gap", 0.0), solution.gap)
     run.stats["reduced_rows"] = run.stats.get("reduced_rows", 0) + solution.reduced_rows
     run.stats["reduced_cols"] = run.stats.get("reduced_cols", 0) + solution.reduced_cols

@@ -9,6 +9,8 @@ rings' orientation is taken in that frame as it is.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
@@ -90,8 +92,9 @@ class PlanarShape:
                 except SweepError:
                     if attempt == 4:
                         raise
-                    angle = np.arctan2(d[1], d[0]) + 1e-9 * (attempt + 1)
-                    d = np.array([np.cos(angle), np.sin(angle)])
+                    # the C library's functions (math), as the core turns a part's
+                    angle = math.atan2(d[1], d[0]) + 1e-9 * (attempt + 1)
+                    d = np.array([math.cos(angle), math.sin(angle)])
         return self._sweeps[key]
 
     def nearest_vertices(self, points: np.ndarray) -> np.ndarray:
