@@ -15,9 +15,9 @@ at every sample, consecutive cuts on an arc end up at most one such sub-arc apar
 is what the fewest parts need.
 
 The compiled core (``cpp/pockets.cpp``) does every step from the boundary samples to the
-pairs' points, in the floating-point operations shapely's did where a rounding decides
-a pair (a sample on the hull, a segment a hair from the boundary): what follows in each
-step's comments is why it is done so.
+pairs' points, their directions and windows, in the floating-point operations shapely's
+(and numpy's) did where a rounding decides a pair (a sample on the hull, a segment a
+hair from the boundary): what follows in each step's comments is why it is done so.
 
 - The scan per start is quadratic in its span (MAX_SPAN), short since it stops at the
   first far vertex; the pair's second point is then placed on the edge that leads to
