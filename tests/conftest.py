@@ -28,6 +28,24 @@ def u_grid(shape, base: int, arm: int) -> np.ndarray:
     return grid
 
 
+def sweep_chords(draw, shape, directions: tuple[int, int], per_direction: int) -> np.ndarray:
+    """(K, 2, 2): chords of `shape`'s sweeps (a hypothesis `draw`): in `directions` (least,
+    most) of 16, up to `per_direction` of each, none shorter than 1e-6. They end on the
+    boundary, at reflex vertices, and cross each other."""
+    from hypothesis import strategies as st
+
+    from convexdecomp.directions import half_circle_directions
+
+    least, most = directions
+    chords = []
+    for k in draw(st.lists(st.integers(0, 15), min_size=least, max_size=most, unique=True)):
+        sweep = shape.sweep(half_circle_directions(16)[k])
+        pick = draw(st.lists(st.integers(0, len(sweep.chord_length) - 1), min_size=1,
+                             max_size=per_direction, unique=True))
+        chords += [sweep.chord_segment[i] for i in pick if sweep.chord_length[i] > 1e-6]
+    return np.array(chords).reshape(-1, 2, 2)
+
+
 def assert_decomposition_valid(result, *, depth_slack: float = 1.02):
     """Parts cover the shape without overlapping; every part is within epsilon."""
     parts = list(result.parts)

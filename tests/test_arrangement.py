@@ -4,11 +4,11 @@ noding and polygonizing of the same linework."""
 import numpy as np
 import pytest
 import shapely
+from conftest import sweep_chords
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
 
-from convexdecomp.directions import half_circle_directions
 from convexdecomp.planar.cutting import split_polygon
 from convexdecomp.planar.shape import PlanarShape
 
@@ -61,13 +61,7 @@ def cut_polygons(draw):
         polygon = polygon.difference(box(-1, -1, 1, 1))
     polygon = shapely.affinity.translate(shapely.get_parts(polygon)[0], offset, offset)
     shape = PlanarShape(polygon)
-    chords = []
-    for k in draw(st.lists(st.integers(0, 15), min_size=1, max_size=3, unique=True)):
-        sweep = shape.sweep(half_circle_directions(16)[k])
-        pick = draw(st.lists(st.integers(0, len(sweep.chord_length) - 1), min_size=1,
-                             max_size=4, unique=True))
-        chords += [sweep.chord_segment[i] for i in pick if sweep.chord_length[i] > 1e-6]
-    return shape.polygon, np.array(chords).reshape(-1, 2, 2)
+    return shape.polygon, sweep_chords(draw, shape, (1, 3), 4)
 
 
 @settings(max_examples=60, deadline=None)

@@ -5,6 +5,7 @@ bit for bit, on split faces, faces with points a hair apart and a ring touching 
 import numpy as np
 import pytest
 import shapely
+from conftest import sweep_chords
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
@@ -46,14 +47,7 @@ def split_stars(draw):
             points.append(p + gap * (ring[(i + 1) % n] - p))
     offset = draw(st.sampled_from([0.0, 1e6]))
     polygon = Polygon(np.array(points) + offset)
-    shape = PlanarShape(polygon)
-    chords = []
-    for k in draw(st.lists(st.integers(0, 15), min_size=0, max_size=2, unique=True)):
-        sweep = shape.sweep(half_circle_directions(16)[k])
-        pick = draw(st.lists(st.integers(0, len(sweep.chord_length) - 1), min_size=1,
-                             max_size=3, unique=True))
-        chords += [sweep.chord_segment[i] for i in pick if sweep.chord_length[i] > 1e-6]
-    return polygon, np.array(chords).reshape(-1, 2, 2)
+    return polygon, sweep_chords(draw, PlanarShape(polygon), (0, 2), 3)
 
 
 @settings(max_examples=60, deadline=None)
