@@ -554,11 +554,7 @@ Faces split_faces(const double* coords, const index_t* offsets, index_t n_rings,
     std::stable_sort(inside.begin(), inside.end(),
                      [](const Face& a, const Face& b) { return a.area > b.area; });
     Faces out;
-    out.node_xy.reserve(2 * nodes.xy.size());
-    for (const XY& p : nodes.xy) {
-        out.node_xy.push_back(p.x);
-        out.node_xy.push_back(p.y);
-    }
+    out.node_xy = flat(nodes.xy);
     out.ring_start.push_back(0);
     out.face_start.push_back(0);
     auto emit = [&](const std::vector<index_t>& ring) {

@@ -27,6 +27,17 @@ inline bool in_box(const XY& a, const XY& b, const XY& p) {
 
 inline double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
+// Points as the flat (n, 2) array of doubles the core's functions take.
+inline std::vector<double> flat(const std::vector<XY>& points) {
+    std::vector<double> out;
+    out.reserve(2 * points.size());
+    for (const XY& p : points) {
+        out.push_back(p.x);
+        out.push_back(p.y);
+    }
+    return out;
+}
+
 // Distance from p to the segment ab (GEOS's point-segment distance).
 inline double point_segment(XY p, XY a, XY b) {
     const double ex = b.x - a.x, ey = b.y - a.y, ee = ex * ex + ey * ey;

@@ -791,10 +791,10 @@ NB_MODULE(_core, m) {
               }
               if (!(eps > 0)) throw std::invalid_argument("eps must be positive");
               const index_t n_dirs = point_rows(directions, "directions");
+              if (n_dirs == 0) throw std::invalid_argument("directions must not be empty");
               const cd::PartPairSettings settings{
                   eps, margin, pocket_factor,
                   cd::PocketSettings{start_spacing, inset, slide, bisections, max_span}};
-              if (n_dirs == 0) throw std::invalid_argument("directions must not be empty");
               return directed(cd::part_pairs(ring.data(), n, directions.data(), n_dirs, settings,
                                              [&] { check(); }));
           },

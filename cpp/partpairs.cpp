@@ -162,11 +162,9 @@ DirectedPairs part_pairs(const double* closed, index_t n, const double* directio
     const double ulp = std::nextafter(far, std::numeric_limits<double>::infinity()) - far;
     const std::vector<XY> swept = opened_pinches(ring, std::max(1e-9 * size, 16 * ulp));
     const std::size_t m = ring.size();
-    std::vector<double> xy(2 * m);
+    const std::vector<double> xy = flat(swept);
     std::vector<index_t> edges(2 * m);
     for (std::size_t i = 0; i < m; ++i) {
-        xy[2 * i] = swept[i].x;
-        xy[2 * i + 1] = swept[i].y;
         edges[2 * i] = static_cast<index_t>(i);
         edges[2 * i + 1] = static_cast<index_t>((i + 1) % m);
     }
@@ -184,11 +182,7 @@ DirectedPairs part_pairs(const double* closed, index_t n, const double* directio
         out.direction.insert(out.direction.end(), p.a.size() / 2, k);
     }
     // The pocket pairs, from the ring as it is (not opened).
-    std::vector<double> open(2 * m);
-    for (std::size_t i = 0; i < m; ++i) {
-        open[2 * i] = ring[i].x;
-        open[2 * i + 1] = ring[i].y;
-    }
+    const std::vector<double> open = flat(ring);
     const DirectedPairs pockets =
         directed_pocket_pairs(open.data(), static_cast<index_t>(m), directions, n_dirs,
                               settings.eps, settings.pocket_factor, settings.pocket);

@@ -128,13 +128,7 @@ PocketPairs pocket_pairs(const double* coords, index_t n, double eps, double fac
         if (hi - lo < 3) continue;
         if (*std::max_element(deep.begin() + lo, deep.begin() + hi) <= eps) continue;
         const std::vector<XY> chain(ring.begin() + lo, ring.begin() + hi + 1);
-        std::vector<double> flat;
-        flat.reserve(2 * chain.size());
-        for (const XY& p : chain) {
-            flat.push_back(p.x);
-            flat.push_back(p.y);
-        }
-        const ChainPairs pairs = chain_pairs(flat.data(), static_cast<index_t>(chain.size()),
+        const ChainPairs pairs = chain_pairs(flat(chain).data(), static_cast<index_t>(chain.size()),
                                              bound * (1 + 1e-6), s.max_span);
         for (std::size_t k = 0; k < pairs.start.size(); ++k) {
             const XY a = chain[pairs.start[k]];
