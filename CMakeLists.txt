@@ -20,6 +20,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/nearest.cpp
     cpp/lattice.cpp
     cpp/partpairs.cpp
+    cpp/parts.cpp
     cpp/paths.cpp
     cpp/pockets.cpp
     cpp/rounding.cpp

@@ -75,6 +75,16 @@ inline bool in_ring(const std::vector<XY>& ring, XY p) {
     return inside;
 }
 
+// Strictly inside the ring (shapely.contains_xy): inside and on no edge.
+inline bool strictly_in_ring(const std::vector<XY>& ring, XY p) {
+    const std::size_t n = ring.size();
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+        const XY a = ring[j], b = ring[i];
+        if (in_box(a, b, p) && orient(a, b, p) == 0) return false;  // the cheap test first
+    }
+    return in_ring(ring, p);
+}
+
 // A ring as a closed line measured by length (GEOS's length-indexed line).
 struct LengthIndexedRing {
     std::vector<XY> ring;       // closed: the first point again at the end

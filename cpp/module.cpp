@@ -17,6 +17,7 @@
 #include "core.hpp"
 #include "cover.hpp"
 #include "partpairs.hpp"
+#include "parts.hpp"
 #include "paths.hpp"
 #include "pockets.hpp"
 #include "rounding.hpp"
@@ -76,6 +77,33 @@ index_t check_rings(const In<double>& coords, const In<index_t>& offsets, index_
         }
     }
     return n_rings;
+}
+
+// Parts as flat rings (parts.hpp): xy (n, 2), ring_start from 0 to n, part_start from 0
+// to the number of rings; every ring closed and of 4 points or more, every part a ring.
+cd::PartRings part_rings(const In<double>& xy, const In<index_t>& ring_start,
+                         const In<index_t>& part_start) {
+    const index_t n_rings = static_cast<index_t>(ring_start.size()) - 1;
+    const index_t n_parts = static_cast<index_t>(part_start.size()) - 1;
+    if (xy.ndim() != 2 || xy.shape(1) != 2 || n_rings < 0 || n_parts < 0 ||
+        ring_start.data()[0] != 0 || ring_start.data()[n_rings] != static_cast<index_t>(xy.shape(0)) ||
+        part_start.data()[0] != 0 || part_start.data()[n_parts] != n_rings) {
+        throw std::invalid_argument(
+            "parts must be xy (n, 2), ring starts from 0 to n and part starts from 0 to the rings");
+    }
+    for (index_t r = 0; r < n_rings; ++r) {
+        const index_t a = ring_start.data()[r], b = ring_start.data()[r + 1];
+        if (b - a < 4 || xy.data()[2 * a] != xy.data()[2 * b - 2] ||
+            xy.data()[2 * a + 1] != xy.data()[2 * b - 1]) {
+            throw std::invalid_argument("every ring must be closed, of 4 points or more");
+        }
+    }
+    for (index_t p = 0; p < n_parts; ++p) {
+        if (part_start.data()[p + 1] <= part_start.data()[p]) {
+            throw std::invalid_argument("every part needs its outer ring");
+        }
+    }
+    return {xy.data(), ring_start.data(), part_start.data(), n_parts};
 }
 
 // Nodes are -1 (outside) or a node of the sweep.
@@ -673,6 +701,47 @@ NB_MODULE(_core, m) {
           "spacing"_a, "exact_hull_vertices"_a, "tolerance"_a, "evals"_a,
           "(chord, grown ring, its depth, rest ring, its depth) of `cut` slid from `behind` "
           "into `part` towards `far` (closed rings, (n, 2)), or None (slide.hpp).");
+
+    m.def("locate_in_parts",
+          [](In<double> xy, In<index_t> ring_start, In<index_t> part_start, In<double> points) {
+              const cd::PartRings parts = part_rings(xy, ring_start, part_start);
+              const index_t n = point_rows(points, "points");
+              std::vector<index_t> out;
+              {
+                  nb::gil_scoped_release release;
+                  out = cd::locate_in_parts(parts, points.data(), n);
+              }
+              return owned(std::move(out), {static_cast<std::size_t>(n)});
+          },
+          "xy"_a, "ring_start"_a, "part_start"_a, "points"_a,
+          "(N,) int64: the part whose interior holds each point, -1 where none does (a "
+          "point on a part's boundary is not in it), as shapely.contains_xy (parts.hpp).");
+
+    m.def("part_areas",
+          [](In<double> xy, In<index_t> ring_start, In<index_t> part_start) {
+              const cd::PartRings parts = part_rings(xy, ring_start, part_start);
+              return owned(cd::part_areas(parts), {static_cast<std::size_t>(parts.n_parts)});
+          },
+          "xy"_a, "ring_start"_a, "part_start"_a,
+          "(P,) float: each part's area as GEOS measures a polygon's (parts.hpp).");
+
+    m.def("segment_distances",
+          [](In<double> points, In<double> segments) {
+              const index_t n = point_rows(points, "points");
+              if (segments.size() % 4 != 0) {
+                  throw std::invalid_argument("segments must be (K, 2, 2)");
+              }
+              const index_t k = static_cast<index_t>(segments.size() / 4);
+              std::vector<double> out;
+              {
+                  nb::gil_scoped_release release;
+                  out = cd::segment_distances(points.data(), n, segments.data(), k);
+              }
+              return owned(std::move(out), {static_cast<std::size_t>(n)});
+          },
+          "points"_a, "segments"_a,
+          "(N,) float: the distance from each point to the nearest segment (infinity for "
+          "none), as shapely.distance to their lines (parts.hpp).");
 
     m.def("join_rings",
           [](In<double> a, In<double> b, double spacing, index_t exact_hull_vertices)

@@ -15,16 +15,6 @@ namespace cd {
 
 namespace {
 
-// Strictly inside the ring (shapely.contains_xy): inside and on no edge.
-bool strictly_in_ring(const std::vector<XY>& ring, XY p) {
-    const std::size_t n = ring.size();
-    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-        const XY a = ring[j], b = ring[i];
-        if (in_box(a, b, p) && orient(a, b, p) == 0) return false;  // the cheap test first
-    }
-    return in_ring(ring, p);
-}
-
 // Whether the segment pq comes within `reach` of the polygon (shapely.dwithin).
 bool near_polygon(const std::vector<XY>& ring, XY p, XY q, double reach) {
     if (in_ring(ring, p) || in_ring(ring, q)) return true;

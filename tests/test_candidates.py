@@ -6,7 +6,7 @@ import pytest
 import shapely
 
 from convexdecomp.planar.candidates import Candidates
-from convexdecomp.planar.cutting import part_index, split_polygon
+from convexdecomp.planar.cutting import split_polygon
 from convexdecomp.planar.shape import PlanarShape
 
 COMB = shapely.Polygon([(0, 0), (7, 0), (7, 3), (6, 3), (6, 1), (5, 1), (5, 3), (4, 3),
@@ -22,6 +22,12 @@ def comb_candidates() -> Candidates:
     candidates.activate_from(np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 1.0], [6.0, 1.0]]))
     candidates.refresh()
     return candidates
+
+
+def face_of(faces: list, points: np.ndarray) -> np.ndarray:
+    """Which face holds each point, by shapely (the independent judge)."""
+    inside = [shapely.contains_xy(f, points[:, 0], points[:, 1]) for f in faces]
+    return np.where(np.any(inside, axis=0), np.argmax(inside, axis=0), -1)
 
 
 def inside_points(n: int, seed: int) -> np.ndarray:
@@ -42,7 +48,7 @@ def test_a_row_lists_exactly_the_candidates_whose_chord_splits_the_pair(seed):
     for j, segment in enumerate(candidates.segments):
         faces = split_polygon(COMB, segment[None], 7.0)
         assert len(faces) == 2  # every candidate chord runs inside, end to end
-        apart = part_index(faces, a) != part_index(faces, b)
+        apart = face_of(faces, a) != face_of(faces, b)
         np.testing.assert_array_equal(dense[:, j], apart)
 
 

@@ -17,6 +17,7 @@ from convexdecomp.costs import boundary_concavity, concave_extremes
 from convexdecomp.errors import ParameterError
 from convexdecomp.metrics import depth_concavity
 from convexdecomp.planar.cutting import split_polygon
+from convexdecomp.planar.parts import of_polygon, to_polygons
 from convexdecomp.planar.refine import refine_cuts
 from convexdecomp.planar.shape import PlanarShape
 
@@ -30,8 +31,8 @@ def _refine(polygon, cut, eps_abs):
     parts = split_polygon(polygon, cut, 9.0)
     shape = PlanarShape(polygon)
     depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
-    return refine_cuts(polygon, parts, depths, cut, np.linalg.norm(cut[:, 1] - cut[:, 0],
-                                                                   axis=1),
+    return refine_cuts([of_polygon(p) for p in parts], depths, cut,
+                       np.linalg.norm(cut[:, 1] - cut[:, 0], axis=1),
                        np.array([[1.0, 0.0]]), vertices=shape.vertices, edges=shape.edges,
                        eps_abs=eps_abs, spacing=0.01, limit=eps_abs, scale=9.0)
 
@@ -41,7 +42,7 @@ def test_a_cut_beside_two_notches_moves_to_join_them():
     assert out.moved == 1
     assert out.segments[0].tolist() == [[4.5, 0.5], [4.5, 1.5]]
     assert out.shift == pytest.approx(np.hypot(0.8, 0.5))
-    assert sum(p.area for p in out.parts) == pytest.approx(NOTCHED_BAR.area)
+    assert sum(p.area for p in to_polygons(out.parts)) == pytest.approx(NOTCHED_BAR.area)
     assert max(out.depths) <= 0.6
 
 
@@ -55,7 +56,8 @@ def test_a_cut_stays_when_moving_it_would_leave_a_part_over_the_bound():
     shape = PlanarShape(bar)
     depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
     for limit, moved in ((0.3, 0), (0.45, 1)):
-        out = refine_cuts(bar, parts, depths, cut, np.array([2.0]), np.array([[1.0, 0.0]]),
+        out = refine_cuts([of_polygon(p) for p in parts], depths, cut, np.array([2.0]),
+                          np.array([[1.0, 0.0]]),
                           vertices=shape.vertices, edges=shape.edges, eps_abs=0.6,
                           spacing=0.01, limit=limit, scale=9.0)
         assert out.moved == moved

@@ -10,6 +10,7 @@ from shapely.geometry import Polygon
 from ..directions import direction_of_normal
 from ..metrics import depth_concavity
 from .cutting import split_polygon, split_with_depths
+from .parts import Part, of_polygon, part_areas, part_depths, to_polygons
 from .rounds import solve_verify
 from .run import NO_CHORDS, PINCH_SNAP, Run, stack_chords
 from .shape import PlanarShape, sweepable_pieces
@@ -22,21 +23,23 @@ __all__ = ["bisect", "bisect_deep_parts"]
 MAX_LOCAL_DEPTH = 12
 
 
-def bisect_deep_parts(run: Run, parts: list[Polygon], depths: np.ndarray, chosen: list[tuple]):
-    """`parts` with each one deeper than the limit bisected until it holds: the parts
-    (exactly as bisection judged them, largest first), their depths and `chosen` with
-    the bisecting chords added."""
+def bisect_deep_parts(run: Run, parts: list[Part], depths: np.ndarray, chosen: list[tuple]):
+    """`parts` (rings: :mod:`convexdecomp.planar.parts`) with each one deeper than the
+    limit bisected until it holds: the parts (exactly as bisection judged them, largest
+    first), their depths and `chosen` with the bisecting chords added."""
     if not np.any(depths > run.limit):
         return parts, depths, chosen
-    kept: list[Polygon] = []
+    kept: list[Part] = []
     for part, part_depth in zip(parts, depths, strict=True):
         if part_depth <= run.limit:
             kept.append(part)
             continue
-        chosen = chosen + bisect(run, part, pieces=kept)
-    kept.sort(key=lambda p: -p.area)
+        pieces: list[Polygon] = []
+        chosen = chosen + bisect(run, to_polygons([part])[0], pieces=pieces)
+        kept += [of_polygon(p) for p in pieces]
+    kept = [kept[i] for i in np.argsort(-part_areas(kept), kind="stable")]
     run.clock.lap("bisect")
-    return kept, np.array([depth_concavity(p, run.spacing)[0] for p in kept]), chosen
+    return kept, part_depths(kept, run.spacing), chosen
 
 
 def bisect(run: Run, part: Polygon, level: int = 0,

@@ -14,7 +14,7 @@ from .._core import NearestPoints
 from ..metrics import EXACT_HULL_VERTICES, ring_arrays
 
 __all__ = ["Faces", "face_depths", "split_polygon", "split_with_depths", "split_in_two",
-           "snap_to_vertices", "snap_points", "part_index", "chord_sides"]
+           "snap_to_vertices", "snap_points", "chord_sides"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
 # points computed in floating point reach across the boundary they lie on.
@@ -73,6 +73,13 @@ class Faces(NamedTuple):
     def holes(self, face: int) -> int:
         """How many holes `face` has."""
         return int(self.face_start[face + 1] - self.face_start[face] - 1)
+
+    def parts(self) -> list[list[np.ndarray]]:
+        """Every face as its rings (:mod:`convexdecomp.planar.parts`), in order."""
+        rings = [self.xy[self.ring_node[a:b]]
+                 for a, b in zip(self.ring_start[:-1], self.ring_start[1:], strict=True)]
+        return [rings[a:b] for a, b in zip(self.face_start[:-1], self.face_start[1:],
+                                           strict=True)]
 
     def polygons(self, faces=None) -> list[Polygon]:
         """The polygons of `faces` (indices; all by default), in that order."""
@@ -141,20 +148,21 @@ def split_with_depths(polygon: Polygon, segments: np.ndarray, scale: float, spac
 
 
 def split_in_two(ring: np.ndarray, a: np.ndarray, b: np.ndarray, scale: float, tol: float,
-                 spacing: float) -> tuple[tuple[Polygon, Polygon], list[float]] | None:
-    """The two pieces (largest first) that the chord a-b cuts the polygon of the closed
-    `ring` (n, 2) into, and their depths sampled at `spacing`; None if the chord is
-    shorter than `tol`, leaves the polygon by more than `tol`, runs along its boundary
-    (within `tol` at a quarter, half or three quarters of its length) or does not cut it
-    in exactly two. The core tests and splits (``cpp/recut.cpp``).
+                 spacing: float) -> tuple[tuple[list, list], list[float]] | None:
+    """The two pieces (largest first, each as its rings: :mod:`convexdecomp.planar.parts`)
+    that the chord a-b cuts the polygon of the closed `ring` (n, 2) into, and their depths
+    sampled at `spacing`; None if the chord is shorter than `tol`, leaves the polygon by
+    more than `tol`, runs along its boundary (within `tol` at a quarter, half or three
+    quarters of its length) or does not cut it in exactly two. The core tests and splits
+    (``cpp/recut.cpp``).
 
     Examples
     --------
     >>> ring = np.array([(0, 0), (2, 0), (2, 1), (0, 1), (0, 0)], dtype=float)
     >>> (left, right), depths = split_in_two(ring, np.array([1.0, 0]), np.array([1.0, 1]),
     ...                                      2.0, 1e-9, 0.01)
-    >>> left.area, right.area, depths
-    (1.0, 1.0, [0.0, 0.0])
+    >>> left[0].tolist(), depths  # the left half's outer ring
+    ([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]], [0.0, 0.0])
     >>> split_in_two(ring, np.array([0.0, 0]), np.array([2.0, 0]), 2.0, 1e-9, 0.01) is None
     True
     """
@@ -166,7 +174,7 @@ def split_in_two(ring: np.ndarray, a: np.ndarray, b: np.ndarray, scale: float, t
     if found is None:
         return None
     *faces, depths = found
-    first, second = _polygons(faces)
+    first, second = Faces(*faces).parts()
     return (first, second), depths.tolist()
 
 
@@ -205,16 +213,6 @@ def snap_points(points: np.ndarray, polygon, tolerance: float) -> np.ndarray:
     near = distance < tolerance
     points[near] = corners[nearest[near]]
     return near
-
-
-def part_index(parts: list[Polygon], points: np.ndarray) -> np.ndarray:
-    """Index of the part containing each point, -1 where none does."""
-    points = np.asarray(points, dtype=float).reshape(-1, 2)
-    index = np.full(len(points), -1)
-    for i, part in enumerate(parts):
-        hit = (index < 0) & shapely.contains_xy(part, points[:, 0], points[:, 1])
-        index[hit] = i
-    return index
 
 
 def chord_sides(segments: np.ndarray, offset: float) -> tuple[np.ndarray, np.ndarray]:

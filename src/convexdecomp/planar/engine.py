@@ -26,9 +26,10 @@ from ..cover import NODE_LIMIT
 from ..metrics import depth_concavity
 from ..mutex import MARGIN
 from .bisection import bisect, bisect_deep_parts
-from .cutting import chord_sides, part_index, split_with_depths
+from .cutting import chord_sides, face_depths
 from .holes import SLIT_WIDTH, opening_chords, slit_open
 from .merging import merge_parts, shift_joins
+from .parts import part_index, to_polygons
 from .perceptual import join_limits
 from .refine import refine_cuts
 from .rounds import solve_verify
@@ -134,8 +135,10 @@ def decompose_polygon(
             chosen += _decompose_piece(run, simple)
     stats = run.stats
     segments, lengths, cut_dirs = stack_chords(chosen)
-    parts, part_depths, _, _ = split_with_depths(shape.polygon, segments, scale, spacing,
-                                                 extend=3 * width)
+    # From here on the parts are rings (planar/parts.py); polygons only for the result.
+    faces, part_depths, _, _ = face_depths(shape.polygon, segments, scale, spacing,
+                                           extend=3 * width)
+    parts = faces.parts()
     clock.lap("split")
     # A chord that ends on another chord or on a slit can fail to node when the whole
     # polygon is split at once, leaving a part no stage verified.
@@ -146,14 +149,14 @@ def decompose_polygon(
         limit=bound)
     # Chains of parts (around a hole, along a limb) that hold with one part fewer once
     # their cuts slide along them.
-    shifted = shift_joins(shape.polygon, parts, part_depths, segments, lengths, cut_dirs,
-                          spacing=spacing, limit=bound, scale=scale)
+    shifted = shift_joins(shape.vertices[shape.edges], parts, part_depths, segments,
+                          lengths, cut_dirs, spacing=spacing, limit=bound, scale=scale)
     parts, part_depths = shifted.parts, shifted.depths
     segments, lengths, cut_dirs = shifted.segments, shifted.lengths, shifted.directions
     stats["joined"] += shifted.joined
     clock.lap("merge")
     if refine:
-        refined = refine_cuts(shape.polygon, parts, part_depths, segments, lengths, cut_dirs,
+        refined = refine_cuts(parts, part_depths, segments, lengths, cut_dirs,
                               vertices=shape.vertices, edges=shape.edges, eps_abs=eps_abs,
                               spacing=spacing, limit=bound, scale=scale)
         parts, part_depths = refined.parts, refined.depths
@@ -203,7 +206,8 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
         [NO_CHORDS] + [(p.cut_segments, p.cut_lengths, p.cut_directions) for p in pieces])
     segments = carry_cuts(segments, polygon, reach, snap=PINCH_SNAP * scale)
     lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
-    parts, part_depths, _, _ = split_with_depths(polygon, segments, scale, spacing)
+    faces, part_depths, _, _ = face_depths(polygon, segments, scale, spacing)
+    parts = faces.parts()
     chosen = [(segments, lengths, cut_dirs)]
     if hold:
         parts, part_depths, chosen = bisect_deep_parts(run, parts, part_depths, chosen)
@@ -212,7 +216,8 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
 
 
 def _finish(parts, part_depths, cuts, run: Run, bound: float) -> PolygonDecomposition:
-    """The decomposition, with only the cuts that really separate two parts."""
+    """The decomposition of `parts` (rings), with only the cuts that really separate
+    two parts."""
     segments, lengths, cut_dirs = cuts
     side_a, side_b = chord_sides(segments, 1e-6 * run.scale)
     ia, ib = part_index(parts, side_a), part_index(parts, side_b)
@@ -221,7 +226,7 @@ def _finish(parts, part_depths, cuts, run: Run, bound: float) -> PolygonDecompos
     run.clock.lap("split")
     run.stats["seconds"] = run.clock.totals
     return PolygonDecomposition(
-        parts=parts, part_depths=part_depths, cut_segments=segments[keep],
+        parts=to_polygons(parts), part_depths=part_depths, cut_segments=segments[keep],
         cut_lengths=lengths[keep], cut_directions=cut_dirs[keep],
         cut_sides=np.column_stack([ia[keep], ib[keep]]).reshape(-1, 2), stats=run.stats,
     )

@@ -13,26 +13,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import shapely
-from shapely.geometry import Polygon
 
 from .. import _core
 from ..metrics import EXACT_HULL_VERTICES
-from .cutting import chord_sides, part_index
+from .cutting import chord_sides
+from .parts import Part, part_areas, part_index, segment_distances
 from .unionfind import UnionFind
 
 __all__ = ["ShiftedCuts", "join_parts", "merge_parts", "shift_joins"]
 
 
-def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
+def merge_parts(parts: list[Part], depths: np.ndarray, segments: np.ndarray,
                 lengths: np.ndarray, *, offset: float, spacing: float,
-                limit: float | np.ndarray) -> tuple[list[Polygon], np.ndarray, int]:
+                limit: float | np.ndarray) -> tuple[list[Part], np.ndarray, int]:
     """Join the two parts on either side of a cut while their union is within `limit`.
 
     Parameters
     ----------
-    parts : list of Polygon
-        A partition of a polygon by the chords `segments`.
+    parts : list of Part
+        A partition of a polygon by the chords `segments`, each part as its rings
+        (:mod:`convexdecomp.planar.parts`).
     depths : (q,) float
         Depth concavity of each part.
     segments : (K, 2, 2) float
@@ -52,13 +52,13 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
 
     Examples
     --------
-    >>> from shapely.geometry import box
-    >>> halves = [box(0, 0, 1, 1), box(1, 0, 2, 1)]
+    >>> square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], dtype=float)
+    >>> halves = [[square], [square + (1, 0)]]
     >>> cut = np.array([[[1.0, 0.0], [1.0, 1.0]]])
     >>> out, _, joined = merge_parts(halves, np.zeros(2), cut, np.ones(1), offset=1e-6,
     ...                              spacing=0.01, limit=0.1)
-    >>> len(out), joined, out[0].area
-    (1, 1, 2.0)
+    >>> len(out), joined, part_areas(out).tolist()
+    (1, 1, [2.0])
     """
     parts = list(parts)
     depths = np.asarray(depths, dtype=float).copy()
@@ -95,11 +95,12 @@ def merge_parts(parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
             joined += 1
             changed = True
     keep = [i for i in range(len(parts)) if sets.find(i) == i]
-    order_parts = sorted(keep, key=lambda i: -parts[i].area)
+    areas = part_areas([parts[i] for i in keep])
+    order_parts = [keep[i] for i in np.argsort(-areas, kind="stable")]
     return [parts[i] for i in order_parts], depths[order_parts], joined
 
 
-def join_parts(a: Polygon, b: Polygon, spacing: float = 0.0) -> tuple[Polygon, float] | None:
+def join_parts(a: Part, b: Part, spacing: float = 0.0) -> tuple[Part, float] | None:
     """The union of two parts across their cut (counter-clockwise) and its depth
     concavity sampled at `spacing` (NaN for 0: not measured), or None where they share no
     stretch of boundary or the union would not be one polygon without holes (they meet
@@ -111,17 +112,15 @@ def join_parts(a: Polygon, b: Polygon, spacing: float = 0.0) -> tuple[Polygon, f
 
     Examples
     --------
-    >>> from shapely.geometry import box
-    >>> joined, depth = join_parts(box(0, 0, 1, 1), box(1, 0, 2, 1), 0.01)
-    >>> joined.area, depth
-    (2.0, 0.0)
+    >>> square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], dtype=float)
+    >>> joined, depth = join_parts([square], [square + (1, 0)], 0.01)
+    >>> part_areas([joined]).tolist(), depth
+    ([2.0], 0.0)
     """
-    if shapely.get_num_interior_rings(a) or shapely.get_num_interior_rings(b):
+    if len(a) > 1 or len(b) > 1:
         return None  # a part around a hole joins nothing (no partition part has one)
-    found = _core.join_rings(shapely.get_coordinates(a.exterior),
-                             shapely.get_coordinates(b.exterior), float(spacing),
-                             EXACT_HULL_VERTICES)
-    return None if found is None else (Polygon(found[0]), found[1])
+    found = _core.join_rings(a[0], b[0], float(spacing), EXACT_HULL_VERTICES)
+    return None if found is None else ([found[0]], found[1])
 
 
 @dataclass
@@ -129,7 +128,7 @@ class ShiftedCuts:
     """Parts and cuts after :func:`shift_joins`: the cuts it removed are gone, the cuts it
     slid are in their new places."""
 
-    parts: list[Polygon]
+    parts: list[Part]
     depths: np.ndarray
     segments: np.ndarray
     lengths: np.ndarray
@@ -138,7 +137,7 @@ class ShiftedCuts:
     moved: int  # cuts slid (of the chains that removed a part)
 
 
-def shift_joins(polygon: Polygon, parts: list[Polygon], depths: np.ndarray,
+def shift_joins(boundary: np.ndarray, parts: list[Part], depths: np.ndarray,
                 segments: np.ndarray, lengths: np.ndarray, directions: np.ndarray, *,
                 spacing: float, limit: float, scale: float,
                 closed_only: bool = False) -> ShiftedCuts:
@@ -159,8 +158,9 @@ def shift_joins(polygon: Polygon, parts: list[Polygon], depths: np.ndarray,
     parts; else every cut goes back. Every part it leaves is measured as every part is,
     and held to SHIFT_TARGET of `limit`.
 
-    Parameters are those of :func:`convexdecomp.planar.refine.refine_cuts`;
-    `closed_only` walks only the chains that close on themselves (around a hole).
+    Parameters are those of :func:`convexdecomp.planar.refine.refine_cuts`, `boundary`
+    the edges (E, 2, 2) of the polygon that `parts` partition; `closed_only` walks only
+    the chains that close on themselves (around a hole).
 
     Examples
     --------
@@ -172,16 +172,16 @@ def shift_joins(polygon: Polygon, parts: list[Polygon], depths: np.ndarray,
     >>> angles = np.radians([0, 90, 180, 270])
     >>> rays = np.column_stack([np.cos(angles), np.sin(angles)])
     >>> cuts = np.stack([0.5 * rays, rays], axis=1)
-    >>> from convexdecomp.planar.cutting import split_polygon
-    >>> from convexdecomp.metrics import depth_concavity
-    >>> parts = split_polygon(ring, cuts, 1.0)
-    >>> depths = np.array([depth_concavity(p, 0.005)[0] for p in parts])
-    >>> out = shift_joins(ring, parts, depths, cuts, np.full(4, 0.5), rays, spacing=0.005,
-    ...                   limit=0.26, scale=1.0)
+    >>> from convexdecomp.planar.cutting import face_depths
+    >>> from convexdecomp.planar.parts import of_polygon, ring_segments
+    >>> faces, depths, _, _ = face_depths(ring, cuts, 1.0, 0.005)
+    >>> boundary = np.concatenate([ring_segments(r) for r in of_polygon(ring)])
+    >>> out = shift_joins(boundary, faces.parts(), depths, cuts, np.full(4, 0.5), rays,
+    ...                   spacing=0.005, limit=0.26, scale=1.0)
     >>> len(out.parts), out.joined, bool(np.all(out.depths <= 0.26))
     (3, 1, True)
     """
-    shifter = _Shifter(polygon, parts, depths, segments, lengths, directions,
+    shifter = _Shifter(boundary, parts, depths, segments, lengths, directions,
                        spacing=spacing, limit=limit, scale=scale, closed_only=closed_only)
     shifter.run()
     return shifter.result()
@@ -206,11 +206,11 @@ ROOM = 0.8
 class _Shifter:
     """The walk of :func:`shift_joins` over every chain, until none joins more."""
 
-    def __init__(self, polygon, parts, depths, segments, lengths, directions, *, spacing,
+    def __init__(self, boundary, parts, depths, segments, lengths, directions, *, spacing,
                  limit, scale, closed_only=False):
-        self.polygon = polygon
+        self.boundary = np.asarray(boundary, dtype=float).reshape(-1, 2, 2)
         self.closed_only = closed_only
-        self.parts: list[Polygon | None] = list(parts)
+        self.parts: list[Part | None] = list(parts)
         self.depths = np.array(depths, dtype=float)
         self.segments = np.array(segments, dtype=float).reshape(-1, 2, 2)
         self.lengths = np.array(lengths, dtype=float)
@@ -219,7 +219,6 @@ class _Shifter:
         self.spacing, self.scale = spacing, scale
         self.limit = SHIFT_TARGET * limit
         self.tol = 1e-6 * scale
-        self.boundary = polygon.boundary
         self.joined = self.moved = 0
 
     def run(self) -> None:
@@ -236,9 +235,9 @@ class _Shifter:
 
     def _graph(self):
         """The parts on either side of each live cut, and each part's live cuts."""
-        live = [p if p is not None else Polygon() for p in self.parts]
         side_a, side_b = chord_sides(self.segments, self.tol)
-        owner = np.column_stack([part_index(live, side_a), part_index(live, side_b)])
+        owner = np.column_stack([part_index(self.parts, side_a),
+                                 part_index(self.parts, side_b)])
         valid = self.alive & (owner[:, 0] >= 0) & (owner[:, 1] >= 0) & (owner[:, 0] != owner[:, 1])
         cuts_of: dict[int, list[int]] = {}
         for k in np.nonzero(valid)[0].tolist():
@@ -250,14 +249,13 @@ class _Shifter:
         """Cuts whose two ends lie on the polygon's boundary and on which no other cut
         ends (a cut another one ends on holds it up)."""
         ends = self.segments.reshape(-1, 2)
-        on_boundary = (shapely.distance(self.boundary, shapely.points(ends)) < self.tol)
+        on_boundary = segment_distances(ends, self.boundary) < self.tol
         ok = on_boundary.reshape(-1, 2).all(axis=1) & valid
-        lines = shapely.linestrings(self.segments)
-        live_ends = shapely.points(ends[np.repeat(valid, 2)])
+        live_ends = ends[np.repeat(valid, 2)]
         for k in np.nonzero(ok)[0].tolist():
-            near = shapely.distance(lines[k], live_ends) < self.tol
+            near = segment_distances(live_ends, self.segments[k]) < self.tol
             # its own two ends, and ends shared with them (a corner both leave from)
-            own = np.linalg.norm(ends[np.repeat(valid, 2)][:, None] - self.segments[k][None],
+            own = np.linalg.norm(live_ends[:, None] - self.segments[k][None],
                                  axis=2).min(axis=1) < self.tol
             ok[k] = not np.any(near & ~own)
         return ok
@@ -394,7 +392,7 @@ class _Shifter:
         self.moved += len(moved)
         return True
 
-    def _slide(self, behind: Polygon, part: Polygon, cut: np.ndarray, far: np.ndarray,
+    def _slide(self, behind: Part, part: Part, cut: np.ndarray, far: np.ndarray,
                union_depth: float):
         """`cut` (between `behind` and `part`) slid into `part` towards its other cut
         `far`, as far as `behind` grown by the slice still holds: the new chord, the grown
@@ -408,11 +406,11 @@ class _Shifter:
         The compiled core does it on the two rings (``cpp/slide.cpp``).
         """
         slid = _core.slide_cut(
-            shapely.get_coordinates(behind.exterior), shapely.get_coordinates(part.exterior),
+            behind[0], part[0],
             np.ascontiguousarray(cut, dtype=float), np.ascontiguousarray(far, dtype=float),
             float(union_depth), self.limit, self.tol, self.spacing, EXACT_HULL_VERTICES,
             SLIDE_TOLERANCE, SLIDE_EVALS)
         if slid is None:
             return None
         chord, grown, grown_depth, rest, rest_depth = slid
-        return chord, Polygon(grown), grown_depth, Polygon(rest), rest_depth
+        return chord, [grown], grown_depth, [rest], rest_depth

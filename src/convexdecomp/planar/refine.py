@@ -24,13 +24,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import shapely
-from shapely.geometry import Polygon
 
 from .._core import NearestPoints
 from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
-from .cutting import chord_sides, part_index, split_in_two
+from .cutting import chord_sides, split_in_two
 from .merging import join_parts
+from .parts import Part, part_index, ring_segments, segment_distances
 
 __all__ = ["RefinedCuts", "refine_cuts"]
 
@@ -45,7 +44,7 @@ GAIN = 1e-3
 class RefinedCuts:
     """Parts and cuts after refinement, and what moved."""
 
-    parts: list[Polygon]
+    parts: list[Part]
     depths: np.ndarray
     segments: np.ndarray
     lengths: np.ndarray
@@ -56,23 +55,23 @@ class RefinedCuts:
 
 
 def refine_cuts(
-    polygon: Polygon, parts: list[Polygon], depths: np.ndarray, segments: np.ndarray,
-    lengths: np.ndarray, directions: np.ndarray, *, vertices: np.ndarray,
-    edges: np.ndarray, eps_abs: float, spacing: float, limit: float, scale: float,
+    parts: list[Part], depths: np.ndarray, segments: np.ndarray, lengths: np.ndarray,
+    directions: np.ndarray, *, vertices: np.ndarray, edges: np.ndarray, eps_abs: float,
+    spacing: float, limit: float, scale: float,
 ) -> RefinedCuts:
     """Slide and turn each cut towards concave extremes while its parts stay within
     `limit` (see the module notes).
 
     Parameters
     ----------
-    polygon : shapely.Polygon
-        The polygon `parts` partition.
     parts, depths
-        The parts and their depth concavity (input units).
+        The parts of a polygon, each as its rings (:mod:`convexdecomp.planar.parts`),
+        and their depth concavity (input units).
     segments, lengths, directions
         The cuts: (K, 2, 2), (K,), (K, 2).
     vertices, edges
-        The polygon's boundary (:class:`~convexdecomp.planar.shape.PlanarShape`).
+        The polygon's boundary (:class:`~convexdecomp.planar.shape.PlanarShape`): the
+        polygon that `parts` partition.
     eps_abs : float
         Epsilon in input units: the radius over which boundary concavity is measured.
     spacing, limit
@@ -85,14 +84,14 @@ def refine_cuts(
     A bar with a notch in each side, cut beside the notches: the cut moves to join them.
 
     >>> from shapely.geometry import Polygon
-    >>> from convexdecomp.planar.cutting import split_with_depths
+    >>> from convexdecomp.planar.cutting import face_depths
     >>> from convexdecomp.planar.shape import PlanarShape
     >>> bar = Polygon([(0, 0), (4, 0), (4.5, 0.5), (5, 0), (9, 0), (9, 2), (5, 2),
     ...                (4.5, 1.5), (4, 2), (0, 2)])
     >>> cut = np.array([[[5.2, 0.0], [5.2, 2.0]]])
-    >>> parts, depths, _, _ = split_with_depths(bar, cut, 9.0, 0.01)
+    >>> faces, depths, _, _ = face_depths(bar, cut, 9.0, 0.01)
     >>> shape = PlanarShape(bar)
-    >>> out = refine_cuts(bar, parts, depths, cut, np.array([2.0]), np.array([[1.0, 0]]),
+    >>> out = refine_cuts(faces.parts(), depths, cut, np.array([2.0]), np.array([[1.0, 0]]),
     ...                   vertices=shape.vertices, edges=shape.edges, eps_abs=0.6,
     ...                   spacing=0.01, limit=0.6, scale=9.0)
     >>> out.moved, out.segments[0].tolist()
@@ -108,15 +107,13 @@ def refine_cuts(
     tol = 1e-6 * scale
     concavity = boundary_concavity(vertices, edges, eps_abs)
     extremes = concave_extremes(vertices, edges, eps_abs, concavity=concavity)
-    boundary = polygon.boundary
-    on_boundary = shapely.distance(boundary, shapely.points(segments.reshape(-1, 2))) < tol
+    ends = segments.reshape(-1, 2)
+    on_boundary = segment_distances(ends, vertices[edges]) < tol
     on_boundary = on_boundary.reshape(-1, 2)
     # A cut that another cut ends on holds that cut up: it stays.
-    lines = shapely.linestrings(segments)
-    ends = shapely.points(segments.reshape(-1, 2))
     held = np.zeros(len(segments), dtype=bool)
     for k in range(len(segments)):
-        near = shapely.distance(lines[k], ends) < tol
+        near = segment_distances(ends, segments[k]) < tol
         near[2 * k:2 * k + 2] = False
         # Ends shared with this cut's own ends are a corner both leave from, not a T.
         own = np.linalg.norm(segments.reshape(-1, 2)[:, None] - segments[k][None],
@@ -139,13 +136,12 @@ def refine_cuts(
         joined = join_parts(parts[a], parts[b])
         if joined is None:
             continue
-        union = joined[0]
         # the union's ring as GEOS's union returns it (clockwise), which the pieces are
         # measured and noded on, as before the joins were compiled
-        union_ring = shapely.get_coordinates(union.exterior)[::-1].copy()
+        union_ring = joined[0][0][::-1].copy()
         p, q = segments[k]
         reach = max(SLIDE_FRACTION * lengths[k], eps_abs)
-        union_edge = union.boundary
+        union_edge = ring_segments(joined[0][0])
         options = []
         for end, other, free in ((p, q, on_boundary[k, 0]), (q, p, on_boundary[k, 1])):
             here = [end]
@@ -154,7 +150,7 @@ def refine_cuts(
                 to_end = np.linalg.norm(v - end, axis=1)
                 v = v[(to_end <= reach) & (to_end < np.linalg.norm(v - other, axis=1))]
                 if len(v):
-                    v = v[shapely.distance(union_edge, shapely.points(v)) < tol]
+                    v = v[segment_distances(v, union_edge) < tol]
                 here += list(v)
             options.append(np.array(here))
         ends_p, ends_q = options

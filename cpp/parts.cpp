@@ -1,0 +1,100 @@
+// Parts as rings: containment, area and distance (parts.hpp).
+#include "parts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "geometry.hpp"
+
+namespace cd {
+
+namespace {
+
+struct Box {
+    double x0, y0, x1, y1;
+    bool holds(XY p) const { return x0 <= p.x && p.x <= x1 && y0 <= p.y && p.y <= y1; }
+};
+
+std::vector<XY> ring_points(const PartRings& parts, index_t r) {
+    std::vector<XY> ring;
+    for (index_t i = parts.ring_start[r]; i < parts.ring_start[r + 1]; ++i) {
+        ring.push_back({parts.xy[2 * i], parts.xy[2 * i + 1]});
+    }
+    return ring;
+}
+
+// GEOS's Area::ofRingSigned: the shoelace with x taken from the first vertex's.
+double ring_area(const PartRings& parts, index_t r) {
+    const index_t first = parts.ring_start[r], n = parts.ring_start[r + 1] - first;
+    if (n < 3) return 0.0;
+    const double* p = parts.xy + 2 * first;
+    const double x0 = p[0];
+    double sum = 0.0;
+    for (index_t i = 1; i < n - 1; ++i) {
+        sum += (p[2 * i] - x0) * (p[2 * (i - 1) + 1] - p[2 * (i + 1) + 1]);
+    }
+    return sum / 2.0;
+}
+
+}  // namespace
+
+std::vector<index_t> locate_in_parts(const PartRings& parts, const double* points,
+                                     index_t n_points) {
+    std::vector<std::vector<std::vector<XY>>> rings(parts.n_parts);
+    std::vector<Box> boxes(parts.n_parts);
+    for (index_t p = 0; p < parts.n_parts; ++p) {
+        for (index_t r = parts.part_start[p]; r < parts.part_start[p + 1]; ++r) {
+            rings[p].push_back(ring_points(parts, r));
+        }
+        Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+              -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+        if (!rings[p].empty()) {
+            for (const XY& q : rings[p][0]) {
+                b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x),
+                     std::max(b.y1, q.y)};
+            }
+        }
+        boxes[p] = b;
+    }
+    std::vector<index_t> out(n_points, -1);
+    for (index_t i = 0; i < n_points; ++i) {
+        const XY q{points[2 * i], points[2 * i + 1]};
+        for (index_t p = 0; p < parts.n_parts && out[i] < 0; ++p) {
+            if (rings[p].empty() || !boxes[p].holds(q) || !strictly_in_ring(rings[p][0], q)) {
+                continue;
+            }
+            // in a hole or on its boundary: not in the part's interior
+            const bool in_hole = std::any_of(rings[p].begin() + 1, rings[p].end(),
+                                             [&](const std::vector<XY>& h) { return in_ring(h, q); });
+            if (!in_hole) out[i] = p;
+        }
+    }
+    return out;
+}
+
+std::vector<double> part_areas(const PartRings& parts) {
+    std::vector<double> out(parts.n_parts, 0.0);
+    for (index_t p = 0; p < parts.n_parts; ++p) {
+        for (index_t r = parts.part_start[p]; r < parts.part_start[p + 1]; ++r) {
+            const double a = std::fabs(ring_area(parts, r));
+            out[p] = r == parts.part_start[p] ? a : out[p] - a;
+        }
+    }
+    return out;
+}
+
+std::vector<double> segment_distances(const double* points, index_t n_points,
+                                      const double* segments, index_t n_segments) {
+    std::vector<double> out(n_points, std::numeric_limits<double>::infinity());
+    for (index_t i = 0; i < n_points; ++i) {
+        const XY q{points[2 * i], points[2 * i + 1]};
+        for (index_t k = 0; k < n_segments; ++k) {
+            const double* s = segments + 4 * k;
+            out[i] = std::min(out[i], point_segment(q, {s[0], s[1]}, {s[2], s[3]}));
+        }
+    }
+    return out;
+}
+
+}  // namespace cd

@@ -1,0 +1,37 @@
+// The parts of a partition as rings (src/convexdecomp/planar/parts.py): which part holds a
+// point, each part's area, and how far points lie from a set of segments, each as GEOS
+// decides it (shapely.contains_xy, Polygon.area, shapely.distance), so that the parts need
+// no shapely polygon between the split and the result.
+#pragma once
+
+#include <vector>
+
+#include "core.hpp"
+
+namespace cd {
+
+// Parts as flat rings: ring r is xy[ring_start[r]:ring_start[r + 1]] (closed: its first
+// point again at the end), part p its rings part_start[p] to part_start[p + 1] (the outer
+// ring first, then its holes).
+struct PartRings {
+    const double* xy;
+    const index_t* ring_start;
+    const index_t* part_start;
+    index_t n_parts;
+};
+
+// Index of the part whose interior holds each point, -1 where none does (a point on a
+// part's boundary is not in it); of overlapping parts, the first.
+std::vector<index_t> locate_in_parts(const PartRings& parts, const double* points,
+                                     index_t n_points);
+
+// Each part's area: its outer ring's less its holes', each by GEOS's shoelace (from the
+// ring's first vertex, in its order).
+std::vector<double> part_areas(const PartRings& parts);
+
+// Distance from each point to the nearest of the segments (n_segments x 2 x 2), by GEOS's
+// point-segment distance; infinity where there are none.
+std::vector<double> segment_distances(const double* points, index_t n_points,
+                                      const double* segments, index_t n_segments);
+
+}  // namespace cd
