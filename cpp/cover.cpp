@@ -70,12 +70,17 @@ std::vector<Climb> climbs(const std::vector<const Sweep*>& sweeps,
         Climb& c = out[k];
         c.up.assign(n, -1);
         c.up_parent.assign(n, -1);
+        c.step.assign(n, {-1, 0, -1});
         for (std::size_t i = 0; i < n; ++i) {  // parents before children
             const index_t m = s.pre_edge[i];
             if (m < 0) continue;
             c.up_parent[i] = c.up[s.pre_parent[i]];
             const bool candidate = s.chord_is_bridge[m] && column_of[k][m] >= 0;
             c.up[i] = candidate ? static_cast<index_t>(i) : c.up_parent[i];
+            if (candidate) {
+                c.step[i] = {c.up_parent[i], static_cast<index_t>(i) + s.pre_size[i],
+                             static_cast<std::int32_t>(column_of[k][m])};
+            }
         }
     }
     return out;
@@ -100,15 +105,21 @@ SparseRows cover_rows(const std::vector<const Sweep*>& sweeps,
             const Sweep& s = *sweeps[k];
             const Climb& c = climbs[k];
             const index_t pa = s.preorder_pos[a], pb = s.preorder_pos[b];
+            const std::size_t sweep_first = row.size();
             for (const auto& [from, other] : {std::pair{pa, pb}, std::pair{pb, pa}}) {
                 // up the candidates above `from` while `other` is not in their subtree
-                for (index_t x = c.up[from]; x >= 0 && !(other >= x && other < x + s.pre_size[x]);
-                     x = c.up_parent[x]) {
-                    row.push_back(static_cast<std::int32_t>(column_of[k][s.pre_edge[x]]));
+                for (index_t x = c.up[from]; x >= 0;) {
+                    const Climb::Step& at = c.step[x];
+                    if (other >= x && other < at.subtree_end) break;
+                    row.push_back(at.column);
+                    x = at.next;
                 }
             }
+            // The candidates' columns are numbered sweep by sweep, so sorting each sweep's
+            // few sorts the row (a fifth of a long row's time went to sorting it whole).
+            std::sort(row.begin() + sweep_first, row.end());
         }
-        std::sort(row.begin(), row.end());
+        if (!std::is_sorted(row.begin(), row.end())) std::sort(row.begin(), row.end());
         if (static_cast<index_t>(out.indices.size() + row.size()) > max_entries) {
             throw CoverTooLarge("the cover's rows exceed " + std::to_string(max_entries) +
                                 " entries (after " + std::to_string(p) + " of " +

@@ -63,6 +63,14 @@ std::vector<index_t> first_of_row(const std::vector<const index_t*>& nodes_a,
 // (-1 if none). A pair's row climbs from each of its nodes through those alone.
 struct Climb {
     std::vector<index_t> up, up_parent;  // (N,)
+    // At each candidate's position x, what a row's climb reads there, side by side: the
+    // next candidate above (up_parent[x]), the end of x's subtree in preorder and x's
+    // column (the rows of a gear-like silhouette are 17 million such steps).
+    struct Step {
+        index_t next, subtree_end;
+        std::int32_t column;
+    };
+    std::vector<Step> step;  // (N,)
 };
 std::vector<Climb> climbs(const std::vector<const Sweep*>& sweeps,
                           const std::vector<const index_t*>& column_of);
