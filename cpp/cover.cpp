@@ -232,45 +232,169 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
         return std::binary_search(row_cols[r].begin(), row_cols[r].end(),
                                   static_cast<std::int32_t>(c));
     };
+    // Word-parallel subset tests where rows or columns are long (a dense cover: a
+    // gear-like silhouette's rows hold a quarter of its columns): a row's alive columns
+    // against a rival row's bits 64 at a time, and a column's alive rows against a rival
+    // column's bits. Each verdict is the entry-by-entry test's; only its cost differs.
+    const index_t row_words = (R + 63) / 64;
+    std::vector<std::uint64_t> col_bits;  // (C, row_words): each column's rows
+    // Kept for a cover of one entry in 32 or more (a jagged star's, one in a hundred,
+    // lost more building them than it gained).
+    const bool dense_cover = static_cast<double>(indptr[R]) * 32 >= static_cast<double>(R) * C;
+    if (!bits.empty() && dense_cover &&
+        (static_cast<double>(R) * words + static_cast<double>(C) * row_words) * 8 <= 256e6) {
+        col_bits.assign(static_cast<std::size_t>(C) * row_words, 0);
+        for (index_t c = 0; c < C; ++c) {
+            for (index_t r : col_rows[c]) {
+                col_bits[c * row_words + r / 64] |= std::uint64_t(1) << (r % 64);
+            }
+        }
+    }
+    std::vector<std::uint64_t> col_mask(words, 0), row_mask(row_words, 0), own;
+    for (index_t c = 0; c < C; ++c) {
+        if (col_alive[c]) col_mask[c / 64] |= std::uint64_t(1) << (c % 64);
+    }
+    for (index_t r = 0; r < R; ++r) {
+        if (row_alive[r]) row_mask[r / 64] |= std::uint64_t(1) << (r % 64);
+    }
+    auto kill_row = [&](index_t r) {
+        row_alive[r] = 0;
+        row_mask[r / 64] &= ~(std::uint64_t(1) << (r % 64));
+        dead_rows.push_back(r);
+    };
+    auto kill_col = [&](index_t c) {
+        col_alive[c] = 0;
+        col_mask[c / 64] &= ~(std::uint64_t(1) << (c % 64));
+        dead_cols.push_back(c);
+    };
+    // Whether every bit of `own` is set in `other` (n words).
+    auto holds = [](const std::vector<std::uint64_t>& own, const std::uint64_t* other, index_t n) {
+        for (index_t w = 0; w < n; ++w) {
+            if (own[w] & ~other[w]) return false;
+        }
+        return true;
+    };
     // Only what the last pass touched can change (and is looked at again): a row can
     // imply more rows only once one of its columns has gone, a column can be dominated
     // only once one of its rows has gone; every other verdict stands as it was.
     std::vector<std::uint8_t> row_dirty(R, 1), col_dirty(C, 1);
+    index_t span_entries = indptr[R];
+    std::vector<std::int32_t> live_by_row, live_by_col;
+    std::vector<std::uint64_t> touched;
+    // How many bits `bits` and `mask` share (n words).
+    auto count_bits = [](const std::uint64_t* bits, const std::uint64_t* mask, index_t n) {
+        index_t k = 0;
+        for (index_t w = 0; w < n; ++w) k += __builtin_popcountll(bits[w] & mask[w]);
+        return k;
+    };
     for (int round = 0; round < 100; ++round) {
         bool changed = false;
         // Each live row's live columns and each live column's live rows: counted once,
         // then kept up to date by the rows and columns the last pass removed (a pass
-        // judges by the sizes as they were when it began).
+        // judges by the sizes as they were when it began). Where the columns' bits are
+        // kept (a dense cover) and the removed entries outnumber the bits, a size is a
+        // popcount and the marks an OR of bit rows, 64 entries a word: the first pass
+        // removes thousands of rows of a thousand entries each.
         if (round == 0) {
             for (index_t r = 0; r < R; ++r) {
                 row_size[r] = 0;
-                if (row_alive[r]) {
+                if (!row_alive[r]) continue;
+                if (!col_bits.empty()) {
+                    row_size[r] = count_bits(&bits[r * words], col_mask.data(), words);
+                } else {
                     for (index_t c : row_cols[r]) row_size[r] += col_alive[c];
                 }
             }
             for (index_t c = 0; c < C; ++c) {
                 col_size[c] = 0;
-                if (col_alive[c]) {
+                if (!col_alive[c]) continue;
+                if (!col_bits.empty()) {
+                    col_size[c] = count_bits(&col_bits[c * row_words], row_mask.data(), row_words);
+                } else {
                     for (index_t r : col_rows[c]) col_size[c] += row_alive[r];
                 }
             }
         }
-        for (index_t r : dead_rows) {
-            row_size[r] = 0;
-            for (index_t c : row_cols[r]) {
-                col_size[c] -= col_alive[c];
+        index_t removed = 0;
+        for (index_t r : dead_rows) removed += static_cast<index_t>(row_cols[r].last - row_cols[r].first);
+        if (!col_bits.empty() && removed > static_cast<index_t>(dead_rows.size()) * words + C * row_words) {
+            touched.assign(words, 0);
+            for (index_t r : dead_rows) {
+                row_size[r] = 0;
+                for (index_t w = 0; w < words; ++w) touched[w] |= bits[r * words + w];
+            }
+            for (index_t c = 0; c < C; ++c) {
+                if (!((touched[c / 64] >> (c % 64)) & 1u)) continue;
                 col_dirty[c] = 1;
+                if (col_alive[c]) {
+                    col_size[c] = count_bits(&col_bits[c * row_words], row_mask.data(), row_words);
+                }
+            }
+        } else {
+            for (index_t r : dead_rows) {
+                row_size[r] = 0;
+                for (index_t c : row_cols[r]) {
+                    col_size[c] -= col_alive[c];
+                    col_dirty[c] = 1;
+                }
             }
         }
-        for (index_t c : dead_cols) {
-            col_size[c] = 0;
-            for (index_t r : col_rows[c]) {
-                row_size[r] -= row_alive[r];
+        removed = 0;
+        for (index_t c : dead_cols) removed += static_cast<index_t>(col_rows[c].last - col_rows[c].first);
+        if (!col_bits.empty() && removed > static_cast<index_t>(dead_cols.size()) * row_words + R * words) {
+            touched.assign(row_words, 0);
+            for (index_t c : dead_cols) {
+                col_size[c] = 0;
+                for (index_t w = 0; w < row_words; ++w) touched[w] |= col_bits[c * row_words + w];
+            }
+            for (index_t r = 0; r < R; ++r) {
+                if (!((touched[r / 64] >> (r % 64)) & 1u)) continue;
                 row_dirty[r] = 1;
+                if (row_alive[r]) row_size[r] = count_bits(&bits[r * words], col_mask.data(), words);
+            }
+        } else {
+            for (index_t c : dead_cols) {
+                col_size[c] = 0;
+                for (index_t r : col_rows[c]) {
+                    row_size[r] -= row_alive[r];
+                    row_dirty[r] = 1;
+                }
             }
         }
         dead_rows.clear();
         dead_cols.clear();
+        // Once most entries are gone (implied rows go by the thousand in the first pass),
+        // the spans are rebuilt of the live entries alone: every scan skips the dead ones
+        // anyway, and then no longer reads them. The live rows' entries first; the
+        // columns' are their transpose (each column's rows in order, as before).
+        index_t live = 0;
+        for (index_t r = 0; r < R; ++r) live += row_alive[r] ? row_size[r] : 0;
+        if (2 * live < span_entries) {
+            std::vector<std::int32_t> by_row(live), by_col(live);
+            std::size_t at = 0;
+            for (index_t r = 0; r < R; ++r) {
+                const std::size_t first = at;
+                if (row_alive[r]) {
+                    for (std::int32_t c : row_cols[r]) {
+                        if (col_alive[c]) by_row[at++] = c;
+                    }
+                }
+                row_cols[r] = {by_row.data() + first, by_row.data() + at};
+            }
+            std::vector<index_t> start(C + 1, 0);
+            for (std::int32_t c : by_row) ++start[c + 1];
+            for (index_t c = 0; c < C; ++c) start[c + 1] += start[c];
+            std::vector<index_t> fill(start.begin(), start.end() - 1);
+            for (index_t r = 0; r < R; ++r) {
+                for (std::int32_t c : row_cols[r]) by_col[fill[c]++] = static_cast<std::int32_t>(r);
+            }
+            for (index_t c = 0; c < C; ++c) {
+                col_rows[c] = {by_col.data() + start[c], by_col.data() + start[c + 1]};
+            }
+            live_by_row.swap(by_row);  // the spans point into these buffers
+            live_by_col.swap(by_col);
+            span_entries = live;
+        }
         // Rows: a row containing every column of another row j is implied by it. The
         // candidates start as the rows of j's rarest column and are filtered by j's
         // other columns, so most rows are dismissed after a few look-ups.
@@ -285,18 +409,27 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             for (index_t i : col_rows[rarest]) {
                 if (i != j && row_alive[i] && row_size[i] >= row_size[j]) candidates.push_back(i);
             }
-            for (index_t c : row_cols[j]) {
-                if (candidates.empty()) break;
-                if (!col_alive[c] || c == rarest) continue;
+            if (!col_bits.empty() && !candidates.empty()) {
+                own.resize(words);  // j's alive columns, then in every candidate
+                for (index_t w = 0; w < words; ++w) own[w] = bits[j * words + w] & col_mask[w];
                 candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
-                                                [&](index_t i) { return !row_has(i, c); }),
+                                                [&](index_t i) {
+                                                    return !holds(own, &bits[i * words], words);
+                                                }),
                                  candidates.end());
+            } else {
+                for (index_t c : row_cols[j]) {
+                    if (candidates.empty()) break;
+                    if (!col_alive[c] || c == rarest) continue;
+                    candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
+                                                    [&](index_t i) { return !row_has(i, c); }),
+                                     candidates.end());
+                }
             }
             for (index_t i : candidates) {
                 // Strictly larger rows go; of equal rows the first stays.
                 if (row_size[i] > row_size[j] || i > j) {
-                    row_alive[i] = 0;
-                    dead_rows.push_back(i);
+                    kill_row(i);
                     changed = true;
                 }
             }
@@ -308,8 +441,7 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             if (!col_alive[j] || !col_dirty[j]) continue;
             col_dirty[j] = 0;
             if (col_size[j] == 0) {
-                col_alive[j] = 0;
-                dead_cols.push_back(j);
+                kill_col(j);
                 changed = true;
                 continue;
             }
@@ -320,7 +452,15 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
             // Whether some column that may replace j (no dearer, as many rows, and of
             // equals the cheapest, then the first) has every alive row of j: the first
             // found decides, so each candidate is tested row by row until one fails.
+            const bool dense = !col_bits.empty();
+            if (dense) {  // j's alive rows
+                own.resize(row_words);
+                for (index_t w = 0; w < row_words; ++w) {
+                    own[w] = col_bits[j * row_words + w] & row_mask[w];
+                }
+            }
             auto contains_j = [&](index_t i) {
+                if (dense) return holds(own, &col_bits[i * row_words], row_words);
                 for (index_t r : col_rows[j]) {
                     if (row_alive[r] && r != shortest && !row_has(r, i)) return false;
                 }
@@ -332,8 +472,7 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
                 }
                 if (!(cost[i] < cost[j] || col_size[i] > col_size[j] || i < j)) continue;
                 if (contains_j(i)) {
-                    col_alive[j] = 0;
-                    dead_cols.push_back(j);
+                    kill_col(j);
                     changed = true;
                     break;
                 }

@@ -27,7 +27,7 @@ import numpy as np
 from . import _core
 from .errors import DecompositionTimeout
 
-__all__ = ["CoverSolution", "CoverRows", "solve_cover", "METHODS", "NODE_LIMIT"]
+__all__ = ["CoverSolution", "CoverRows", "Relaxation", "solve_cover", "METHODS", "NODE_LIMIT"]
 
 METHODS = ("ilp", "lp-greedy")
 #: Default most branch-and-bound nodes of one cover: a deterministic work limit.
@@ -131,6 +131,9 @@ class CoverSolution:
     blocks: int
     optimal: bool
     stats: dict = field(default_factory=dict)
+    #: The reduction and LP this solution came from (None from row generation), for an
+    #: exact solve of the same cover (:func:`solve_cover`'s `relaxed`).
+    relaxation: Relaxation | None = field(default=None, repr=False)
 
     @property
     def gap(self) -> float:
@@ -149,6 +152,7 @@ def solve_cover(
     exact: bool = True,
     start: np.ndarray | None = None,
     deadline: float | None = None,
+    relaxed: Relaxation | None = None,
 ) -> CoverSolution:
     """Solve the set cover ``min cost.x, matrix @ x >= 1, x binary``.
 
@@ -174,6 +178,10 @@ def solve_cover(
         A ``time.perf_counter()`` value: the user's timeout. Past it the solver stops
         and :class:`~convexdecomp.errors.DecompositionTimeout` is raised (the clock
         never decides a result, only whether there is one).
+    relaxed : Relaxation, optional
+        The ``relaxation`` of an earlier solution of this same `matrix` (the same
+        :class:`CoverRows` object) and `cost`: its reduction and LP are taken as they
+        are instead of being computed again (a round's rounding, then the exact solve).
 
     Returns
     -------
@@ -198,6 +206,11 @@ def solve_cover(
     settings = _Settings(method, node_limit, exact, deadline)
     if start is not None and not packed.covered_by(np.asarray(start, dtype=np.int64)).all():
         start = None
+    if relaxed is not None:
+        if relaxed.matrix is not packed or not np.array_equal(relaxed.cost, cost):
+            raise ValueError("relaxed is the relaxation of another cover: pass the same "
+                             "CoverRows and costs it was solved with, or none")
+        return _solve_all(packed, cost, settings, start, relaxed)
     if len(packed.indices) <= ROW_GENERATION_ENTRIES:
         return _solve_all(packed, cost, settings, start)
     # Row generation for the largest covers (tens of millions of entries on a gear-like
@@ -220,6 +233,7 @@ def solve_cover(
     solution.rows = n_rows
     solution.stats = {**solution.stats, "milp_calls": calls,
                       "working_rows": int(working.sum())}
+    solution.relaxation = None  # of the working rows, not of `matrix`
     return solution
 
 
@@ -233,47 +247,80 @@ class _Settings:
     deadline: float | None
 
 
-def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
-               start: np.ndarray | None) -> CoverSolution:
-    """Reduce every row of `packed` at once and solve what is left."""
+@dataclass(frozen=True)
+class Relaxation:
+    """What a cover's solve computes before it rounds (:func:`_relax`): the cover it
+    belongs to, its reduction (the rows and columns kept, and the cover over them), and
+    the LP over what is left: (x, bound, reduced costs), None where the reduction alone
+    decided (every row kept has one column)."""
+
+    matrix: CoverRows
+    cost: np.ndarray
+    rows: np.ndarray
+    cols: np.ndarray
+    sub: CoverRows
+    blocks: int
+    lp: tuple | None
+
+
+def _relax(packed: CoverRows, cost: np.ndarray, settings: _Settings) -> Relaxation:
+    """Reduce every row of `packed` at once, and solve the LP over what is left."""
     rows, cols = _core.reduce_cover(packed.indptr, packed.indices, packed.n_cols, cost)
     # What is left stays sparse: a jagged star's reduced cover has millions of cells
     # and a few in a hundred set, and dense it took longer than its LP.
     sub = packed.take(rows).columns(cols)
-    sub_cost = cost[cols]
     blocks = _core.cover_blocks(sub.indptr, sub.indices, sub.n_cols)
-    if (np.diff(sub.indptr) == 1).all():  # the reduction decided: each row has one column
+    lp = None
+    if not (np.diff(sub.indptr) == 1).all():
+        x, bound, _, reduced_cost = _solve_highs(sub, cost[cols], integer=False,
+                                                 settings=settings)
+        lp = (x, bound, reduced_cost)
+    return Relaxation(packed, cost, rows, cols, sub, blocks, lp)
+
+
+def _solve_all(packed: CoverRows, cost: np.ndarray, settings: _Settings,
+               start: np.ndarray | None, relaxed: Relaxation | None = None) -> CoverSolution:
+    """Reduce every row of `packed` at once (unless `relaxed` did) and solve what is
+    left."""
+    reused = relaxed is not None
+    if relaxed is None:
+        relaxed = _relax(packed, cost, settings)
+    rows, cols, sub = relaxed.rows, relaxed.cols, relaxed.sub
+    sub_cost = cost[cols]
+    if relaxed.lp is None:  # the reduction decided: each row has one column
         pick = np.unique(sub.indices)
         bound, optimal, calls = float(sub_cost[pick].sum()), True, 0
     else:
         # The known cover in the reduced columns: a dropped column's rows are a subset
         # of a kept one's, so the rounding completes it (and the local search prunes).
         known = None if start is None else np.nonzero(np.isin(cols, start))[0]
-        pick, bound, optimal, calls = _solve_reduced(sub, sub_cost, settings, known)
+        pick, bound, optimal, calls = _solve_reduced(sub, sub_cost, settings, known,
+                                                     relaxed.lp)
+        calls -= reused  # its LP ran in the solve that made `relaxed`
     chosen = np.sort(cols[pick])
     total = float(cost[chosen].sum())
     return CoverSolution(
         chosen=chosen, cost=total, lower_bound=min(bound, total), rows=packed.shape[0],
         cols=packed.n_cols,
-        reduced_rows=len(rows), reduced_cols=len(cols), blocks=blocks, optimal=optimal,
-        stats={"milp_calls": calls},
+        reduced_rows=len(rows), reduced_cols=len(cols), blocks=relaxed.blocks,
+        optimal=optimal, stats={"milp_calls": calls}, relaxation=relaxed,
     )
 
 
 def _solve_reduced(matrix: CoverRows, cost: np.ndarray, settings: _Settings,
-                   known: np.ndarray | None):
-    """(picked columns, lower bound, proven optimal, solver calls) of a reduced cover.
+                   known: np.ndarray | None, lp: tuple):
+    """(picked columns, lower bound, proven optimal, solver calls with the LP's) of a
+    reduced cover, from its LP relaxation `lp` (x, bound, reduced costs).
 
-    The LP relaxation comes first: if it is integral it is optimal (one call). Otherwise
-    the best of its roundings (:func:`_round`) is an upper bound U; where U meets the LP
+    If the LP is integral it is optimal. Otherwise the best of its roundings
+    (:func:`_round`) is an upper bound U; where U meets the LP
     bound it is optimal, and where only the rounding was asked for (``exact`` False, or
     ``lp-greedy``) it stands with its gap. Else *reduced-cost fixing* removes every
     column whose reduced cost d_j exceeds U - z_LP (an integer solution using column j
     costs at least z_LP + d_j > U, so the optimum never uses it) and only the rest goes
     to branch-and-bound (the second call), started from U's cover.
     """
-    x, lp_bound, _, reduced_cost = _solve_highs(matrix, cost, integer=False,
-                                                settings=settings)
+    x, lp_bound, reduced_cost = lp
     if np.all(np.minimum(x, 1 - x) < 1e-7):
         return np.nonzero(x > 0.5)[0], lp_bound, True, 1
     if settings.method == "lp-greedy":  # the paper's rule, as the paper states it

@@ -127,7 +127,9 @@ def _exact(run: Run, shape: PlanarShape, cover: RoundCover, candidates: Candidat
     when it is cheaper and its parts hold too, else the rounding stands."""
     if rounded.optimal or run.method != "ilp":
         return chosen, rounded
-    solution = run.cover(cover.built, candidates.costs, exact=True, start=rounded.chosen)
+    # The same rows and costs as the round's solve: its reduction and LP stand.
+    solution = run.cover(cover.built, candidates.costs, exact=True, start=rounded.chosen,
+                         relaxed=rounded.relaxation)
     run.clock.lap("solve")
     if solution.cost >= rounded.cost * (1 - 1e-9):
         return chosen, rounded

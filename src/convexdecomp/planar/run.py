@@ -73,9 +73,11 @@ class Run:
         return near[shape.edges].all(axis=1)
 
     def cover(self, matrix: CoverRows, costs: np.ndarray, *, exact: bool,
-              start: np.ndarray | None = None):
-        """One cover's solution (HiGHS runs counted), stopped by the user's deadline."""
+              start: np.ndarray | None = None, relaxed=None):
+        """One cover's solution (HiGHS runs counted), stopped by the user's deadline;
+        `relaxed` as :func:`~convexdecomp.cover.solve_cover` takes it."""
         solution = solve_cover(matrix, costs, method=self.method, node_limit=self.node_limit,
-                               exact=exact, start=start, deadline=self.clock.deadline)
+                               exact=exact, start=start, deadline=self.clock.deadline,
+                               relaxed=relaxed)
         self.stats["milp_calls"] += solution.stats["milp_calls"]
         return solution
