@@ -287,6 +287,45 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
         for (index_t w = 0; w < n; ++w) k += __builtin_popcountll(bits[w] & mask[w]);
         return k;
     };
+    // The rows (or columns) the last pass removed, `dead`: their sizes go to 0, and each
+    // entry's column (row) is marked to be looked at again and its size lowered. By bits
+    // where they are kept and cheaper (the marks an OR of the dead's bit rows, each mark's
+    // size a popcount of its bits over the live), else entry by entry; the same sizes.
+    auto drop = [&](const std::vector<index_t>& dead, const std::vector<Span>& spans,
+                    std::vector<index_t>& size, const std::vector<std::uint64_t>& dead_bits,
+                    index_t dead_words, std::vector<index_t>& other_size,
+                    std::vector<std::uint8_t>& other_dirty,
+                    const std::vector<std::uint8_t>& other_alive,
+                    const std::vector<std::uint64_t>& other_bits, index_t other_words,
+                    const std::vector<std::uint64_t>& live) {
+        const index_t n_other = static_cast<index_t>(other_size.size());
+        index_t removed = 0;
+        for (index_t d : dead) removed += static_cast<index_t>(spans[d].last - spans[d].first);
+        const bool by_bits = !col_bits.empty() &&
+                             removed > static_cast<index_t>(dead.size()) * dead_words +
+                                           n_other * other_words;
+        for (index_t d : dead) size[d] = 0;
+        if (!by_bits) {
+            for (index_t d : dead) {
+                for (index_t o : spans[d]) {
+                    other_size[o] -= other_alive[o];
+                    other_dirty[o] = 1;
+                }
+            }
+            return;
+        }
+        touched.assign(dead_words, 0);
+        for (index_t d : dead) {
+            for (index_t w = 0; w < dead_words; ++w) touched[w] |= dead_bits[d * dead_words + w];
+        }
+        for (index_t o = 0; o < n_other; ++o) {
+            if (!((touched[o / 64] >> (o % 64)) & 1u)) continue;
+            other_dirty[o] = 1;
+            if (other_alive[o]) {
+                other_size[o] = count_bits(&other_bits[o * other_words], live.data(), other_words);
+            }
+        }
+    };
     for (int round = 0; round < 100; ++round) {
         bool changed = false;
         // Each live row's live columns and each live column's live rows: counted once,
@@ -315,52 +354,10 @@ Reduced reduce_cover(const index_t* indptr, const std::int32_t* indices, index_t
                 }
             }
         }
-        index_t removed = 0;
-        for (index_t r : dead_rows) removed += static_cast<index_t>(row_cols[r].last - row_cols[r].first);
-        if (!col_bits.empty() && removed > static_cast<index_t>(dead_rows.size()) * words + C * row_words) {
-            touched.assign(words, 0);
-            for (index_t r : dead_rows) {
-                row_size[r] = 0;
-                for (index_t w = 0; w < words; ++w) touched[w] |= bits[r * words + w];
-            }
-            for (index_t c = 0; c < C; ++c) {
-                if (!((touched[c / 64] >> (c % 64)) & 1u)) continue;
-                col_dirty[c] = 1;
-                if (col_alive[c]) {
-                    col_size[c] = count_bits(&col_bits[c * row_words], row_mask.data(), row_words);
-                }
-            }
-        } else {
-            for (index_t r : dead_rows) {
-                row_size[r] = 0;
-                for (index_t c : row_cols[r]) {
-                    col_size[c] -= col_alive[c];
-                    col_dirty[c] = 1;
-                }
-            }
-        }
-        removed = 0;
-        for (index_t c : dead_cols) removed += static_cast<index_t>(col_rows[c].last - col_rows[c].first);
-        if (!col_bits.empty() && removed > static_cast<index_t>(dead_cols.size()) * row_words + R * words) {
-            touched.assign(row_words, 0);
-            for (index_t c : dead_cols) {
-                col_size[c] = 0;
-                for (index_t w = 0; w < row_words; ++w) touched[w] |= col_bits[c * row_words + w];
-            }
-            for (index_t r = 0; r < R; ++r) {
-                if (!((touched[r / 64] >> (r % 64)) & 1u)) continue;
-                row_dirty[r] = 1;
-                if (row_alive[r]) row_size[r] = count_bits(&bits[r * words], col_mask.data(), words);
-            }
-        } else {
-            for (index_t c : dead_cols) {
-                col_size[c] = 0;
-                for (index_t r : col_rows[c]) {
-                    row_size[r] -= row_alive[r];
-                    row_dirty[r] = 1;
-                }
-            }
-        }
+        drop(dead_rows, row_cols, row_size, bits, words, col_size, col_dirty, col_alive, col_bits,
+             row_words, row_mask);
+        drop(dead_cols, col_rows, col_size, col_bits, row_words, row_size, row_dirty, row_alive,
+             bits, words, col_mask);
         dead_rows.clear();
         dead_cols.clear();
         // Once most entries are gone (implied rows go by the thousand in the first pass),
