@@ -149,3 +149,31 @@ def test_a_hole_touching_the_outer_ring_is_cut_on_the_polygon_itself():
     result = decompose(pinched, epsilon=0.06)
     assert_parts_tile_input(result, pinched)
     assert_decomposition_valid(result, depth_slack=1.0 + 1e-6)
+
+
+def test_a_deep_part_around_a_hole_is_decomposed_with_its_hole_opened(monkeypatch):
+    # Three discs and three bars (seed 1184 of test_physics' discs_and_bars): an opening
+    # chord fails to node in the whole polygon's split, leaving a deep face around the
+    # hole, which no single chord cuts in two and the loop cannot take. It goes through
+    # the engine's own path for a polygon with holes (it raised AssertionError before).
+    from shapely.geometry import box
+
+    from convexdecomp.planar import bisection
+
+    rng = np.random.default_rng(1184)
+    pieces = [Point(rng.uniform(0, 2, 2)).buffer(rng.uniform(0.4, 1.0), 16) for _ in range(3)]
+    for _ in range(3):
+        bar = shapely.affinity.rotate(box(-1.2, -0.2, 1.2, 0.2), rng.uniform(0, 180))
+        pieces.append(shapely.affinity.translate(bar, *rng.uniform(0, 2, 2)))
+    union = shapely.union_all(pieces)
+    polygon = max(getattr(union, "geoms", [union]), key=lambda g: g.area)
+    assert len(polygon.interiors) == 1
+    calls = []
+    around = bisection._around_holes
+    monkeypatch.setattr(bisection, "_around_holes",
+                        lambda *args: calls.append(args[1]) or around(*args))
+    result = decompose(polygon, epsilon=0.06)
+    assert len(calls) == 1 and len(calls[0].interiors) == 1  # the path this test is for
+    assert_decomposition_valid(result)
+    assert_parts_tile_input(result, polygon)
+    assert result.solver["deep_parts_left"] == 0

@@ -128,7 +128,7 @@ def decompose_polygon(
         clock.lap("holes")
     run = Run(eps_abs, limit, directions, scale, price, method, node_limit,
               max_rounds or MAX_ROUNDS, clock, {"holes_opened": len(opened[0])},
-              walls=opened[0], wall_reach=3 * width)
+              walls=opened[0], wall_reach=3 * width, cost=cost)
     chosen = [opened]
     for piece in pieces:
         for simple in sweepable_pieces(piece, scale):

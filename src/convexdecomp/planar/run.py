@@ -50,6 +50,8 @@ class Run:
     #: edge is one of its walls.
     walls: np.ndarray = field(default_factory=lambda: NO_CHORDS[0])
     wall_reach: float = 0.0
+    #: The cut cost's name (`price` is it for this polygon), for a part decomposed anew.
+    cost: str = "length"
 
     def __post_init__(self):
         for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
