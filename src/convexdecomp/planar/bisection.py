@@ -116,7 +116,7 @@ def _on_its_own(run: Run, part: Polygon, pieces: list[Polygon] | None) -> list[t
     jagged star left one such part 1.2 epsilon deep, which the loop cuts in three.
     A part that does not hold even so is kept as it is and counted in
     ``unresolved_parts``."""
-    if part.interiors:
+    if part.interiors and run.with_holes is not None:
         return _around_holes(run, part, pieces)
     chosen, deep = (NO_CHORDS, [part])
     if run.rounds > 0:
@@ -135,14 +135,9 @@ def _around_holes(run: Run, part: Polygon, pieces: list[Polygon] | None) -> list
     """Cuts of a deep part around a hole. No one chord cuts a ring in two, and the loop
     takes polygons without holes: such a part (a face of the whole polygon's split whose
     opening chord failed to node, found by a property test on discs and bars) goes
-    through the engine's own path for a polygon with holes, on the part alone, its
-    holes opened first, its cuts not refined."""
-    from .engine import decompose_polygon  # the engine imports this module
-
-    found = decompose_polygon(part, run.eps_abs, run.directions, scale=run.scale,
-                              method=run.method, node_limit=run.node_limit,
-                              max_rounds=run.rounds, deadline=run.clock.deadline,
-                              cost=run.cost, refine=False)
+    through the engine's own path for a polygon with holes (``run.with_holes``), on the
+    part alone, its holes opened first, its cuts not refined."""
+    found = run.with_holes(part)
     for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
                 "bisections"):
         run.stats[key] += found.stats.get(key, 0)

@@ -128,7 +128,10 @@ def decompose_polygon(
         clock.lap("holes")
     run = Run(eps_abs, limit, directions, scale, price, method, node_limit,
               max_rounds or MAX_ROUNDS, clock, {"holes_opened": len(opened[0])},
-              walls=opened[0], wall_reach=3 * width, cost=cost)
+              walls=opened[0], wall_reach=3 * width)
+    run.with_holes = lambda part: decompose_polygon(
+        part, eps_abs, directions, scale=scale, method=method, node_limit=node_limit,
+        max_rounds=run.rounds, deadline=deadline, cost=cost, refine=False)
     chosen = [opened]
     for piece in pieces:
         for simple in sweepable_pieces(piece, scale):
@@ -202,6 +205,8 @@ def carry_back(polygon: Polygon, pieces: list[PolygonDecomposition], eps_abs: fl
     bound = eps_abs * (1 + MARGIN)
     run = Run(eps_abs, bound, directions, scale, None, "ilp", NODE_LIMIT, MAX_ROUNDS,
               clock, {})
+    run.with_holes = lambda part: decompose_polygon(part, eps_abs, directions, scale=scale,
+                                                    deadline=deadline, refine=False)
     segments, lengths, cut_dirs = stack_chords(
         [NO_CHORDS] + [(p.cut_segments, p.cut_lengths, p.cut_directions) for p in pieces])
     segments = carry_cuts(segments, polygon, reach, snap=PINCH_SNAP * scale)

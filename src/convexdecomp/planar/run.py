@@ -50,8 +50,9 @@ class Run:
     #: edge is one of its walls.
     walls: np.ndarray = field(default_factory=lambda: NO_CHORDS[0])
     wall_reach: float = 0.0
-    #: The cut cost's name (`price` is it for this polygon), for a part decomposed anew.
-    cost: str = "length"
+    #: The engine's decomposition of a polygon with holes (set by the engine, which
+    #: bisection may not import), for a deep part around a hole.
+    with_holes: object = None
 
     def __post_init__(self):
         for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
