@@ -120,8 +120,10 @@ def main() -> None:
     if args.summarise:
         saved = [json.loads(line) for f in args.summarise for line in open(f)]
         args.eps = sorted({r["eps"] for r in saved})
-    folder = Path(args.data) if args.data else data.fetch("mpeg7")
-    files = sorted(folder.glob("*.gif"))[:: args.every]
+    files = []
+    if not args.summarise:  # the saved rows are all a summary reads
+        folder = Path(args.data) if args.data else data.fetch("mpeg7")
+        files = sorted(folder.glob("*.gif"))[:: args.every]
     header = (f"{'method':<14}{'eps':>5}{'shapes':>7}{'fail':>5}{'parts':>7}{'med':>5}"
               f"{'depth50':>8}{'depth90':>8}{'ok%':>7}{'cut/R':>7}{'t50 ms':>8}{'t95 ms':>8}"
               f"{'peak MB':>8}")
