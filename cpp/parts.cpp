@@ -49,11 +49,9 @@ std::vector<index_t> locate_in_parts(const PartRings& parts, const double* point
         }
         Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
               -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-        if (!rings[p].empty()) {
-            for (const XY& q : rings[p][0]) {
-                b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x),
-                     std::max(b.y1, q.y)};
-            }
+        for (const XY& q : rings[p][0]) {  // every part has its outer ring (module.cpp checks)
+            b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x),
+                 std::max(b.y1, q.y)};
         }
         boxes[p] = b;
     }
@@ -61,9 +59,7 @@ std::vector<index_t> locate_in_parts(const PartRings& parts, const double* point
     for (index_t i = 0; i < n_points; ++i) {
         const XY q{points[2 * i], points[2 * i + 1]};
         for (index_t p = 0; p < parts.n_parts && out[i] < 0; ++p) {
-            if (rings[p].empty() || !boxes[p].holds(q) || !strictly_in_ring(rings[p][0], q)) {
-                continue;
-            }
+            if (!boxes[p].holds(q) || !strictly_in_ring(rings[p][0], q)) continue;
             // in a hole or on its boundary: not in the part's interior
             const bool in_hole = std::any_of(rings[p].begin() + 1, rings[p].end(),
                                              [&](const std::vector<XY>& h) { return in_ring(h, q); });

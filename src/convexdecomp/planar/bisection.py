@@ -12,7 +12,7 @@ from ..metrics import depth_concavity
 from .cutting import split_polygon, split_with_depths
 from .parts import Part, of_polygon, part_areas, part_depths, to_polygons
 from .rounds import solve_verify
-from .run import NO_CHORDS, PINCH_SNAP, Run, stack_chords
+from .run import COUNTS, NO_CHORDS, PINCH_SNAP, Run, stack_chords
 from .shape import PlanarShape, sweepable_pieces
 from .sweep import SweepError
 from .transfer import carry_cuts
@@ -138,8 +138,7 @@ def _around_holes(run: Run, part: Polygon, pieces: list[Polygon] | None) -> list
     through the engine's own path for a polygon with holes (``run.with_holes``), on the
     part alone, its holes opened first, its cuts not refined."""
     found = run.with_holes(part)
-    for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
-                "bisections"):
+    for key in COUNTS:
         run.stats[key] += found.stats.get(key, 0)
     if pieces is not None:
         pieces += found.parts

@@ -116,7 +116,7 @@ def refine_cuts(
         near = segment_distances(ends, segments[k]) < tol
         near[2 * k:2 * k + 2] = False
         # Ends shared with this cut's own ends are a corner both leave from, not a T.
-        own = np.linalg.norm(segments.reshape(-1, 2)[:, None] - segments[k][None],
+        own = np.linalg.norm(ends[:, None] - segments[k][None],
                              axis=2).min(axis=1) < tol
         held[k] = bool(np.any(near & ~own))
 

@@ -13,7 +13,7 @@ from ..clock import Clock
 from ..cover import CoverRows, solve_cover
 from .shape import PlanarShape
 
-__all__ = ["Run", "NO_CHORDS", "stack_chords", "DEPTH_SPACING", "PINCH_SNAP"]
+__all__ = ["Run", "COUNTS", "NO_CHORDS", "stack_chords", "DEPTH_SPACING", "PINCH_SNAP"]
 
 #: Boundary sampling step for the depth check, as a fraction of epsilon (exact to half).
 DEPTH_SPACING = 0.02
@@ -21,6 +21,8 @@ DEPTH_SPACING = 0.02
 #: (:func:`convexdecomp.planar.shape.sweepable_pieces`); cut ends this near (in R) to a
 #: vertex of the polygon itself are carried onto it.
 PINCH_SNAP = 1e-6
+#: The statistics every run counts (from 0; a part decomposed anew adds its own).
+COUNTS = ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts", "bisections")
 #: An empty group of chords: (segments, lengths, directions).
 NO_CHORDS = (np.empty((0, 2, 2)), np.empty(0), np.empty((0, 2)))
 
@@ -55,8 +57,7 @@ class Run:
     with_holes: object = None
 
     def __post_init__(self):
-        for key in ("rounds", "pairs", "milp_calls", "candidate_cuts", "unresolved_parts",
-                    "bisections"):
+        for key in COUNTS:
             self.stats.setdefault(key, 0)
 
     @property
