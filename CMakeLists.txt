@@ -26,6 +26,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/rounding.cpp
     cpp/slide.cpp
     cpp/recut.cpp
+    cpp/refine.cpp
 )
 target_include_directories(_core PRIVATE cpp)
 # The exact fallback of the orientation predicate needs IEEE double arithmetic with no

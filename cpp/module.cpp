@@ -22,6 +22,7 @@
 #include "pockets.hpp"
 #include "rounding.hpp"
 #include "recut.hpp"
+#include "refine.hpp"
 #include "slide.hpp"
 
 namespace nb = nanobind;
@@ -847,6 +848,80 @@ NB_MODULE(_core, m) {
           "split_faces gives them) that the chord a-b cuts the polygon into, and their "
           "depths; None where it is shorter than tol, leaves the polygon, runs along its "
           "boundary or does not cut it in two (recut.hpp).");
+
+    m.def("refine_cuts",
+          [](In<double> xy, In<index_t> ring_start, In<index_t> part_start, In<double> depths,
+             In<double> segments, In<double> lengths, In<double> directions, In<double> vertices,
+             In<index_t> edges, In<double> concavity, In<index_t> extremes, double eps_abs,
+             double spacing, double limit, double scale, double snap, double extend,
+             index_t exact_hull_vertices, double slide_fraction, double gain,
+             double minima_strength) {
+              const cd::PartRings given = part_rings(xy, ring_start, part_start);
+              check_rows(depths.size(), static_cast<std::size_t>(given.n_parts), "depths");
+              const std::size_t k = lengths.size();
+              check_rows(segments.size(), 4 * k, "segments");
+              check_rows(directions.size(), 2 * k, "directions");
+              const index_t n_vertices = point_rows(vertices, "vertices");
+              check_rows(concavity.size(), static_cast<std::size_t>(n_vertices), "concavity");
+              if (edges.size() % 2 != 0) throw std::invalid_argument("edges must be (E, 2)");
+              for (std::size_t i = 0; i < edges.size(); ++i) {
+                  if (edges.data()[i] < 0 || edges.data()[i] >= n_vertices) {
+                      throw std::invalid_argument("an edge names a vertex that does not exist");
+                  }
+              }
+              for (std::size_t i = 0; i < extremes.size(); ++i) {
+                  if (extremes.data()[i] < 0 || extremes.data()[i] >= n_vertices) {
+                      throw std::invalid_argument("an extreme names a vertex that does not exist");
+                  }
+              }
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              std::vector<cd::PartRingList> parts(given.n_parts);
+              for (index_t p = 0; p < given.n_parts; ++p) {
+                  for (index_t r = given.part_start[p]; r < given.part_start[p + 1]; ++r) {
+                      parts[p].emplace_back(given.xy + 2 * given.ring_start[r],
+                                            given.xy + 2 * given.ring_start[r + 1]);
+                  }
+              }
+              auto copy = [](const In<double>& a) {
+                  return std::vector<double>(a.data(), a.data() + a.size());
+              };
+              const cd::RefineBoundary boundary{
+                  vertices.data(), n_vertices, edges.data(),
+                  static_cast<index_t>(edges.size() / 2), concavity.data(), extremes.data(),
+                  static_cast<index_t>(extremes.size())};
+              const cd::RefineSettings settings{eps_abs, spacing, limit, scale, snap, extend,
+                                                exact_hull_vertices, slide_fraction, gain,
+                                                minima_strength};
+              cd::Refined r;
+              {
+                  nb::gil_scoped_release release;
+                  r = cd::refine_cuts(std::move(parts), copy(depths), copy(segments),
+                                      copy(lengths), copy(directions), boundary, settings);
+              }
+              std::vector<double> out_xy;
+              std::vector<index_t> out_rings{0}, out_parts{0};
+              for (const cd::PartRingList& part : r.parts) {
+                  for (const std::vector<double>& ring : part) {
+                      out_xy.insert(out_xy.end(), ring.begin(), ring.end());
+                      out_rings.push_back(static_cast<index_t>(out_xy.size() / 2));
+                  }
+                  out_parts.push_back(static_cast<index_t>(out_rings.size()) - 1);
+              }
+              const std::size_t n_xy = out_xy.size() / 2, n_rings = out_rings.size(),
+                                n_parts = out_parts.size(), n_depths = r.depths.size();
+              return nb::make_tuple(
+                  owned(std::move(out_xy), {n_xy, 2}), owned(std::move(out_rings), {n_rings}),
+                  owned(std::move(out_parts), {n_parts}), owned(std::move(r.depths), {n_depths}),
+                  owned(std::move(r.segments), {k, 2, 2}), owned(std::move(r.lengths), {k}),
+                  owned(std::move(r.directions), {k, 2}), r.moved, r.shift, r.tried);
+          },
+          "xy"_a, "ring_start"_a, "part_start"_a, "depths"_a, "segments"_a, "lengths"_a,
+          "directions"_a, "vertices"_a, "edges"_a, "concavity"_a, "extremes"_a, "eps_abs"_a,
+          "spacing"_a, "limit"_a, "scale"_a, "snap"_a, "extend"_a, "exact_hull_vertices"_a,
+          "slide_fraction"_a, "gain"_a, "minima_strength"_a,
+          "(xy, ring_start, part_start, depths, segments, lengths, directions, moved, shift, "
+          "tried): the parts (flat rings, as locate_in_parts takes them) and cuts after "
+          "refinement (refine.hpp; planar/refine.py).");
 
     m.def("part_pairs",
           [](In<double> ring, In<double> directions, double eps, double margin,

@@ -93,4 +93,50 @@ std::vector<double> segment_distances(const double* points, index_t n_points,
     return out;
 }
 
+FlatParts::FlatParts(const std::vector<PartRingList>& parts) {
+    for (const PartRingList& part : parts) {
+        for (const std::vector<double>& ring : part) {
+            xy.insert(xy.end(), ring.begin(), ring.end());
+            ring_start.push_back(static_cast<index_t>(xy.size() / 2));
+        }
+        part_start.push_back(static_cast<index_t>(ring_start.size()) - 1);
+    }
+}
+
+std::vector<index_t> cut_owners(const std::vector<PartRingList>& parts,
+                                const std::vector<double>& segments, double offset) {
+    // The same expressions as planar/cutting.py's chord_sides.
+    const index_t k_cuts = static_cast<index_t>(segments.size() / 4);
+    std::vector<double> sides(4 * k_cuts);
+    for (index_t k = 0; k < k_cuts; ++k) {
+        const double* s = segments.data() + 4 * k;
+        const double mx = (s[0] + s[2]) / 2.0, my = (s[1] + s[3]) / 2.0;
+        double nx = -(s[3] - s[1]), ny = s[2] - s[0];
+        const double n = std::max(norm(nx, ny), 1e-300);
+        nx /= n;
+        ny /= n;
+        sides[4 * k] = mx + offset * nx;
+        sides[4 * k + 1] = my + offset * ny;
+        sides[4 * k + 2] = mx - offset * nx;
+        sides[4 * k + 3] = my - offset * ny;
+    }
+    return locate_in_parts(FlatParts(parts).rings(), sides.data(), 2 * k_cuts);
+}
+
+std::vector<PartRingList> face_parts(const Faces& faces) {
+    std::vector<PartRingList> out;
+    for (std::size_t f = 0; f + 1 < faces.face_start.size(); ++f) {
+        PartRingList& part = out.emplace_back();
+        for (index_t r = faces.face_start[f]; r < faces.face_start[f + 1]; ++r) {
+            std::vector<double>& ring = part.emplace_back();
+            for (index_t i = faces.ring_start[r]; i < faces.ring_start[r + 1]; ++i) {
+                const index_t node = faces.ring_node[i];
+                ring.push_back(faces.node_xy[2 * node]);
+                ring.push_back(faces.node_xy[2 * node + 1]);
+            }
+        }
+    }
+    return out;
+}
+
 }  // namespace cd

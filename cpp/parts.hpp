@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "arrangement.hpp"
 #include "core.hpp"
 
 namespace cd {
@@ -33,5 +34,29 @@ std::vector<double> part_areas(const PartRings& parts);
 // point-segment distance; infinity where there are none.
 std::vector<double> segment_distances(const double* points, index_t n_points,
                                       const double* segments, index_t n_segments);
+
+// A part as its own closed rings (x0, y0, ..., x0, y0): the outer ring, then its holes,
+// for the stages that change parts one at a time (refinement, the joins).
+using PartRingList = std::vector<std::vector<double>>;
+
+// Owned parts laid out as PartRings.
+struct FlatParts {
+    std::vector<double> xy;
+    std::vector<index_t> ring_start{0}, part_start{0};
+
+    explicit FlatParts(const std::vector<PartRingList>& parts);
+    PartRings rings() const {
+        return {xy.data(), ring_start.data(), part_start.data(),
+                static_cast<index_t>(part_start.size()) - 1};
+    }
+};
+
+// (K, 2): the part whose interior holds each of two points either side of each cut's
+// midpoint, `offset` away along its normal (-1 where none does): the parts it separates.
+std::vector<index_t> cut_owners(const std::vector<PartRingList>& parts,
+                                const std::vector<double>& segments, double offset);
+
+// The faces of an arrangement as parts.
+std::vector<PartRingList> face_parts(const Faces& faces);
 
 }  // namespace cd

@@ -66,6 +66,55 @@ def test_a_cut_stays_when_moving_it_would_leave_a_part_over_the_bound():
             assert max(out.depths) <= limit
 
 
+def test_a_cut_another_cut_ends_on_stays():
+    # The notch-to-notch move of the test above, with a second cut ending on the middle
+    # of the first: moved, the first would leave the second ending in the open.
+    cuts = np.array([[[5.3, 0.0], [5.3, 2.0]], [[5.3, 1.0], [9.0, 1.0]]])
+    parts = split_polygon(NOTCHED_BAR, cuts, 9.0)
+    shape = PlanarShape(NOTCHED_BAR)
+    depths = np.array([depth_concavity(p, 0.01)[0] for p in parts])
+    out = refine_cuts([of_polygon(p) for p in parts], depths, cuts, np.array([2.0, 3.7]),
+                      np.array([[1.0, 0.0], [0.0, 1.0]]), vertices=shape.vertices,
+                      edges=shape.edges, eps_abs=0.6, spacing=0.01, limit=0.6, scale=9.0)
+    assert len(parts) == 3
+    assert out.segments.tolist() == cuts.tolist()
+    assert out.moved == 0
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(star_polygons())
+def test_refined_parts_partition_the_polygon_and_keep_the_limit(polygon):
+    raw = decompose(polygon, epsilon=0.05, refine=False)
+    segments = np.array([c.segment for c in raw.cuts], dtype=float).reshape(-1, 2, 2)
+    spacing = 0.005 * raw.R
+    depths = np.array([depth_concavity(p, spacing)[0] for p in raw.parts])
+    limit = max(raw.epsilon_abs, float(depths.max()))
+    shape = PlanarShape(polygon)
+    lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
+    out = refine_cuts([of_polygon(p) for p in raw.parts], depths, segments, lengths,
+                      np.zeros((len(segments), 2)), vertices=shape.vertices,
+                      edges=shape.edges, eps_abs=raw.epsilon_abs, spacing=spacing,
+                      limit=limit, scale=raw.R)
+    parts = to_polygons(out.parts)
+    assert len(parts) == len(raw.parts)  # a local search: no part added or removed
+    assert out.moved <= len(segments)
+    union = shapely.union_all(parts)
+    assert abs(sum(p.area for p in parts) - polygon.area) <= 1e-9 * polygon.area
+    assert union.symmetric_difference(polygon).area <= 1e-9 * polygon.area
+    for part, depth in zip(parts, out.depths, strict=True):
+        measured = depth_concavity(part, spacing)[0]  # the independent measure
+        assert measured == pytest.approx(depth, abs=1e-9 * raw.R)
+        assert measured <= limit + 1e-9 * raw.R
+    # each cut separates two parts: the points just either side of its middle
+    for (p, q), length in zip(out.segments, out.lengths, strict=True):
+        assert length == pytest.approx(np.hypot(*(q - p)))
+        normal = np.array([p[1] - q[1], q[0] - p[0]]) / max(length, 1e-300)
+        sides = [(p + q) / 2 + sign * 1e-6 * raw.R * normal for sign in (1, -1)]
+        owners = [[i for i, part in enumerate(parts) if part.contains(shapely.Point(s))]
+                  for s in sides]
+        assert len(owners[0]) == len(owners[1]) == 1 and owners[0] != owners[1]
+
+
 def test_concave_extremes_are_the_notch_corners():
     shape = PlanarShape(NOTCHED_BAR)
     found = shape.vertices[concave_extremes(shape.vertices, shape.edges, 0.3)]
@@ -137,3 +186,16 @@ def test_options_are_checked_and_reach_the_command_line(tmp_path, capsys):
     assert main(["decompose", str(tube), "-o", str(tmp_path / "p.json"), "--epsilon",
                  "0.05", "--parts", "perceptual"]) == 0
     assert "perceptual parts: " in capsys.readouterr().out
+
+
+def test_the_core_refuses_inconsistent_inputs_by_name():
+    cut = np.array([[[5.3, 0.0], [5.3, 2.0]]])
+    parts = split_polygon(NOTCHED_BAR, cut, 9.0)
+    shape = PlanarShape(NOTCHED_BAR)
+    args = dict(vertices=shape.vertices, edges=shape.edges, eps_abs=0.6, spacing=0.01,
+                limit=0.6, scale=9.0)
+    rings = [of_polygon(p) for p in parts]
+    with pytest.raises(ValueError, match="depths: lengths differ"):
+        refine_cuts(rings, np.zeros(3), cut, np.array([2.0]), np.array([[1.0, 0]]), **args)
+    with pytest.raises(ValueError, match="directions: lengths differ"):
+        refine_cuts(rings, np.zeros(2), cut, np.array([2.0]), np.zeros((2, 2)), **args)

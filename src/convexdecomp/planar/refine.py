@@ -25,11 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._core import NearestPoints
-from ..costs import boundary_concavity, concave_extremes, end_concavity, minima_price
-from .cutting import chord_sides, split_in_two
-from .merging import join_parts
-from .parts import Part, part_index, ring_segments, segment_distances
+from .. import _core
+from ..costs import MINIMA_STRENGTH, boundary_concavity, concave_extremes
+from ..metrics import EXACT_HULL_VERTICES
+from .cutting import _EXTEND, _SNAP
+from .parts import Part, _flat
 
 __all__ = ["RefinedCuts", "refine_cuts"]
 
@@ -60,7 +60,8 @@ def refine_cuts(
     spacing: float, limit: float, scale: float,
 ) -> RefinedCuts:
     """Slide and turn each cut towards concave extremes while its parts stay within
-    `limit` (see the module notes).
+    `limit` (see the module notes). The boundary's concavity and extremes are measured
+    here; the loop over the cuts is one call of the core (``cpp/refine.cpp``).
 
     Parameters
     ----------
@@ -97,90 +98,25 @@ def refine_cuts(
     >>> out.moved, out.segments[0].tolist()
     (1, [[4.5, 0.5], [4.5, 1.5]])
     """
-    segments = np.array(segments, dtype=float).reshape(-1, 2, 2)
-    lengths = np.array(lengths, dtype=float)
-    directions = np.array(directions, dtype=float).reshape(-1, 2)
-    parts, depths = list(parts), np.array(depths, dtype=float)
-    out = RefinedCuts(parts, depths, segments, lengths, directions, 0, 0.0, 0)
-    if len(segments) == 0:
-        return out
-    tol = 1e-6 * scale
+    segments = np.ascontiguousarray(segments, dtype=float).reshape(-1, 2, 2)
+    if len(segments) == 0 or not parts:
+        return RefinedCuts(list(parts), np.array(depths, dtype=float), segments.copy(),
+                           np.array(lengths, dtype=float),
+                           np.array(directions, dtype=float).reshape(-1, 2), 0, 0.0, 0)
     concavity = boundary_concavity(vertices, edges, eps_abs)
     extremes = concave_extremes(vertices, edges, eps_abs, concavity=concavity)
-    ends = segments.reshape(-1, 2)
-    on_boundary = segment_distances(ends, vertices[edges]) < tol
-    on_boundary = on_boundary.reshape(-1, 2)
-    # A cut that another cut ends on holds that cut up: it stays.
-    held = np.zeros(len(segments), dtype=bool)
-    for k in range(len(segments)):
-        near = segment_distances(ends, segments[k]) < tol
-        near[2 * k:2 * k + 2] = False
-        # Ends shared with this cut's own ends are a corner both leave from, not a T.
-        own = np.linalg.norm(ends[:, None] - segments[k][None],
-                             axis=2).min(axis=1) < tol
-        held[k] = bool(np.any(near & ~own))
-
-    tree = NearestPoints(vertices)
-    extreme_points = vertices[extremes]
-
-    def owners() -> np.ndarray:
-        """(K, 2): the parts on either side of each cut."""
-        side_a, side_b = chord_sides(segments, 1e-6 * scale)
-        return np.column_stack([part_index(parts, side_a), part_index(parts, side_b)])
-
-    owner = owners()
-    for k in np.argsort(-lengths, kind="stable").tolist():
-        a, b = (int(i) for i in owner[k])
-        if held[k] or a < 0 or b < 0 or a == b or not on_boundary[k].any():
-            continue
-        joined = join_parts(parts[a], parts[b])
-        if joined is None:
-            continue
-        # the union's ring as GEOS's union returns it (clockwise), which the pieces are
-        # measured and noded on, as before the joins were compiled
-        union_ring = joined[0][0][::-1].copy()
-        p, q = segments[k]
-        reach = max(SLIDE_FRACTION * lengths[k], eps_abs)
-        union_edge = ring_segments(joined[0][0])
-        options = []
-        for end, other, free in ((p, q, on_boundary[k, 0]), (q, p, on_boundary[k, 1])):
-            here = [end]
-            if free and len(extreme_points):
-                v = extreme_points
-                to_end = np.linalg.norm(v - end, axis=1)
-                v = v[(to_end <= reach) & (to_end < np.linalg.norm(v - other, axis=1))]
-                if len(v):
-                    v = v[segment_distances(v, union_edge) < tol]
-                here += list(v)
-            options.append(np.array(here))
-        ends_p, ends_q = options
-        pairs_p = np.repeat(ends_p, len(ends_q), axis=0)
-        pairs_q = np.tile(ends_q, (len(ends_p), 1))
-        ends_k = np.column_stack([end_concavity(pairs_p, tree, concavity, tol),
-                                  end_concavity(pairs_q, tree, concavity, tol)])
-        scores = minima_price(np.linalg.norm(pairs_q - pairs_p, axis=1), ends_k)
-        now = scores[0]  # the cut as it is: the first option of each end
-        for i in np.argsort(scores, kind="stable").tolist():
-            if scores[i] >= now * (1 - GAIN):
-                break
-            pa, pb = pairs_p[i], pairs_q[i]
-            split = split_in_two(union_ring, pa, pb, scale, tol, spacing)
-            if split is None:
-                continue
-            pieces, piece_depths = split
-            out.tried += 1
-            if max(piece_depths) > limit:
-                continue
-            parts[a], parts[b] = pieces
-            depths[a], depths[b] = piece_depths
-            out.shift = max(out.shift, float(np.linalg.norm(pa - p)),
-                            float(np.linalg.norm(pb - q)))
-            segments[k] = (pa, pb)
-            lengths[k] = float(np.linalg.norm(pb - pa))
-            step = (pb - pa) / max(lengths[k], 1e-300)
-            directions[k] = (-step[1], step[0])  # the cut is a level line of its normal
-            out.moved += 1
-            owner = owners()
-            break
-    out.parts, out.depths = parts, depths
-    return out
+    xy, ring_start, part_start, depths, segments, lengths, directions, moved, shift, tried = (
+        _core.refine_cuts(
+            *_flat(parts), np.ascontiguousarray(depths, dtype=float), segments,
+            np.ascontiguousarray(lengths, dtype=float),
+            np.ascontiguousarray(directions, dtype=float).reshape(-1, 2),
+            np.ascontiguousarray(vertices, dtype=float),
+            np.ascontiguousarray(edges, dtype=np.int64), concavity,
+            np.ascontiguousarray(extremes, dtype=np.int64), float(eps_abs), float(spacing),
+            float(limit), float(scale), _SNAP, _EXTEND, EXACT_HULL_VERTICES, SLIDE_FRACTION,
+            GAIN, MINIMA_STRENGTH))
+    rings = [xy[a:b] for a, b in zip(ring_start[:-1].tolist(), ring_start[1:].tolist(),
+                                     strict=True)]
+    refined = [rings[a:b] for a, b in zip(part_start[:-1].tolist(), part_start[1:].tolist(),
+                                          strict=True)]
+    return RefinedCuts(refined, depths, segments, lengths, directions, moved, shift, tried)
