@@ -19,6 +19,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/depth.cpp
     cpp/nearest.cpp
     cpp/lattice.cpp
+    cpp/merge.cpp
     cpp/partpairs.cpp
     cpp/parts.cpp
     cpp/paths.cpp

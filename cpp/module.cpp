@@ -13,6 +13,7 @@
 #include "contours.hpp"
 #include "depth.hpp"
 #include "lattice.hpp"
+#include "merge.hpp"
 #include "nearest.hpp"
 #include "core.hpp"
 #include "cover.hpp"
@@ -105,6 +106,32 @@ cd::PartRings part_rings(const In<double>& xy, const In<index_t>& ring_start,
         }
     }
     return {xy.data(), ring_start.data(), part_start.data(), n_parts};
+}
+
+// Parts given as flat rings (part_rings), each its own ring list.
+std::vector<cd::PartRingList> part_lists(const cd::PartRings& given) {
+    std::vector<cd::PartRingList> parts(given.n_parts);
+    for (index_t p = 0; p < given.n_parts; ++p) {
+        for (index_t r = given.part_start[p]; r < given.part_start[p + 1]; ++r) {
+            parts[p].emplace_back(given.xy + 2 * given.ring_start[r],
+                                  given.xy + 2 * given.ring_start[r + 1]);
+        }
+    }
+    return parts;
+}
+
+// (xy, ring_start, part_start): parts as flat rings, as part_rings takes them.
+nb::tuple flat_parts_tuple(const std::vector<cd::PartRingList>& parts) {
+    cd::FlatParts flat(parts);
+    const std::size_t n_xy = flat.xy.size() / 2, n_rings = flat.ring_start.size(),
+                      n_parts = flat.part_start.size();
+    return nb::make_tuple(owned(std::move(flat.xy), {n_xy, 2}),
+                          owned(std::move(flat.ring_start), {n_rings}),
+                          owned(std::move(flat.part_start), {n_parts}));
+}
+
+std::vector<double> copied(const In<double>& a) {
+    return std::vector<double>(a.data(), a.data() + a.size());
 }
 
 // Nodes are -1 (outside) or a node of the sweep.
@@ -875,16 +902,7 @@ NB_MODULE(_core, m) {
                   }
               }
               if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
-              std::vector<cd::PartRingList> parts(given.n_parts);
-              for (index_t p = 0; p < given.n_parts; ++p) {
-                  for (index_t r = given.part_start[p]; r < given.part_start[p + 1]; ++r) {
-                      parts[p].emplace_back(given.xy + 2 * given.ring_start[r],
-                                            given.xy + 2 * given.ring_start[r + 1]);
-                  }
-              }
-              auto copy = [](const In<double>& a) {
-                  return std::vector<double>(a.data(), a.data() + a.size());
-              };
+              std::vector<cd::PartRingList> parts = part_lists(given);
               const cd::RefineBoundary boundary{
                   vertices.data(), n_vertices, edges.data(),
                   static_cast<index_t>(edges.size() / 2), concavity.data(), extremes.data(),
@@ -895,23 +913,12 @@ NB_MODULE(_core, m) {
               cd::Refined r;
               {
                   nb::gil_scoped_release release;
-                  r = cd::refine_cuts(std::move(parts), copy(depths), copy(segments),
-                                      copy(lengths), copy(directions), boundary, settings);
+                  r = cd::refine_cuts(std::move(parts), copied(depths), copied(segments),
+                                      copied(lengths), copied(directions), boundary, settings);
               }
-              std::vector<double> out_xy;
-              std::vector<index_t> out_rings{0}, out_parts{0};
-              for (const cd::PartRingList& part : r.parts) {
-                  for (const std::vector<double>& ring : part) {
-                      out_xy.insert(out_xy.end(), ring.begin(), ring.end());
-                      out_rings.push_back(static_cast<index_t>(out_xy.size() / 2));
-                  }
-                  out_parts.push_back(static_cast<index_t>(out_rings.size()) - 1);
-              }
-              const std::size_t n_xy = out_xy.size() / 2, n_rings = out_rings.size(),
-                                n_parts = out_parts.size(), n_depths = r.depths.size();
+              const std::size_t n_depths = r.depths.size();
               return nb::make_tuple(
-                  owned(std::move(out_xy), {n_xy, 2}), owned(std::move(out_rings), {n_rings}),
-                  owned(std::move(out_parts), {n_parts}), owned(std::move(r.depths), {n_depths}),
+                  flat_parts_tuple(r.parts), owned(std::move(r.depths), {n_depths}),
                   owned(std::move(r.segments), {k, 2, 2}), owned(std::move(r.lengths), {k}),
                   owned(std::move(r.directions), {k, 2}), r.moved, r.shift, r.tried);
           },
@@ -919,9 +926,35 @@ NB_MODULE(_core, m) {
           "directions"_a, "vertices"_a, "edges"_a, "concavity"_a, "extremes"_a, "eps_abs"_a,
           "spacing"_a, "limit"_a, "scale"_a, "snap"_a, "extend"_a, "exact_hull_vertices"_a,
           "slide_fraction"_a, "gain"_a, "minima_strength"_a,
-          "(xy, ring_start, part_start, depths, segments, lengths, directions, moved, shift, "
-          "tried): the parts (flat rings, as locate_in_parts takes them) and cuts after "
-          "refinement (refine.hpp; planar/refine.py).");
+          "((xy, ring_start, part_start), depths, segments, lengths, directions, moved, "
+          "shift, tried): the parts (flat rings, as locate_in_parts takes them) and cuts "
+          "after refinement (refine.hpp; planar/refine.py).");
+
+    m.def("merge_parts",
+          [](In<double> xy, In<index_t> ring_start, In<index_t> part_start, In<double> depths,
+             In<double> segments, In<double> lengths, In<double> limits, double offset,
+             double spacing, index_t exact_hull_vertices) {
+              const cd::PartRings given = part_rings(xy, ring_start, part_start);
+              check_rows(depths.size(), static_cast<std::size_t>(given.n_parts), "depths");
+              check_rows(segments.size(), 4 * lengths.size(), "segments");
+              check_rows(limits.size(), lengths.size(), "limits");
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              cd::Merged r;
+              {
+                  nb::gil_scoped_release release;
+                  r = cd::merge_parts(part_lists(given), copied(depths), copied(segments),
+                                      copied(lengths), copied(limits), offset, spacing,
+                                      exact_hull_vertices);
+              }
+              const std::size_t n = r.depths.size();
+              return nb::make_tuple(flat_parts_tuple(r.parts), owned(std::move(r.depths), {n}),
+                                    r.joined);
+          },
+          "xy"_a, "ring_start"_a, "part_start"_a, "depths"_a, "segments"_a, "lengths"_a,
+          "limits"_a, "offset"_a, "spacing"_a, "exact_hull_vertices"_a,
+          "((xy, ring_start, part_start), depths, joined): the parts (flat rings) after "
+          "joining across the cuts while each union keeps its cut's limit, largest first "
+          "(merge.hpp; planar/merging.py).");
 
     m.def("part_pairs",
           [](In<double> ring, In<double> directions, double eps, double margin,

@@ -110,3 +110,54 @@ def test_a_slid_cut_keeps_the_parts_and_the_limit(first, second, limit):
     assert grown_depth <= limit and rest_depth <= limit
     assert abs(depth_concavity(grown, spacing)[0] - grown_depth) <= spacing
     assert rest_depth == depth_concavity(rest, spacing)[0]
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(0.2, 1.2), min_size=3, max_size=7), st.floats(0, 2 * np.pi),
+       st.floats(0.02, 0.4))
+def test_merged_parts_partition_the_ring_and_each_join_keeps_the_limit(gaps, start, limit):
+    from convexdecomp.planar.merging import merge_parts
+    from convexdecomp.planar.parts import of_polygon, to_polygons
+
+    angles = start + np.cumsum([0.0, *gaps])
+    ring, parts, cuts = _radial_parts(angles[angles < start + 2 * np.pi - 0.1])
+    spacing = 0.005
+    depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+    lengths = np.linalg.norm(cuts[:, 1] - cuts[:, 0], axis=1)
+    merged, merged_depths, joined = merge_parts(
+        [of_polygon(p) for p in parts], depths, cuts, lengths, offset=1e-6,
+        spacing=spacing, limit=limit)
+    out = to_polygons(merged)
+    assert len(out) == len(parts) - joined
+    assert sum(p.area for p in out) == pytest.approx(ring.area, rel=1e-12)
+    assert shapely.union_all(out).symmetric_difference(ring).area < 1e-9
+    areas = [p.area for p in out]
+    assert areas == sorted(areas, reverse=True)  # largest first
+    before = {p.wkb for p in parts}
+    for part, depth in zip(out, merged_depths, strict=True):
+        assert depth == pytest.approx(depth_concavity(part, spacing)[0], abs=1e-12)
+        if part.wkb not in before:  # a union: it keeps the limit
+            assert depth <= limit
+    if joined == 0 and len(parts) > 1:  # no two neighbours' union keeps the limit
+        for a, b in zip(parts, parts[1:] + parts[:1], strict=True):
+            union = shapely.union_all([a, b])
+            if union.geom_type == "Polygon" and not union.interiors:
+                assert depth_concavity(union, spacing)[0] > limit - 1e-9
+
+
+def test_merging_refuses_inconsistent_inputs_by_name():
+    _, parts, cuts = _radial_parts(np.array([0.0, 2.0, 4.0]))
+    rings = [[_ring(p)] for p in parts]
+    xy = np.concatenate([r[0] for r in rings])
+    ring_start = np.array([0, *np.cumsum([len(r[0]) for r in rings])], dtype=np.int64)
+    part_start = np.arange(len(rings) + 1, dtype=np.int64)
+    lengths = np.linalg.norm(cuts[:, 1] - cuts[:, 0], axis=1)
+    args = (xy, ring_start, part_start, np.zeros(len(rings)), cuts, lengths,
+            np.full(len(cuts), 0.1), 1e-6, 0.01, EXACT_HULL_VERTICES)
+    assert _core.merge_parts(*args)[2] >= 0
+    with pytest.raises(ValueError, match="limits: lengths differ"):
+        _core.merge_parts(*args[:6], np.ones(1), *args[7:])
+    with pytest.raises(ValueError, match="spacing must be positive"):
+        _core.merge_parts(*args[:8], 0.0, args[9])
+    with pytest.raises(ValueError, match="every ring must be closed"):
+        _core.merge_parts(xy[:-1], np.append(ring_start[:-1], len(xy) - 1), *args[2:])

@@ -17,8 +17,7 @@ import numpy as np
 from .. import _core
 from ..metrics import EXACT_HULL_VERTICES
 from .cutting import chord_sides
-from .parts import Part, part_areas, part_index, segment_distances
-from .unionfind import UnionFind
+from .parts import Part, _flat, _unflat, part_index, segment_distances
 
 __all__ = ["ShiftedCuts", "join_parts", "merge_parts", "shift_joins"]
 
@@ -52,6 +51,7 @@ def merge_parts(parts: list[Part], depths: np.ndarray, segments: np.ndarray,
 
     Examples
     --------
+    >>> from convexdecomp.planar.parts import part_areas
     >>> square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], dtype=float)
     >>> halves = [[square], [square + (1, 0)]]
     >>> cut = np.array([[[1.0, 0.0], [1.0, 1.0]]])
@@ -64,40 +64,15 @@ def merge_parts(parts: list[Part], depths: np.ndarray, segments: np.ndarray,
     depths = np.asarray(depths, dtype=float).copy()
     if len(segments) == 0 or len(parts) < 2:
         return parts, depths, 0
-    side_a, side_b = chord_sides(segments, offset)
-    ia, ib = part_index(parts, side_a), part_index(parts, side_b)
+    # The core joins, longest cut first and again until none holds (``cpp/merge.cpp``):
+    # the parts on either side of each cut, its union's depth against its limit, the
+    # pairs that failed remembered until one of them grows; then the parts by area.
     limits = np.broadcast_to(np.asarray(limit, dtype=float), (len(segments),))
-    sets = UnionFind(len(parts))
-    version = [0] * len(parts)
-    failed: set[tuple[int, int, int, int, float]] = set()
-    joined = 0
-    order = np.argsort(-lengths, kind="stable")
-    changed = True
-    while changed:
-        changed = False
-        for k in order.tolist():
-            if ia[k] < 0 or ib[k] < 0:
-                continue
-            a, b = sets.find(int(ia[k])), sets.find(int(ib[k]))
-            if a == b:
-                continue
-            a, b = min(a, b), max(a, b)
-            key = (a, b, version[a], version[b], float(limits[k]))
-            if key in failed:
-                continue
-            joined_part = join_parts(parts[a], parts[b], spacing)
-            if joined_part is None or joined_part[1] > limits[k]:
-                failed.add(key)
-                continue
-            parts[a], depths[a] = joined_part
-            sets.join(a, b)  # a, the smaller, names the joined part
-            version[a] += 1
-            joined += 1
-            changed = True
-    keep = [i for i in range(len(parts)) if sets.find(i) == i]
-    areas = part_areas([parts[i] for i in keep])
-    order_parts = [keep[i] for i in np.argsort(-areas, kind="stable")]
-    return [parts[i] for i in order_parts], depths[order_parts], joined
+    flat, depths, joined = _core.merge_parts(
+        *_flat(parts), depths, np.ascontiguousarray(segments, dtype=float).reshape(-1, 2, 2),
+        np.ascontiguousarray(lengths, dtype=float), np.ascontiguousarray(limits),
+        float(offset), float(spacing), EXACT_HULL_VERTICES)
+    return _unflat(*flat), depths, joined
 
 
 def join_parts(a: Part, b: Part, spacing: float = 0.0) -> tuple[Part, float] | None:
@@ -112,6 +87,7 @@ def join_parts(a: Part, b: Part, spacing: float = 0.0) -> tuple[Part, float] | N
 
     Examples
     --------
+    >>> from convexdecomp.planar.parts import part_areas
     >>> square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], dtype=float)
     >>> joined, depth = join_parts([square], [square + (1, 0)], 0.01)
     >>> part_areas([joined]).tolist(), depth

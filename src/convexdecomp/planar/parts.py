@@ -132,3 +132,11 @@ def _flat(parts: list[Part]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ring_start = np.array([0, *accumulate(map(len, rings))], dtype=np.int64)
     part_start = np.array([0, *accumulate(map(len, parts))], dtype=np.int64)
     return np.concatenate(rings), ring_start, part_start
+
+
+def _unflat(xy: np.ndarray, ring_start: np.ndarray, part_start: np.ndarray) -> list[Part]:
+    """The parts of flat rings as the core gives them back (:func:`_flat`'s inverse)."""
+    starts = ring_start.tolist()
+    rings = [xy[a:b] for a, b in zip(starts[:-1], starts[1:], strict=True)]
+    bounds = part_start.tolist()
+    return [rings[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]

@@ -29,7 +29,7 @@ from .. import _core
 from ..costs import MINIMA_STRENGTH, boundary_concavity, concave_extremes
 from ..metrics import EXACT_HULL_VERTICES
 from .cutting import _EXTEND, _SNAP
-from .parts import Part, _flat
+from .parts import Part, _flat, _unflat
 
 __all__ = ["RefinedCuts", "refine_cuts"]
 
@@ -105,18 +105,14 @@ def refine_cuts(
                            np.array(directions, dtype=float).reshape(-1, 2), 0, 0.0, 0)
     concavity = boundary_concavity(vertices, edges, eps_abs)
     extremes = concave_extremes(vertices, edges, eps_abs, concavity=concavity)
-    xy, ring_start, part_start, depths, segments, lengths, directions, moved, shift, tried = (
-        _core.refine_cuts(
-            *_flat(parts), np.ascontiguousarray(depths, dtype=float), segments,
-            np.ascontiguousarray(lengths, dtype=float),
-            np.ascontiguousarray(directions, dtype=float).reshape(-1, 2),
-            np.ascontiguousarray(vertices, dtype=float),
-            np.ascontiguousarray(edges, dtype=np.int64), concavity,
-            np.ascontiguousarray(extremes, dtype=np.int64), float(eps_abs), float(spacing),
-            float(limit), float(scale), _SNAP, _EXTEND, EXACT_HULL_VERTICES, SLIDE_FRACTION,
-            GAIN, MINIMA_STRENGTH))
-    rings = [xy[a:b] for a, b in zip(ring_start[:-1].tolist(), ring_start[1:].tolist(),
-                                     strict=True)]
-    refined = [rings[a:b] for a, b in zip(part_start[:-1].tolist(), part_start[1:].tolist(),
-                                          strict=True)]
-    return RefinedCuts(refined, depths, segments, lengths, directions, moved, shift, tried)
+    flat, depths, segments, lengths, directions, moved, shift, tried = _core.refine_cuts(
+        *_flat(parts), np.ascontiguousarray(depths, dtype=float), segments,
+        np.ascontiguousarray(lengths, dtype=float),
+        np.ascontiguousarray(directions, dtype=float).reshape(-1, 2),
+        np.ascontiguousarray(vertices, dtype=float),
+        np.ascontiguousarray(edges, dtype=np.int64), concavity,
+        np.ascontiguousarray(extremes, dtype=np.int64), float(eps_abs), float(spacing),
+        float(limit), float(scale), _SNAP, _EXTEND, EXACT_HULL_VERTICES, SLIDE_FRACTION,
+        GAIN, MINIMA_STRENGTH)
+    return RefinedCuts(_unflat(*flat), depths, segments, lengths, directions, moved, shift,
+                       tried)
