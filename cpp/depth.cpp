@@ -4,26 +4,45 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "depth.hpp"
 #include "predicates.hpp"
 
 namespace cd {
 
+namespace {
+
+// The edge lines of a closed hull ring: a point's distance to line k, the same expression
+// in every scan (the full one and the deepest sample's), so both give the same depths.
+struct HullLines {
+    std::vector<double> ax, ay, nx, ny;
+
+    HullLines(const double* ring, index_t n_ring)
+        : ax(n_ring - 1), ay(n_ring - 1), nx(n_ring - 1), ny(n_ring - 1) {
+        for (index_t k = 0; k + 1 < n_ring; ++k) {
+            const double ex = ring[2 * (k + 1)] - ring[2 * k];
+            const double ey = ring[2 * (k + 1) + 1] - ring[2 * k + 1];
+            const double norm = std::hypot(ex, ey);
+            ax[k] = ring[2 * k];
+            ay[k] = ring[2 * k + 1];
+            nx[k] = norm > 0 ? ey / norm : 0.0;
+            ny[k] = norm > 0 ? -ex / norm : 0.0;
+        }
+    }
+    index_t size() const { return static_cast<index_t>(ax.size()); }
+    double distance(index_t k, double x, double y) const {
+        return std::fabs((x - ax[k]) * nx[k] + (y - ay[k]) * ny[k]);
+    }
+};
+
+}  // namespace
+
 HullDepths hull_depths(const double* points, index_t n_points, const double* ring,
                        index_t n_ring) {
     // ring: the hull's closed ring (n_ring points, the last equal to the first).
-    const index_t k_edges = n_ring - 1;
-    std::vector<double> ax(k_edges), ay(k_edges), nx(k_edges), ny(k_edges);
-    for (index_t k = 0; k < k_edges; ++k) {
-        const double ex = ring[2 * (k + 1)] - ring[2 * k];
-        const double ey = ring[2 * (k + 1) + 1] - ring[2 * k + 1];
-        const double norm = std::hypot(ex, ey);
-        ax[k] = ring[2 * k];
-        ay[k] = ring[2 * k + 1];
-        nx[k] = norm > 0 ? ey / norm : 0.0;
-        ny[k] = norm > 0 ? -ex / norm : 0.0;
-    }
+    const HullLines lines(ring, n_ring);
+    const index_t k_edges = lines.size();
     HullDepths out;
     out.depth.resize(n_points);
     out.edge.resize(n_points);
@@ -32,7 +51,7 @@ HullDepths hull_depths(const double* points, index_t n_points, const double* rin
         double best = std::numeric_limits<double>::infinity();
         index_t at = 0;
         for (index_t k = 0; k < k_edges; ++k) {
-            const double d = std::fabs((x - ax[k]) * nx[k] + (y - ay[k]) * ny[k]);
+            const double d = lines.distance(k, x, y);
             if (d < best) {  // the first of equals, as numpy's argmin
                 best = d;
                 at = k;
@@ -147,15 +166,25 @@ void douglas_peucker(const std::vector<double>& ring, index_t lo, index_t hi, do
 
 }  // namespace
 
-BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, index_t n_rings,
-                               double spacing, index_t exact_hull_vertices) {
-    BoundaryDepths out;
+namespace {
+
+// The hull a boundary is measured against: its outer ring's, or where that has more than
+// `exact_hull_vertices` vertices, its Douglas-Peucker simplification by spacing / 4 (a
+// convex polygon inside it), whose slack is then added to every depth. Nothing where the
+// hull has no area.
+struct MeasureHull {
+    std::vector<double> ring;
+    index_t n_ring;
+    double slack;
+};
+
+std::optional<MeasureHull> measure_hull(const double* coords, const index_t* offsets,
+                                        double spacing, index_t exact_hull_vertices) {
     std::vector<double> ring = convex_hull_ring(coords + 2 * offsets[0], offsets[1] - offsets[0]);
     index_t n_ring = static_cast<index_t>(ring.size() / 2);
-    if (n_ring < 4) return out;  // no area: nothing is below its hull
+    if (n_ring < 4) return std::nullopt;  // no area: nothing is below its hull
     double slack = 0.0;
     if (n_ring > exact_hull_vertices) {
-        // A subset of the hull's vertices: a convex polygon inside it, within the slack.
         slack = spacing / 4;
         std::vector<std::uint8_t> keep(n_ring, 0);
         keep[0] = keep[n_ring - 1] = 1;
@@ -170,22 +199,108 @@ BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, ind
         ring = std::move(kept);
         n_ring = static_cast<index_t>(ring.size() / 2);
     }
+    return MeasureHull{std::move(ring), n_ring, slack};
+}
+
+// Unit normal of hull edge k (pointing out of the hull's clockwise ring).
+void edge_normal(const std::vector<double>& ring, index_t k, double* normal) {
+    const double ex = ring[2 * (k + 1)] - ring[2 * k];
+    const double ey = ring[2 * (k + 1) + 1] - ring[2 * k + 1];
+    const double norm = std::sqrt(ex * ex + ey * ey);
+    normal[0] = ey / norm;
+    normal[1] = -ex / norm;
+}
+
+}  // namespace
+
+BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, index_t n_rings,
+                               double spacing, index_t exact_hull_vertices) {
+    BoundaryDepths out;
+    const std::optional<MeasureHull> hull = measure_hull(coords, offsets, spacing,
+                                                         exact_hull_vertices);
+    if (!hull) return out;
     out.points = segmentize_rings(coords, offsets, n_rings, spacing);
     const index_t n_points = static_cast<index_t>(out.points.size() / 2);
-    HullDepths d = hull_depths(out.points.data(), n_points, ring.data(), n_ring);
+    HullDepths d = hull_depths(out.points.data(), n_points, hull->ring.data(), hull->n_ring);
     out.depth = std::move(d.depth);
     out.edge = std::move(d.edge);
     out.normal.resize(2 * n_points);
     for (index_t p = 0; p < n_points; ++p) {
-        out.depth[p] += slack;
-        const index_t k = out.edge[p];
-        const double ex = ring[2 * (k + 1)] - ring[2 * k];
-        const double ey = ring[2 * (k + 1) + 1] - ring[2 * k + 1];
-        const double norm = std::sqrt(ex * ex + ey * ey);
-        out.normal[2 * p] = ey / norm;
-        out.normal[2 * p + 1] = -ex / norm;
+        out.depth[p] += hull->slack;
+        edge_normal(hull->ring, out.edge[p], &out.normal[2 * p]);
     }
     return out;
+}
+
+std::optional<DeepestSample> deepest_sample(const double* coords, const index_t* offsets,
+                                            index_t n_rings, double spacing,
+                                            index_t exact_hull_vertices) {
+    const std::optional<MeasureHull> hull = measure_hull(coords, offsets, spacing,
+                                                         exact_hull_vertices);
+    if (!hull) return std::nullopt;
+    const std::vector<double> points = segmentize_rings(coords, offsets, n_rings, spacing);
+    const index_t n_points = static_cast<index_t>(points.size() / 2);
+    const HullLines lines(hull->ring.data(), hull->n_ring);
+    const index_t k_edges = lines.size();
+    const double slack = hull->slack;
+    // Sample p's depth is fl(min_k d_k(p) + slack), and the answer the first sample of the
+    // largest (boundary_depths' maximum). Rounding is monotone, so once one edge puts p at
+    // or below the deepest sample before it, or below the depth of some sample, p is not
+    // the answer, and the rest of its edges need not be looked at. A lower bound comes
+    // first, from every 16th sample measured in full; a sample's scan starts at the edge
+    // that settled the sample before it (neighbours are mostly near one edge). A sample
+    // that survives was measured over every edge in order: its depth and its edge (the
+    // first of equals) are the full scan's.
+    auto full = [&](index_t p, index_t& at) {
+        const double x = points[2 * p], y = points[2 * p + 1];
+        double best = std::numeric_limits<double>::infinity();
+        at = 0;
+        for (index_t k = 0; k < k_edges; ++k) {
+            const double d = lines.distance(k, x, y);
+            if (d < best) {
+                best = d;
+                at = k;
+            }
+        }
+        return best + slack;
+    };
+    double floor = -std::numeric_limits<double>::infinity();
+    for (index_t p = 0; p < n_points; p += 16) {
+        index_t at;
+        floor = std::max(floor, full(p, at));
+    }
+    double deepest = -std::numeric_limits<double>::infinity();
+    index_t deepest_at = -1, deepest_edge = 0, hint = 0;
+    auto settled = [&](double depth) { return depth < floor || depth <= deepest; };
+    for (index_t p = 0; p < n_points; ++p) {
+        const double x = points[2 * p], y = points[2 * p + 1];
+        if (settled(lines.distance(hint, x, y) + slack)) continue;
+        double best = std::numeric_limits<double>::infinity();
+        index_t at = 0;
+        bool out = false;
+        for (index_t k = 0; k < k_edges; ++k) {
+            const double d = lines.distance(k, x, y);
+            if (d < best) {
+                best = d;
+                at = k;
+                if (settled(best + slack)) {
+                    out = true;
+                    break;
+                }
+            }
+        }
+        hint = at;
+        if (out) continue;
+        deepest = best + slack;
+        deepest_at = p;
+        deepest_edge = at;
+    }
+    DeepestSample found;
+    found.depth = deepest;
+    found.point[0] = points[2 * deepest_at];
+    found.point[1] = points[2 * deepest_at + 1];
+    edge_normal(hull->ring, deepest_edge, found.normal);
+    return found;
 }
 
 ChainPairs chain_pairs(const double* chain, index_t n, double eps, index_t max_span) {
@@ -245,16 +360,14 @@ FaceDepths face_depths(const double* xy, const index_t* ring_node, const index_t
             }
             offsets.push_back(static_cast<index_t>(coords.size() / 2));
         }
-        const BoundaryDepths d =
-            boundary_depths(coords.data(), offsets.data(), face_start[f + 1] - face_start[f],
-                            spacing, exact_hull_vertices);
-        if (d.depth.empty()) continue;
-        const std::size_t k = static_cast<std::size_t>(
-            std::max_element(d.depth.begin(), d.depth.end()) - d.depth.begin());
-        out.depth[f] = d.depth[k];
+        const std::optional<DeepestSample> d =
+            deepest_sample(coords.data(), offsets.data(), face_start[f + 1] - face_start[f],
+                           spacing, exact_hull_vertices);
+        if (!d) continue;
+        out.depth[f] = d->depth;
         for (int i = 0; i < 2; ++i) {
-            out.point[2 * f + i] = d.points[2 * k + i];
-            out.normal[2 * f + i] = d.normal[2 * k + i];
+            out.point[2 * f + i] = d->point[i];
+            out.normal[2 * f + i] = d->normal[i];
         }
     }
     return out;

@@ -1,6 +1,8 @@
 // Depth of boundary samples below a convex hull (depth.cpp).
 #pragma once
 
+#include <optional>
+
 #include "core.hpp"
 
 namespace cd {
@@ -37,6 +39,17 @@ struct BoundaryDepths {
 BoundaryDepths boundary_depths(const double* coords, const index_t* offsets, index_t n_rings,
                                double spacing, index_t exact_hull_vertices);
 
+// The deepest of boundary_depths' samples (the first of equal depths), its point and its
+// hull edge's normal, found without measuring every sample over every edge: the same
+// values; nothing where the hull has no area.
+struct DeepestSample {
+    double depth;
+    double point[2];
+    double normal[2];
+};
+std::optional<DeepestSample> deepest_sample(const double* coords, const index_t* offsets,
+                                            index_t n_rings, double spacing,
+                                            index_t exact_hull_vertices);
 // The deepest boundary sample of each face of an arrangement (faces as split_faces gives
 // them: face f's rings are ring_start[face_start[f]] .. ring_start[face_start[f + 1]],
 // ring r's vertices xy[ring_node[ring_start[r]] .. ring_node[ring_start[r + 1] - 1]]):

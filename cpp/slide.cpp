@@ -134,8 +134,9 @@ struct Walk {
 
 double ring_depth(const Ring& ring, double spacing, index_t exact_hull_vertices) {
     const index_t offsets[2] = {0, n_points(ring)};
-    const BoundaryDepths d = boundary_depths(ring.data(), offsets, 1, spacing, exact_hull_vertices);
-    return d.depth.empty() ? 0.0 : *std::max_element(d.depth.begin(), d.depth.end());
+    const std::optional<DeepestSample> d = deepest_sample(ring.data(), offsets, 1, spacing,
+                                                          exact_hull_vertices);
+    return d ? d->depth : 0.0;
 }
 
 double clockwise_depth(const Ring& ring, double spacing, index_t exact_hull_vertices) {

@@ -103,3 +103,42 @@ def test_bad_rings_are_refused_by_name(xy, rings, parts, message):
     with pytest.raises(ValueError, match=message):
         _core.locate_in_parts(np.array(xy, dtype=float), np.array(rings, dtype=np.int64),
                               np.array(parts, dtype=np.int64), np.zeros((1, 2)))
+
+
+@st.composite
+def jagged_rings(draw):
+    """Polygons whose deepest sample is contested: many pockets of near-equal depth (a
+    jagged star), or a nearly round outline of more hull vertices than the exact limit
+    (measured through its simplified hull, with its slack), with a hole or not, far from
+    the origin or not."""
+    n = draw(st.integers(8, 1500))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    if draw(st.booleans()):
+        radii = rng.uniform(0.5, 1.0, n)
+    else:
+        radii = 1.0 - rng.uniform(0, 1e-3, n)
+    polygon = Polygon(np.column_stack([np.cos(angles), np.sin(angles)]) * radii[:, None])
+    if not polygon.is_valid:
+        polygon = polygon.buffer(0)
+    if draw(st.booleans()):
+        polygon = polygon.difference(box(-0.2, -0.2, 0.2, 0.2))
+    offset = draw(st.sampled_from([0.0, 1e6]))
+    return shapely.affinity.translate(polygon, offset, offset), draw(
+        st.sampled_from([0.002, 0.01, 0.05]))
+
+
+@settings(max_examples=40, deadline=None)
+@given(jagged_rings())
+def test_the_deepest_sample_is_the_full_scans_to_the_bit(case):
+    from convexdecomp.metrics import _boundary_depths
+
+    polygon, spacing = case
+    for part in getattr(polygon, "geoms", [polygon]):
+        depth, point, normal = depth_concavity(part, spacing)
+        depths, points, normals, _ = _boundary_depths(part, spacing)  # every sample
+        k = int(np.argmax(depths))  # the first of the largest
+        assert depth == depths[k]
+        assert point.tolist() == points[k].tolist()
+        assert normal.tolist() == normals[k].tolist()

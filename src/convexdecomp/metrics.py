@@ -19,7 +19,7 @@ __all__ = ["shape_radius", "depth_concavity", "deep_pockets", "hull_excess"]
 
 
 #: Hulls with more vertices than this are measured through a simplification (see
-#: _boundary_depths): brute force is samples x hull edges.
+#: _boundary_depths): every sample's depth is a scan of the hull's edges.
 EXACT_HULL_VERTICES = 1000
 
 
@@ -64,11 +64,16 @@ def depth_concavity(part: Polygon, spacing: float) -> tuple[float, np.ndarray, n
     >>> float(depth)  # the notch walls are 1 from the hull's sides and bottom
     1.0
     """
-    depth, points, normal, _ = _boundary_depths(part, spacing)
-    if len(depth) == 0:
+    # The core finds the deepest sample (the first of equal depths) without measuring
+    # every sample over every hull edge: the same values as the largest of
+    # :func:`_boundary_depths` (``cpp/depth.cpp``).
+    coords, offsets = ring_arrays(part)
+    depth, point, normal = _core.face_depths(
+        coords, np.arange(len(coords), dtype=np.int64), offsets,
+        np.array([0, len(offsets) - 1], dtype=np.int64), float(spacing), EXACT_HULL_VERTICES)
+    if np.isnan(point[0, 0]):  # a hull without area
         return 0.0, np.asarray(part.representative_point().coords[0]), np.array([1.0, 0.0])
-    k = int(np.argmax(depth))
-    return float(depth[k]), points[k], normal[k]
+    return float(depth[0]), point[0], normal[0]
 
 
 def deep_pockets(part: Polygon, spacing: float, eps: float) -> tuple[np.ndarray, np.ndarray]:
