@@ -1,4 +1,5 @@
 // Candidate cuts over a polygon's sweeps and the cover's rows over them (candidates.hpp).
+#include <cmath>
 #include <algorithm>
 #include <iterator>
 #include <limits>
@@ -23,6 +24,14 @@ index_t Candidates::add_sweep(const Sweep* sweep, std::vector<double> chord_cost
     located_a_.emplace_back();
     located_b_.emplace_back();
     return n_sweeps() - 1;
+}
+
+index_t Candidates::find_direction(double dx, double dy, double tolerance) const {
+    for (index_t k = 0; k < n_sweeps(); ++k) {
+        const double* d = sweeps_[k]->direction;
+        if (std::fabs(d[0] * dy - d[1] * dx) < tolerance) return k;
+    }
+    return -1;
 }
 
 std::vector<std::uint8_t> Candidates::activate_pairs(const index_t* direction, const double* a,

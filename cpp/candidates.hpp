@@ -27,6 +27,10 @@ class Candidates {
     index_t add_sweep(const Sweep* sweep, std::vector<double> chord_cost,
                       std::vector<std::uint8_t> blocked);
 
+    // The first sweep whose direction is within `tolerance` of (dx, dy) (|cross| below
+    // it), or -1.
+    index_t find_direction(double dx, double dy, double tolerance) const;
+
     // Pair p was found by sweep direction[p]: the cheapest chord separating it within
     // its window on each branch becomes a candidate (activate_pairs in cover.hpp), sweep
     // by sweep in increasing order, `check` called before each. Which pairs some chord

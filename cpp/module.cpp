@@ -360,6 +360,33 @@ NB_MODULE(_core, m) {
           "(points_a, points_b, windows): the sweep's epsilon-mutex point pairs (each at its "
           "node interval's middle, only neighbours along a level) and their cut windows.");
 
+    m.def("sweeps_mutex_pairs",
+          [](std::vector<const cd::Sweep*> sweeps, double eps, double margin,
+             std::optional<nb::callable> check) {
+              // sweep_mutex_pairs of each sweep in turn (`check` before each), in one list.
+              std::vector<double> a, b, window;
+              std::vector<index_t> found_in;
+              for (std::size_t k = 0; k < sweeps.size(); ++k) {
+                  if (check) (*check)();
+                  cd::PointPairs p;
+                  {
+                      nb::gil_scoped_release release;
+                      p = cd::sweep_mutex_pairs(*sweeps[k], eps, margin);
+                  }
+                  a.insert(a.end(), p.a.begin(), p.a.end());
+                  b.insert(b.end(), p.b.begin(), p.b.end());
+                  window.insert(window.end(), p.window.begin(), p.window.end());
+                  found_in.resize(a.size() / 2, static_cast<index_t>(k));
+              }
+              const std::size_t n = found_in.size();
+              return nb::make_tuple(owned(std::move(a), {n, 2}), owned(std::move(b), {n, 2}),
+                                    owned(std::move(window), {n, 2}),
+                                    owned(std::move(found_in), {n}));
+          },
+          "sweeps"_a, "eps"_a, "margin"_a, "check"_a.none(),
+          "(points_a, points_b, windows, sweep): sweep_mutex_pairs of every sweep in turn "
+          "(`check` called before each), and the index of the sweep that found each pair.");
+
     m.def("activate_pairs",
           [](const cd::Sweep& s, In<double> cost, In<index_t> nodes_a, In<index_t> nodes_b,
              In<double> windows, double tolerance,
@@ -430,30 +457,42 @@ NB_MODULE(_core, m) {
     nb::class_<cd::Candidates>(m, "Candidates")
         .def(nb::init<double>(), "tolerance"_a)
         .def("add_sweep",
-             [](cd::Candidates& c, const cd::Sweep& s, In<double> cost, In<bool> blocked) {
+             [](cd::Candidates& c, const cd::Sweep& s, std::optional<In<double>> cost,
+                std::optional<In<bool>> blocked) {
                  const std::size_t m = s.chord_length.size();
-                 check_rows(cost.size(), m, "cost and chords");
-                 check_rows(blocked.size(), m, "blocked and chords");
-                 const auto* flags = reinterpret_cast<const std::uint8_t*>(blocked.data());
-                 return c.add_sweep(&s, std::vector<double>(cost.data(), cost.data() + m),
-                                    std::vector<std::uint8_t>(flags, flags + m));
+                 std::vector<double> chord_cost = s.chord_length;
+                 std::vector<std::uint8_t> flags(m, 0);
+                 if (cost) {
+                     check_rows(cost->size(), m, "cost and chords");
+                     chord_cost.assign(cost->data(), cost->data() + m);
+                 }
+                 if (blocked) {
+                     check_rows(blocked->size(), m, "blocked and chords");
+                     const auto* b = reinterpret_cast<const std::uint8_t*>(blocked->data());
+                     flags.assign(b, b + m);
+                 }
+                 return c.add_sweep(&s, std::move(chord_cost), std::move(flags));
              },
-             "sweep"_a, "cost"_a, "blocked"_a, nb::keep_alive<1, 2>(),
+             "sweep"_a, "cost"_a.none(), "blocked"_a.none(), nb::keep_alive<1, 2>(),
              "Adds a sweep (kept alive with this object), its chords' costs (infinity where "
-             "blocked) and which chords may not be candidates; returns its index.")
+             "blocked; None: their lengths) and which chords may not be candidates (None: "
+             "none); returns its index.")
+        .def("find_direction", &cd::Candidates::find_direction, "dx"_a, "dy"_a, "tolerance"_a,
+             "The first sweep whose direction is within `tolerance` of (dx, dy) (the cross "
+             "product's size), or -1.")
         .def("activate_pairs",
              [](cd::Candidates& c, In<index_t> direction, In<double> a, In<double> b,
-                In<double> windows, nb::callable check) {
+                In<double> windows, std::optional<nb::callable> check) {
                  const index_t n = point_rows(a, "points_a");
                  check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
                             static_cast<std::size_t>(n), "points_a and points_b");
                  check_rows(direction.size(), static_cast<std::size_t>(n), "directions and pairs");
                  check_rows(windows.size(), 2 * static_cast<std::size_t>(n), "windows and pairs");
                  auto ok = c.activate_pairs(direction.data(), a.data(), b.data(), windows.data(),
-                                            n, [&] { check(); });
+                                            n, [&] { if (check) (*check)(); });
                  return owned(std::move(ok), {static_cast<std::size_t>(n)});
              },
-             "direction"_a, "points_a"_a, "points_b"_a, "windows"_a, "check"_a,
+             "direction"_a, "points_a"_a, "points_b"_a, "windows"_a, "check"_a.none(),
              "Makes candidates of the cheapest chords separating each pair in its window, in "
              "the sweep that found it; returns which pairs some chord separates at all.")
         .def("activate_from",
@@ -474,7 +513,7 @@ NB_MODULE(_core, m) {
              "columns of the rows to come.")
         .def("rows",
              [](cd::Candidates& c, In<double> a, In<double> b, std::optional<In<index_t>> pairs,
-                index_t max_entries, index_t block, nb::callable check) {
+                index_t max_entries, index_t block, std::optional<nb::callable> check) {
                  const index_t n = point_rows(a, "points_a");
                  check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
                             static_cast<std::size_t>(n), "points_a and points_b");
@@ -482,7 +521,7 @@ NB_MODULE(_core, m) {
                  cd::SparseRows rows = c.rows(
                      a.data(), b.data(), n, pairs ? pairs->data() : nullptr,
                      pairs ? static_cast<index_t>(pairs->size()) : 0, max_entries, block,
-                     [&] { check(); });
+                     [&] { if (check) (*check)(); });
                  const std::size_t nnz = rows.indices.size(), n_rows = rows.indptr.size(),
                                    n_of = rows.row_of.size();
                  return nb::make_tuple(owned(std::move(rows.indptr), {n_rows}),
@@ -490,22 +529,22 @@ NB_MODULE(_core, m) {
                                        owned(std::move(rows.row_of), {n_of}));
              },
              "points_a"_a, "points_b"_a, "pairs"_a.none(), "max_entries"_a, "block"_a,
-             "check"_a,
+             "check"_a.none(),
              "(indptr, indices, row_of): the cover's rows of `pairs` (all when None) over the "
              "frozen columns, `block` pairs at a time; the points only ever grow by "
              "appending. CoverTooLarge past max_entries entries.")
         .def("separated",
              [](cd::Candidates& c, In<double> a, In<double> b, In<index_t> columns,
-                nb::callable check) {
+                std::optional<nb::callable> check) {
                  const index_t n = point_rows(a, "points_a");
                  check_rows(static_cast<std::size_t>(point_rows(b, "points_b")),
                             static_cast<std::size_t>(n), "points_a and points_b");
                  std::vector<std::uint8_t> out =
                      c.separated(a.data(), b.data(), n, columns.data(),
-                                 static_cast<index_t>(columns.size()), [&] { check(); });
+                                 static_cast<index_t>(columns.size()), [&] { if (check) (*check)(); });
                  return owned(std::move(out), {static_cast<std::size_t>(n)});
              },
-             "points_a"_a, "points_b"_a, "columns"_a, "check"_a,
+             "points_a"_a, "points_b"_a, "columns"_a, "check"_a.none(),
              "(P,) uint8: the pairs that some of `columns` (frozen column numbers) alone "
              "separates; the points only ever grow by appending.")
         .def_prop_ro("n_sweeps", &cd::Candidates::n_sweeps)
@@ -959,7 +998,7 @@ NB_MODULE(_core, m) {
     m.def("part_pairs",
           [](In<double> ring, In<double> directions, double eps, double margin,
              double pocket_factor, double start_spacing, double inset, double slide,
-             index_t bisections, index_t max_span, nb::callable check) {
+             index_t bisections, index_t max_span, std::optional<nb::callable> check) {
               const index_t n = point_rows(ring, "ring");
               if (n < 4 || ring.data()[0] != ring.data()[2 * n - 2] ||
                   ring.data()[1] != ring.data()[2 * n - 1]) {
@@ -973,10 +1012,10 @@ NB_MODULE(_core, m) {
                   eps, margin, pocket_factor,
                   cd::PocketSettings{start_spacing, inset, slide, bisections, max_span}};
               return directed(cd::part_pairs(ring.data(), n, directions.data(), n_dirs, settings,
-                                             [&] { check(); }));
+                                             [&] { if (check) (*check)(); }));
           },
           "ring"_a, "directions"_a, "eps"_a, "margin"_a, "pocket_factor"_a, "start_spacing"_a,
-          "inset"_a, "slide"_a, "bisections"_a, "max_span"_a, "check"_a,
+          "inset"_a, "slide"_a, "bisections"_a, "max_span"_a, "check"_a.none(),
           "(points_a, points_b, windows, direction_index): the mutex pairs of the part whose "
           "outer ring is `ring` (closed, counter-clockwise) in every direction and along its "
           "pockets, the part prepared as PlanarShape prepares a polygon (partpairs.hpp).");

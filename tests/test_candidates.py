@@ -141,3 +141,56 @@ def test_the_deadline_is_checked_between_sweeps_while_points_are_located(which):
     rows, row_of = stopped.rows(a, b)
     fresh, fresh_of = comb_candidates().rows(a, b)
     np.testing.assert_array_equal(rows.dense()[row_of], fresh.dense()[fresh_of])
+
+
+def test_a_direction_within_a_microradian_is_the_sweep_already_there():
+    candidates = comb_candidates()
+    turned = np.array([np.cos(1.2 + 5e-7), np.sin(1.2 + 5e-7)])
+    assert candidates.add_direction(turned) == 1  # the second direction's sweep
+    assert candidates.add_direction(-DIRECTIONS[2]) == 2  # the same height, reversed
+    assert len(candidates.sweeps) == 3
+    apart = np.array([np.cos(1.2 + 1e-5), np.sin(1.2 + 1e-5)])
+    assert candidates.add_direction(apart) == 3
+    assert len(candidates.sweeps) == 4
+
+
+def test_length_costs_read_by_the_core_are_the_chords_lengths():
+    # The default cost (None) and the same cost as a function: the same columns.
+    by_core = comb_candidates()
+    by_function = Candidates(PlanarShape(COMB), tolerance=1e-9,
+                             cost=lambda segments, lengths: np.asarray(lengths) * 1.0)
+    for d in DIRECTIONS:
+        by_function.add_direction(d)
+    by_function.activate_from(np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 1.0], [6.0, 1.0]]))
+    by_function.refresh()
+    assert by_core.costs.tolist() == by_function.costs.tolist()
+    assert by_core.costs.tolist() == by_core.lengths.tolist()
+    assert by_core.segments.tolist() == by_function.segments.tolist()
+    # a cost that is not the length reaches the columns
+    doubled = Candidates(PlanarShape(COMB), tolerance=1e-9,
+                         cost=lambda segments, lengths: 2 * np.asarray(lengths))
+    for d in DIRECTIONS:
+        doubled.add_direction(d)
+    doubled.activate_from(np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 1.0], [6.0, 1.0]]))
+    doubled.refresh()
+    assert doubled.costs.tolist() == (2 * by_core.lengths).tolist()
+
+
+def test_the_shapes_pairs_are_each_sweeps_pairs_in_turn():
+    from convexdecomp import _core
+    from convexdecomp.mutex import MARGIN
+    from convexdecomp.planar.rounds import shape_mutex_pairs
+
+    shape = PlanarShape(COMB)
+    a, b, windows, found_in = shape_mutex_pairs(shape, DIRECTIONS, 0.5)
+    for k, d in enumerate(DIRECTIONS):
+        ka, kb, kw = _core.sweep_mutex_pairs(shape.sweep(d).core, 0.5, MARGIN)
+        mine = found_in == k
+        assert len(ka) > 0
+        # each sweep's pairs come first, in the sweep's own order, then the pockets'
+        first = np.nonzero(mine)[0][:len(ka)]
+        assert a[first].tolist() == ka.tolist() and b[first].tolist() == kb.tolist()
+        assert windows[first].tolist() == kw.tolist()
+    calls = []
+    shape_mutex_pairs(shape, DIRECTIONS, 0.5, check=lambda: calls.append(1))
+    assert len(calls) == len(DIRECTIONS)  # the deadline between directions

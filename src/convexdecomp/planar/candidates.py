@@ -66,19 +66,21 @@ class Candidates:
                  walls: tuple[np.ndarray, np.ndarray, float] | None = None):
         self.shape = shape
         self.walls = walls or (np.zeros(len(shape.edges), dtype=bool), np.empty((0, 2)), 0.0)
-        self.cost = cost or (lambda segments, lengths: lengths)
+        self.cost = cost  # None: the chords' lengths, which the core reads itself
+        self._walled = bool(np.any(self.walls[0]))
         self.sweeps: list[Sweep] = []
         self.core = _core.Candidates(float(tolerance))
         self.refresh()
 
     def add_direction(self, direction: np.ndarray) -> int:
         """Index of `direction`, added unless one within 1e-6 rad is already there."""
-        for k, s in enumerate(self.sweeps):
-            d = s.direction
-            if abs(d[0] * direction[1] - d[1] * direction[0]) < 1e-6:
-                return k
+        found = self.core.find_direction(float(direction[0]), float(direction[1]), 1e-6)
+        if found >= 0:
+            return found
         sweep = self.shape.sweep(direction)
         self.sweeps.append(sweep)
+        if not self._walled and self.cost is None:  # most polygons: costs are lengths
+            return self.core.add_sweep(sweep.core, None, None)
         wall_edges, wall_ends, reach = self.walls
         on_wall = wall_edges[sweep.chord_end_edge].ravel()  # which chord ends lie on a wall
         if len(wall_ends) and on_wall.any():
@@ -87,7 +89,8 @@ class Candidates:
             on_wall[ends[distance <= reach]] = False  # at a slit's end: a polygon vertex
         blocked = on_wall.reshape(-1, 2).any(axis=1)
         # A blocked chord costs infinity: the core picks the cheapest chord it may use.
-        cost = np.asarray(self.cost(sweep.chord_segment, sweep.chord_length), dtype=float)
+        cost = sweep.chord_length if self.cost is None else np.asarray(
+            self.cost(sweep.chord_segment, sweep.chord_length), dtype=float)
         return self.core.add_sweep(sweep.core, np.where(blocked, np.inf, cost), blocked)
 
     def activate_pairs(self, direction_index: np.ndarray, points_a: np.ndarray,

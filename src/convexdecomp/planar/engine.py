@@ -115,7 +115,8 @@ def decompose_polygon(
             cut_directions=np.empty((0, 2)), cut_sides=np.empty((0, 2), dtype=int),
             stats={"rounds": 0, "pairs": 0, "deep_parts_left": 0, "seconds": clock.totals})
     shape = PlanarShape(polygon)
-    price = cut_cost(cost, shape.vertices, shape.edges, eps_abs)
+    # None for the default: the candidates then read each chord's length in the core.
+    price = None if cost == "length" else cut_cost(cost, shape.vertices, shape.edges, eps_abs)
     pieces = [polygon]
     opened = NO_CHORDS
     width = SLIT_WIDTH * scale

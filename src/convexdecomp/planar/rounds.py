@@ -156,18 +156,15 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
     direction_index : (P,) int
         Index into `directions` of the height function that found each pair.
     """
-    found = []
-    for k, d in enumerate(directions):
-        check()
-        # Critical levels, band pairs, a point at the middle of each node's interval,
-        # and of the nodes crossing a level only the pairs of neighbours along it: at a
-        # level crossing k branches that are all apart, the k - 1 neighbours' pairs
-        # instead of all k (k - 1) / 2 (a jagged outline has hundreds of branches at a
-        # level, and its rows grew with the cube of its pockets). A part that keeps two
-        # branches apart only through a third one cut out between them is too deep, and
-        # verification gives it pairs of its own.
-        a, b, w = _core.sweep_mutex_pairs(shape.sweep(d).core, float(eps), MARGIN)
-        found.append((a, b, w, np.full(len(a), k)))
+    # Critical levels, band pairs, a point at the middle of each node's interval, and of
+    # the nodes crossing a level only the pairs of neighbours along it: at a level
+    # crossing k branches that are all apart, the k - 1 neighbours' pairs instead of all
+    # k (k - 1) / 2 (a jagged outline has hundreds of branches at a level, and its rows
+    # grew with the cube of its pockets). A part that keeps two branches apart only
+    # through a third one cut out between them is too deep, and verification gives it
+    # pairs of its own. One call of the core for every direction.
+    found = [_core.sweeps_mutex_pairs([shape.sweep(d).core for d in directions], float(eps),
+                                      MARGIN, check)]
     if not shape.holes:  # and the pairs along its pockets' arcs, each in its nearest one
         found.append(pocket_pairs(shape.polygon, eps, np.asarray(directions), POCKET_FACTOR))
     return tuple(np.concatenate(parts) for parts in zip(*found, strict=True))
