@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 from .errors import DecompositionTimeout
 
@@ -31,3 +32,10 @@ class Clock:
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise DecompositionTimeout(
                 f"stopped in the {stage!r} stage: the decomposition ran past its timeout")
+
+    def checker(self, stage: str) -> Callable[[], None] | None:
+        """The deadline check of `stage` for the compiled core to call between its steps,
+        or None without a deadline (the core then calls nothing)."""
+        if self.deadline is None:
+            return None
+        return lambda: self.check(stage)

@@ -30,10 +30,6 @@ COVER_ENTRY_BYTES = 16
 ROW_BLOCK = 2_000
 
 
-def _no_check() -> None:
-    return None
-
-
 class Candidates:
     """The candidate chords of `shape` over the sweeps added, and the cover's rows.
 
@@ -95,7 +91,7 @@ class Candidates:
 
     def activate_pairs(self, direction_index: np.ndarray, points_a: np.ndarray,
                        points_b: np.ndarray, windows: np.ndarray,
-                       check=_no_check) -> np.ndarray:
+                       check=None) -> np.ndarray:
         """Make candidates of the cheapest chords that separate each pair within its
         height window, in the direction that found the pair: one on each of the pair's
         two branches (DESIGN.md section 2: the cheapest chord of an arc in a window).
@@ -126,7 +122,7 @@ class Candidates:
         return self.segments[columns], self.lengths[columns], self.directions[columns]
 
     def rows(self, points_a: np.ndarray, points_b: np.ndarray,
-             pairs: np.ndarray | None = None, check=_no_check) -> tuple[CoverRows, np.ndarray]:
+             pairs: np.ndarray | None = None, check=None) -> tuple[CoverRows, np.ndarray]:
         """The cover's rows of `pairs` (indices into the pair arrays; all by default) by
         columns (the candidates in column order), and each of those pairs' row: a row
         lists the candidates that alone separate a pair (the bridges on its tree path in
@@ -152,7 +148,7 @@ class Candidates:
         return CoverRows(indptr, indices, self.core.n_columns), row_of
 
     def separated(self, points_a: np.ndarray, points_b: np.ndarray, columns: np.ndarray,
-                  check=_no_check) -> np.ndarray:
+                  check=None) -> np.ndarray:
         """(P,) bool: the pairs that some of `columns` alone separates (per sweep, the
         nearest chosen bridge above either node: a few look-ups a pair)."""
         return self.core.separated(_points(points_a), _points(points_b),

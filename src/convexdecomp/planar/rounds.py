@@ -64,9 +64,9 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
     clock.lap("sweep")
     pairs_a, pairs_b, windows, found_in = shape_mutex_pairs(
         shape, [s.direction for s in candidates.sweeps], eps_pairs,
-        lambda: clock.check("pairs"))
+        clock.checker("pairs"))
     usable = candidates.activate_pairs(found_in, pairs_a, pairs_b, windows,
-                                       lambda: clock.check("pairs"))
+                                       clock.checker("pairs"))
     pairs_a, pairs_b = pairs_a[usable], pairs_b[usable]
     clock.lap("pairs")
     chosen = NO_CHORDS
@@ -93,8 +93,8 @@ def solve_verify(run: Run, polygon: Polygon, rounds: int, eps_pairs: float):
             candidates.activate_from(points[face][None])
             part_dirs = turned([s.direction for s in candidates.sweeps], PART_TURN)
             a, b, w, k = part_mutex_pairs(faces.outer_ring(face), part_dirs,
-                                          VERIFY_FACTOR * eps_abs, lambda: clock.check("verify"))
-            ok = candidates.activate_pairs(k, a, b, w, lambda: clock.check("verify"))
+                                          VERIFY_FACTOR * eps_abs, clock.checker("verify"))
+            ok = candidates.activate_pairs(k, a, b, w, clock.checker("verify"))
             new_a.append(a[ok])
             new_b.append(b[ok])
         clock.lap("verify")
@@ -144,7 +144,7 @@ def _exact(run: Run, shape: PlanarShape, cover: RoundCover, candidates: Candidat
     return exact, solution
 
 
-def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: None):
+def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=None):
     """Epsilon-mutex point pairs of `shape` over all `directions` (`check` is called
     between directions: the deadline).
 
@@ -171,7 +171,7 @@ def shape_mutex_pairs(shape: PlanarShape, directions, eps: float, check=lambda: 
 
 
 def part_mutex_pairs(ring: np.ndarray, directions: np.ndarray, eps: float,
-                     check=lambda: None):
+                     check=None):
     """:func:`shape_mutex_pairs` of the part whose outer ring is `ring` (closed,
     counter-clockwise; no holes), in one call of the core (``cpp/partpairs.cpp``): the
     part prepared as :class:`PlanarShape` prepares a polygon, swept in every direction
