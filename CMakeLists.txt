@@ -15,6 +15,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE
     cpp/band.cpp
     cpp/cover.cpp
     cpp/candidates.cpp
+    cpp/chains.cpp
     cpp/contours.cpp
     cpp/depth.cpp
     cpp/nearest.cpp

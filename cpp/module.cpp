@@ -10,6 +10,7 @@
 #include "arrangement.hpp"
 #include "band.hpp"
 #include "candidates.hpp"
+#include "chains.hpp"
 #include "contours.hpp"
 #include "depth.hpp"
 #include "lattice.hpp"
@@ -768,6 +769,40 @@ NB_MODULE(_core, m) {
           "spacing"_a, "exact_hull_vertices"_a, "tolerance"_a, "evals"_a,
           "(chord, grown ring, its depth, rest ring, its depth) of `cut` slid from `behind` "
           "into `part` towards `far` (closed rings, (n, 2)), or None (slide.hpp).");
+
+    m.def("shift_joins",
+          [](In<double> boundary, In<double> xy, In<index_t> ring_start, In<index_t> part_start,
+             In<double> depths, In<double> segments, In<double> lengths, In<double> directions,
+             double spacing, double limit, double tol, index_t exact_hull_vertices,
+             double slide_tolerance, index_t slide_evals, double room, bool closed_only) {
+              const cd::PartRings given = part_rings(xy, ring_start, part_start);
+              check_rows(depths.size(), static_cast<std::size_t>(given.n_parts), "depths");
+              const std::size_t k = lengths.size();
+              check_rows(segments.size(), 4 * k, "segments");
+              check_rows(directions.size(), 2 * k, "directions");
+              if (boundary.size() % 4 != 0) throw std::invalid_argument("boundary must be (E, 2, 2)");
+              if (!(spacing > 0)) throw std::invalid_argument("spacing must be positive");
+              const cd::ChainSettings settings{spacing, limit, tol, exact_hull_vertices,
+                                               slide_tolerance, slide_evals, room, closed_only};
+              cd::ShiftedChains r;
+              {
+                  nb::gil_scoped_release release;
+                  r = cd::shift_joins(copied(boundary), part_lists(given), copied(depths),
+                                      copied(segments), copied(lengths), copied(directions),
+                                      settings);
+              }
+              const std::size_t n = r.depths.size(), left = r.lengths.size();
+              return nb::make_tuple(flat_parts_tuple(r.parts), owned(std::move(r.depths), {n}),
+                                    owned(std::move(r.segments), {left, 2, 2}),
+                                    owned(std::move(r.lengths), {left}),
+                                    owned(std::move(r.directions), {left, 2}), r.joined, r.moved);
+          },
+          "boundary"_a, "xy"_a, "ring_start"_a, "part_start"_a, "depths"_a, "segments"_a,
+          "lengths"_a, "directions"_a, "spacing"_a, "limit"_a, "tol"_a, "exact_hull_vertices"_a,
+          "slide_tolerance"_a, "slide_evals"_a, "room"_a, "closed_only"_a,
+          "((xy, ring_start, part_start), depths, segments, lengths, directions, joined, "
+          "moved): the parts (flat rings) and cuts after the chain walk, and how many parts "
+          "it removed and cuts it slid (chains.hpp; planar/merging.py's shift_joins).");
 
     m.def("locate_in_parts",
           [](In<double> xy, In<index_t> ring_start, In<index_t> part_start, In<double> points) {

@@ -49,7 +49,8 @@ std::vector<index_t> locate_in_parts(const PartRings& parts, const double* point
         }
         Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
               -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-        for (const XY& q : rings[p][0]) {  // every part has its outer ring (module.cpp checks)
+        if (rings[p].empty()) rings[p].emplace_back();  // a part taken away: it holds nothing
+        for (const XY& q : rings[p][0]) {
             b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x),
                  std::max(b.y1, q.y)};
         }
@@ -121,6 +122,20 @@ std::vector<index_t> cut_owners(const std::vector<PartRingList>& parts,
         sides[4 * k + 3] = my - offset * ny;
     }
     return locate_in_parts(FlatParts(parts).rings(), sides.data(), 2 * k_cuts);
+}
+
+bool cut_is_held(const std::vector<double>& segments, index_t k, double tol,
+                 const std::vector<std::uint8_t>* counted) {
+    const index_t n_ends = static_cast<index_t>(segments.size() / 2);
+    const XY a{segments[4 * k], segments[4 * k + 1]}, b{segments[4 * k + 2], segments[4 * k + 3]};
+    for (index_t e = 0; e < n_ends; ++e) {
+        if (e / 2 == k || (counted && !(*counted)[e / 2])) continue;
+        const XY p{segments[2 * e], segments[2 * e + 1]};
+        if (!(point_segment(p, a, b) < tol)) continue;
+        const double own = std::min(norm(p.x - a.x, p.y - a.y), norm(p.x - b.x, p.y - b.y));
+        if (!(own < tol)) return true;
+    }
+    return false;
 }
 
 std::vector<PartRingList> face_parts(const Faces& faces) {

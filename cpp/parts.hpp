@@ -22,7 +22,8 @@ struct PartRings {
 };
 
 // Index of the part whose interior holds each point, -1 where none does (a point on a
-// part's boundary is not in it); of overlapping parts, the first.
+// part's boundary is not in it; a part without rings holds none); of overlapping parts,
+// the first.
 std::vector<index_t> locate_in_parts(const PartRings& parts, const double* points,
                                      index_t n_points);
 
@@ -55,6 +56,12 @@ struct FlatParts {
 // midpoint, `offset` away along its normal (-1 where none does): the parts it separates.
 std::vector<index_t> cut_owners(const std::vector<PartRingList>& parts,
                                 const std::vector<double>& segments, double offset);
+
+// Whether another cut ends on cut k (segments (K, 2, 2)): an end within `tol` of it that
+// is not within `tol` of one of its own ends (a corner both leave from). Only the ends of
+// the cuts `counted` marks count (all for nullptr). Such a cut holds the other up.
+bool cut_is_held(const std::vector<double>& segments, index_t k, double tol,
+                 const std::vector<std::uint8_t>* counted = nullptr);
 
 // The faces of an arrangement as parts.
 std::vector<PartRingList> face_parts(const Faces& faces);

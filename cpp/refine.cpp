@@ -20,24 +20,6 @@ XY point_at(const std::vector<double>& flat_xy, index_t i) {
     return {flat_xy[2 * i], flat_xy[2 * i + 1]};
 }
 
-// Which cuts another cut ends on (a T-junction holds it up): an end within `tol` of the
-// cut, not one of its own ends or one shared with them (a corner both leave from).
-std::vector<bool> held_cuts(const std::vector<double>& segments, double tol) {
-    const index_t k_cuts = static_cast<index_t>(segments.size() / 4);
-    std::vector<bool> held(k_cuts, false);
-    for (index_t k = 0; k < k_cuts; ++k) {
-        const XY a = point_at(segments, 2 * k), b = point_at(segments, 2 * k + 1);
-        for (index_t e = 0; e < 2 * k_cuts && !held[k]; ++e) {
-            if (e / 2 == k) continue;
-            const XY p = point_at(segments, e);
-            if (!(point_segment(p, a, b) < tol)) continue;
-            const double own = std::min(norm(p.x - a.x, p.y - a.y), norm(p.x - b.x, p.y - b.y));
-            held[k] = !(own < tol);
-        }
-    }
-    return held;
-}
-
 // The edges of a closed ring, (n - 1, 2, 2).
 std::vector<double> ring_segments(const std::vector<double>& ring) {
     std::vector<double> out;
@@ -69,7 +51,8 @@ Refined refine_cuts(std::vector<PartRingList> parts, std::vector<double> depths,
         }
         const std::vector<double> to_boundary = segment_distances(
             segments.data(), 2 * k_cuts, edge_segments.data(), boundary.n_edges);
-        const std::vector<bool> held = held_cuts(segments, tol);
+        std::vector<bool> held(k_cuts);
+        for (index_t k = 0; k < k_cuts; ++k) held[k] = cut_is_held(segments, k, tol);
         const NearestPoints tree(boundary.vertices, boundary.n_vertices);
         std::vector<XY> extreme_points;
         for (index_t i = 0; i < boundary.n_extremes; ++i) {

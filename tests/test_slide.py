@@ -164,3 +164,55 @@ def test_merging_refuses_inconsistent_inputs_by_name():
         _core.merge_parts(*args[:8], 0.0, args[9])
     with pytest.raises(ValueError, match="every ring must be closed"):
         _core.merge_parts(xy[:-1], np.append(ring_start[:-1], len(xy) - 1), *args[2:])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(3, 9), st.floats(0, 2 * np.pi, allow_subnormal=False),
+       st.floats(0.05, 0.4), st.floats(0.3, 0.7))
+def test_the_chain_walk_keeps_a_partition_within_its_target(n_cuts, start, limit, inner):
+    from convexdecomp.planar.merging import SHIFT_TARGET, shift_joins
+    from convexdecomp.planar.parts import of_polygon, ring_segments, to_polygons
+
+    angles = start + np.linspace(0, 2 * np.pi, n_cuts, endpoint=False)
+    ring, parts, cuts = _radial_parts(angles, inner=inner, sides=48)
+    spacing = 0.005
+    depths = np.array([depth_concavity(p, spacing)[0] for p in parts])
+    lengths = np.linalg.norm(cuts[:, 1] - cuts[:, 0], axis=1)
+    rays = np.column_stack([np.cos(angles), np.sin(angles)])
+    boundary = np.concatenate([ring_segments(r) for r in of_polygon(ring)])
+    out = shift_joins(boundary, [of_polygon(p) for p in parts], depths, cuts, lengths, rays,
+                      spacing=spacing, limit=limit, scale=1.0)
+    polygons = to_polygons(out.parts)
+    assert len(polygons) == len(parts) - out.joined
+    assert len(out.segments) == len(cuts) - out.joined  # a removed part takes its cut
+    assert sum(p.area for p in polygons) == pytest.approx(ring.area, rel=1e-9)
+    assert shapely.union_all(polygons).symmetric_difference(ring).area < 1e-9
+    before = {p.wkb for p in parts}
+    for part, depth in zip(polygons, out.depths, strict=True):
+        assert depth == pytest.approx(depth_concavity(part, spacing)[0], abs=1e-9)
+        if part.wkb not in before:  # made by the walk: held to its target
+            assert depth <= SHIFT_TARGET * limit + 1e-12
+    for (p, q), length in zip(out.segments, out.lengths, strict=True):
+        assert length == pytest.approx(np.hypot(*(q - p)))
+        sides = [(p + q) / 2 + s * 1e-6 * np.array([p[1] - q[1], q[0] - p[0]]) / length
+                 for s in (1, -1)]
+        owners = [[i for i, g in enumerate(polygons) if g.contains(shapely.Point(x))]
+                  for x in sides]
+        assert len(owners[0]) == len(owners[1]) == 1 and owners[0] != owners[1]
+
+
+def test_the_chain_walk_refuses_inconsistent_inputs_by_name():
+    _, parts, cuts = _radial_parts(np.array([0.0, 2.0, 4.0]))
+    rings = [_ring(p) for p in parts]
+    xy = np.concatenate(rings)
+    ring_start = np.array([0, *np.cumsum([len(r) for r in rings])], dtype=np.int64)
+    part_start = np.arange(len(rings) + 1, dtype=np.int64)
+    lengths = np.linalg.norm(cuts[:, 1] - cuts[:, 0], axis=1)
+    args = [np.zeros((1, 2, 2)), xy, ring_start, part_start, np.zeros(len(rings)), cuts,
+            lengths, np.zeros((len(cuts), 2)), 0.01, 0.1, 1e-6, EXACT_HULL_VERTICES,
+            SLIDE_TOLERANCE, SLIDE_EVALS, 0.8, False]
+    assert len(_core.shift_joins(*args)[1]) >= 1
+    with pytest.raises(ValueError, match="directions: lengths differ"):
+        _core.shift_joins(*args[:7], np.zeros((1, 2)), *args[8:])
+    with pytest.raises(ValueError, match="depths: lengths differ"):
+        _core.shift_joins(*args[:4], np.zeros(1), *args[5:])

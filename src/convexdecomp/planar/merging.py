@@ -16,8 +16,7 @@ import numpy as np
 
 from .. import _core
 from ..metrics import EXACT_HULL_VERTICES
-from .cutting import chord_sides
-from .parts import Part, _flat, _unflat, part_index, segment_distances
+from .parts import Part, _flat, _unflat
 
 __all__ = ["ShiftedCuts", "join_parts", "merge_parts", "shift_joins"]
 
@@ -157,10 +156,19 @@ def shift_joins(boundary: np.ndarray, parts: list[Part], depths: np.ndarray,
     >>> len(out.parts), out.joined, bool(np.all(out.depths <= 0.26))
     (3, 1, True)
     """
-    shifter = _Shifter(boundary, parts, depths, segments, lengths, directions,
-                       spacing=spacing, limit=limit, scale=scale, closed_only=closed_only)
-    shifter.run()
-    return shifter.result()
+    segments = np.ascontiguousarray(segments, dtype=float).reshape(-1, 2, 2)
+    lengths = np.ascontiguousarray(lengths, dtype=float)
+    directions = np.ascontiguousarray(directions, dtype=float).reshape(-1, 2)
+    depths = np.ascontiguousarray(depths, dtype=float)
+    if not parts:
+        return ShiftedCuts([], depths, segments, lengths, directions, 0, 0)
+    # The walk is one call of the core (``cpp/chains.cpp``): the chains, each walk's joins
+    # and slides (``cpp/slide.cpp``), until no walk removes a part.
+    flat, depths, segments, lengths, directions, joined, moved = _core.shift_joins(
+        np.ascontiguousarray(boundary, dtype=float).reshape(-1, 2, 2), *_flat(parts), depths,
+        segments, lengths, directions, float(spacing), SHIFT_TARGET * limit, 1e-6 * scale,
+        EXACT_HULL_VERTICES, SLIDE_TOLERANCE, SLIDE_EVALS, ROOM, bool(closed_only))
+    return ShiftedCuts(_unflat(*flat), depths, segments, lengths, directions, joined, moved)
 
 
 #: A slid cut is placed to this fraction of the chains it slides along, in at most
@@ -173,220 +181,7 @@ SLIDE_EVALS = 8
 #: bisected (a 256-gon ring at 0.03 got two parts more that way).
 SHIFT_TARGET = 0.98
 #: A closed chain is walked only if its parts' room to grow adds up to this share of a
-#: part (:meth:`_Shifter._room`). Measured on 120 random coarse rings: every walk that
-#: removed a part had a room of 1.02 or more, and three in four of those that removed
-#: none had less than 0.8, which they now skip.
+#: part (``has_room`` in ``cpp/chains.cpp``). Measured on 120 random coarse rings: every
+#: walk that removed a part had a room of 1.02 or more, and three in four of those that
+#: removed none had less than 0.8, which they now skip.
 ROOM = 0.8
-
-
-class _Shifter:
-    """The walk of :func:`shift_joins` over every chain, until none joins more."""
-
-    def __init__(self, boundary, parts, depths, segments, lengths, directions, *, spacing,
-                 limit, scale, closed_only=False):
-        self.boundary = np.asarray(boundary, dtype=float).reshape(-1, 2, 2)
-        self.closed_only = closed_only
-        self.parts: list[Part | None] = list(parts)
-        self.depths = np.array(depths, dtype=float)
-        self.segments = np.array(segments, dtype=float).reshape(-1, 2, 2)
-        self.lengths = np.array(lengths, dtype=float)
-        self.directions = np.array(directions, dtype=float).reshape(-1, 2)
-        self.alive = np.ones(len(self.segments), dtype=bool)
-        self.spacing, self.scale = spacing, scale
-        self.limit = SHIFT_TARGET * limit
-        self.tol = 1e-6 * scale
-        self.joined = self.moved = 0
-
-    def run(self) -> None:
-        if len(self.segments) < 2:
-            return
-        while self._one_pass():
-            pass
-
-    def result(self) -> ShiftedCuts:
-        keep = [i for i, p in enumerate(self.parts) if p is not None]
-        return ShiftedCuts([self.parts[i] for i in keep], self.depths[keep],
-                           self.segments[self.alive], self.lengths[self.alive],
-                           self.directions[self.alive], self.joined, self.moved)
-
-    def _graph(self):
-        """The parts on either side of each live cut, and each part's live cuts."""
-        side_a, side_b = chord_sides(self.segments, self.tol)
-        owner = np.column_stack([part_index(self.parts, side_a),
-                                 part_index(self.parts, side_b)])
-        valid = self.alive & (owner[:, 0] >= 0) & (owner[:, 1] >= 0) & (owner[:, 0] != owner[:, 1])
-        cuts_of: dict[int, list[int]] = {}
-        for k in np.nonzero(valid)[0].tolist():
-            for i in owner[k]:
-                cuts_of.setdefault(int(i), []).append(k)
-        return owner, valid, cuts_of
-
-    def _slidable(self, valid: np.ndarray) -> np.ndarray:
-        """Cuts whose two ends lie on the polygon's boundary and on which no other cut
-        ends (a cut another one ends on holds it up)."""
-        ends = self.segments.reshape(-1, 2)
-        on_boundary = segment_distances(ends, self.boundary) < self.tol
-        ok = on_boundary.reshape(-1, 2).all(axis=1) & valid
-        live_ends = ends[np.repeat(valid, 2)]
-        for k in np.nonzero(ok)[0].tolist():
-            near = segment_distances(live_ends, self.segments[k]) < self.tol
-            # its own two ends, and ends shared with them (a corner both leave from)
-            own = np.linalg.norm(live_ends[:, None] - self.segments[k][None],
-                                 axis=2).min(axis=1) < self.tol
-            ok[k] = not np.any(near & ~own)
-        return ok
-
-    def _chains(self, owner, cuts_of):
-        """Each chain as its parts in order and the cuts between them (a closed chain
-        repeats no part: its last cut, back to the first part, is left out)."""
-        def other(k: int, i: int) -> int:
-            a, b = (int(x) for x in owner[k])
-            return b if a == i else a
-
-        link = {i for i, ks in cuts_of.items()
-                if len(ks) == 2 and other(ks[0], i) != other(ks[1], i)}
-        seen: set[int] = set()
-        chains = []
-        for start in sorted(link):
-            if start in seen:
-                continue
-            # walk both ways from `start` to the chain's ends
-            sides = []
-            closed = False
-            for k0 in cuts_of[start]:
-                walk_parts, walk_cuts = [], []
-                i, k = start, k0
-                while True:
-                    j = other(k, i)
-                    walk_cuts.append(k)
-                    walk_parts.append(j)
-                    if j == start:
-                        closed = True
-                        break
-                    if j not in link:
-                        break
-                    k = next(c for c in cuts_of[j] if c != k)
-                    i = j
-                sides.append((walk_parts, walk_cuts))
-                if closed:
-                    break
-            if closed:
-                parts_, cuts_ = sides[0]
-                ring_parts = [start] + parts_[:-1]
-                seen.update(ring_parts)
-                chains.append((ring_parts, cuts_[:-1], cuts_[-1]))
-                continue
-            (left_parts, left_cuts), (right_parts, right_cuts) = sides
-            order = left_parts[::-1] + [start] + right_parts
-            cut_order = left_cuts[::-1] + right_cuts
-            seen.update(p for p in order if p in link)
-            chains.append((order, cut_order, None))
-        return chains
-
-    def _one_pass(self) -> bool:
-        owner, valid, cuts_of = self._graph()
-        slidable = self._slidable(valid)
-        for order, cuts, closing in self._chains(owner, cuts_of):
-            if len(order) < 3 or (self.closed_only and closing is None):
-                continue
-            if closing is not None:
-                if not self._room(order, cuts + [closing]):
-                    continue
-                # around a ring: start at its shallowest part, towards its shallower side
-                n = len(order)
-                s = int(np.argmin([self.depths[i] for i in order]))
-                ring_cuts = cuts + [closing]  # ring_cuts[i] joins order[i] and order[i+1]
-                forward = self.depths[order[(s + 1) % n]] <= self.depths[order[s - 1]]
-                if forward:
-                    seq = [order[(s + t) % n] for t in range(n)]
-                    seq_cuts = [ring_cuts[(s + t) % n] for t in range(n - 1)]
-                else:
-                    seq = [order[(s - t) % n] for t in range(n)]
-                    seq_cuts = [ring_cuts[(s - t - 1) % n] for t in range(n - 1)]
-                tries = [(seq, seq_cuts)]
-            else:
-                tries = [(order, cuts), (order[::-1], cuts[::-1])]
-            for seq, seq_cuts in tries:
-                if self._walk(seq, seq_cuts, slidable):
-                    return True
-        return False
-
-    def _room(self, order: list[int], ring_cuts: list[int]) -> bool:
-        """Whether a closed chain may hold with one part fewer, by a rough measure: a
-        part whose pocket is an arc (its depth a sagitta, as the square of the arc's
-        length) between cuts e apart and d deep could span e * sqrt(limit / d); the
-        parts' room to grow must add up to about one part (ROOM of the mean span)."""
-        mids = self.segments[ring_cuts].mean(axis=1)
-        extent = np.linalg.norm(mids - np.roll(mids, 1, axis=0), axis=1)  # order[i]'s
-        depth = np.maximum(self.depths[order], 1e-6 * self.limit)
-        span = extent * np.sqrt(self.limit / depth)
-        return bool(np.sum(span - extent) >= ROOM * np.mean(span))
-
-    def _walk(self, seq: list[int], cuts: list[int], slidable: np.ndarray) -> bool:
-        """Walk one chain; True (and the changes kept) if it joined parts."""
-        parts = {i: self.parts[i] for i in seq}
-        depths = {i: float(self.depths[i]) for i in seq}
-        moved: dict[int, np.ndarray] = {}
-        removed: list[int] = []
-        here = seq[0]  # the index the part in hand is kept under
-        for step, k in enumerate(cuts):
-            ahead = seq[step + 1]
-            union = join_parts(parts[here], parts[ahead], self.spacing)
-            depth = np.inf
-            if union is not None:
-                depth = union[1]
-                if depth <= self.limit:
-                    parts[here], depths[here] = union
-                    parts[ahead] = None
-                    removed.append(k)
-                    continue
-            if step + 1 >= len(cuts) or not slidable[k] or not np.isfinite(depth):
-                break
-            slid = self._slide(parts[here], parts[ahead], self.segments[k],
-                               self.segments[cuts[step + 1]], depth)
-            if slid is None:
-                here = ahead
-                continue
-            chord, grown, grown_depth, rest, rest_depth = slid
-            parts[here], depths[here] = grown, grown_depth
-            parts[ahead], depths[ahead] = rest, rest_depth
-            moved[k] = chord
-            here = ahead
-        if not removed:
-            return False
-        for i in seq:
-            self.parts[i] = parts[i]
-            if parts[i] is not None:
-                self.depths[i] = depths[i]
-        for k, chord in moved.items():
-            self.segments[k] = chord
-            self.lengths[k] = float(np.linalg.norm(chord[1] - chord[0]))
-            step = (chord[1] - chord[0]) / max(self.lengths[k], 1e-300)
-            self.directions[k] = (-step[1], step[0])  # the cut is a level line of its normal
-        self.alive[removed] = False
-        self.joined += len(removed)
-        self.moved += len(moved)
-        return True
-
-    def _slide(self, behind: Part, part: Part, cut: np.ndarray, far: np.ndarray,
-               union_depth: float):
-        """`cut` (between `behind` and `part`) slid into `part` towards its other cut
-        `far`, as far as `behind` grown by the slice still holds: the new chord, the grown
-        part and its depth, the rest of `part` and its depth; None if it cannot move.
-
-        Both ends move along the part's boundary chains between the two cuts, each the
-        same fraction t of its chain. The depth of the grown part rises with t from that
-        of `behind` (t = 0) to `union_depth` (t = 1, the whole union, too deep); the root
-        is found by regula falsi on the square root of the depth (a sagitta grows as the
-        square of its arc, so that is nearly linear in t), bracketed, to SLIDE_TOLERANCE.
-        The compiled core does it on the two rings (``cpp/slide.cpp``).
-        """
-        slid = _core.slide_cut(
-            behind[0], part[0],
-            np.ascontiguousarray(cut, dtype=float), np.ascontiguousarray(far, dtype=float),
-            float(union_depth), self.limit, self.tol, self.spacing, EXACT_HULL_VERTICES,
-            SLIDE_TOLERANCE, SLIDE_EVALS)
-        if slid is None:
-            return None
-        chord, grown, grown_depth, rest, rest_depth = slid
-        return chord, [grown], grown_depth, [rest], rest_depth
