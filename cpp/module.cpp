@@ -580,6 +580,54 @@ NB_MODULE(_core, m) {
               return nb::make_tuple(owned(std::move(out_ptr), {n}), owned(std::move(out), {nnz}));
           },
           "indptr"_a, "indices"_a, "rows"_a, "(indptr, indices) of only `rows`, in their order.");
+    m.def("take_columns",
+          [check_csr](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols,
+                      In<index_t> cols) {
+              const index_t n_rows = check_csr(indptr, indices);
+              std::vector<std::int32_t> position(n_cols, -1);
+              for (std::size_t i = 0; i < cols.size(); ++i) {
+                  const index_t c = cols.data()[i];
+                  if (c < 0 || c >= n_cols) throw std::invalid_argument("a column is out of range");
+                  position[c] = static_cast<std::int32_t>(i);
+              }
+              std::vector<index_t> out_ptr{0};
+              std::vector<std::int32_t> out;
+              for (index_t r = 0; r < n_rows; ++r) {
+                  for (index_t i = indptr.data()[r]; i < indptr.data()[r + 1]; ++i) {
+                      const std::int32_t c = indices.data()[i];
+                      if (c < 0 || c >= n_cols) throw std::invalid_argument("an entry's column is out of range");
+                      if (position[c] >= 0) out.push_back(position[c]);
+                  }
+                  out_ptr.push_back(static_cast<index_t>(out.size()));
+              }
+              const std::size_t n = out_ptr.size(), nnz = out.size();
+              return nb::make_tuple(owned(std::move(out_ptr), {n}), owned(std::move(out), {nnz}));
+          },
+          "indptr"_a, "indices"_a, "n_cols"_a, "cols"_a,
+          "(indptr, indices) of only the columns `cols`, numbered 0, 1, ... in their order.");
+    m.def("by_column",
+          [check_csr](In<index_t> indptr, In<std::int32_t> indices, index_t n_cols) {
+              const index_t n_rows = check_csr(indptr, indices);
+              std::vector<std::int32_t> start(n_cols + 1, 0);
+              for (std::size_t i = 0; i < indices.size(); ++i) {
+                  const std::int32_t c = indices.data()[i];
+                  if (c < 0 || c >= n_cols) throw std::invalid_argument("an entry's column is out of range");
+                  ++start[c + 1];
+              }
+              for (index_t c = 0; c < n_cols; ++c) start[c + 1] += start[c];
+              std::vector<std::int32_t> rows(indices.size());
+              std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+              for (index_t r = 0; r < n_rows; ++r) {  // each column's rows in order
+                  for (index_t i = indptr.data()[r]; i < indptr.data()[r + 1]; ++i) {
+                      rows[fill[indices.data()[i]]++] = static_cast<std::int32_t>(r);
+                  }
+              }
+              const std::size_t n = start.size(), nnz = rows.size();
+              return nb::make_tuple(owned(std::move(start), {n}), owned(std::move(rows), {nnz}));
+          },
+          "indptr"_a, "indices"_a, "n_cols"_a,
+          "(start, rows), 32-bit: the rows of each column, increasing, column c's being "
+          "rows[start[c]:start[c + 1]].");
     m.def("rows_covered",
           [check_csr](In<index_t> indptr, In<std::int32_t> indices, In<index_t> columns,
                       index_t n_cols) {

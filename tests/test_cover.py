@@ -84,6 +84,8 @@ def test_rows_restricted_to_columns_and_read_by_column(seed):
     cols = np.sort(rng.choice(dense.shape[1], rng.integers(0, dense.shape[1] + 1),
                               replace=False))
     np.testing.assert_array_equal(rows.columns(cols).dense(), dense[:, cols])
+    shuffled = rng.permutation(cols)  # in any order: numbered in that order
+    np.testing.assert_array_equal(rows.columns(shuffled).dense(), dense[:, shuffled])
     start, row = rows.by_column()
     col, row_expected = np.nonzero(dense.T)  # by column, then row
     np.testing.assert_array_equal(row, row_expected)
@@ -168,3 +170,12 @@ def test_a_passed_deadline_stops_the_solver():
     matrix[np.arange(40), rng.integers(0, 60, 40)] = True
     with pytest.raises(DecompositionTimeout, match="timeout"):
         solve_cover(matrix, rng.random(60) + 0.5, deadline=time.perf_counter() - 1.0)
+
+
+def test_column_reads_refuse_columns_out_of_range():
+    rows = CoverRows.from_dense(np.eye(3, dtype=bool))
+    with pytest.raises(ValueError, match="a column is out of range"):
+        rows.columns(np.array([0, 3]))
+    bad = CoverRows(rows.indptr, np.array([0, 1, 5], dtype=np.int32), 3)
+    with pytest.raises(ValueError, match="an entry's column is out of range"):
+        bad.by_column()

@@ -85,22 +85,14 @@ class CoverRows:
     def columns(self, cols: np.ndarray) -> CoverRows:
         """Only the columns `cols`, numbered 0, 1, ... in their order (each row keeps
         its entries in those columns; sorted `cols` keep each row's sorted)."""
-        position = np.full(self.n_cols, -1, dtype=np.int32)
-        position[cols] = np.arange(len(cols), dtype=np.int32)
-        mapped = position[self.indices]
-        kept = mapped >= 0
-        indptr = np.zeros(self.shape[0] + 1, dtype=np.int64)
-        np.cumsum(np.bincount(self._entry_rows()[kept], minlength=self.shape[0]),
-                  out=indptr[1:])
-        return CoverRows(indptr, mapped[kept], len(cols))
+        indptr, indices = _core.take_columns(self.indptr, self.indices, self.n_cols,
+                                             np.ascontiguousarray(cols, dtype=np.int64))
+        return CoverRows(indptr, indices, len(cols))
 
     def by_column(self) -> tuple[np.ndarray, np.ndarray]:
         """The matrix column-wise: (start, rows), column c's rows (increasing) being
-        ``rows[start[c]:start[c + 1]]``."""
-        order = np.argsort(self.indices, kind="stable")  # rows stay in order
-        start = np.zeros(self.n_cols + 1, dtype=np.int32)
-        np.cumsum(np.bincount(self.indices, minlength=self.n_cols), out=start[1:])
-        return start, self._entry_rows()[order]
+        ``rows[start[c]:start[c + 1]]``, both 32-bit."""
+        return _core.by_column(self.indptr, self.indices, self.n_cols)
 
     def dense(self, rows: np.ndarray | None = None,
               cols: np.ndarray | None = None) -> np.ndarray:
