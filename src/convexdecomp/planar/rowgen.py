@@ -50,13 +50,13 @@ class RoundCover:
         self.built = CoverRows(np.zeros(1, dtype=np.int64), np.empty(0, dtype=np.int32),
                                len(candidates.costs))
 
-    def _check(self):
+    def _checker(self):
         """The deadline check the core calls (None without a deadline)."""
         return self.run.clock.checker("matrix")
 
     def _add_rows(self, pairs: np.ndarray) -> None:
         rows, row_of = self.candidates.rows(self.points_a, self.points_b, pairs,
-                                            check=self._check())
+                                            check=self._checker())
         sizes = np.diff(rows.indptr)
         self.unservable[pairs[sizes[row_of] == 0]] = True
         # Copied only where something changes: a gear-like silhouette's first rows of a
@@ -81,7 +81,7 @@ class RoundCover:
         """The pairs that `columns` leave unseparated, of those some candidate can serve
         (a working pair with a row is covered by any cover of the rows built)."""
         separated = self.candidates.separated(self.points_a, self.points_b, columns,
-                                              self._check())
+                                              self._checker())
         return np.nonzero(~separated & ~self.unservable)[0]
 
     def solve(self):
