@@ -225,8 +225,7 @@ class Shifter {
             if (!parts[ahead]) break;  // (a chain's two ends are one part: it was joined)
             const PartRingList& a = *parts[here];
             const PartRingList& b = *parts[ahead];
-            std::optional<std::vector<double>> joined;
-            if (a.size() == 1 && b.size() == 1) joined = join_rings(a[0], b[0]);
+            std::optional<std::vector<double>> joined = join_parts(a, b);
             double depth = inf;
             if (joined) {
                 depth = clockwise_depth(*joined, set_.spacing, set_.exact_hull_vertices);
@@ -266,12 +265,7 @@ class Shifter {
             }
         }
         for (const auto& [k, chord] : moved) {
-            std::copy(chord.begin(), chord.end(), segments_.begin() + 4 * k);
-            lengths_[k] = norm(chord[2] - chord[0], chord[3] - chord[1]);
-            const double length = std::max(lengths_[k], 1e-300);
-            const double sx = (chord[2] - chord[0]) / length, sy = (chord[3] - chord[1]) / length;
-            directions_[2 * k] = -sy;  // the cut is a level line of its normal
-            directions_[2 * k + 1] = sx;
+            place_cut(segments_, lengths_, directions_, k, chord[0], chord[1], chord[2], chord[3]);
         }
         for (const index_t k : removed) alive_[k] = 0;
         joined_ += static_cast<index_t>(removed.size());

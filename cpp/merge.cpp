@@ -57,11 +57,7 @@ Merged merge_parts(std::vector<PartRingList> parts, std::vector<double> depths,
             if (b < a) std::swap(a, b);
             const auto key = std::make_tuple(a, b, version[a], version[b], limits[k]);
             if (failed.count(key)) continue;
-            // A part around a hole joins nothing (no part of a partition has one).
-            std::optional<std::vector<double>> joined;
-            if (parts[a].size() == 1 && parts[b].size() == 1) {
-                joined = join_rings(parts[a][0], parts[b][0]);
-            }
+            std::optional<std::vector<double>> joined = join_parts(parts[a], parts[b]);
             const double depth =
                 joined ? clockwise_depth(*joined, spacing, exact_hull_vertices) : 0.0;
             if (!joined || depth > limits[k]) {

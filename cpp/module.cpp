@@ -346,21 +346,6 @@ NB_MODULE(_core, m) {
           "(levels, windows): the heights to look for mutex pairs at and each one's window "
           "of cut heights, sorted by (level, window).");
 
-    m.def("sweep_mutex_pairs",
-          [](const cd::Sweep& s, double eps, double margin) {
-              cd::PointPairs p;
-              {
-                  nb::gil_scoped_release release;
-                  p = cd::sweep_mutex_pairs(s, eps, margin);
-              }
-              const std::size_t k = p.a.size() / 2;
-              return nb::make_tuple(owned(std::move(p.a), {k, 2}), owned(std::move(p.b), {k, 2}),
-                                    owned(std::move(p.window), {k, 2}));
-          },
-          "sweep"_a, "eps"_a, "margin"_a,
-          "(points_a, points_b, windows): the sweep's epsilon-mutex point pairs (each at its "
-          "node interval's middle, only neighbours along a level) and their cut windows.");
-
     m.def("sweeps_mutex_pairs",
           [](std::vector<const cd::Sweep*> sweeps, double eps, double margin,
              std::optional<nb::callable> check) {
@@ -385,8 +370,9 @@ NB_MODULE(_core, m) {
                                     owned(std::move(found_in), {n}));
           },
           "sweeps"_a, "eps"_a, "margin"_a, "check"_a.none(),
-          "(points_a, points_b, windows, sweep): sweep_mutex_pairs of every sweep in turn "
-          "(`check` called before each), and the index of the sweep that found each pair.");
+          "(points_a, points_b, windows, sweep): each sweep's epsilon-mutex point pairs in turn "
+          "(each at its node interval's middle, only neighbours along a level; `check` "
+          "called before each sweep), their cut windows, and the sweep that found each.");
 
     m.def("activate_pairs",
           [](const cd::Sweep& s, In<double> cost, In<index_t> nodes_a, In<index_t> nodes_b,
@@ -866,6 +852,23 @@ NB_MODULE(_core, m) {
           "xy"_a, "ring_start"_a, "part_start"_a, "points"_a,
           "(N,) int64: the part whose interior holds each point, -1 where none does (a "
           "point on a part's boundary is not in it), as shapely.contains_xy (parts.hpp).");
+
+    m.def("cut_owners",
+          [](In<double> xy, In<index_t> ring_start, In<index_t> part_start, In<double> segments,
+             double offset) {
+              const cd::PartRings given = part_rings(xy, ring_start, part_start);
+              if (segments.size() % 4 != 0) throw std::invalid_argument("segments must be (K, 2, 2)");
+              const std::size_t k = segments.size() / 4;
+              std::vector<index_t> out;
+              {
+                  nb::gil_scoped_release release;
+                  out = cd::cut_owners(part_lists(given), copied(segments), offset);
+              }
+              return owned(std::move(out), {k, 2});
+          },
+          "xy"_a, "ring_start"_a, "part_start"_a, "segments"_a, "offset"_a,
+          "(K, 2) int64: the part on either side of each cut (points `offset` beside its "
+          "midpoint, as locate_in_parts finds them), -1 where none is (parts.hpp).");
 
     m.def("part_areas",
           [](In<double> xy, In<index_t> ring_start, In<index_t> part_start) {

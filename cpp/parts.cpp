@@ -49,10 +49,12 @@ std::vector<index_t> locate_in_parts(const PartRings& parts, const double* point
         }
         Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
               -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-        if (rings[p].empty()) rings[p].emplace_back();  // a part taken away: it holds nothing
-        for (const XY& q : rings[p][0]) {
-            b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x),
-                 std::max(b.y1, q.y)};
+        // A part taken away (no rings) keeps the empty box: it holds nothing.
+        if (!rings[p].empty()) {
+            for (const XY& q : rings[p][0]) {
+                b = {std::min(b.x0, q.x), std::min(b.y0, q.y), std::max(b.x1, q.x),
+                     std::max(b.y1, q.y)};
+            }
         }
         boxes[p] = b;
     }
@@ -106,7 +108,8 @@ FlatParts::FlatParts(const std::vector<PartRingList>& parts) {
 
 std::vector<index_t> cut_owners(const std::vector<PartRingList>& parts,
                                 const std::vector<double>& segments, double offset) {
-    // The same expressions as planar/cutting.py's chord_sides.
+    // The midpoint plus and minus `offset` times the unit normal (a zero-length cut's
+    // normal stays zero: both points are its midpoint).
     const index_t k_cuts = static_cast<index_t>(segments.size() / 4);
     std::vector<double> sides(4 * k_cuts);
     for (index_t k = 0; k < k_cuts; ++k) {
@@ -136,6 +139,17 @@ bool cut_is_held(const std::vector<double>& segments, index_t k, double tol,
         if (!(own < tol)) return true;
     }
     return false;
+}
+
+void place_cut(std::vector<double>& segments, std::vector<double>& lengths,
+               std::vector<double>& directions, index_t k, double ax, double ay, double bx,
+               double by) {
+    double* s = segments.data() + 4 * k;
+    s[0] = ax, s[1] = ay, s[2] = bx, s[3] = by;
+    lengths[k] = norm(bx - ax, by - ay);
+    const double length = std::max(lengths[k], 1e-300);
+    directions[2 * k] = -((by - ay) / length);
+    directions[2 * k + 1] = (bx - ax) / length;
 }
 
 std::vector<PartRingList> face_parts(const Faces& faces) {

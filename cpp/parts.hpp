@@ -63,6 +63,12 @@ std::vector<index_t> cut_owners(const std::vector<PartRingList>& parts,
 bool cut_is_held(const std::vector<double>& segments, index_t k, double tol,
                  const std::vector<std::uint8_t>* counted = nullptr);
 
+// Cut k (of segments (K, 2, 2), lengths (K,), directions (K, 2)) put from a to b: its
+// length, and its direction the normal of a -> b (a cut is a level line of its normal).
+void place_cut(std::vector<double>& segments, std::vector<double>& lengths,
+               std::vector<double>& directions, index_t k, double ax, double ay, double bx,
+               double by);
+
 // The faces of an arrangement as parts.
 std::vector<PartRingList> face_parts(const Faces& faces);
 

@@ -77,8 +77,7 @@ Refined refine_cuts(std::vector<PartRingList> parts, std::vector<double> depths,
                 !(to_boundary[2 * k] < tol || to_boundary[2 * k + 1] < tol)) {
                 continue;
             }
-            if (parts[a].size() > 1 || parts[b].size() > 1) continue;  // no part has holes
-            const std::optional<std::vector<double>> joined = join_rings(parts[a][0], parts[b][0]);
+            const std::optional<std::vector<double>> joined = join_parts(parts[a], parts[b]);
             if (!joined) continue;
             // The union's ring as GEOS's union returns it (clockwise), which the pieces
             // are measured and noded on.
@@ -141,13 +140,7 @@ Refined refine_cuts(std::vector<PartRingList> parts, std::vector<double> depths,
                 depths[b] = split->depth[1];
                 out.shift = std::max({out.shift, norm(pa.x - p.x, pa.y - p.y),
                                       norm(pb.x - q.x, pb.y - q.y)});
-                double* s = segments.data() + 4 * k;
-                s[0] = pa.x, s[1] = pa.y, s[2] = pb.x, s[3] = pb.y;
-                lengths[k] = norm(pb.x - pa.x, pb.y - pa.y);
-                const double length = std::max(lengths[k], 1e-300);
-                const double sx = (pb.x - pa.x) / length, sy = (pb.y - pa.y) / length;
-                directions[2 * k] = -sy;  // the cut is a level line of its normal
-                directions[2 * k + 1] = sx;
+                place_cut(segments, lengths, directions, k, pa.x, pa.y, pb.x, pb.y);
                 ++out.moved;
                 owner = cut_owners(parts, segments, 1e-6 * settings.scale);
                 break;

@@ -143,6 +143,11 @@ double clockwise_depth(const Ring& ring, double spacing, index_t exact_hull_vert
     return ring_depth(reversed(ring), spacing, exact_hull_vertices);
 }
 
+std::optional<Ring> join_parts(const PartRingList& a, const PartRingList& b) {
+    if (a.size() != 1 || b.size() != 1) return std::nullopt;
+    return join_rings(a[0], b[0]);
+}
+
 std::optional<Ring> join_rings(const Ring& a_in, const Ring& b_in) {
     const Ring a = counter_clockwise(a_in), b = counter_clockwise(b_in);
     const index_t na = n_points(a) - 1, nb = n_points(b) - 1;

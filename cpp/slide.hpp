@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "core.hpp"
+#include "parts.hpp"
 
 namespace cd {
 
@@ -38,6 +39,10 @@ std::optional<Slid> slide_cut(const std::vector<double>& behind, const std::vect
 // directions once both run counter-clockwise): the two boundaries spliced along it,
 // counter-clockwise; nothing if they share no edge or the splice touches itself at a
 // vertex (they meet elsewhere too).
+// join_rings of two parts without holes; nothing for a part around a hole (no part of a
+// partition cut by chords from the boundary has one: it joins nothing).
+std::optional<std::vector<double>> join_parts(const PartRingList& a, const PartRingList& b);
+
 std::optional<std::vector<double>> join_rings(const std::vector<double>& a,
                                               const std::vector<double>& b);
 

@@ -184,7 +184,7 @@ def test_the_shapes_pairs_are_each_sweeps_pairs_in_turn():
     shape = PlanarShape(COMB)
     a, b, windows, found_in = shape_mutex_pairs(shape, DIRECTIONS, 0.5)
     for k, d in enumerate(DIRECTIONS):
-        ka, kb, kw = _core.sweep_mutex_pairs(shape.sweep(d).core, 0.5, MARGIN)
+        ka, kb, kw, _ = _core.sweeps_mutex_pairs([shape.sweep(d).core], 0.5, MARGIN, None)
         mine = found_in == k
         assert len(ka) > 0
         # each sweep's pairs come first, in the sweep's own order, then the pockets'

@@ -14,7 +14,7 @@ from .._core import NearestPoints
 from ..metrics import EXACT_HULL_VERTICES, ring_arrays
 
 __all__ = ["Faces", "face_depths", "split_polygon", "split_with_depths", "split_in_two",
-           "snap_to_vertices", "snap_points", "chord_sides"]
+           "snap_to_vertices", "snap_points"]
 
 # Chords are extended by this fraction of the shape's size before noding, so that end
 # points computed in floating point reach across the boundary they lie on.
@@ -213,12 +213,3 @@ def snap_points(points: np.ndarray, polygon, tolerance: float) -> np.ndarray:
     near = distance < tolerance
     points[near] = corners[nearest[near]]
     return near
-
-
-def chord_sides(segments: np.ndarray, offset: float) -> tuple[np.ndarray, np.ndarray]:
-    """Two points just either side of each chord's midpoint, `offset` away."""
-    mid = segments.mean(axis=1)
-    step = segments[:, 1] - segments[:, 0]
-    normal = np.column_stack([-step[:, 1], step[:, 0]])
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
-    return mid + offset * normal, mid - offset * normal

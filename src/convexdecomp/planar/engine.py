@@ -26,10 +26,10 @@ from ..cover import NODE_LIMIT
 from ..metrics import depth_concavity
 from ..mutex import MARGIN
 from .bisection import bisect, bisect_deep_parts
-from .cutting import chord_sides, face_depths
+from .cutting import face_depths
 from .holes import SLIT_WIDTH, opening_chords, slit_open
 from .merging import merge_parts, shift_joins
-from .parts import part_index, to_polygons
+from .parts import cut_owners, to_polygons
 from .perceptual import join_limits
 from .refine import refine_cuts
 from .rounds import solve_verify
@@ -225,8 +225,7 @@ def _finish(parts, part_depths, cuts, run: Run, bound: float) -> PolygonDecompos
     """The decomposition of `parts` (rings), with only the cuts that really separate
     two parts."""
     segments, lengths, cut_dirs = cuts
-    side_a, side_b = chord_sides(segments, 1e-6 * run.scale)
-    ia, ib = part_index(parts, side_a), part_index(parts, side_b)
+    ia, ib = cut_owners(parts, segments, 1e-6 * run.scale).T
     keep = (ia != ib) & (ia >= 0) & (ib >= 0)
     run.stats["deep_parts_left"] = int(np.sum(part_depths > bound))
     run.clock.lap("split")

@@ -19,7 +19,7 @@ from shapely.geometry import Polygon
 from .. import _core
 from ..metrics import EXACT_HULL_VERTICES, ring_arrays
 
-__all__ = ["Part", "of_polygon", "to_polygons", "part_index", "part_areas",
+__all__ = ["Part", "of_polygon", "to_polygons", "part_index", "cut_owners", "part_areas",
            "part_depths", "segment_distances", "ring_segments"]
 
 Part = list  # of closed (n, 2) float rings: the outer one first, then the holes
@@ -71,6 +71,24 @@ def part_index(parts: list[Part | None], points: np.ndarray) -> np.ndarray:
         return np.full(len(points), -1, dtype=np.int64)
     found = _core.locate_in_parts(*_flat([parts[i] for i in live]), points)
     return np.where(found >= 0, np.asarray(live)[found], -1)
+
+
+def cut_owners(parts: list[Part], segments: np.ndarray, offset: float) -> np.ndarray:
+    """(K, 2) int: the part on either side of each cut of `segments` (K, 2, 2), found
+    at two points `offset` either side of its midpoint along its normal (as
+    :func:`part_index` finds them; -1 where no part holds one).
+
+    Examples
+    --------
+    >>> square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], dtype=float)
+    >>> cut = np.array([[[1.0, 0.0], [1.0, 1.0]]])
+    >>> cut_owners([[square], [square + (1, 0)]], cut, 1e-6).tolist()
+    [[0, 1]]
+    """
+    segments = np.ascontiguousarray(segments, dtype=float).reshape(-1, 2, 2)
+    if not parts:
+        return np.full((len(segments), 2), -1, dtype=np.int64)
+    return _core.cut_owners(*_flat(parts), segments, float(offset))
 
 
 def part_areas(parts: list[Part]) -> np.ndarray:
